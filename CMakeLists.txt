@@ -1,0 +1,38 @@
+cmake_minimum_required(VERSION 3.22)
+project(radiosity VERSION 0.1.0 LANGUAGES C CXX)
+
+set(CMAKE_CXX_STANDARD 20)
+set(CMAKE_CXX_STANDARD_REQUIRED ON)
+set(CMAKE_CXX_EXTENSIONS OFF)
+if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
+  set(CMAKE_BUILD_TYPE RelWithDebInfo CACHE STRING "Build type" FORCE)
+endif()
+set(CMAKE_POSITION_INDEPENDENT_CODE ON)
+
+option(RADIOSITY_TESTS "Build the tests" ON)
+option(RADIOSITY_SANITIZE "Build with AddressSanitizer and UBSan" OFF)
+if(RADIOSITY_SANITIZE)
+  add_compile_options(-fsanitize=address,undefined -fno-omit-frame-pointer)
+  add_link_options(-fsanitize=address,undefined)
+endif()
+add_compile_options(-Wall -Wextra)
+
+find_package(Vulkan REQUIRED)
+find_package(embree 3 REQUIRED)
+find_package(OpenEXR REQUIRED)
+find_package(nlohmann_json REQUIRED)
+find_package(PNG REQUIRED)
+find_package(Threads REQUIRED)
+find_program(GLSLANG_VALIDATOR glslangValidator REQUIRED)
+
+include(cmake/EmbedShaders.cmake)
+
+add_subdirectory(solver)
+add_subdirectory(compute)
+add_subdirectory(raster)
+add_subdirectory(solver/app)
+
+if(RADIOSITY_TESTS)
+  enable_testing()
+  add_subdirectory(tests)
+endif()

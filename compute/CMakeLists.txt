@@ -1,0 +1,12 @@
+# Floor 2: the one place that owns Vulkan, and the form-factor compute kernels.
+add_library(rad_compute STATIC
+  context.cpp
+  resources.cpp
+  ff_kernels.cpp
+)
+target_include_directories(rad_compute PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
+target_link_libraries(rad_compute PUBLIC rad_solver Vulkan::Vulkan)
+radiosity_embed_shaders(TARGET rad_compute
+  SOURCES shaders/ff_accumulate.comp shaders/ff_compact.comp
+  DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/shaders/ff_layout.h
+  INCLUDE_DIRS ${CMAKE_CURRENT_SOURCE_DIR}/shaders)

@@ -1,0 +1,135 @@
+#include "ff_kernels.h"
+
+#include <algorithm>
+#include <cstring>
+
+#include "ff_accumulate_comp.spv.h"
+#include "ff_compact_comp.spv.h"
+#include "hemicube.h"
+#include "shaders/ff_layout.h"
+#include "vk_check.h"
+
+namespace rad::vk {
+
+static_assert(FF_NO_ELEMENT == kNoElement, "item-buffer sentinel differs between C++ and GLSL");
+
+uint32_t FormFactorKernels::maxShootersFor(const Context& ctx, uint32_t numElements) {
+  uint64_t range = ctx.props.limits.maxStorageBufferRange;
+  uint64_t perShooter = uint64_t(std::max(numElements, 1u)) * sizeof(uint64_t);
+  return uint32_t(std::min<uint64_t>(range / perShooter, 65535));
+}
+
+FormFactorKernels::FormFactorKernels(const Context& ctx, uint32_t R, uint32_t numElements, uint32_t maxShooters,
+                                     VkImageView items, const std::vector<uint64_t>& weights)
+    : ctx_(ctx), R_(R), numElements_(std::max(numElements, 1u)), maxShooters_(maxShooters) {
+  if (maxShooters_ == 0 || maxShooters_ > maxShootersFor(ctx, numElements_))
+    throw RuntimeError("form-factor batch of " + std::to_string(maxShooters) + " shooters x " +
+                       std::to_string(numElements) + " elements exceeds the device's storage buffer range");
+  const VkBufferUsageFlags storage = VK_BUFFER_USAGE_STORAGE_BUFFER_BIT | VK_BUFFER_USAGE_TRANSFER_DST_BIT;
+  const uint64_t entries = uint64_t(maxShooters_) * numElements_;
+  weights_ = createBuffer(ctx, weights.size() * sizeof(uint64_t), storage, Memory::Upload);
+  std::memcpy(weights_.mapped, weights.data(), weights.size() * sizeof(uint64_t));
+  rows_ = createBuffer(ctx, entries * sizeof(uint64_t), storage, Memory::Device);
+  counts_ = createBuffer(ctx, maxShooters_ * sizeof(uint32_t), storage, Memory::Readback);
+  pairs_ = createBuffer(ctx, entries * 2 * sizeof(uint32_t), storage, Memory::Readback);
+
+  accSet_ = createDescriptorSet(ctx,
+                                {VK_DESCRIPTOR_TYPE_STORAGE_IMAGE, VK_DESCRIPTOR_TYPE_STORAGE_BUFFER,
+                                 VK_DESCRIPTOR_TYPE_STORAGE_BUFFER},
+                                VK_SHADER_STAGE_COMPUTE_BIT);
+  writeStorageImage(ctx, accSet_, 0, items);
+  writeBuffer(ctx, accSet_, 1, VK_DESCRIPTOR_TYPE_STORAGE_BUFFER, weights_);
+  writeBuffer(ctx, accSet_, 2, VK_DESCRIPTOR_TYPE_STORAGE_BUFFER, rows_);
+  compactSet_ = createDescriptorSet(ctx,
+                                    {VK_DESCRIPTOR_TYPE_STORAGE_BUFFER, VK_DESCRIPTOR_TYPE_STORAGE_BUFFER,
+                                     VK_DESCRIPTOR_TYPE_STORAGE_BUFFER},
+                                    VK_SHADER_STAGE_COMPUTE_BIT);
+  writeBuffer(ctx, compactSet_, 0, VK_DESCRIPTOR_TYPE_STORAGE_BUFFER, rows_);
+  writeBuffer(ctx, compactSet_, 1, VK_DESCRIPTOR_TYPE_STORAGE_BUFFER, counts_);
+  writeBuffer(ctx, compactSet_, 2, VK_DESCRIPTOR_TYPE_STORAGE_BUFFER, pairs_);
+
+  accLayout_ = createPipelineLayout(ctx, accSet_.layout, sizeof(gpu::AccumulatePush), VK_SHADER_STAGE_COMPUTE_BIT);
+  compactLayout_ =
+      createPipelineLayout(ctx, compactSet_.layout, sizeof(gpu::CompactPush), VK_SHADER_STAGE_COMPUTE_BIT);
+  accPipeline_ = createComputePipeline(ctx, accLayout_, k_ff_accumulate_comp, sizeof(k_ff_accumulate_comp));
+  compactPipeline_ = createComputePipeline(ctx, compactLayout_, k_ff_compact_comp, sizeof(k_ff_compact_comp));
+
+  // Dense rows start at zero; compaction clears what it reads, so they stay zero between batches.
+  Submission s = createSubmission(ctx);
+  begin(ctx, s);
+  vkCmdFillBuffer(s.cmd, rows_.buffer, 0, VK_WHOLE_SIZE, 0);
+  submitAndWait(ctx, s);
+  destroy(ctx, s);
+}
+
+FormFactorKernels::~FormFactorKernels() {
+  vkDeviceWaitIdle(ctx_.device);
+  vkDestroyPipeline(ctx_.device, accPipeline_, nullptr);
+  vkDestroyPipeline(ctx_.device, compactPipeline_, nullptr);
+  vkDestroyPipelineLayout(ctx_.device, accLayout_, nullptr);
+  vkDestroyPipelineLayout(ctx_.device, compactLayout_, nullptr);
+  destroy(ctx_, accSet_);
+  destroy(ctx_, compactSet_);
+  destroy(ctx_, weights_);
+  destroy(ctx_, rows_);
+  destroy(ctx_, counts_);
+  destroy(ctx_, pairs_);
+}
+
+void FormFactorKernels::record(VkCommandBuffer cmd, uint32_t shooters, const Timestamps* ts, uint32_t mark) {
+  if (shooters == 0 || shooters > maxShooters_) throw RuntimeError("form-factor batch size out of range");
+  // Item buffers were written as colour attachments; rows were last touched by compaction.
+  barrier(cmd, VK_PIPELINE_STAGE_COLOR_ATTACHMENT_OUTPUT_BIT | VK_PIPELINE_STAGE_COMPUTE_SHADER_BIT,
+          VK_ACCESS_COLOR_ATTACHMENT_WRITE_BIT | VK_ACCESS_SHADER_WRITE_BIT, VK_PIPELINE_STAGE_COMPUTE_SHADER_BIT,
+          VK_ACCESS_SHADER_READ_BIT | VK_ACCESS_SHADER_WRITE_BIT);
+  gpu::AccumulatePush ap{R_, numElements_, 5 * shooters, 0};
+  vkCmdBindPipeline(cmd, VK_PIPELINE_BIND_POINT_COMPUTE, accPipeline_);
+  vkCmdBindDescriptorSets(cmd, VK_PIPELINE_BIND_POINT_COMPUTE, accLayout_, 0, 1, &accSet_.set, 0, nullptr);
+  vkCmdPushConstants(cmd, accLayout_, VK_SHADER_STAGE_COMPUTE_BIT, 0, sizeof(ap), &ap);
+  uint32_t tiles = (R_ + FF_TILE - 1) / FF_TILE;
+  vkCmdDispatch(cmd, tiles, tiles, 5 * shooters);
+  if (ts) write(cmd, *ts, mark, VK_PIPELINE_STAGE_COMPUTE_SHADER_BIT);
+
+  vkCmdFillBuffer(cmd, counts_.buffer, 0, VK_WHOLE_SIZE, 0);
+  barrier(cmd, VK_PIPELINE_STAGE_COMPUTE_SHADER_BIT | VK_PIPELINE_STAGE_TRANSFER_BIT,
+          VK_ACCESS_SHADER_WRITE_BIT | VK_ACCESS_TRANSFER_WRITE_BIT, VK_PIPELINE_STAGE_COMPUTE_SHADER_BIT,
+          VK_ACCESS_SHADER_READ_BIT | VK_ACCESS_SHADER_WRITE_BIT);
+  gpu::CompactPush cp{numElements_, shooters, 0, 0};
+  vkCmdBindPipeline(cmd, VK_PIPELINE_BIND_POINT_COMPUTE, compactPipeline_);
+  vkCmdBindDescriptorSets(cmd, VK_PIPELINE_BIND_POINT_COMPUTE, compactLayout_, 0, 1, &compactSet_.set, 0,
+                          nullptr);
+  vkCmdPushConstants(cmd, compactLayout_, VK_SHADER_STAGE_COMPUTE_BIT, 0, sizeof(cp), &cp);
+  uint32_t groups = std::min((numElements_ + FF_COMPACT_GROUP - 1) / FF_COMPACT_GROUP, 4096u);
+  vkCmdDispatch(cmd, groups, shooters, 1);
+  barrier(cmd, VK_PIPELINE_STAGE_COMPUTE_SHADER_BIT, VK_ACCESS_SHADER_WRITE_BIT, VK_PIPELINE_STAGE_HOST_BIT,
+          VK_ACCESS_HOST_READ_BIT);
+  if (ts) write(cmd, *ts, mark + 1, VK_PIPELINE_STAGE_COMPUTE_SHADER_BIT);
+}
+
+void FormFactorKernels::readRows(uint32_t shooters, std::span<SparseRow> rows) const {
+  invalidate(ctx_, counts_);
+  invalidate(ctx_, pairs_);
+  const uint32_t* counts = static_cast<const uint32_t*>(counts_.mapped);
+  const uint32_t* pairs = static_cast<const uint32_t*>(pairs_.mapped);
+  std::vector<std::pair<uint32_t, float>> tmp;
+  for (uint32_t s = 0; s < shooters; ++s) {
+    uint32_t n = std::min(counts[s], numElements_);
+    const uint32_t* p = pairs + 2 * uint64_t(s) * numElements_;
+    tmp.resize(n);
+    for (uint32_t i = 0; i < n; ++i) {
+      float f;
+      std::memcpy(&f, &p[2 * i + 1], sizeof f);
+      tmp[i] = {p[2 * i], f};
+    }
+    std::sort(tmp.begin(), tmp.end(), [](auto& a, auto& b) { return a.first < b.first; });
+    SparseRow& row = rows[s];
+    row.element.resize(n);
+    row.factor.resize(n);
+    for (uint32_t i = 0; i < n; ++i) {
+      row.element[i] = tmp[i].first;
+      row.factor[i] = tmp[i].second;
+    }
+  }
+}
+
+}  // namespace rad::vk

@@ -1,0 +1,44 @@
+// The form-factor kernels: accumulate item buffers into dense fixed-point rows (one per
+// shooter), then compact each row to (element, F) pairs that the host reads back. They know
+// images of ids and arrays of weights, not scenes.
+#pragma once
+#include <cstdint>
+#include <span>
+#include <vector>
+
+#include "form_factors.h"
+#include "resources.h"
+
+namespace rad::vk {
+
+class FormFactorKernels {
+ public:
+  // items: an R32_UINT array image of 5 * maxShooters layers of R x R, in GENERAL layout when
+  // the recorded commands run. weights: fixedPointWeights(R).
+  FormFactorKernels(const Context& ctx, uint32_t R, uint32_t numElements, uint32_t maxShooters,
+                    VkImageView items, const std::vector<uint64_t>& weights);
+  ~FormFactorKernels();
+  FormFactorKernels(const FormFactorKernels&) = delete;
+  FormFactorKernels& operator=(const FormFactorKernels&) = delete;
+
+  // The largest batch whose dense rows and pairs fit the device's buffer limits.
+  static uint32_t maxShootersFor(const Context& ctx, uint32_t numElements);
+
+  // Records accumulation, then compaction, for the first `shooters` hemicubes of `items`.
+  // Timestamp marks: `mark` after accumulation, `mark + 1` after compaction.
+  void record(VkCommandBuffer cmd, uint32_t shooters, const Timestamps* ts = nullptr, uint32_t mark = 0);
+  // After the submission completes: the compact rows, sorted by element.
+  void readRows(uint32_t shooters, std::span<SparseRow> rows) const;
+
+  size_t deviceBytes() const { return rows_.size + counts_.size + pairs_.size + weights_.size; }
+
+ private:
+  const Context& ctx_;
+  uint32_t R_, numElements_, maxShooters_;
+  Buffer weights_, rows_, counts_, pairs_;
+  DescriptorSet accSet_, compactSet_;
+  VkPipelineLayout accLayout_ = VK_NULL_HANDLE, compactLayout_ = VK_NULL_HANDLE;
+  VkPipeline accPipeline_ = VK_NULL_HANDLE, compactPipeline_ = VK_NULL_HANDLE;
+};
+
+}  // namespace rad::vk

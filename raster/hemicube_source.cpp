@@ -1,0 +1,242 @@
+#include "hemicube_source.h"
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <cstring>
+
+#include "hemicube.h"
+#include "hemicube_frag.spv.h"
+#include "hemicube_vert.spv.h"
+#include "shaders/raster_layout.h"
+#include "vk_check.h"
+
+namespace rad {
+
+namespace {
+
+struct Vertex {
+  float x, y, z;
+  uint32_t element;
+};
+
+double now() {
+  return std::chrono::duration<double>(std::chrono::steady_clock::now().time_since_epoch()).count();
+}
+
+// splitmix64: a well-mixed angle from each request's seed, independent of batch boundaries.
+double angleFromSeed(uint64_t seed) {
+  uint64_t z = seed + 0x9E3779B97F4A7C15ull;
+  z = (z ^ (z >> 30)) * 0xBF58476D1CE4E5B9ull;
+  z = (z ^ (z >> 27)) * 0x94D049BB133111EBull;
+  z ^= z >> 31;
+  return double(z >> 11) * (1.0 / 9007199254740992.0) * 2.0 * M_PI;
+}
+
+}  // namespace
+
+static_assert(RASTER_NO_ELEMENT == kNoElement, "item-buffer sentinel differs between C++ and GLSL");
+
+uint32_t HemicubeSource::maxResolution(const vk::Context& ctx) {
+  return ctx.props.limits.maxImageDimension2D & ~1u;
+}
+
+HemicubeSource::HemicubeSource(const vk::Context& ctx, const Geometry& geometry, const HemicubeOptions& options)
+    : ctx_(ctx), geo_(geometry), opt_(options), R_(options.resolution) {
+  if (R_ < 2 || R_ % 2 || R_ > maxResolution(ctx))
+    throw InputError("hemicube resolution " + std::to_string(R_) + " is not an even number in [2, " +
+                     std::to_string(maxResolution(ctx)) + "] (the device's image limit)");
+  const uint32_t numElements = uint32_t(geo_.elements.size());
+  // Batch: as many hemicubes as the item-buffer budget, the layer limit and the row buffers allow.
+  uint64_t perShooter = uint64_t(R_) * R_ * 5 * 8;
+  uint32_t fit = uint32_t(std::max<uint64_t>(1, opt_.itemBudgetBytes / perShooter));
+  fit = std::min({fit, ctx.props.limits.maxImageArrayLayers / 5, vk::FormFactorKernels::maxShootersFor(ctx, numElements),
+                  opt_.batch ? opt_.batch : 32u});
+  batch_ = std::max(fit, 1u);
+  weights_ = fixedPointWeights(int(R_));
+
+  std::vector<Vertex> verts;
+  verts.reserve(geo_.triangleCount() * 3);
+  for (size_t t = 0; t < geo_.triangleCount(); ++t)
+    for (int k = 0; k < 3; ++k) {
+      const glm::dvec3& p = geo_.vertices[geo_.triangles[3 * t + k]];
+      verts.push_back({float(p.x), float(p.y), float(p.z), geo_.triangleElement[t]});
+    }
+  vertexCount_ = uint32_t(verts.size());
+  vertices_ = vk::uploadBuffer(ctx, verts.data(), verts.size() * sizeof(Vertex), VK_BUFFER_USAGE_VERTEX_BUFFER_BIT);
+  faces_ = vk::createBuffer(ctx, sizeof(gpu::FaceProjection) * 5 * batch_, VK_BUFFER_USAGE_STORAGE_BUFFER_BIT,
+                            vk::Memory::Upload);
+  const uint32_t layers = 5 * batch_;
+  items_img_ = vk::createImage(ctx, VK_FORMAT_R32_UINT, R_, R_, layers,
+                               VK_IMAGE_USAGE_COLOR_ATTACHMENT_BIT | VK_IMAGE_USAGE_STORAGE_BIT |
+                                   VK_IMAGE_USAGE_TRANSFER_SRC_BIT,
+                               VK_IMAGE_ASPECT_COLOR_BIT);
+  depth_ = vk::createImage(ctx, VK_FORMAT_D32_SFLOAT, R_, R_, layers, VK_IMAGE_USAGE_DEPTH_STENCIL_ATTACHMENT_BIT,
+                           VK_IMAGE_ASPECT_DEPTH_BIT);
+  if (opt_.cpuAccumulate || opt_.keepItems)
+    itemReadback_ = vk::createBuffer(ctx, vk::imageBytes(VK_FORMAT_R32_UINT, R_, R_, layers),
+                                     VK_BUFFER_USAGE_TRANSFER_DST_BIT, vk::Memory::Readback);
+
+  set_ = vk::createDescriptorSet(ctx, {VK_DESCRIPTOR_TYPE_STORAGE_BUFFER}, VK_SHADER_STAGE_VERTEX_BIT);
+  vk::writeBuffer(ctx, set_, 0, VK_DESCRIPTOR_TYPE_STORAGE_BUFFER, faces_);
+  layout_ = vk::createPipelineLayout(ctx, set_.layout, 0, 0);
+  vk::GraphicsPipelineDesc d;
+  d.vertCode = k_hemicube_vert;
+  d.vertBytes = sizeof(k_hemicube_vert);
+  d.fragCode = k_hemicube_frag;
+  d.fragBytes = sizeof(k_hemicube_frag);
+  d.attributes = {{0, 0, VK_FORMAT_R32G32B32_SFLOAT, 0}, {1, 0, VK_FORMAT_R32_UINT, 12}};
+  d.stride = sizeof(Vertex);
+  d.viewports = 2;
+  d.colorFormat = VK_FORMAT_R32_UINT;
+  pipeline_ = vk::createGraphicsPipeline(ctx, layout_, d);
+
+  submission_ = vk::createSubmission(ctx);
+  timestamps_ = vk::createTimestamps(ctx, 4);
+  kernels_ = std::make_unique<vk::FormFactorKernels>(ctx, R_, numElements, batch_, items_img_.view, weights_);
+
+  vk::begin(ctx, submission_);
+  vk::initLayout(submission_.cmd, items_img_, VK_IMAGE_ASPECT_COLOR_BIT, VK_IMAGE_LAYOUT_GENERAL);
+  vk::initLayout(submission_.cmd, depth_, VK_IMAGE_ASPECT_DEPTH_BIT, VK_IMAGE_LAYOUT_DEPTH_ATTACHMENT_OPTIMAL);
+  vk::submitAndWait(ctx, submission_);
+}
+
+HemicubeSource::~HemicubeSource() {
+  vkDeviceWaitIdle(ctx_.device);
+  kernels_.reset();
+  vk::destroy(ctx_, timestamps_);
+  vk::destroy(ctx_, submission_);
+  vkDestroyPipeline(ctx_.device, pipeline_, nullptr);
+  vkDestroyPipelineLayout(ctx_.device, layout_, nullptr);
+  vk::destroy(ctx_, set_);
+  vk::destroy(ctx_, items_img_);
+  vk::destroy(ctx_, depth_);
+  vk::destroy(ctx_, vertices_);
+  vk::destroy(ctx_, faces_);
+  vk::destroy(ctx_, itemReadback_);
+}
+
+size_t HemicubeSource::deviceBytes() const {
+  return vertices_.size + faces_.size + itemReadback_.size + 2 * vk::imageBytes(VK_FORMAT_R32_UINT, R_, R_, 5 * batch_) +
+         kernels_->deviceBytes();
+}
+
+HemicubeFrame HemicubeSource::frameFor(const ShooterRequest& r) const {
+  const Patch& p = geo_.patches[r.patch];
+  return makeFrame(p.centroid, p.normal, opt_.offset * geo_.diagonal, angleFromSeed(r.seed));
+}
+
+void HemicubeSource::computeRows(std::span<const ShooterRequest> shooters, std::span<SparseRow> rows) {
+  for (size_t first = 0; first < shooters.size(); first += batch_) {
+    size_t n = std::min<size_t>(batch_, shooters.size() - first);
+    renderBatch(shooters.subspan(first, n), rows.subspan(first, n));
+  }
+}
+
+void HemicubeSource::renderBatch(std::span<const ShooterRequest> shooters, std::span<SparseRow> rows) {
+  const uint32_t n = uint32_t(shooters.size());
+  auto* faces = static_cast<gpu::FaceProjection*>(faces_.mapped);
+  for (uint32_t s = 0; s < n; ++s) {
+    auto proj = faceProjections(frameFor(shooters[s]), opt_.nearPlane * geo_.diagonal);
+    for (int f = 0; f < 5; ++f)
+      faces[5 * s + f] = {proj[f].eyeNear, proj[f].x, proj[f].y, proj[f].w};
+  }
+
+  VkCommandBuffer cmd = submission_.cmd;
+  vk::begin(ctx_, submission_);
+  vk::reset(cmd, timestamps_);
+  // The previous batch's kernels and copies read these images; wait for them before clearing.
+  vk::barrier(cmd, VK_PIPELINE_STAGE_COMPUTE_SHADER_BIT | VK_PIPELINE_STAGE_TRANSFER_BIT |
+                       VK_PIPELINE_STAGE_LATE_FRAGMENT_TESTS_BIT | VK_PIPELINE_STAGE_COLOR_ATTACHMENT_OUTPUT_BIT,
+              VK_ACCESS_SHADER_WRITE_BIT | VK_ACCESS_DEPTH_STENCIL_ATTACHMENT_WRITE_BIT |
+                  VK_ACCESS_COLOR_ATTACHMENT_WRITE_BIT,
+              VK_PIPELINE_STAGE_EARLY_FRAGMENT_TESTS_BIT | VK_PIPELINE_STAGE_LATE_FRAGMENT_TESTS_BIT |
+                  VK_PIPELINE_STAGE_COLOR_ATTACHMENT_OUTPUT_BIT,
+              VK_ACCESS_DEPTH_STENCIL_ATTACHMENT_READ_BIT | VK_ACCESS_DEPTH_STENCIL_ATTACHMENT_WRITE_BIT |
+                  VK_ACCESS_COLOR_ATTACHMENT_WRITE_BIT);
+  vk::write(cmd, timestamps_, 0, VK_PIPELINE_STAGE_TOP_OF_PIPE_BIT);
+
+  VkRenderingAttachmentInfo color{VK_STRUCTURE_TYPE_RENDERING_ATTACHMENT_INFO};
+  color.imageView = items_img_.view;
+  color.imageLayout = VK_IMAGE_LAYOUT_GENERAL;
+  color.loadOp = VK_ATTACHMENT_LOAD_OP_CLEAR;
+  color.storeOp = VK_ATTACHMENT_STORE_OP_STORE;
+  color.clearValue.color.uint32[0] = kNoElement;
+  VkRenderingAttachmentInfo depth{VK_STRUCTURE_TYPE_RENDERING_ATTACHMENT_INFO};
+  depth.imageView = depth_.view;
+  depth.imageLayout = VK_IMAGE_LAYOUT_DEPTH_ATTACHMENT_OPTIMAL;
+  depth.loadOp = VK_ATTACHMENT_LOAD_OP_CLEAR;
+  depth.storeOp = VK_ATTACHMENT_STORE_OP_DONT_CARE;
+  depth.clearValue.depthStencil.depth = 0.0f;  // reverse-Z: 0 is infinitely far
+  VkRenderingInfo ri{VK_STRUCTURE_TYPE_RENDERING_INFO};
+  ri.renderArea = {{0, 0}, {R_, R_}};
+  ri.layerCount = 5 * n;
+  ri.colorAttachmentCount = 1;
+  ri.pColorAttachments = &color;
+  ri.pDepthAttachment = &depth;
+  vkCmdBeginRendering(cmd, &ri);
+  VkViewport vps[2] = {{0, 0, float(R_), float(R_), 0, 1}, {0, 0, float(R_), float(R_ / 2), 0, 1}};
+  VkRect2D sc[2] = {{{0, 0}, {R_, R_}}, {{0, 0}, {R_, R_ / 2}}};
+  vkCmdSetViewport(cmd, 0, 2, vps);
+  vkCmdSetScissor(cmd, 0, 2, sc);
+  vkCmdBindPipeline(cmd, VK_PIPELINE_BIND_POINT_GRAPHICS, pipeline_);
+  vkCmdBindDescriptorSets(cmd, VK_PIPELINE_BIND_POINT_GRAPHICS, layout_, 0, 1, &set_.set, 0, nullptr);
+  VkDeviceSize offset = 0;
+  vkCmdBindVertexBuffers(cmd, 0, 1, &vertices_.buffer, &offset);
+  vkCmdDraw(cmd, vertexCount_, 5 * n, 0, 0);
+  vkCmdEndRendering(cmd);
+  vk::write(cmd, timestamps_, 1, VK_PIPELINE_STAGE_COLOR_ATTACHMENT_OUTPUT_BIT);
+
+  const bool readItems = opt_.cpuAccumulate || opt_.keepItems;
+  if (!opt_.cpuAccumulate) kernels_->record(cmd, n, &timestamps_, 2);
+  if (readItems) {
+    vk::barrier(cmd, VK_PIPELINE_STAGE_COLOR_ATTACHMENT_OUTPUT_BIT, VK_ACCESS_COLOR_ATTACHMENT_WRITE_BIT,
+                VK_PIPELINE_STAGE_TRANSFER_BIT, VK_ACCESS_TRANSFER_READ_BIT);
+    vk::copyImageToBuffer(cmd, items_img_, 5 * n, itemReadback_);
+    if (opt_.cpuAccumulate) {
+      vk::write(cmd, timestamps_, 2, VK_PIPELINE_STAGE_TRANSFER_BIT);
+      vk::write(cmd, timestamps_, 3, VK_PIPELINE_STAGE_TRANSFER_BIT);
+    }
+  }
+  double t0 = now();
+  vk::submitAndWait(ctx_, submission_);
+  double t1 = now();
+  times_["device_wait"] += t1 - t0;
+  std::vector<double> iv = vk::intervals(ctx_, timestamps_);
+  times_["raster_gpu"] += iv[0];
+  if (opt_.cpuAccumulate) {
+    times_["readback_gpu"] += iv[1];
+  } else {
+    times_["accumulate_gpu"] += iv[1];
+    times_["compact_gpu"] += iv[2];
+  }
+
+  if (readItems) {
+    vk::invalidate(ctx_, itemReadback_);
+    const auto* src = static_cast<const uint32_t*>(itemReadback_.mapped);
+    if (opt_.keepItems) items_.assign(src, src + size_t(5) * n * R_ * R_);
+    if (opt_.cpuAccumulate) {
+      const size_t N = geo_.elements.size();
+      for (uint32_t s = 0; s < n; ++s) {
+        dense_.assign(N, 0);
+        accumulateItemBuffer(src + size_t(5) * s * R_ * R_, int(R_), weights_, dense_);
+        SparseRow& row = rows[s];
+        row.element.clear();
+        row.factor.clear();
+        for (size_t e = 0; e < N; ++e)
+          if (dense_[e]) {
+            row.element.push_back(uint32_t(e));
+            row.factor.push_back(float(double(dense_[e]) / kFixedPointOne));
+          }
+      }
+      times_["accumulate_cpu"] += now() - t1;
+    }
+  }
+  if (!opt_.cpuAccumulate) {
+    kernels_->readRows(n, rows);
+    times_["readback_cpu"] += now() - t1;
+  }
+  hemicubes_ += n;
+}
+
+}  // namespace rad

@@ -1,0 +1,32 @@
+// Layouts shared by raster/'s C++ and GLSL.
+#ifndef RAD_RASTER_LAYOUT_H
+#define RAD_RASTER_LAYOUT_H
+
+#ifdef __cplusplus
+#include <glm/vec4.hpp>
+namespace rad::gpu {
+using vec4 = glm::vec4;
+#endif
+
+#define RASTER_NO_ELEMENT 0xFFFFFFFFu
+
+// A projection applied to q = p - eye: clip = (q.x, q.y, near, q.w) with each a dot product.
+// Reverse-Z with an infinite far plane: depth = near / distance.
+struct FaceProjection {
+  vec4 eyeNear;  // xyz eye, w near plane
+  vec4 x;
+  vec4 y;
+  vec4 w;
+};
+
+struct ViewPush {
+  vec4 eye;  // xyz camera position, w near plane
+  vec4 x;    // right / tan(half fov x)
+  vec4 y;    // down / tan(half fov y)
+  vec4 w;    // forward
+};
+
+#ifdef __cplusplus
+}  // namespace rad::gpu
+#endif
+#endif

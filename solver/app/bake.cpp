@@ -1,0 +1,254 @@
+#include "bake.h"
+
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <map>
+#include <sstream>
+#include <unistd.h>
+
+#include <glm/geometric.hpp>
+
+#include "camera_view.h"
+#include "context.h"
+#include "error.h"
+#include "geometry.h"
+#include "hemicube_source.h"
+#include "output.h"
+#include "progressive.h"
+#include "vk_check.h"
+
+#ifndef RADIOSITY_GIT_REVISION
+#define RADIOSITY_GIT_REVISION "unknown"
+#endif
+
+namespace rad {
+
+namespace {
+
+double now() {
+  return std::chrono::duration<double>(std::chrono::steady_clock::now().time_since_epoch()).count();
+}
+
+// Live convergence on stderr: redrawn in place on a terminal, one line a second otherwise.
+class ProgressPrinter {
+ public:
+  explicit ProgressPrinter(bool enabled) : enabled_(enabled), tty_(isatty(fileno(stderr))) {}
+  void operator()(const Progress& p) {
+    if (!enabled_) return;
+    double t = now();
+    double every = tty_ ? 0.1 : 1.0;
+    if (!p.final && t - last_ < every) return;
+    last_ = t;
+    double rate = p.seconds > 0 ? double(p.rowsComputed) / p.seconds : 0.0;
+    std::fprintf(stderr, "%sshot %lld  unshot %.3e  hemicubes %llu (%.0f/s)  %.1f s%s", tty_ ? "\r\033[K" : "",
+                 (long long)p.shots, p.unshotFraction, (unsigned long long)p.rowsComputed, rate, p.seconds,
+                 tty_ && !p.final ? "" : "\n");
+    std::fflush(stderr);
+  }
+
+ private:
+  bool enabled_, tty_;
+  double last_ = -1e30;
+};
+
+std::vector<SurfaceSummary> summarize(const Scene& scene, const Geometry& g, const std::vector<glm::dvec3>& B) {
+  std::vector<SurfaceSummary> out;
+  std::map<std::string, size_t> index;
+  for (const Surface& s : scene.surfaces)
+    if (index.try_emplace(s.name, out.size()).second) out.push_back({s.name});
+  for (size_t i = 0; i < g.elements.size(); ++i) {
+    const Element& e = g.elements[i];
+    SurfaceSummary& s = out[index[scene.surfaces[e.surface].name]];
+    s.area += e.area;
+    for (int c = 0; c < 3; ++c) s.B[c] += e.area * B[i][c];
+    ++s.elements;
+  }
+  for (auto& s : out)
+    if (s.area > 0)
+      for (double& b : s.B) b /= s.area;
+  return out;
+}
+
+std::string fmt(double v) {
+  char buf[32];
+  std::snprintf(buf, sizeof buf, "%.9g", v);
+  return buf;
+}
+
+std::string surfacesCsv(const std::vector<SurfaceSummary>& rows) {
+  std::ostringstream s;
+  s << "surface,area,B_r,B_g,B_b,elements\n";
+  for (const auto& r : rows) {
+    // Quote names that need it (RFC 4180).
+    std::string name = r.name;
+    if (name.find_first_of(",\"\n") != std::string::npos) {
+      std::string q = "\"";
+      for (char ch : name) q += ch == '"' ? std::string("\"\"") : std::string(1, ch);
+      name = q + "\"";
+    }
+    s << name << ',' << fmt(r.area) << ',' << fmt(r.B[0]) << ',' << fmt(r.B[1]) << ',' << fmt(r.B[2]) << ','
+      << r.elements << '\n';
+  }
+  return s.str();
+}
+
+std::string convergenceCsv(const std::vector<Progress>& history) {
+  std::ostringstream s;
+  s << "shot,seconds,unshot_fraction\n";
+  for (const auto& p : history) s << p.shots << ',' << fmt(p.seconds) << ',' << fmt(p.unshotFraction) << '\n';
+  return s.str();
+}
+
+}  // namespace
+
+BakeResult runBake(const BakeOptions& o) {
+  BakeResult result;
+  nlohmann::json timings;
+  const double tStart = now();
+  double t = tStart;
+  auto lap = [&](const char* stage) {
+    double n = now();
+    timings[stage] = n - t;
+    t = n;
+  };
+
+  Scene scene = loadScene(o.scenePath, o.overrides);
+  double emitted = 0.0;
+  for (const Surface& s : scene.surfaces) emitted += glm::length(scene.materials[s.material].emission);
+  if (!(emitted > 0.0))
+    throw InputError(locate(scene.file, "/surfaces",
+                            "no surface has a material with emission > 0: there is no light to bake"));
+  result.outDir = o.outDir.empty() ? (std::filesystem::path("out") / std::filesystem::path(o.scenePath).stem()).string()
+                                   : o.outDir;
+  if (o.writeOutputs) {
+    try {
+      ensureWritableDirectory(result.outDir);
+    } catch (const RuntimeError& e) {
+      throw InputError(std::string("--out: ") + e.what());
+    }
+  }
+  lap("load_s");
+
+  Geometry geo = buildGeometry(scene);
+  for (const std::string& w : geo.warnings) std::fprintf(stderr, "warning: %s: %s\n", scene.file.c_str(), w.c_str());
+  lap("mesh_s");
+
+  std::unique_ptr<vk::Context> ctx = vk::createContext(o.device);
+  if (o.progress) std::fprintf(stderr, "device: %s\n", ctx->description().c_str());
+  const uint32_t R = uint32_t(scene.solver.hemicube_resolution);
+  if (R > HemicubeSource::maxResolution(*ctx))
+    throw InputError(locate(scene.file, "/solver/hemicube_resolution",
+                            "expected at most " + std::to_string(HemicubeSource::maxResolution(*ctx)) +
+                                " (the device's image limit), got " + std::to_string(R)));
+  lap("device_s");
+
+  HemicubeOptions ho;
+  ho.resolution = R;
+  ho.batch = uint32_t(scene.solver.batch);
+  ho.cpuAccumulate = o.cpuAccumulate;
+  HemicubeSource source(*ctx, geo, ho);
+  lap("source_setup_s");
+  if (o.progress)
+    std::fprintf(stderr, "scene: %zu surfaces, %zu patches, %zu elements, %zu triangles; hemicube %u, batch %zu\n",
+                 scene.surfaces.size(), geo.patches.size(), geo.elements.size(), geo.triangleCount(), R,
+                 source.preferredBatch());
+
+  ProgressPrinter printer(o.progress);
+  SolveOptions so;
+  so.tolerance = scene.solver.tolerance;
+  so.maxShots = scene.solver.max_shots;
+  so.budgetBytes = size_t(scene.solver.matrix_budget_mb * 1024.0 * 1024.0);
+  so.seed = scene.solver.seed;
+  so.onShot = [&](const Progress& p) { printer(p); };
+  so.stop = o.stopSignal;
+  ProgressiveSolver solver(scene, geo, source, so);
+  Solution sol = solver.solve();
+  lap("solve_s");
+  result.converged = sol.reason == StopReason::Converged;
+  result.interrupted = sol.reason == StopReason::Interrupted;
+
+  // Images show radiance L = B / pi, per vertex, optionally with the ambient estimate of the
+  // light not yet shot.
+  std::vector<glm::dvec3> shown = sol.B;
+  if (o.ambient) {
+    glm::dvec3 amb = solver.ambient();
+    for (size_t i = 0; i < shown.size(); ++i) shown[i] += scene.materials[geo.elements[i].material].reflectance * amb;
+  }
+  std::vector<glm::dvec3> vertexL = vertexAverage(geo, shown);
+  for (auto& v : vertexL) v /= M_PI;
+  ImageRGB image;
+  if (scene.camera && o.writeOutputs) image = renderCameraView(*ctx, geo, vertexL, *scene.camera);
+  lap("render_view_s");
+
+  nlohmann::json& run = result.run;
+  run["radiosity_version"] = "0.1.0";
+  run["git_revision"] = RADIOSITY_GIT_REVISION;
+  run["scene"] = o.scenePath;
+  run["settings"] = settingsJson(scene);
+  run["settings"]["accumulation"] = o.cpuAccumulate ? "cpu" : "device";
+  run["settings"]["ambient_in_images"] = o.ambient;
+  run["device"] = {{"name", ctx->deviceName},
+                   {"type", vk::typeName(ctx->props.deviceType)},
+                   {"driver", ctx->driverName},
+                   {"driver_info", ctx->driverInfo},
+                   {"index", ctx->deviceIndex}};
+  run["counts"] = {{"surfaces", scene.surfaces.size()},
+                   {"patches", geo.patches.size()},
+                   {"elements", geo.elements.size()},
+                   {"triangles", geo.triangleCount()},
+                   {"batch", source.preferredBatch()}};
+  run["result"] = {{"converged", result.converged},
+                   {"stop_reason", toString(sol.reason)},
+                   {"shots", sol.shots},
+                   {"hemicubes", sol.rowsComputed},
+                   {"unshot_fraction", sol.unshotFraction},
+                   {"emitted_power", sol.emittedPower},
+                   {"matrix_bytes", sol.matrixBytes},
+                   {"matrix_peak_bytes", sol.matrixPeakBytes},
+                   {"row_evictions", sol.rowEvictions},
+                   {"device_bytes", source.deviceBytes()}};
+  timings["rows_s"] = sol.rowSeconds;
+  timings["shooting_s"] = sol.shootSeconds;
+  for (const auto& [stage, seconds] : source.stageTimes()) timings["stages"][stage + "_s"] = seconds;
+  double solveWall = timings["solve_s"].get<double>();
+  run["result"]["hemicubes_per_second"] = solveWall > 0 ? double(sol.rowsComputed) / solveWall : 0.0;
+  run["timings"] = timings;
+
+  if (o.writeOutputs) {
+    namespace fs = std::filesystem;
+    auto path = [&](const char* name) { return (fs::path(result.outDir) / name).string(); };
+    // Everything is written to temporary files first and renamed only when all are complete.
+    std::vector<std::unique_ptr<AtomicFile>> files;
+    auto text = [&](const char* name, const std::string& body) {
+      files.push_back(std::make_unique<AtomicFile>(path(name)));
+      std::ofstream f(files.back()->tmpPath(), std::ios::binary);
+      f << body;
+      f.close();
+      if (!f) throw RuntimeError(path(name) + ": cannot write");
+    };
+    if (scene.camera) {
+      files.push_back(std::make_unique<AtomicFile>(path("radiance.exr")));
+      writeExr(*files.back(), image);
+      files.push_back(std::make_unique<AtomicFile>(path("preview.png")));
+      writePng(*files.back(), image.width, image.height, toneMapSrgb8(image));
+    }
+    text("surfaces.csv", surfacesCsv(summarize(scene, geo, sol.B)));
+    text("convergence.csv", convergenceCsv(sol.history));
+    timings["write_s"] = now() - t;
+    timings["total_s"] = now() - tStart;
+    run["timings"] = timings;
+    text("run.json", run.dump(2) + "\n");
+    for (auto& f : files) {
+      f->commit();
+      result.files.push_back(f->path());
+    }
+  }
+  timings["total_s"] = now() - tStart;
+  run["timings"] = timings;
+  return result;
+}
+
+}  // namespace rad

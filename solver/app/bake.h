@@ -1,0 +1,47 @@
+// A whole bake: scene file -> geometry -> device -> progressive solve -> output files.
+// Shared by the `radiosity bake` command and bench/.
+#pragma once
+#include <atomic>
+#include <cstdint>
+#include <string>
+#include <vector>
+
+#include <nlohmann/json.hpp>
+
+#include "scene.h"
+
+namespace rad {
+
+struct BakeOptions {
+  std::string scenePath;
+  std::vector<Override> overrides;  // from flags ("solver.hemicube_resolution" = 256, ...)
+  std::string device = "auto";
+  std::string outDir;       // empty: out/<scene file stem>
+  bool progress = true;     // live convergence on stderr
+  bool ambient = false;     // add the ambient term to the images
+  bool cpuAccumulate = false;  // accumulate item buffers on the CPU instead of the device
+  bool writeOutputs = true;
+  const std::atomic<int>* stopSignal = nullptr;  // non-zero: stop after the shot in flight
+};
+
+struct BakeResult {
+  nlohmann::json run;  // what run.json holds
+  bool converged = false;
+  bool interrupted = false;
+  std::string outDir;
+  std::vector<std::string> files;  // written, final paths
+};
+
+// Throws InputError (exit 2) or RuntimeError (exit 1). Outputs are written atomically: on a
+// failure before the end, earlier results in the directory are left as they were.
+BakeResult runBake(const BakeOptions& options);
+
+// Per surface name, in order of first appearance: total area, area-weighted mean B, elements.
+struct SurfaceSummary {
+  std::string name;
+  double area = 0.0;
+  double B[3] = {0, 0, 0};
+  uint64_t elements = 0;
+};
+
+}  // namespace rad

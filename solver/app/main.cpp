@@ -1,0 +1,179 @@
+// The radiosity command: subcommands wire the floors together.
+#include <csignal>
+#include <cstdio>
+#include <cstring>
+#include <string>
+#include <vector>
+
+#include <nlohmann/json.hpp>
+
+#include "bake.h"
+#include "error.h"
+#include "vk_check.h"
+
+namespace {
+
+std::atomic<int> g_stop{0};
+
+void onSignal(int sig) {
+  g_stop.store(sig);
+  std::signal(sig, SIG_DFL);  // a second signal ends the process at once
+}
+
+const char* kUsage = R"(radiosity: bakes diffuse global illumination (radiosity) with Vulkan hemicubes
+
+usage:
+  radiosity bake SCENE.json [flags]   progressive-refinement bake of a scene
+  radiosity --help                    this text
+  radiosity --version                 the version
+  radiosity COMMAND --help            a command's flags
+
+Exit codes: 0 ok; 1 runtime failure (device, I/O, interrupted); 2 bad input or usage.
+)";
+
+const char* kBakeUsage = R"(usage: radiosity bake SCENE.json [flags]
+
+Bakes SCENE.json (format: docs/scene-format.md) and writes, each atomically, into the output
+directory: radiance.exr (camera view, linear radiance B/pi, float RGB), preview.png (tone-mapped
+sRGB), surfaces.csv (per surface name: area, mean radiosity B, element count), convergence.csv
+(per shot: seconds, unshot fraction) and run.json (settings, device, counts, timings).
+The images need a "camera" in the scene. Progress goes to stderr.
+
+flags:
+  --device auto|cpu|gpu|N  Vulkan device: auto prefers a discrete GPU, then an integrated one,
+                           then the CPU driver (lavapipe); cpu and gpu insist; N picks by index
+                           (default auto)
+  --out DIR                output directory (default out/<scene file stem>)
+  --hemicube R             hemicube resolution, solver.hemicube_resolution (even)
+  --patch-size X           shooter patch edge, solver.patch_size (scene units)
+  --element-size X         receiver element edge, solver.element_size (scene units)
+  --tolerance T            stop when unshot / emitted power < T, solver.tolerance
+  --max-shots N            stop after N shots, solver.max_shots
+  --seed S                 seed of the random hemicube rotations, solver.seed
+  --batch B                shooters per device submission, solver.batch (0 = automatic)
+  --matrix-budget-mb MB    memory for cached form-factor rows, solver.matrix_budget_mb
+  --set KEY=JSON           set any scene key by dotted path, e.g. --set camera.width=256
+  --accumulate device|cpu  sum delta form factors in a compute shader (device, default) or
+                           read the item buffers back and sum them on the CPU
+  --ambient                add the ambient term (Cohen et al. 1988) to the images
+  --quiet                  no progress output
+  --help                   this text
+)";
+
+struct UsageError : std::runtime_error {
+  using std::runtime_error::runtime_error;
+};
+
+nlohmann::json parseValue(const std::string& flag, const std::string& text) {
+  try {
+    return nlohmann::json::parse(text);
+  } catch (const nlohmann::json::parse_error&) {
+    // Bare words are strings ("--set solver.form_factors=hemicube").
+    if (!text.empty() && text.find_first_of("[]{}\",") == std::string::npos &&
+        !(std::isdigit((unsigned char)text[0]) || text[0] == '-' || text[0] == '.'))
+      return text;
+    throw UsageError(flag + ": expected a JSON value (a number, string, true/false), got '" + text + "'");
+  }
+}
+
+int bake(const std::vector<std::string>& args) {
+  rad::BakeOptions o;
+  auto value = [&](size_t& i) -> const std::string& {
+    if (i + 1 >= args.size()) throw UsageError(args[i] + ": expected a value");
+    return args[++i];
+  };
+  const std::pair<const char*, const char*> keyed[] = {
+      {"--hemicube", "solver.hemicube_resolution"}, {"--patch-size", "solver.patch_size"},
+      {"--element-size", "solver.element_size"},   {"--tolerance", "solver.tolerance"},
+      {"--max-shots", "solver.max_shots"},         {"--seed", "solver.seed"},
+      {"--batch", "solver.batch"},                 {"--matrix-budget-mb", "solver.matrix_budget_mb"}};
+  for (size_t i = 0; i < args.size(); ++i) {
+    const std::string& a = args[i];
+    bool matched = false;
+    for (auto [flag, key] : keyed)
+      if (a == flag) {
+        o.overrides.emplace_back(key, parseValue(a, value(i)));
+        matched = true;
+      }
+    if (matched) continue;
+    if (a == "--help" || a == "-h") {
+      std::fputs(kBakeUsage, stdout);
+      return 0;
+    } else if (a == "--device") {
+      o.device = value(i);
+    } else if (a == "--out") {
+      o.outDir = value(i);
+    } else if (a == "--set") {
+      const std::string& kv = value(i);
+      size_t eq = kv.find('=');
+      if (eq == std::string::npos || eq == 0) throw UsageError("--set: expected KEY=JSON, got '" + kv + "'");
+      o.overrides.emplace_back(kv.substr(0, eq), parseValue("--set " + kv.substr(0, eq), kv.substr(eq + 1)));
+    } else if (a == "--accumulate") {
+      const std::string& v = value(i);
+      if (v != "device" && v != "cpu") throw UsageError("--accumulate: expected device or cpu, got '" + v + "'");
+      o.cpuAccumulate = v == "cpu";
+    } else if (a == "--ambient") {
+      o.ambient = true;
+    } else if (a == "--quiet" || a == "-q") {
+      o.progress = false;
+    } else if (!a.empty() && a[0] == '-') {
+      throw UsageError("bake: unknown flag '" + a + "' (see radiosity bake --help)");
+    } else if (o.scenePath.empty()) {
+      o.scenePath = a;
+    } else {
+      throw UsageError("bake: one scene file expected, got a second: '" + a + "'");
+    }
+  }
+  if (o.scenePath.empty()) throw UsageError("bake: expected a scene file (see radiosity bake --help)");
+  o.stopSignal = &g_stop;
+  std::signal(SIGINT, onSignal);
+  std::signal(SIGTERM, onSignal);
+  rad::BakeResult r = rad::runBake(o);
+  const auto& res = r.run["result"];
+  std::printf("%s after %lld shots, %llu hemicubes, %.2f s (unshot fraction %.3g)\n",
+              r.interrupted ? "interrupted" : r.converged ? "converged" : "stopped at max_shots",
+              (long long)res["shots"].get<int64_t>(), (unsigned long long)res["hemicubes"].get<uint64_t>(),
+              r.run["timings"]["total_s"].get<double>(), res["unshot_fraction"].get<double>());
+  std::printf("results in %s/\n", r.outDir.c_str());
+  for (const std::string& f : r.files) std::printf("  %s\n", f.c_str());
+  if (r.interrupted) {
+    std::fprintf(stderr, "radiosity: interrupted by signal %d; outputs hold the state reached (not converged)\n",
+                 g_stop.load());
+    return 1;
+  }
+  return 0;
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  std::vector<std::string> args(argv + 1, argv + argc);
+  try {
+    if (args.empty()) {
+      std::fputs(kUsage, stderr);
+      return 2;
+    }
+    if (args[0] == "--help" || args[0] == "-h" || args[0] == "help") {
+      std::fputs(kUsage, stdout);
+      return 0;
+    }
+    if (args[0] == "--version") {
+      std::puts("radiosity 0.1.0");
+      return 0;
+    }
+    if (args[0] == "bake") return bake({args.begin() + 1, args.end()});
+    throw UsageError("unknown command '" + args[0] + "' (see radiosity --help)");
+  } catch (const UsageError& e) {
+    std::fprintf(stderr, "radiosity: %s\n", e.what());
+    return 2;
+  } catch (const rad::InputError& e) {
+    std::fprintf(stderr, "radiosity: %s\n", e.what());
+    return 2;
+  } catch (const rad::vk::DeviceError& e) {
+    std::fprintf(stderr, "radiosity: device failure: %s\nEarlier outputs were left as they were.\n", e.what());
+    return 1;
+  } catch (const std::exception& e) {
+    std::fprintf(stderr, "radiosity: %s\n", e.what());
+    return 1;
+  }
+}

@@ -1,0 +1,47 @@
+// The interface a form-factor source implements (the hemicube rasterizer in raster/, the
+// Embree ray caster in solver/): rows of form factors from a batch of shooter patches.
+#pragma once
+#include <cstdint>
+#include <map>
+#include <span>
+#include <string>
+#include <vector>
+
+namespace rad {
+
+// F(patch -> element) for the elements that receive anything, sorted by element id.
+struct SparseRow {
+  std::vector<uint32_t> element;
+  std::vector<float> factor;
+
+  size_t bytes() const { return element.capacity() * sizeof(uint32_t) + factor.capacity() * sizeof(float); }
+  double sum() const {
+    double s = 0.0;
+    for (float f : factor) s += f;
+    return s;
+  }
+};
+
+struct ShooterRequest {
+  uint32_t patch = 0;
+  uint64_t seed = 0;  // drives the random parts (hemicube rotation, sample jitter)
+};
+
+// Seconds spent per stage, summed over all calls, e.g. "raster_gpu", "accumulate_gpu",
+// "readback", "submit_wait". Device stages come from timestamp queries.
+using StageTimes = std::map<std::string, double>;
+
+class FormFactorSource {
+ public:
+  virtual ~FormFactorSource() = default;
+  virtual std::string name() const = 0;
+  // How many shooters one call should ideally get.
+  virtual size_t preferredBatch() const = 0;
+  // rows.size() == shooters.size(); rows[i] is overwritten.
+  virtual void computeRows(std::span<const ShooterRequest> shooters, std::span<SparseRow> rows) = 0;
+  virtual StageTimes stageTimes() const { return {}; }
+  // Hemicubes (or ray-cast rows) computed so far.
+  virtual uint64_t rowsComputed() const = 0;
+};
+
+}  // namespace rad

@@ -1,0 +1,68 @@
+// Meshing: each surface is cut into patches (the shooters) and each patch into elements (the
+// receivers). Elements of a surface share the vertices of one grid, so per-vertex radiosity
+// interpolates without T-vertex cracks inside a surface; surfaces never share vertices, so
+// walls do not bleed into each other at corners.
+#pragma once
+#include <cstdint>
+#include <string>
+#include <vector>
+
+#include <glm/vec3.hpp>
+
+#include "scene.h"
+
+namespace rad {
+
+struct Element {
+  uint32_t surface = 0;
+  uint32_t patch = 0;
+  uint32_t material = 0;
+  double area = 0.0;
+  glm::dvec3 centroid{0.0};
+  glm::dvec3 normal{0.0};
+  uint32_t vertex[4] = {0, 0, 0, 0};  // indices into Geometry::vertices, counter-clockwise
+  uint32_t vertexCount = 0;           // 3 or 4
+};
+
+struct Patch {
+  uint32_t surface = 0;
+  uint32_t firstElement = 0;  // a patch's elements are contiguous
+  uint32_t elementCount = 0;
+  double area = 0.0;
+  glm::dvec3 centroid{0.0};
+  glm::dvec3 normal{0.0};
+  glm::dvec3 corner[4];  // counter-clockwise
+  uint32_t cornerCount = 0;
+};
+
+struct Geometry {
+  std::vector<Patch> patches;
+  std::vector<Element> elements;
+  std::vector<glm::dvec3> vertices;     // grid vertices, shared within a surface
+  std::vector<uint32_t> vertexSurface;  // the surface each vertex belongs to
+  // Triangles for rasterization and ray casting: three vertex indices each, and the element
+  // each belongs to (an element is one or two triangles).
+  std::vector<uint32_t> triangles;
+  std::vector<uint32_t> triangleElement;
+  glm::dvec3 boundsMin{0.0}, boundsMax{0.0};
+  double diagonal = 0.0;  // length of the bounding box diagonal: the scene's size
+  double totalArea = 0.0;
+  std::vector<std::string> warnings;
+
+  size_t triangleCount() const { return triangleElement.size(); }
+};
+
+// Patch and element sizes come from scene.solver. Throws InputError when the element count
+// would exceed maxElements (the message says how many it would have been), before allocating.
+Geometry buildGeometry(const Scene& scene, uint64_t maxElements = 50'000'000);
+
+// How many patches and elements buildGeometry would make, without making them.
+struct MeshCounts {
+  uint64_t patches = 0, elements = 0;
+};
+MeshCounts countMesh(const Scene& scene);
+
+// Area-weighted average of the per-element values around each vertex (same surface only).
+std::vector<glm::dvec3> vertexAverage(const Geometry& g, const std::vector<glm::dvec3>& perElement);
+
+}  // namespace rad

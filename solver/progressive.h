@@ -1,0 +1,122 @@
+// Progressive refinement radiosity (Cohen, Chen, Wallace & Greenberg 1988): shoot the patch
+// with the most unshot power, over and over, until the unshot power is small. Rows come from a
+// FormFactorSource in batches and are kept in a RowCache, so a patch that shoots again reuses
+// its row instead of rendering again.
+#pragma once
+#include <atomic>
+#include <cstdint>
+#include <functional>
+#include <list>
+#include <optional>
+#include <unordered_map>
+#include <vector>
+
+#include <glm/vec3.hpp>
+
+#include "form_factors.h"
+#include "geometry.h"
+#include "scene.h"
+
+namespace rad {
+
+// Sparse rows under a byte budget, least recently used evicted first.
+class RowCache {
+ public:
+  explicit RowCache(size_t budgetBytes) : budget_(budgetBytes) {}
+  const SparseRow* find(uint32_t patch);  // marks it used
+  bool contains(uint32_t patch) const { return map_.count(patch) != 0; }
+  // Stores the row unless it alone exceeds the budget; evicts others to make room.
+  void insert(uint32_t patch, SparseRow row);
+  size_t bytes() const { return bytes_; }
+  size_t peakBytes() const { return peak_; }
+  size_t size() const { return map_.size(); }
+  uint64_t evictions() const { return evictions_; }
+
+ private:
+  struct Entry {
+    SparseRow row;
+    std::list<uint32_t>::iterator lru;
+  };
+  size_t budget_;
+  size_t bytes_ = 0, peak_ = 0;
+  uint64_t evictions_ = 0;
+  std::list<uint32_t> lru_;  // front = most recent
+  std::unordered_map<uint32_t, Entry> map_;
+};
+
+struct Progress {
+  int64_t shots = 0;
+  uint64_t rowsComputed = 0;   // hemicubes rendered (or ray-cast rows)
+  double unshotFraction = 1.0; // unshot power / emitted power
+  double seconds = 0.0;        // since the solve began
+  bool final = false;          // the last report of the solve
+};
+
+struct SolveOptions {
+  double tolerance = 1e-3;
+  int64_t maxShots = 200000;
+  size_t budgetBytes = size_t(512) << 20;
+  uint64_t seed = 1;
+  size_t batch = 0;  // 0: the source's preferred batch
+  std::function<void(const Progress&)> onShot;  // called after every shot and at the end
+  const std::atomic<int>* stop = nullptr;       // non-zero (set by a signal handler): stop early
+};
+
+enum class StopReason { Converged, MaxShots, Interrupted, NoEnergy };
+const char* toString(StopReason r);
+
+struct Solution {
+  std::vector<glm::dvec3> B;       // radiosity per element
+  std::vector<glm::dvec3> unshot;  // unshot radiosity per element
+  int64_t shots = 0;
+  uint64_t rowsComputed = 0;
+  double unshotFraction = 0.0;
+  double emittedPower = 0.0;  // sum over elements and channels of E * A
+  StopReason reason = StopReason::Converged;
+  double shootSeconds = 0.0;  // CPU time in the shooting updates
+  double rowSeconds = 0.0;    // wall time waiting for rows from the source
+  size_t matrixBytes = 0, matrixPeakBytes = 0;
+  uint64_t rowEvictions = 0;
+  std::vector<Progress> history;  // one entry per shot
+};
+
+class ProgressiveSolver {
+ public:
+  ProgressiveSolver(const Scene& scene, const Geometry& geometry, FormFactorSource& source,
+                    SolveOptions options);
+  // Runs until converged, max shots, or stop.
+  Solution solve();
+
+  // Stepwise use (tests check invariants after every shot).
+  void begin();
+  bool step();  // one shot; false when finished
+  const std::vector<glm::dvec3>& radiosity() const { return B_; }
+  const std::vector<glm::dvec3>& unshot() const { return unshot_; }
+  double unshotFraction() const;
+  // Ambient term (Cohen et al. 1988): an estimate of the light not yet shot, spread uniformly,
+  // for showing intermediate solutions: B_shown = B + rho * ambient.
+  glm::dvec3 ambient() const;
+  Solution finish(StopReason reason);
+
+ private:
+  uint32_t pickShooter() const;
+  const SparseRow& rowFor(uint32_t patch, SparseRow& scratch);
+  void shoot(uint32_t patch, const SparseRow& row);
+
+  const Scene& scene_;
+  const Geometry& geo_;
+  FormFactorSource& source_;
+  SolveOptions opt_;
+  RowCache cache_;
+  std::vector<glm::dvec3> B_, unshot_, rho_;
+  std::vector<double> patchUnshotPower_;  // sum over channels of unshot B * A, per patch
+  double emitted_ = 0.0;
+  double meanReflectance_ = 0.0;  // area-weighted, averaged over channels
+  int64_t shots_ = 0;
+  uint64_t rowRequests_ = 0;
+  double shootSeconds_ = 0.0, rowSeconds_ = 0.0;
+  double t0_ = 0.0;
+  std::vector<Progress> history_;
+};
+
+}  // namespace rad

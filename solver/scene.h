@@ -1,0 +1,72 @@
+// The scene model: what a scene JSON file says, validated, with every default filled in.
+// The format is documented in docs/scene-format.md.
+#pragma once
+#include <cstdint>
+#include <optional>
+#include <string>
+#include <utility>
+#include <vector>
+
+#include <glm/vec3.hpp>
+#include <nlohmann/json_fwd.hpp>
+
+namespace rad {
+
+struct Material {
+  std::string name;
+  glm::dvec3 reflectance{0.0};  // diffuse albedo per channel, in [0, 1)
+  glm::dvec3 emission{0.0};     // radiant exitance, W/m^2 (pi times emitted radiance)
+};
+
+struct Surface {
+  std::string name;
+  uint32_t material = 0;            // index into Scene::materials
+  std::vector<glm::dvec3> polygon;  // convex, counter-clockwise seen from the front
+  std::string jsonPath;             // e.g. "/surfaces/3", for messages about this surface
+};
+
+struct Camera {
+  glm::dvec3 position{0.0};
+  glm::dvec3 look_at{0.0, 0.0, 1.0};
+  glm::dvec3 up{0.0, 1.0, 0.0};
+  double fov_y_deg = 45.0;
+  int width = 512;
+  int height = 512;
+};
+
+struct SolverSettings {
+  std::string form_factors = "hemicube";  // "hemicube" (more methods arrive with Embree)
+  int hemicube_resolution = 128;          // R: the top face is R x R, sides R x R/2; even
+  double patch_size = 0.0;    // shooter edge length; 0 in JSON is not allowed, the default
+  double element_size = 0.0;  // is derived from the scene size (see resolveDefaults)
+  double tolerance = 1e-3;    // stop when unshot power / emitted power < tolerance
+  int64_t max_shots = 200000;
+  double matrix_budget_mb = 512.0;  // memory for cached sparse form-factor rows
+  uint64_t seed = 1;                // random hemicube rotations; same seed, same result
+  int batch = 0;                    // shooters per device submission; 0 = chosen by the device
+};
+
+struct Scene {
+  std::string file;  // as given by the user, for messages
+  std::vector<Material> materials;
+  std::vector<Surface> surfaces;
+  std::optional<Camera> camera;
+  SolverSettings solver;
+  bool patchSizeGiven = false;    // false: patch_size was derived from the scene's size
+  bool elementSizeGiven = false;  // false: element_size was derived from patch_size
+};
+
+// One override of a scene key by dotted path ("solver.hemicube_resolution"), applied to the
+// JSON document before validation, so flags and experiment sweeps are checked like the file.
+using Override = std::pair<std::string, nlohmann::json>;
+
+// Reads, parses and validates a scene file. Throws InputError naming the file, the JSON path
+// and what was expected; unknown keys are errors.
+Scene loadScene(const std::string& path, const std::vector<Override>& overrides = {});
+Scene parseScene(const std::string& text, const std::string& file,
+                 const std::vector<Override>& overrides = {});
+
+// The settings after defaults, as written to run.json.
+nlohmann::json settingsJson(const Scene& scene);
+
+}  // namespace rad

@@ -1,0 +1,128 @@
+// The radiosity command end to end: the Cornell box on the default device, its output files,
+// and the exit codes for bad input.
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <cstdlib>
+#include <filesystem>
+#include <fstream>
+#include <sstream>
+#include <sys/wait.h>
+
+#include <nlohmann/json.hpp>
+
+#include "output.h"
+
+namespace fs = std::filesystem;
+
+namespace {
+
+std::string scenes() { return RADIOSITY_SCENES_DIR; }
+
+int run(const std::string& args, std::string* err = nullptr) {
+  fs::path log = fs::temp_directory_path() / ("radiosity_test_" + std::to_string(::getpid()) + ".log");
+  std::string cmd = std::string(RADIOSITY_BINARY) + " " + args + " >" + log.string() + " 2>&1";
+  int status = std::system(cmd.c_str());
+  std::ifstream f(log);
+  std::stringstream s;
+  s << f.rdbuf();
+  if (err) *err = s.str();
+  fs::remove(log);
+  return WIFEXITED(status) ? WEXITSTATUS(status) : -1;
+}
+
+std::vector<std::vector<std::string>> readCsv(const fs::path& p) {
+  std::ifstream f(p);
+  std::vector<std::vector<std::string>> rows;
+  std::string line;
+  while (std::getline(f, line)) {
+    std::vector<std::string> cells;
+    std::stringstream s(line);
+    std::string cell;
+    while (std::getline(s, cell, ',')) cells.push_back(cell);
+    rows.push_back(cells);
+  }
+  return rows;
+}
+
+fs::path tempDir(const std::string& name) {
+  fs::path d = fs::temp_directory_path() / ("radiosity_" + name + "_" + std::to_string(::getpid()));
+  fs::remove_all(d);
+  return d;
+}
+
+}  // namespace
+
+TEST(Bake, CornellBoxConvergesAndWritesEveryOutput) {
+  fs::path out = tempDir("cornell");
+  std::string log;
+  ASSERT_EQ(run("bake " + scenes() + "/cornell_box.json --quiet --out " + out.string(), &log), 0) << log;
+  for (const char* f : {"radiance.exr", "preview.png", "surfaces.csv", "convergence.csv", "run.json"})
+    EXPECT_TRUE(fs::exists(out / f)) << f;
+
+  nlohmann::json run = nlohmann::json::parse(std::ifstream(out / "run.json"));
+  EXPECT_TRUE(run["result"]["converged"].get<bool>());
+  EXPECT_LT(run["result"]["unshot_fraction"].get<double>(), 1e-3);
+  EXPECT_GT(run["counts"]["elements"].get<int>(), 1000);
+  EXPECT_FALSE(run["device"]["name"].get<std::string>().empty());
+
+  // surfaces.csv: the header, one row per surface name, finite non-negative values.
+  auto rows = readCsv(out / "surfaces.csv");
+  ASSERT_GE(rows.size(), 2u);
+  EXPECT_EQ(rows[0], (std::vector<std::string>{"surface", "area", "B_r", "B_g", "B_b", "elements"}));
+  EXPECT_EQ(rows.size(), 1u + 8u) << "floor, ceiling, back, right, left walls, light, two blocks";
+  for (size_t i = 1; i < rows.size(); ++i)
+    for (size_t c = 1; c < 5; ++c) {
+      double v = std::stod(rows[i][c]);
+      EXPECT_TRUE(std::isfinite(v) && v >= 0) << rows[i][0] << " column " << c;
+    }
+  auto convergence = readCsv(out / "convergence.csv");
+  EXPECT_EQ(convergence[0], (std::vector<std::string>{"shot", "seconds", "unshot_fraction"}));
+  EXPECT_EQ(convergence.size() - 1, run["result"]["shots"].get<size_t>());
+  for (size_t i = 1; i < convergence.size(); ++i) {
+    double u = std::stod(convergence[i][2]);
+    EXPECT_TRUE(std::isfinite(u) && u >= 0);
+  }
+
+  // The image: no NaN, infinite or negative pixel; the floor near the red (left) wall is redder
+  // than near the green (right) wall: colour bleeding.
+  rad::ImageRGB img = rad::readExr((out / "radiance.exr").string());
+  ASSERT_EQ(img.width, 512);
+  for (float v : img.rgb) ASSERT_TRUE(std::isfinite(v) && v >= 0.0f);
+  auto redness = [&](double fx, double fy) {
+    int x = int(fx * img.width), y = int(fy * img.height);
+    double r = 0, g = 0;
+    for (int dy = -3; dy <= 3; ++dy)
+      for (int dx = -3; dx <= 3; ++dx) {
+        const float* p = &img.rgb[(size_t(y + dy) * img.width + (x + dx)) * 3];
+        r += p[0];
+        g += p[1];
+      }
+    return r / g;
+  };
+  double nearRed = redness(0.12, 0.92), nearGreen = redness(0.88, 0.92);
+  std::printf("floor red/green ratio: near the red wall %.3f, near the green wall %.3f\n", nearRed, nearGreen);
+  EXPECT_GT(nearRed, nearGreen * 1.1);
+  fs::remove_all(out);
+}
+
+TEST(Bake, BadInputExitsWithCode2AndNamesThePath) {
+  fs::path dir = tempDir("bad");
+  fs::create_directories(dir);
+  std::ofstream(dir / "bad.json") << R"({"materials": {"white": {"reflectance": [0.5, 0.5, 0.5]}},
+    "surfaces": [{"name": "floor", "material": "whte", "polygon": [[0,0,0],[1,0,0],[1,1,0]]}]})";
+  std::string log;
+  EXPECT_EQ(run("bake " + (dir / "bad.json").string() + " --out " + (dir / "out").string(), &log), 2);
+  EXPECT_NE(log.find("/surfaces/0/material"), std::string::npos) << log;
+  EXPECT_FALSE(fs::exists(dir / "out" / "run.json"));
+  EXPECT_EQ(run("bake " + (dir / "missing.json").string(), &log), 2);
+  EXPECT_EQ(run("bake --no-such-flag x.json", &log), 2);
+  EXPECT_EQ(run("frobnicate", &log), 2);
+  EXPECT_EQ(run("--help", &log), 0);
+  EXPECT_NE(log.find("radiosity bake"), std::string::npos);
+  EXPECT_EQ(run("bake --help", &log), 0);
+  for (const char* flag : {"--device", "--out", "--hemicube", "--patch-size", "--element-size", "--tolerance",
+                           "--max-shots", "--accumulate"})
+    EXPECT_NE(log.find(flag), std::string::npos) << flag;
+  fs::remove_all(dir);
+}
