@@ -12,6 +12,7 @@
 #include <map>
 #include <numbers>
 #include <set>
+#include <span>
 #include <string_view>
 
 #include <glm/common.hpp>
@@ -27,8 +28,9 @@ namespace {
 // one in the file.
 using Json = nlohmann::ordered_json;
 
-// The values "solver.form_factors" accepts ("raycast" and "hybrid" arrive with Embree).
-constexpr std::string_view kFormFactorMethods[] = {"hemicube"};
+// The values "solver.form_factors" and "solver.accumulation" accept.
+constexpr std::string_view kFormFactorMethods[] = {"hemicube", "raycast", "hybrid"};
+constexpr std::string_view kAccumulations[] = {"device", "cpu"};
 
 constexpr int kSceneVersion = 1;
 
@@ -366,18 +368,31 @@ Camera parseCamera(const Node& n) {
   return c;
 }
 
+std::string oneOf(const Node& v, std::span<const std::string_view> allowed) {
+  std::string got = string(v, false);
+  if (std::find(allowed.begin(), allowed.end(), got) == allowed.end()) {
+    std::string list;
+    for (std::string_view m : allowed) list += (list.empty() ? "'" : ", '") + std::string(m) + "'";
+    v.fail("expected one of " + list + ", got '" + got + "'");
+  }
+  return got;
+}
+
 void parseSolver(const Node& n, Scene& scene) {
-  expectKeys(n, {"form_factors", "hemicube_resolution", "patch_size", "element_size", "tolerance",
-                 "max_shots", "matrix_budget_mb", "seed", "batch"});
+  expectKeys(n, {"form_factors", "hemicube_resolution", "hemicube_samples", "accumulation", "raycast", "hybrid",
+                 "patch_size", "element_size", "tolerance", "max_shots", "matrix_budget_mb", "seed", "batch"});
   SolverSettings& s = scene.solver;
-  if (auto v = n.find("form_factors")) {
-    s.form_factors = string(*v, false);
-    if (std::find(std::begin(kFormFactorMethods), std::end(kFormFactorMethods), s.form_factors) ==
-        std::end(kFormFactorMethods)) {
-      std::string list;
-      for (std::string_view m : kFormFactorMethods) list += (list.empty() ? "'" : ", '") + std::string(m) + "'";
-      v->fail("expected one of " + list + ", got '" + s.form_factors + "'");
-    }
+  if (auto v = n.find("form_factors")) s.form_factors = oneOf(*v, kFormFactorMethods);
+  if (auto v = n.find("accumulation")) s.accumulation = oneOf(*v, kAccumulations);
+  if (auto v = n.find("hemicube_samples")) s.hemicube_samples = int(integer(*v, 1, 1024));
+  if (auto v = n.find("raycast")) {
+    expectKeys(*v, {"shadow_rays"});
+    if (auto r = v->find("shadow_rays")) s.raycast.shadow_rays = int(integer(*r, 1, 65536));
+  }
+  if (auto v = n.find("hybrid")) {
+    expectKeys(*v, {"near_field"});
+    if (auto r = v->find("near_field"))
+      s.hybrid.near_field = number(*r, "a finite number >= 0", [](double x) { return x >= 0; });
   }
   if (auto v = n.find("hemicube_resolution")) {
     s.hemicube_resolution = int(integer(*v, 2, 8192));
@@ -475,6 +490,10 @@ nlohmann::json settingsJson(const Scene& scene) {
   nlohmann::json solver = {
       {"form_factors", s.form_factors},
       {"hemicube_resolution", s.hemicube_resolution},
+      {"hemicube_samples", s.hemicube_samples},
+      {"accumulation", s.accumulation},
+      {"raycast", {{"shadow_rays", s.raycast.shadow_rays}}},
+      {"hybrid", {{"near_field", s.hybrid.near_field}}},
       {"patch_size", s.patch_size},
       {"element_size", s.element_size},
       {"tolerance", s.tolerance},

@@ -34,9 +34,23 @@ struct Camera {
   int height = 512;
 };
 
+struct RaycastSettings {
+  int shadow_rays = 16;  // stratified points on the shooter per receiver, for visibility
+};
+
+struct HybridSettings {
+  // Receivers closer to the shooter than near_field x the shooter's diameter (or touching it)
+  // take the ray-cast factor instead of the hemicube's.
+  double near_field = 1.0;
+};
+
 struct SolverSettings {
-  std::string form_factors = "hemicube";  // "hemicube" (more methods arrive with Embree)
+  std::string form_factors = "hemicube";  // "hemicube", "raycast" (Embree) or "hybrid"
   int hemicube_resolution = 128;          // R: the top face is R x R, sides R x R/2; even
+  int hemicube_samples = 1;   // hemicubes per shooter, at stratified points on it, averaged
+  std::string accumulation = "device";  // "device" (compute shader) or "cpu" (read item buffers back)
+  RaycastSettings raycast;
+  HybridSettings hybrid;
   double patch_size = 0.0;    // shooter edge length; 0 in JSON is not allowed, the default
   double element_size = 0.0;  // is derived from the scene size (see resolveDefaults)
   double tolerance = 1e-3;    // stop when unshot power / emitted power < tolerance

@@ -148,7 +148,7 @@ BakeResult runBake(const BakeOptions& o) {
   HemicubeOptions ho;
   ho.resolution = R;
   ho.batch = uint32_t(scene.solver.batch);
-  ho.cpuAccumulate = o.cpuAccumulate;
+  ho.cpuAccumulate = scene.solver.accumulation == "cpu";
   HemicubeSource source(*ctx, geo, ho);
   lap("source_setup_s");
   if (o.progress)
@@ -188,7 +188,6 @@ BakeResult runBake(const BakeOptions& o) {
   run["git_revision"] = RADIOSITY_GIT_REVISION;
   run["scene"] = o.scenePath;
   run["settings"] = settingsJson(scene);
-  run["settings"]["accumulation"] = o.cpuAccumulate ? "cpu" : "device";
   run["settings"]["ambient_in_images"] = o.ambient;
   run["device"] = {{"name", ctx->deviceName},
                    {"type", vk::typeName(ctx->props.deviceType)},

@@ -19,7 +19,6 @@ struct BakeOptions {
   std::string outDir;       // empty: out/<scene file stem>
   bool progress = true;     // live convergence on stderr
   bool ambient = false;     // add the ambient term to the images
-  bool cpuAccumulate = false;  // accumulate item buffers on the CPU instead of the device
   bool writeOutputs = true;
   const std::atomic<int>* stopSignal = nullptr;  // non-zero: stop after the shot in flight
 };

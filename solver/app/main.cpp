@@ -111,7 +111,7 @@ int bake(const std::vector<std::string>& args) {
     } else if (a == "--accumulate") {
       const std::string& v = value(i);
       if (v != "device" && v != "cpu") throw UsageError("--accumulate: expected device or cpu, got '" + v + "'");
-      o.cpuAccumulate = v == "cpu";
+      o.overrides.emplace_back("solver.accumulation", v);
     } else if (a == "--ambient") {
       o.ambient = true;
     } else if (a == "--quiet" || a == "-q") {

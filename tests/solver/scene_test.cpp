@@ -383,8 +383,12 @@ TEST(Scene, SolverSettingsAreChecked) {
   };
   EXPECT_INPUT_ERROR(with("element_size", 0), "/solver/element_size", "expected a finite number > 0, got 0");
   EXPECT_INPUT_ERROR(with("patch_size", -1), "/solver/patch_size", "expected a finite number > 0, got -1");
-  EXPECT_INPUT_ERROR(with("form_factors", "raycast"), "/solver/form_factors",
-                     "expected one of 'hemicube', got 'raycast'");
+  EXPECT_INPUT_ERROR(with("form_factors", "pathtrace"), "/solver/form_factors",
+                     "expected one of 'hemicube', 'raycast', 'hybrid', got 'pathtrace'");
+  EXPECT_INPUT_ERROR(with("accumulation", "gpu"), "/solver/accumulation",
+                     "expected one of 'device', 'cpu', got 'gpu'");
+  EXPECT_INPUT_ERROR(with("hemicube_samples", 0), "/solver/hemicube_samples", "got 0");
+  EXPECT_INPUT_ERROR(with("raycast", nlohmann::json{{"rays", 4}}), "/solver/raycast/rays", "unknown key 'rays'");
   EXPECT_INPUT_ERROR(with("tolerance", 1), "/solver/tolerance", "expected a number in (0, 1), got 1");
   EXPECT_INPUT_ERROR(with("max_shots", 0), "/solver/max_shots", "expected an integer >= 1, got 0");
   EXPECT_INPUT_ERROR(with("matrix_budget_mb", 0), "/solver/matrix_budget_mb", "got 0");
