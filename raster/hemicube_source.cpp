@@ -121,23 +121,65 @@ size_t HemicubeSource::deviceBytes() const {
          kernels_->deviceBytes();
 }
 
-HemicubeFrame HemicubeSource::frameFor(const ShooterRequest& r) const {
+HemicubeFrame HemicubeSource::frameFor(const ShooterRequest& r, uint32_t sample) const {
   const Patch& p = geo_.patches[r.patch];
-  return makeFrame(p.centroid, p.normal, opt_.offset * geo_.diagonal, angleFromSeed(r.seed));
+  glm::dvec3 at = p.centroid;
+  if (opt_.samples > 1) {
+    // Cell centres of an mu x mv grid over the patch's parameter square, the first `samples`.
+    uint32_t mu = uint32_t(std::ceil(std::sqrt(double(opt_.samples))));
+    uint32_t mv = (opt_.samples + mu - 1) / mu;
+    double u = (sample % mu + 0.5) / mu, v = (sample / mu + 0.5) / mv;
+    const glm::dvec3* c = p.corner;
+    if (p.cornerCount == 4) {
+      at = (1 - u) * (1 - v) * c[0] + u * (1 - v) * c[1] + u * v * c[2] + (1 - u) * v * c[3];
+    } else {  // square to triangle, area-preserving
+      double su = std::sqrt(u);
+      at = (1 - su) * c[0] + su * (1 - v) * c[1] + su * v * c[2];
+    }
+  }
+  return makeFrame(at, p.normal, opt_.offset * geo_.diagonal, angleFromSeed(r.seed * 1024 + sample));
 }
 
 void HemicubeSource::computeRows(std::span<const ShooterRequest> shooters, std::span<SparseRow> rows) {
-  for (size_t first = 0; first < shooters.size(); first += batch_) {
-    size_t n = std::min<size_t>(batch_, shooters.size() - first);
-    renderBatch(shooters.subspan(first, n), rows.subspan(first, n));
+  const uint32_t S = opt_.samples;
+  std::vector<HemicubeFrame> frames;
+  frames.reserve(shooters.size() * S);
+  for (const ShooterRequest& r : shooters)
+    for (uint32_t k = 0; k < S; ++k) frames.push_back(frameFor(r, k));
+  std::vector<SparseRow> sampleRows(S > 1 ? frames.size() : 0);
+  std::span<SparseRow> out = S > 1 ? std::span<SparseRow>(sampleRows) : rows;
+  for (size_t first = 0; first < frames.size(); first += batch_) {
+    size_t n = std::min<size_t>(batch_, frames.size() - first);
+    renderBatch(std::span<const HemicubeFrame>(frames).subspan(first, n), out.subspan(first, n));
+  }
+  if (S == 1) return;
+  // Average each shooter's S rows: a dense sum over the elements they touch.
+  std::vector<double> dense(geo_.elements.size(), 0.0);
+  for (size_t s = 0; s < shooters.size(); ++s) {
+    std::vector<uint32_t> touched;
+    for (uint32_t k = 0; k < S; ++k) {
+      const SparseRow& r = sampleRows[s * S + k];
+      for (size_t i = 0; i < r.element.size(); ++i) {
+        if (dense[r.element[i]] == 0.0) touched.push_back(r.element[i]);
+        dense[r.element[i]] += r.factor[i];
+      }
+    }
+    std::sort(touched.begin(), touched.end());
+    SparseRow& row = rows[s];
+    row.element = touched;
+    row.factor.resize(touched.size());
+    for (size_t i = 0; i < touched.size(); ++i) {
+      row.factor[i] = float(dense[touched[i]] / S);
+      dense[touched[i]] = 0.0;
+    }
   }
 }
 
-void HemicubeSource::renderBatch(std::span<const ShooterRequest> shooters, std::span<SparseRow> rows) {
-  const uint32_t n = uint32_t(shooters.size());
+void HemicubeSource::renderBatch(std::span<const HemicubeFrame> frames, std::span<SparseRow> rows) {
+  const uint32_t n = uint32_t(frames.size());
   auto* faces = static_cast<gpu::FaceProjection*>(faces_.mapped);
   for (uint32_t s = 0; s < n; ++s) {
-    auto proj = faceProjections(frameFor(shooters[s]), opt_.nearPlane * geo_.diagonal);
+    auto proj = faceProjections(frames[s], opt_.nearPlane * geo_.diagonal);
     for (int f = 0; f < 5; ++f)
       faces[5 * s + f] = {proj[f].eyeNear, proj[f].x, proj[f].y, proj[f].w};
   }

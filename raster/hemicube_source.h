@@ -2,6 +2,7 @@
 // all five faces of every hemicube into R32_UINT item buffers (element ids, reverse-Z depth),
 // then compute/'s kernels turn them into compact rows on the device.
 #pragma once
+#include <algorithm>
 #include <cstdint>
 #include <memory>
 #include <vector>
@@ -22,7 +23,9 @@ struct HemicubeOptions {
   // scaled by 1e-3 or 1e4 gives the same answer.
   double offset = 1e-5;
   double nearPlane = 1e-6;
-  uint32_t batch = 0;  // shooters per submission; 0 = chosen from memory and device limits
+  uint32_t batch = 0;  // hemicubes per submission; 0 = chosen from memory and device limits
+  // Hemicubes per shooter, at the centres of stratified cells of the patch; rows are averaged.
+  uint32_t samples = 1;
   // Read the item buffers back and accumulate on the CPU instead of in the compute kernel
   // (the CPU side of the GPU/CPU workload split).
   bool cpuAccumulate = false;
@@ -36,13 +39,14 @@ class HemicubeSource final : public FormFactorSource {
   ~HemicubeSource() override;
 
   std::string name() const override { return "hemicube"; }
-  size_t preferredBatch() const override { return batch_; }
+  size_t preferredBatch() const override { return std::max<size_t>(1, batch_ / opt_.samples); }
   void computeRows(std::span<const ShooterRequest> shooters, std::span<SparseRow> rows) override;
   StageTimes stageTimes() const override { return times_; }
   uint64_t rowsComputed() const override { return hemicubes_; }
 
-  // The frame used for a request (centroid, normal, offset, rotation from the seed).
-  HemicubeFrame frameFor(const ShooterRequest& r) const;
+  // The frame of hemicube `sample` of a request: a point of the patch (its centroid for one
+  // sample), pushed off along the normal, rotated by an angle drawn from the request's seed.
+  HemicubeFrame frameFor(const ShooterRequest& r, uint32_t sample = 0) const;
   // With keepItems: the last batch's item buffers, 5 layers of R x R per shooter.
   const std::vector<uint32_t>& lastItems() const { return items_; }
   uint32_t resolution() const { return R_; }
@@ -53,7 +57,7 @@ class HemicubeSource final : public FormFactorSource {
   static uint32_t maxResolution(const vk::Context& ctx);
 
  private:
-  void renderBatch(std::span<const ShooterRequest> shooters, std::span<SparseRow> rows);
+  void renderBatch(std::span<const HemicubeFrame> frames, std::span<SparseRow> rows);
 
   const vk::Context& ctx_;
   const Geometry& geo_;

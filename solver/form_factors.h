@@ -42,6 +42,8 @@ class FormFactorSource {
   virtual StageTimes stageTimes() const { return {}; }
   // Hemicubes (or ray-cast rows) computed so far.
   virtual uint64_t rowsComputed() const = 0;
+  // Device memory held (buffers and images), 0 for CPU sources.
+  virtual size_t deviceBytes() const { return 0; }
 };
 
 }  // namespace rad

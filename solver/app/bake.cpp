@@ -26,6 +26,20 @@
 
 namespace rad {
 
+std::unique_ptr<FormFactorSource> makeFormFactorSource(const vk::Context& ctx, const Scene& scene,
+                                                      const Geometry& geo) {
+  const SolverSettings& s = scene.solver;
+  if (s.form_factors == "hemicube") {
+    HemicubeOptions ho;
+    ho.resolution = uint32_t(s.hemicube_resolution);
+    ho.batch = uint32_t(s.batch);
+    ho.samples = uint32_t(s.hemicube_samples);
+    ho.cpuAccumulate = s.accumulation == "cpu";
+    return std::make_unique<HemicubeSource>(ctx, geo, ho);
+  }
+  throw InputError(locate(scene.file, "/solver/form_factors", "'" + s.form_factors + "' is not built yet"));
+}
+
 namespace {
 
 double now() {
@@ -145,11 +159,8 @@ BakeResult runBake(const BakeOptions& o) {
                                 " (the device's image limit), got " + std::to_string(R)));
   lap("device_s");
 
-  HemicubeOptions ho;
-  ho.resolution = R;
-  ho.batch = uint32_t(scene.solver.batch);
-  ho.cpuAccumulate = scene.solver.accumulation == "cpu";
-  HemicubeSource source(*ctx, geo, ho);
+  std::unique_ptr<FormFactorSource> sourcePtr = makeFormFactorSource(*ctx, scene, geo);
+  FormFactorSource& source = *sourcePtr;
   lap("source_setup_s");
   if (o.progress)
     std::fprintf(stderr, "scene: %zu surfaces, %zu patches, %zu elements, %zu triangles; hemicube %u, batch %zu\n",
@@ -172,6 +183,9 @@ BakeResult runBake(const BakeOptions& o) {
 
   // Images show radiance L = B / pi, per vertex, optionally with the ambient estimate of the
   // light not yet shot.
+  result.surfaces = summarize(scene, geo, sol.B);
+  result.elementB = sol.B;
+  for (const Element& e : geo.elements) result.elementArea.push_back(e.area);
   std::vector<glm::dvec3> shown = sol.B;
   if (o.ambient) {
     glm::dvec3 amb = solver.ambient();
@@ -208,6 +222,7 @@ BakeResult runBake(const BakeOptions& o) {
                    {"matrix_bytes", sol.matrixBytes},
                    {"matrix_peak_bytes", sol.matrixPeakBytes},
                    {"row_evictions", sol.rowEvictions},
+                   {"source", source.name()},
                    {"device_bytes", source.deviceBytes()}};
   timings["rows_s"] = sol.rowSeconds;
   timings["shooting_s"] = sol.shootSeconds;
@@ -234,7 +249,7 @@ BakeResult runBake(const BakeOptions& o) {
       files.push_back(std::make_unique<AtomicFile>(path("preview.png")));
       writePng(*files.back(), image.width, image.height, toneMapSrgb8(image));
     }
-    text("surfaces.csv", surfacesCsv(summarize(scene, geo, sol.B)));
+    text("surfaces.csv", surfacesCsv(result.surfaces));
     text("convergence.csv", convergenceCsv(sol.history));
     timings["write_s"] = now() - t;
     timings["total_s"] = now() - tStart;

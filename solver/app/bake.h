@@ -3,12 +3,20 @@
 #pragma once
 #include <atomic>
 #include <cstdint>
+#include <memory>
 #include <string>
 #include <vector>
 
+#include <glm/vec3.hpp>
 #include <nlohmann/json.hpp>
 
+#include "form_factors.h"
+#include "geometry.h"
 #include "scene.h"
+
+namespace rad::vk {
+struct Context;
+}
 
 namespace rad {
 
@@ -23,18 +31,6 @@ struct BakeOptions {
   const std::atomic<int>* stopSignal = nullptr;  // non-zero: stop after the shot in flight
 };
 
-struct BakeResult {
-  nlohmann::json run;  // what run.json holds
-  bool converged = false;
-  bool interrupted = false;
-  std::string outDir;
-  std::vector<std::string> files;  // written, final paths
-};
-
-// Throws InputError (exit 2) or RuntimeError (exit 1). Outputs are written atomically: on a
-// failure before the end, earlier results in the directory are left as they were.
-BakeResult runBake(const BakeOptions& options);
-
 // Per surface name, in order of first appearance: total area, area-weighted mean B, elements.
 struct SurfaceSummary {
   std::string name;
@@ -42,5 +38,25 @@ struct SurfaceSummary {
   double B[3] = {0, 0, 0};
   uint64_t elements = 0;
 };
+
+struct BakeResult {
+  nlohmann::json run;  // what run.json holds
+  bool converged = false;
+  bool interrupted = false;
+  std::string outDir;
+  std::vector<std::string> files;  // written, final paths
+  // The solution, for experiments that compare runs.
+  std::vector<glm::dvec3> elementB;
+  std::vector<double> elementArea;
+  std::vector<SurfaceSummary> surfaces;
+};
+
+// The form-factor source that scene.solver.form_factors names, on `ctx`.
+std::unique_ptr<FormFactorSource> makeFormFactorSource(const vk::Context& ctx, const Scene& scene,
+                                                      const Geometry& geo);
+
+// Throws InputError (exit 2) or RuntimeError (exit 1). Outputs are written atomically: on a
+// failure before the end, earlier results in the directory are left as they were.
+BakeResult runBake(const BakeOptions& options);
 
 }  // namespace rad
