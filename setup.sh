@@ -10,6 +10,9 @@ packages=(
   build-essential cmake ninja-build git pkg-config
   libvulkan-dev mesa-vulkan-drivers glslang-tools
   libglm-dev libembree-dev libopenexr-dev nlohmann-json3-dev libgtest-dev libpng-dev
+  libtinyobjloader-dev libtinygltf-dev
+  gnuplot-nox
+  clang libclang-rt-14-dev
 )
 missing=()
 for p in "${packages[@]}"; do
