@@ -30,7 +30,7 @@ using Json = nlohmann::ordered_json;
 
 // The values "solver.form_factors" and "solver.accumulation" accept.
 constexpr std::string_view kFormFactorMethods[] = {"hemicube", "raycast", "hybrid"};
-constexpr std::string_view kAccumulations[] = {"device", "cpu"};
+constexpr std::string_view kAccumulations[] = {"device", "cpu", "device_float"};
 
 constexpr int kSceneVersion = 1;
 

@@ -35,6 +35,8 @@ std::unique_ptr<FormFactorSource> makeFormFactorSource(const vk::Context& ctx, c
     ho.batch = uint32_t(s.batch);
     ho.samples = uint32_t(s.hemicube_samples);
     ho.cpuAccumulate = s.accumulation == "cpu";
+    if (s.accumulation == "device_float")
+      throw InputError(locate(scene.file, "/solver/accumulation", "'device_float' is not built yet"));
     return std::make_unique<HemicubeSource>(ctx, geo, ho);
   }
   throw InputError(locate(scene.file, "/solver/form_factors", "'" + s.form_factors + "' is not built yet"));

@@ -386,7 +386,7 @@ TEST(Scene, SolverSettingsAreChecked) {
   EXPECT_INPUT_ERROR(with("form_factors", "pathtrace"), "/solver/form_factors",
                      "expected one of 'hemicube', 'raycast', 'hybrid', got 'pathtrace'");
   EXPECT_INPUT_ERROR(with("accumulation", "gpu"), "/solver/accumulation",
-                     "expected one of 'device', 'cpu', got 'gpu'");
+                     "expected one of 'device', 'cpu', 'device_float', got 'gpu'");
   EXPECT_INPUT_ERROR(with("hemicube_samples", 0), "/solver/hemicube_samples", "got 0");
   EXPECT_INPUT_ERROR(with("raycast", nlohmann::json{{"rays", 4}}), "/solver/raycast/rays", "unknown key 'rays'");
   EXPECT_INPUT_ERROR(with("tolerance", 1), "/solver/tolerance", "expected a number in (0, 1), got 1");
