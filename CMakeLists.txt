@@ -33,6 +33,7 @@ add_subdirectory(solver)
 add_subdirectory(compute)
 add_subdirectory(raster)
 add_subdirectory(solver/app)
+add_subdirectory(bench)
 
 if(RADIOSITY_TESTS)
   enable_testing()

@@ -8,5 +8,6 @@ target_include_directories(rad_compute PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(rad_compute PUBLIC rad_solver Vulkan::Vulkan)
 radiosity_embed_shaders(TARGET rad_compute
   SOURCES shaders/ff_accumulate.comp shaders/ff_compact.comp
+          shaders/ff_accumulate_float.comp shaders/ff_compact_float.comp
   DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/shaders/ff_layout.h
   INCLUDE_DIRS ${CMAKE_CURRENT_SOURCE_DIR}/shaders)

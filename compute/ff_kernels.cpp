@@ -4,7 +4,9 @@
 #include <cstring>
 
 #include "ff_accumulate_comp.spv.h"
+#include "ff_accumulate_float_comp.spv.h"
 #include "ff_compact_comp.spv.h"
+#include "ff_compact_float_comp.spv.h"
 #include "hemicube.h"
 #include "shaders/ff_layout.h"
 #include "vk_check.h"
@@ -20,8 +22,14 @@ uint32_t FormFactorKernels::maxShootersFor(const Context& ctx, uint32_t numEleme
 }
 
 FormFactorKernels::FormFactorKernels(const Context& ctx, uint32_t R, uint32_t numElements, uint32_t maxShooters,
-                                     VkImageView items, const std::vector<uint64_t>& weights)
-    : ctx_(ctx), R_(R), numElements_(std::max(numElements, 1u)), maxShooters_(maxShooters) {
+                                     VkImageView items, const std::vector<uint64_t>& weights,
+                                     Accumulation accumulation)
+    : ctx_(ctx), R_(R), numElements_(std::max(numElements, 1u)), maxShooters_(maxShooters),
+      accumulation_(accumulation) {
+  const bool useFloat = accumulation_ == Accumulation::Float;
+  if (useFloat && !ctx.floatAtomics)
+    throw RuntimeError("float accumulation needs shaderBufferFloat32AtomicAdd (VK_EXT_shader_atomic_float), which " +
+                       ctx.deviceName + " does not offer; use accumulation \"device\"");
   if (maxShooters_ == 0 || maxShooters_ > maxShootersFor(ctx, numElements_))
     throw RuntimeError("form-factor batch of " + std::to_string(maxShooters) + " shooters x " +
                        std::to_string(numElements) + " elements exceeds the device's storage buffer range");
@@ -29,7 +37,7 @@ FormFactorKernels::FormFactorKernels(const Context& ctx, uint32_t R, uint32_t nu
   const uint64_t entries = uint64_t(maxShooters_) * numElements_;
   weights_ = createBuffer(ctx, weights.size() * sizeof(uint64_t), storage, Memory::Upload);
   std::memcpy(weights_.mapped, weights.data(), weights.size() * sizeof(uint64_t));
-  rows_ = createBuffer(ctx, entries * sizeof(uint64_t), storage, Memory::Device);
+  rows_ = createBuffer(ctx, entries * (useFloat ? sizeof(float) : sizeof(uint64_t)), storage, Memory::Device);
   counts_ = createBuffer(ctx, maxShooters_ * sizeof(uint32_t), storage, Memory::Readback);
   pairs_ = createBuffer(ctx, entries * 2 * sizeof(uint32_t), storage, Memory::Readback);
 
@@ -51,10 +59,17 @@ FormFactorKernels::FormFactorKernels(const Context& ctx, uint32_t R, uint32_t nu
   accLayout_ = createPipelineLayout(ctx, accSet_.layout, sizeof(gpu::AccumulatePush), VK_SHADER_STAGE_COMPUTE_BIT);
   compactLayout_ =
       createPipelineLayout(ctx, compactSet_.layout, sizeof(gpu::CompactPush), VK_SHADER_STAGE_COMPUTE_BIT);
-  accPipeline_ = createComputePipeline(ctx, accLayout_, k_ff_accumulate_comp, sizeof(k_ff_accumulate_comp));
-  compactPipeline_ = createComputePipeline(ctx, compactLayout_, k_ff_compact_comp, sizeof(k_ff_compact_comp));
+  if (useFloat) {
+    accPipeline_ =
+        createComputePipeline(ctx, accLayout_, k_ff_accumulate_float_comp, sizeof(k_ff_accumulate_float_comp));
+    compactPipeline_ =
+        createComputePipeline(ctx, compactLayout_, k_ff_compact_float_comp, sizeof(k_ff_compact_float_comp));
+  } else {
+    accPipeline_ = createComputePipeline(ctx, accLayout_, k_ff_accumulate_comp, sizeof(k_ff_accumulate_comp));
+    compactPipeline_ = createComputePipeline(ctx, compactLayout_, k_ff_compact_comp, sizeof(k_ff_compact_comp));
+  }
 
-  // Dense rows start at zero; compaction clears what it reads, so they stay zero between batches.
+  // Dense rows start at zero (0.0f is all zero bits too); compaction clears what it reads, so they stay zero between batches.
   Submission s = createSubmission(ctx);
   begin(ctx, s);
   vkCmdFillBuffer(s.cmd, rows_.buffer, 0, VK_WHOLE_SIZE, 0);

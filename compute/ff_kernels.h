@@ -11,12 +11,21 @@
 
 namespace rad::vk {
 
+// How the delta form factors are summed on the device.
+enum class Accumulation {
+  FixedPoint,  // 64-bit integer atomics in units of 2^-40: any order gives the same sum
+  Float,       // float atomicAdd (VK_EXT_shader_atomic_float): order-dependent, for measuring
+               // what determinism costs
+};
+
 class FormFactorKernels {
  public:
   // items: an R32_UINT array image of 5 * maxShooters layers of R x R, in GENERAL layout when
-  // the recorded commands run. weights: fixedPointWeights(R).
+  // the recorded commands run. weights: fixedPointWeights(R). Accumulation::Float needs
+  // ctx.floatAtomics (RuntimeError otherwise).
   FormFactorKernels(const Context& ctx, uint32_t R, uint32_t numElements, uint32_t maxShooters,
-                    VkImageView items, const std::vector<uint64_t>& weights);
+                    VkImageView items, const std::vector<uint64_t>& weights,
+                    Accumulation accumulation = Accumulation::FixedPoint);
   ~FormFactorKernels();
   FormFactorKernels(const FormFactorKernels&) = delete;
   FormFactorKernels& operator=(const FormFactorKernels&) = delete;
@@ -35,6 +44,7 @@ class FormFactorKernels {
  private:
   const Context& ctx_;
   uint32_t R_, numElements_, maxShooters_;
+  Accumulation accumulation_;
   Buffer weights_, rows_, counts_, pairs_;
   DescriptorSet accSet_, compactSet_;
   VkPipelineLayout accLayout_ = VK_NULL_HANDLE, compactLayout_ = VK_NULL_HANDLE;

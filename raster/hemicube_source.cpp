@@ -3,10 +3,15 @@
 #include <algorithm>
 #include <chrono>
 #include <cmath>
+#include <cstdlib>
 #include <cstring>
+#include <unordered_map>
+
+#include <glm/geometric.hpp>
 
 #include "hemicube.h"
 #include "hemicube_frag.spv.h"
+#include "hemicube_skirt_vert.spv.h"
 #include "hemicube_vert.spv.h"
 #include "shaders/raster_layout.h"
 #include "vk_check.h"
@@ -18,6 +23,12 @@ namespace {
 struct Vertex {
   float x, y, z;
   uint32_t element;
+};
+
+struct SkirtVertex {
+  float x, y, z;
+  uint32_t element;
+  glm::vec4 front, side;
 };
 
 double now() {
@@ -37,12 +48,136 @@ double angleFromSeed(uint64_t seed) {
 
 static_assert(RASTER_NO_ELEMENT == kNoElement, "item-buffer sentinel differs between C++ and GLSL");
 
+uint32_t hemicubesPerSubmission(uint32_t batch, double secondsPerHemicube, double targetSeconds, uint32_t probe) {
+  batch = std::max(batch, 1u);
+  if (!(secondsPerHemicube > 0.0) || !std::isfinite(secondsPerHemicube))
+    return std::clamp(probe, 1u, batch);
+  double n = std::floor(targetSeconds / secondsPerHemicube);
+  if (!(n >= 1.0)) return 1;  // one hemicube alone is over the target: it cannot be split further
+  return n >= double(batch) ? batch : uint32_t(n);
+}
+
+std::vector<Skirt> hemicubeSkirts(const Geometry& g, double depth) {
+  // Boundary edges: used by one element only (a surface's elements share its grid vertices,
+  // surfaces share none), directed as their element runs (counter-clockwise).
+  struct Edge {
+    uint32_t a, b, element;
+  };
+  std::unordered_map<uint64_t, std::pair<uint32_t, Edge>> uses;  // key (min, max)
+  for (uint32_t e = 0; e < g.elements.size(); ++e) {
+    const Element& el = g.elements[e];
+    if (!(el.area > 0.0)) continue;
+    for (uint32_t k = 0; k < el.vertexCount; ++k) {
+      uint32_t a = el.vertex[k], b = el.vertex[(k + 1) % el.vertexCount];
+      uint64_t key = (uint64_t(std::min(a, b)) << 32) | std::max(a, b);
+      ++uses.try_emplace(key, 0u, Edge{a, b, e}).first->second.first;
+    }
+  }
+  std::vector<Edge> edges;
+  for (const auto& [key, use] : uses)
+    if (use.first == 1) edges.push_back(use.second);
+  std::sort(edges.begin(), edges.end(), [](const Edge& x, const Edge& y) { return x.a != y.a ? x.a < y.a : x.b < y.b; });
+  // Straight runs: an edge continues the one ending where it starts when that vertex has one
+  // boundary edge in and one out, the two are collinear and their elements face alike. One
+  // skirt per run (a quad has four); it counts for the element in the middle of the run, which
+  // misplaces along the edge only the few pixels that the skirt catches.
+  std::unordered_map<uint32_t, std::vector<uint32_t>> from, to;
+  for (uint32_t i = 0; i < edges.size(); ++i) {
+    from[edges[i].a].push_back(i);
+    to[edges[i].b].push_back(i);
+  }
+  auto next = [&](uint32_t i) -> int64_t {
+    auto f = from.find(edges[i].b);
+    if (f == from.end() || f->second.size() != 1 || to[edges[i].b].size() != 1) return -1;
+    const Edge &x = edges[i], &y = edges[f->second[0]];
+    glm::dvec3 dx = g.vertices[x.b] - g.vertices[x.a], dy = g.vertices[y.b] - g.vertices[y.a];
+    bool straight = glm::dot(dx, dy) > 0 && glm::length(glm::cross(dx, dy)) <= 1e-9 * glm::length(dx) * glm::length(dy);
+    bool alike = glm::dot(g.elements[x.element].normal, g.elements[y.element].normal) > 0.999;
+    return straight && alike ? int64_t(f->second[0]) : -1;
+  };
+  std::vector<int64_t> succ(edges.size());
+  std::vector<bool> hasPrev(edges.size(), false), used(edges.size(), false);
+  for (uint32_t i = 0; i < edges.size(); ++i)
+    if ((succ[i] = next(i)) >= 0) hasPrev[size_t(succ[i])] = true;
+  std::vector<Skirt> out;
+  // A run is cut every 200 x depth of length: long thin skirts are rasterized with
+  // gaps of their own (lavapipe leaked again beyond about 500:1).
+  const double maxLength = 200.0 * depth;
+  auto emit = [&](uint32_t first) -> int64_t {  // returns the edge after the run, or -1
+    std::vector<uint32_t> run;
+    double length = 0.0;
+    int64_t i = first;
+    for (; i >= 0 && !used[size_t(i)]; i = succ[size_t(i)]) {
+      double l = glm::distance(g.vertices[edges[size_t(i)].a], g.vertices[edges[size_t(i)].b]);
+      if (!run.empty() && length + l > maxLength) break;
+      used[size_t(i)] = true;
+      run.push_back(uint32_t(i));
+      length += l;
+    }
+    glm::dvec3 n(0.0);
+    for (uint32_t k : run) n += g.elements[edges[k].element].normal;
+    const glm::dvec3 &a = g.vertices[edges[run.front()].a], &b = g.vertices[edges[run.back()].b];
+    glm::dvec3 in = glm::cross(n, b - a);
+    if (glm::length(in) > 0 && glm::length(n) > 0) {
+      n = glm::normalize(n);
+      in = glm::normalize(in);
+      // Slanted 45 degrees in under its own surface (the interior is to the left of a
+      // counter-clockwise edge: n x edge), so it is never coplanar with a neighbour meeting it
+      // at a right angle, and straddling the edge, so the seam lies inside the skirt, not on an
+      // edge of it; overhanging both ends, so that the skirts along an edge and around a corner
+      // overlap.
+      // At most a tenth of the smallest element along the run wide, so that a tiny surface is
+      // not hidden behind its own skirts.
+      double w = depth;
+      for (uint32_t k : run) w = std::min(w, 0.1 * std::sqrt(g.elements[edges[k].element].area));
+      glm::dvec3 slant = glm::normalize(in - n);
+      glm::dvec3 along = w * glm::normalize(b - a), a0 = a - along, b0 = b + along;
+      out.push_back({{a0 - w * slant, b0 - w * slant, b0 + w * slant, a0 + w * slant},
+                     edges[run[run.size() / 2]].element,
+                     glm::dvec4(n, -glm::dot(n, a)),
+                     glm::dvec4(in, -glm::dot(in, a))});
+    }
+    return i >= 0 && !used[size_t(i)] ? i : -1;
+  };
+  for (uint32_t i = 0; i < edges.size(); ++i)
+    if (!hasPrev[i])
+      for (int64_t at = i; at >= 0;) at = emit(uint32_t(at));
+  for (uint32_t i = 0; i < edges.size(); ++i)  // loops with no start (none in practice)
+    for (int64_t at = i; at >= 0 && !used[size_t(at)];) at = emit(uint32_t(at));
+  return out;
+}
+
+FaultInjection parseFaultInjection(const char* spec) {
+  FaultInjection f;
+  if (!spec || !*spec) return f;
+  f.spec = spec;
+  const std::string text = spec;
+  const struct {
+    const char* key;
+    VkResult result;
+  } kinds[] = {{"device_lost_after_batches=", VK_ERROR_DEVICE_LOST},
+               {"out_of_device_memory_after_batches=", VK_ERROR_OUT_OF_DEVICE_MEMORY}};
+  for (const auto& k : kinds) {
+    const std::string key = k.key;
+    if (text.rfind(key, 0) != 0) continue;
+    const std::string number = text.substr(key.size());
+    if (!number.empty() && number.size() < 18 && number.find_first_not_of("0123456789") == std::string::npos) {
+      f.afterSubmissions = std::stoll(number);
+      f.result = k.result;
+      return f;
+    }
+  }
+  throw RuntimeError("RADIOSITY_FAULT_INJECT: expected device_lost_after_batches=N or "
+                     "out_of_device_memory_after_batches=N, got '" + text + "'");
+}
+
 uint32_t HemicubeSource::maxResolution(const vk::Context& ctx) {
   return ctx.props.limits.maxImageDimension2D & ~1u;
 }
 
 HemicubeSource::HemicubeSource(const vk::Context& ctx, const Geometry& geometry, const HemicubeOptions& options)
-    : ctx_(ctx), geo_(geometry), opt_(options), R_(options.resolution) {
+    : ctx_(ctx), geo_(geometry), opt_(options), R_(options.resolution),
+      fault_(parseFaultInjection(std::getenv("RADIOSITY_FAULT_INJECT"))) {
   if (R_ < 2 || R_ % 2 || R_ > maxResolution(ctx))
     throw InputError("hemicube resolution " + std::to_string(R_) + " is not an even number in [2, " +
                      std::to_string(maxResolution(ctx)) + "] (the device's image limit)");
@@ -64,6 +199,16 @@ HemicubeSource::HemicubeSource(const vk::Context& ctx, const Geometry& geometry,
     }
   vertexCount_ = uint32_t(verts.size());
   vertices_ = vk::uploadBuffer(ctx, verts.data(), verts.size() * sizeof(Vertex), VK_BUFFER_USAGE_VERTEX_BUFFER_BIT);
+  std::vector<SkirtVertex> skirtVerts;
+  if (opt_.skirtDepth > 0)
+    for (const Skirt& q : hemicubeSkirts(geo_, opt_.skirtDepth * geo_.diagonal))
+      for (int k : {0, 1, 2, 0, 2, 3})
+        skirtVerts.push_back({float(q.corner[k].x), float(q.corner[k].y), float(q.corner[k].z), q.element,
+                              glm::vec4(q.front), glm::vec4(q.side)});
+  skirtVertexCount_ = uint32_t(skirtVerts.size());
+  if (skirtVertexCount_)
+    skirtVertices_ = vk::uploadBuffer(ctx, skirtVerts.data(), skirtVerts.size() * sizeof(SkirtVertex),
+                                      VK_BUFFER_USAGE_VERTEX_BUFFER_BIT);
   faces_ = vk::createBuffer(ctx, sizeof(gpu::FaceProjection) * 5 * batch_, VK_BUFFER_USAGE_STORAGE_BUFFER_BIT,
                             vk::Memory::Upload);
   const uint32_t layers = 5 * batch_;
@@ -90,10 +235,20 @@ HemicubeSource::HemicubeSource(const vk::Context& ctx, const Geometry& geometry,
   d.viewports = 2;
   d.colorFormat = VK_FORMAT_R32_UINT;
   pipeline_ = vk::createGraphicsPipeline(ctx, layout_, d);
+  d.vertCode = k_hemicube_skirt_vert;
+  d.vertBytes = sizeof(k_hemicube_skirt_vert);
+  d.attributes = {{0, 0, VK_FORMAT_R32G32B32_SFLOAT, 0},
+                  {1, 0, VK_FORMAT_R32_UINT, 12},
+                  {2, 0, VK_FORMAT_R32G32B32A32_SFLOAT, 16},
+                  {3, 0, VK_FORMAT_R32G32B32A32_SFLOAT, 32}};
+  d.stride = sizeof(SkirtVertex);
+  skirtPipeline_ = vk::createGraphicsPipeline(ctx, layout_, d);
 
   submission_ = vk::createSubmission(ctx);
   timestamps_ = vk::createTimestamps(ctx, 4);
-  kernels_ = std::make_unique<vk::FormFactorKernels>(ctx, R_, numElements, batch_, items_img_.view, weights_);
+  kernels_ = std::make_unique<vk::FormFactorKernels>(
+      ctx, R_, numElements, batch_, items_img_.view, weights_,
+      opt_.floatAccumulate ? vk::Accumulation::Float : vk::Accumulation::FixedPoint);
 
   vk::begin(ctx, submission_);
   vk::initLayout(submission_.cmd, items_img_, VK_IMAGE_ASPECT_COLOR_BIT, VK_IMAGE_LAYOUT_GENERAL);
@@ -107,17 +262,19 @@ HemicubeSource::~HemicubeSource() {
   vk::destroy(ctx_, timestamps_);
   vk::destroy(ctx_, submission_);
   vkDestroyPipeline(ctx_.device, pipeline_, nullptr);
+  vkDestroyPipeline(ctx_.device, skirtPipeline_, nullptr);
   vkDestroyPipelineLayout(ctx_.device, layout_, nullptr);
   vk::destroy(ctx_, set_);
   vk::destroy(ctx_, items_img_);
   vk::destroy(ctx_, depth_);
   vk::destroy(ctx_, vertices_);
+  vk::destroy(ctx_, skirtVertices_);
   vk::destroy(ctx_, faces_);
   vk::destroy(ctx_, itemReadback_);
 }
 
 size_t HemicubeSource::deviceBytes() const {
-  return vertices_.size + faces_.size + itemReadback_.size + 2 * vk::imageBytes(VK_FORMAT_R32_UINT, R_, R_, 5 * batch_) +
+  return vertices_.size + skirtVertices_.size + faces_.size + itemReadback_.size + 2 * vk::imageBytes(VK_FORMAT_R32_UINT, R_, R_, 5 * batch_) +
          kernels_->deviceBytes();
 }
 
@@ -148,9 +305,15 @@ void HemicubeSource::computeRows(std::span<const ShooterRequest> shooters, std::
     for (uint32_t k = 0; k < S; ++k) frames.push_back(frameFor(r, k));
   std::vector<SparseRow> sampleRows(S > 1 ? frames.size() : 0);
   std::span<SparseRow> out = S > 1 ? std::span<SparseRow>(sampleRows) : rows;
-  for (size_t first = 0; first < frames.size(); first += batch_) {
-    size_t n = std::min<size_t>(batch_, frames.size() - first);
+  if (opt_.keepItems) items_.clear();
+  // Submissions of at most batch_ hemicubes, fewer where the measured time per hemicube says a
+  // full batch would run longer than opt_.submissionSeconds. Each hemicube's row depends only
+  // on its own frame, so where the batch is cut changes no result.
+  for (size_t first = 0; first < frames.size();) {
+    size_t cap = hemicubesPerSubmission(batch_, secondsPerHemicube_, opt_.submissionSeconds);
+    size_t n = std::min(cap, frames.size() - first);
     renderBatch(std::span<const HemicubeFrame>(frames).subspan(first, n), out.subspan(first, n));
+    first += n;
   }
   if (S == 1) return;
   // Average each shooter's S rows: a dense sum over the elements they touch.
@@ -221,9 +384,14 @@ void HemicubeSource::renderBatch(std::span<const HemicubeFrame> frames, std::spa
   VkRect2D sc[2] = {{{0, 0}, {R_, R_}}, {{0, 0}, {R_, R_ / 2}}};
   vkCmdSetViewport(cmd, 0, 2, vps);
   vkCmdSetScissor(cmd, 0, 2, sc);
-  vkCmdBindPipeline(cmd, VK_PIPELINE_BIND_POINT_GRAPHICS, pipeline_);
   vkCmdBindDescriptorSets(cmd, VK_PIPELINE_BIND_POINT_GRAPHICS, layout_, 0, 1, &set_.set, 0, nullptr);
   VkDeviceSize offset = 0;
+  if (skirtVertexCount_) {  // first: the first drawn of two coincident triangles wins
+    vkCmdBindPipeline(cmd, VK_PIPELINE_BIND_POINT_GRAPHICS, skirtPipeline_);
+    vkCmdBindVertexBuffers(cmd, 0, 1, &skirtVertices_.buffer, &offset);
+    vkCmdDraw(cmd, skirtVertexCount_, 5 * n, 0, 0);
+  }
+  vkCmdBindPipeline(cmd, VK_PIPELINE_BIND_POINT_GRAPHICS, pipeline_);
   vkCmdBindVertexBuffers(cmd, 0, 1, &vertices_.buffer, &offset);
   vkCmdDraw(cmd, vertexCount_, 5 * n, 0, 0);
   vkCmdEndRendering(cmd);
@@ -240,10 +408,21 @@ void HemicubeSource::renderBatch(std::span<const HemicubeFrame> frames, std::spa
       vk::write(cmd, timestamps_, 3, VK_PIPELINE_STAGE_TRANSFER_BIT);
     }
   }
+  if (fault_.afterSubmissions >= 0 && submissions_ >= uint64_t(fault_.afterSubmissions)) {
+    vkEndCommandBuffer(cmd);  // recorded, never submitted
+    throw vk::DeviceError(std::string("vkQueueSubmit failed with ") + vk::resultName(fault_.result) + ": " +
+                              (fault_.result == VK_ERROR_DEVICE_LOST ? "device lost" : "out of device memory") +
+                              " (injected by RADIOSITY_FAULT_INJECT=" + fault_.spec + ")",
+                          fault_.result);
+  }
   double t0 = now();
   vk::submitAndWait(ctx_, submission_);
   double t1 = now();
+  ++submissions_;
   times_["device_wait"] += t1 - t0;
+  longestSubmission_ = std::max(longestSubmission_, t1 - t0);
+  const double perHemicube = (t1 - t0) / n;
+  secondsPerHemicube_ = secondsPerHemicube_ > 0.0 ? 0.5 * (secondsPerHemicube_ + perHemicube) : perHemicube;
   std::vector<double> iv = vk::intervals(ctx_, timestamps_);
   times_["raster_gpu"] += iv[0];
   if (opt_.cpuAccumulate) {
@@ -256,7 +435,7 @@ void HemicubeSource::renderBatch(std::span<const HemicubeFrame> frames, std::spa
   if (readItems) {
     vk::invalidate(ctx_, itemReadback_);
     const auto* src = static_cast<const uint32_t*>(itemReadback_.mapped);
-    if (opt_.keepItems) items_.assign(src, src + size_t(5) * n * R_ * R_);
+    if (opt_.keepItems) items_.insert(items_.end(), src, src + size_t(5) * n * R_ * R_);
     if (opt_.cpuAccumulate) {
       const size_t N = geo_.elements.size();
       for (uint32_t s = 0; s < n; ++s) {

@@ -5,4 +5,4 @@ add_library(rad_solver STATIC ${RAD_SOLVER_SOURCES})
 target_include_directories(rad_solver PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(rad_solver
   PUBLIC nlohmann_json::nlohmann_json Threads::Threads
-  PRIVATE OpenEXR::OpenEXR PNG::PNG embree tinyobjloader::tinyobjloader)
+  PRIVATE OpenEXR::OpenEXR PNG::PNG embree tinyobjloader::tinyobjloader TinyGLTF::TinyGLTF)

@@ -2,6 +2,17 @@
 // receivers). Elements of a surface share the vertices of one grid, so per-vertex radiosity
 // interpolates without T-vertex cracks inside a surface; surfaces never share vertices, so
 // walls do not bleed into each other at corners.
+//
+// Surfaces made of facets (meshes, primitives) mesh each facet as a polygon, with one grid
+// count along every shared edge (Facet::planLength). Facets meeting at an edge share its
+// vertices when the angle between their normals is at most solver.crease_angle_deg; across a
+// sharper edge (a box's), an edge shared by more than two facets (non-manifold) or one whose
+// facets face opposite ways, each side has its own vertices. A corner's vertex is shared by
+// the facets around it that are joined through smooth edges.
+//
+// A two-sided surface is meshed twice: the second copy has every element reversed and sits
+// kTwoSidedOffset x the scene diagonal behind the first, along the vertex normals, far enough
+// for reverse-Z float depth to tell the two apart; each side shoots and receives on its own.
 #pragma once
 #include <cstdint>
 #include <string>
@@ -12,6 +23,8 @@
 #include "scene.h"
 
 namespace rad {
+
+constexpr double kTwoSidedOffset = 1e-4;
 
 struct Element {
   uint32_t surface = 0;
@@ -61,8 +74,12 @@ struct MeshCounts {
   uint64_t patches = 0, elements = 0;
 };
 MeshCounts countMesh(const Scene& scene);
+// The elements one surface would make, in double so that absurd sizes cannot overflow.
+double estimateElements(const Surface& surface, double patchSize, double elementSize);
 
 // Area-weighted average of the per-element values around each vertex (same surface only).
 std::vector<glm::dvec3> vertexAverage(const Geometry& g, const std::vector<glm::dvec3>& perElement);
+// Area-weighted average of the normals of the elements around each vertex, unit length.
+std::vector<glm::dvec3> vertexNormals(const Geometry& g);
 
 }  // namespace rad

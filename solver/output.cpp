@@ -182,24 +182,19 @@ float linearToSrgb(float linear) {
 // Exposure e maps the log-average luminance to middle grey 0.18; then the extended Reinhard
 // operator Ld = L (1 + L / Lw^2) / (1 + L) on scaled luminance L, with white Lw (the 99.5th
 // percentile, >= 1) mapping to 1. RGB is scaled by Ld / L, which keeps hue, then clamped.
-std::vector<uint8_t> toneMapSrgb8(const ImageRGB& image, double exposure) {
+namespace {
+double channel(double v) { return std::isfinite(v) && v > 0.0 ? v : 0.0; }  // else a caller bug: black
+double luminance(const float* rgb) { return 0.2126 * channel(rgb[0]) + 0.7152 * channel(rgb[1]) + 0.0722 * channel(rgb[2]); }
+}  // namespace
+
+ToneMap chooseToneMap(const ImageRGB& image, double exposure) {
   const size_t n = size_t(std::max(image.width, 0)) * size_t(std::max(image.height, 0));
   if (image.rgb.size() < n * 3) throw RuntimeError("toneMapSrgb8: image data smaller than its size");
-  auto channel = [&](size_t i) {  // non-finite or negative radiance is a caller bug; show black
-    const double v = image.rgb[i];
-    return std::isfinite(v) && v > 0.0 ? v : 0.0;
-  };
-  auto luminance = [&](size_t p) {
-    return 0.2126 * channel(3 * p) + 0.7152 * channel(3 * p + 1) + 0.0722 * channel(3 * p + 2);
-  };
-
   std::vector<double> lum;  // positive luminances only: black background says nothing
   lum.reserve(n);
   for (size_t p = 0; p < n; ++p)
-    if (double l = luminance(p); l > 0.0 && std::isfinite(l)) lum.push_back(l);
-  std::vector<uint8_t> out(n * 3, 0);
-  if (lum.empty()) return out;
-
+    if (double l = luminance(&image.rgb[3 * p]); l > 0.0 && std::isfinite(l)) lum.push_back(l);
+  if (lum.empty()) return {exposure > 0.0 ? exposure : 1.0, 1.0};
   if (!(exposure > 0.0)) {
     // Leave out the brightest 1% (emitters) so they do not darken the rest of the scene.
     const size_t keep = lum.size() - lum.size() / 100;
@@ -210,18 +205,26 @@ std::vector<uint8_t> toneMapSrgb8(const ImageRGB& image, double exposure) {
   }
   const size_t whiteIdx = size_t(0.995 * double(lum.size() - 1));
   std::nth_element(lum.begin(), lum.begin() + whiteIdx, lum.end());
-  const double white = std::max(1.0, lum[whiteIdx] * exposure);
-  const double invWhite2 = 1.0 / (white * white);
+  return {exposure, std::max(1.0, lum[whiteIdx] * exposure)};
+}
 
+glm::vec3 toneMapLinear(const ToneMap& tm, const float* rgb) {
+  const double l = luminance(rgb) * tm.exposure;
+  if (!(l > 0.0) || !std::isfinite(l)) return glm::vec3(0.0f);
+  const double ld = l * (1.0 + l / (tm.white * tm.white)) / (1.0 + l);
+  const double scale = tm.exposure * ld / l;
+  glm::vec3 out;
+  for (int c = 0; c < 3; ++c) out[c] = float(std::min(1.0, channel(rgb[c]) * scale));
+  return out;
+}
+
+std::vector<uint8_t> toneMapSrgb8(const ImageRGB& image, double exposure) {
+  const ToneMap tm = chooseToneMap(image, exposure);
+  const size_t n = size_t(std::max(image.width, 0)) * size_t(std::max(image.height, 0));
+  std::vector<uint8_t> out(n * 3, 0);
   for (size_t p = 0; p < n; ++p) {
-    const double l = luminance(p) * exposure;
-    if (!(l > 0.0) || !std::isfinite(l)) continue;
-    const double ld = l * (1.0 + l * invWhite2) / (1.0 + l);
-    const double scale = exposure * ld / l;
-    for (int c = 0; c < 3; ++c) {
-      const float encoded = linearToSrgb(float(std::min(1.0, channel(3 * p + c) * scale)));
-      out[3 * p + c] = uint8_t(std::lround(encoded * 255.0f));
-    }
+    const glm::vec3 mapped = toneMapLinear(tm, &image.rgb[3 * p]);
+    for (int c = 0; c < 3; ++c) out[3 * p + c] = uint8_t(std::lround(linearToSrgb(mapped[c]) * 255.0f));
   }
   return out;
 }

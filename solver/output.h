@@ -39,6 +39,14 @@ void writeTextAtomic(const std::string& path, const std::string& text);
 void writeExr(AtomicFile& file, const ImageRGB& image);  // float RGB, linear
 // Tone-mapped to 8-bit sRGB. exposure <= 0 picks one from the image (log-average luminance).
 std::vector<uint8_t> toneMapSrgb8(const ImageRGB& image, double exposure = 0.0);
+// The tone map toneMapSrgb8 applies, chosen from an image, and applied to one linear colour:
+// the display value, linear in [0, 1] (before sRGB encoding). Baked meshes use the image's.
+struct ToneMap {
+  double exposure = 1.0;
+  double white = 1.0;  // scaled luminance that maps to 1
+};
+ToneMap chooseToneMap(const ImageRGB& image, double exposure = 0.0);
+glm::vec3 toneMapLinear(const ToneMap& tm, const float* rgb);
 void writePng(AtomicFile& file, int width, int height, const std::vector<uint8_t>& rgb8);
 // The sRGB transfer function (IEC 61966-2-1), linear [0,1] -> encoded [0,1]; input clamped.
 float linearToSrgb(float linear);

@@ -8,6 +8,7 @@
 #include <cmath>
 #include <cstdio>
 #include <cstring>
+#include <filesystem>
 #include <limits>
 #include <map>
 #include <numbers>
@@ -20,48 +21,20 @@
 #include <nlohmann/json.hpp>
 
 #include "error.h"
+#include "obj_import.h"
+#include "scene_json.h"
+#include "shapes.h"
 
 namespace rad {
 namespace {
 
-// Ordered, so that materials keep the file's order and the first error reported is the first
-// one in the file.
-using Json = nlohmann::ordered_json;
+using namespace scene_json;
 
 // The values "solver.form_factors" and "solver.accumulation" accept.
 constexpr std::string_view kFormFactorMethods[] = {"hemicube", "raycast", "hybrid"};
 constexpr std::string_view kAccumulations[] = {"device", "cpu", "device_float"};
 
 constexpr int kSceneVersion = 1;
-
-std::string escapeKey(const std::string& key) {  // RFC 6901: '~' -> "~0", '/' -> "~1"
-  std::string out;
-  for (char c : key) out += c == '~' ? "~0" : c == '/' ? "~1" : std::string(1, c);
-  return out;
-}
-
-// "a string", "an object", "null"...: what a value of the wrong type turned out to be.
-std::string kind(const Json& j) {
-  std::string name = j.type_name();
-  if (j.is_null()) return name;
-  return (name[0] == 'a' || name[0] == 'o' ? "an " : "a ") + name;
-}
-
-std::string show(double x) {
-  if (std::isnan(x)) return "nan";
-  if (std::isinf(x)) return x > 0 ? "inf" : "-inf";
-  return Json(x).dump();  // the shortest text that reads back as x
-}
-
-std::string approx(double x) {  // for measured quantities, where all digits would be noise
-  char buffer[32];
-  std::snprintf(buffer, sizeof buffer, "%.4g", x);
-  return buffer;
-}
-
-std::string show(const glm::dvec3& v) {
-  return "[" + show(v.x) + ", " + show(v.y) + ", " + show(v.z) + "]";
-}
 
 // ---- The JSON document, as text -----------------------------------------------------------
 
@@ -171,92 +144,6 @@ void applyOverride(Json& doc, const Override& override, const std::string& file)
   }
 }
 
-// ---- Validation helpers: a value and where it is -------------------------------------------
-
-struct Node {
-  const Json& value;
-  std::string path;  // JSON pointer
-  const std::string& file;
-
-  Node operator[](const std::string& key) const {
-    return {value.at(key), path + "/" + escapeKey(key), file};
-  }
-  Node operator[](size_t i) const { return {value.at(i), path + "/" + std::to_string(i), file}; }
-  std::optional<Node> find(const std::string& key) const {
-    if (!value.contains(key)) return std::nullopt;
-    return (*this)[key];
-  }
-  [[noreturn]] void fail(const std::string& what) const {
-    throw InputError(locate(file, path, what));
-  }
-};
-
-void expectObject(const Node& n) {
-  if (!n.value.is_object()) n.fail("expected an object, got " + kind(n.value));
-}
-
-// An object with only the allowed keys, of which the required ones are present.
-void expectKeys(const Node& n, std::initializer_list<const char*> allowed,
-                std::initializer_list<const char*> required = {}) {
-  expectObject(n);
-  for (const auto& [key, value] : n.value.items()) {
-    if (std::find(allowed.begin(), allowed.end(), key) != allowed.end()) continue;
-    std::string list;
-    for (const char* a : allowed) list += (list.empty() ? "" : ", ") + std::string(a);
-    n[key].fail("unknown key '" + key + "' (expected one of: " + list + ")");
-  }
-  for (const char* key : required)
-    if (!n.value.contains(key)) n.fail(std::string("missing required key '") + key + "'");
-}
-
-using Check = bool (*)(double);
-
-double number(const Node& n, const std::string& expected = "a finite number",
-              Check ok = [](double) { return true; }) {
-  if (!n.value.is_number()) n.fail("expected " + expected + ", got " + kind(n.value));
-  double x = n.value.get<double>();
-  if (!std::isfinite(x) || !ok(x)) n.fail("expected " + expected + ", got " + show(x));
-  return x;
-}
-
-glm::dvec3 vec3(const Node& n, const std::string& expected = "a finite number",
-                Check ok = [](double) { return true; }) {
-  if (!n.value.is_array())
-    n.fail("expected an array of 3 numbers, got " + kind(n.value));
-  if (n.value.size() != 3)
-    n.fail("expected an array of 3 numbers, got an array of " + std::to_string(n.value.size()));
-  return {number(n[0], expected, ok), number(n[1], expected, ok), number(n[2], expected, ok)};
-}
-
-// JSON integers, or numbers with an integral value (1e3); never 1.5, "3" or true.
-int64_t integer(const Node& n, int64_t lo, int64_t hi = std::numeric_limits<int64_t>::max()) {
-  std::string expected = "an integer " + (hi == std::numeric_limits<int64_t>::max()
-                                              ? ">= " + std::to_string(lo)
-                                              : "in [" + std::to_string(lo) + ", " + std::to_string(hi) + "]");
-  const Json& v = n.value;
-  if (!v.is_number()) n.fail("expected " + expected + ", got " + kind(v));
-  int64_t x = 0;
-  if (v.is_number_unsigned()) {
-    if (v.get<uint64_t>() > static_cast<uint64_t>(hi)) n.fail("expected " + expected + ", got " + v.dump());
-    x = v.get<int64_t>();
-  } else if (v.is_number_integer()) {
-    x = v.get<int64_t>();
-  } else {
-    double d = v.get<double>();
-    if (d != std::floor(d) || !(std::abs(d) < 9.2e18)) n.fail("expected " + expected + ", got " + show(d));
-    x = static_cast<int64_t>(d);
-  }
-  if (x < lo || x > hi) n.fail("expected " + expected + ", got " + std::to_string(x));
-  return x;
-}
-
-std::string string(const Node& n, bool nonEmpty = true) {
-  if (!n.value.is_string()) n.fail("expected a string, got " + kind(n.value));
-  std::string s = n.value.get<std::string>();
-  if (nonEmpty && s.empty()) n.fail("expected a non-empty string, got \"\"");
-  return s;
-}
-
 // ---- The scene's rules ---------------------------------------------------------------------
 
 Material parseMaterial(const Node& n, const std::string& name) {
@@ -322,12 +209,7 @@ void checkPolygon(const Node& n, const std::vector<glm::dvec3>& p) {
     n.fail("polygon is folded: the normal of vertices 0, 1, 2 points against the polygon's");
 }
 
-Surface parseSurface(const Node& n, const std::map<std::string, uint32_t>& materials) {
-  expectKeys(n, {"name", "material", "polygon"}, {"name", "material", "polygon"});
-  Surface s;
-  s.jsonPath = n.path;
-  s.name = string(n["name"]);
-  Node material = n["material"];
+uint32_t lookupMaterial(const Node& material, const std::map<std::string, uint32_t>& materials) {
   std::string name = string(material, false);
   auto it = materials.find(name);
   if (it == materials.end()) {
@@ -335,14 +217,76 @@ Surface parseSurface(const Node& n, const std::map<std::string, uint32_t>& mater
     for (const auto& [k, v] : materials) known += (known.empty() ? "'" : ", '") + k + "'";
     material.fail("unknown material '" + name + "' (the materials are " + known + ")");
   }
-  s.material = it->second;
-  Node polygon = n["polygon"];
-  if (!polygon.value.is_array())
-    polygon.fail("expected an array of at least 3 points, got " + kind(polygon.value));
-  if (polygon.value.size() < 3)
-    polygon.fail("expected an array of at least 3 points, got " + std::to_string(polygon.value.size()));
-  for (size_t i = 0; i < polygon.value.size(); ++i) s.polygon.push_back(vec3(polygon[i]));
-  checkPolygon(polygon, s.polygon);
+  return it->second;
+}
+
+// The keys that say what a surface is; a surface has exactly one.
+constexpr const char* kShapeKeys[] = {"polygon", "mesh", "box", "sphere", "torus"};
+
+// A primitive waiting for the patch size, which may depend on every surface's extent.
+struct PendingShape {
+  size_t surface;
+  ShapeSpec spec;
+};
+
+std::string directoryOf(const std::string& file) {
+  std::filesystem::path dir = std::filesystem::path(file).parent_path();
+  return dir.string();
+}
+
+Surface parseSurface(const Node& n, const std::map<std::string, uint32_t>& materials, Scene& scene,
+                     std::vector<PendingShape>& pending) {
+  expectKeys(n, {"name", "material", "polygon", "mesh", "box", "sphere", "torus", "transform", "two_sided"},
+             {"name", "material"});
+  Surface s;
+  s.jsonPath = n.path;
+  s.name = string(n["name"]);
+  s.material = lookupMaterial(n["material"], materials);
+  const char* shape = nullptr;
+  for (const char* key : kShapeKeys) {
+    if (!n.value.contains(key)) continue;
+    if (shape) n[key].fail(std::string("a surface has one shape, but this one has both '") + shape + "' and '" + key + "'");
+    shape = key;
+  }
+  if (!shape) n.fail("missing the surface's shape: one of the keys 'polygon', 'mesh', 'box', 'sphere', 'torus'");
+  s.type = shape;
+  glm::dmat4 transform(1.0);
+  if (auto t = n.find("transform")) transform = parseTransform(*t);
+  if (auto t = n.find("two_sided")) {
+    if (!t->value.is_boolean()) t->fail("expected true or false, got " + kind(t->value));
+    s.twoSided = t->value.get<bool>();
+  }
+
+  if (s.type == "polygon") {
+    Node polygon = n["polygon"];
+    if (!polygon.value.is_array())
+      polygon.fail("expected an array of at least 3 points, got " + kind(polygon.value));
+    if (polygon.value.size() < 3)
+      polygon.fail("expected an array of at least 3 points, got " + std::to_string(polygon.value.size()));
+    for (size_t i = 0; i < polygon.value.size(); ++i) s.polygon.push_back(applyTransform(transform, vec3(polygon[i])));
+    if (mirrors(transform)) std::reverse(s.polygon.begin() + 1, s.polygon.end());
+    checkPolygon(polygon, s.polygon);
+  } else if (s.type == "mesh") {
+    Node mesh = n["mesh"];
+    expectKeys(mesh, {"file", "materials"}, {"file"});
+    ObjImport o;
+    o.sceneFile = scene.file;
+    o.jsonPath = mesh.path + "/file";
+    o.shownName = string(mesh["file"]);
+    o.material = s.material;
+    o.transform = transform;
+    if (auto m = mesh.find("materials")) {
+      expectObject(*m);
+      for (const auto& [name, value] : m->value.items()) o.byName[name] = lookupMaterial((*m)[name], materials);
+    }
+    std::filesystem::path file(o.shownName);
+    if (file.is_relative()) file = std::filesystem::path(directoryOf(scene.file)) / file;
+    ObjMesh imported = importObj(file.string(), o);
+    s.facets = std::move(imported.facets);
+    scene.warnings.insert(scene.warnings.end(), imported.warnings.begin(), imported.warnings.end());
+  } else {
+    pending.push_back({scene.surfaces.size(), parseShape(n[s.type], s.type, s.material, transform)});
+  }
   return s;
 }
 
@@ -368,19 +312,10 @@ Camera parseCamera(const Node& n) {
   return c;
 }
 
-std::string oneOf(const Node& v, std::span<const std::string_view> allowed) {
-  std::string got = string(v, false);
-  if (std::find(allowed.begin(), allowed.end(), got) == allowed.end()) {
-    std::string list;
-    for (std::string_view m : allowed) list += (list.empty() ? "'" : ", '") + std::string(m) + "'";
-    v.fail("expected one of " + list + ", got '" + got + "'");
-  }
-  return got;
-}
-
 void parseSolver(const Node& n, Scene& scene) {
   expectKeys(n, {"form_factors", "hemicube_resolution", "hemicube_samples", "accumulation", "raycast", "hybrid",
-                 "patch_size", "element_size", "tolerance", "max_shots", "matrix_budget_mb", "seed", "batch"});
+                 "patch_size", "element_size", "tolerance", "max_shots", "matrix_budget_mb", "seed", "batch",
+                 "crease_angle_deg"});
   SolverSettings& s = scene.solver;
   if (auto v = n.find("form_factors")) s.form_factors = oneOf(*v, kFormFactorMethods);
   if (auto v = n.find("accumulation")) s.accumulation = oneOf(*v, kAccumulations);
@@ -415,20 +350,35 @@ void parseSolver(const Node& n, Scene& scene) {
   if (auto v = n.find("seed"))
     s.seed = v->value.is_number_unsigned() ? v->value.get<uint64_t>() : uint64_t(integer(*v, 0));
   if (auto v = n.find("batch")) s.batch = int(integer(*v, 0, 4096));
+  if (auto v = n.find("crease_angle_deg"))
+    s.crease_angle_deg = number(*v, "a number of degrees in [0, 180]", [](double x) { return x >= 0 && x <= 180; });
 }
 
 // Sizes not given come from the scene's size: patches a twentieth of its bounding-box
-// diagonal, elements a quarter of a patch.
-void resolveDefaults(Scene& scene) {
+// diagonal, elements a quarter of a patch. Primitives count at their extent, so a fine
+// tessellation measures those whose segments are derived; then they are tessellated.
+void resolveDefaults(Scene& scene, std::vector<PendingShape>& pending) {
   glm::dvec3 lo(std::numeric_limits<double>::max()), hi(std::numeric_limits<double>::lowest());
-  for (const Surface& s : scene.surfaces)
-    for (const glm::dvec3& v : s.polygon) lo = glm::min(lo, v), hi = glm::max(hi, v);
+  auto extend = [&](const std::vector<glm::dvec3>& points) {
+    for (const glm::dvec3& v : points) lo = glm::min(lo, v), hi = glm::max(hi, v);
+  };
+  for (const Surface& s : scene.surfaces) {
+    extend(s.polygon);
+    for (const Facet& f : s.facets) extend(f.polygon);
+  }
   SolverSettings& s = scene.solver;
   if (!scene.patchSizeGiven) {
+    for (const PendingShape& p : pending) {
+      ShapeSpec fine = p.spec;
+      if (!fine.segmentsU) fine.segmentsU = 64, fine.segmentsV = 64;
+      for (const Facet& f : tessellate(fine, 0.0)) extend(f.polygon);
+    }
     s.patch_size = glm::distance(lo, hi) / 20.0;
     if (scene.elementSizeGiven) s.patch_size = std::max(s.patch_size, s.element_size);
   }
   if (!scene.elementSizeGiven) s.element_size = s.patch_size / 4.0;
+  // Facets about a patch across: each is one patch, cut into elements.
+  for (PendingShape& p : pending) scene.surfaces[p.surface].facets = tessellate(p.spec, s.patch_size);
 }
 
 Scene parseDocument(const Node& root) {
@@ -451,12 +401,13 @@ Scene parseDocument(const Node& root) {
   Node surfaces = root["surfaces"];
   if (!surfaces.value.is_array()) surfaces.fail("expected an array of surfaces, got " + kind(surfaces.value));
   if (surfaces.value.empty()) surfaces.fail("expected at least one surface, got an empty array");
+  std::vector<PendingShape> pending;
   for (size_t i = 0; i < surfaces.value.size(); ++i)
-    scene.surfaces.push_back(parseSurface(surfaces[i], materialIndex));
+    scene.surfaces.push_back(parseSurface(surfaces[i], materialIndex, scene, pending));
 
   if (auto camera = root.find("camera")) scene.camera = parseCamera(*camera);
   if (auto solver = root.find("solver")) parseSolver(*solver, scene);
-  resolveDefaults(scene);
+  resolveDefaults(scene, pending);
   return scene;
 }
 
@@ -501,6 +452,7 @@ nlohmann::json settingsJson(const Scene& scene) {
       {"matrix_budget_mb", s.matrix_budget_mb},
       {"seed", s.seed},
       {"batch", s.batch},
+      {"crease_angle_deg", s.crease_angle_deg},
       {"patch_size_derived", !scene.patchSizeGiven},
       {"element_size_derived", !scene.elementSizeGiven},
   };

@@ -18,11 +18,25 @@ struct Material {
   glm::dvec3 emission{0.0};     // radiant exitance, W/m^2 (pi times emitted radiance)
 };
 
+// A planar convex piece of a surface that is not a polygon (a mesh face, a piece of a
+// primitive), in world space, counter-clockwise seen from the front.
+struct Facet {
+  std::vector<glm::dvec3> polygon;  // 3 or 4 vertices
+  uint32_t material = 0;
+  // > 0: the facet's element grid is planned from this length in both directions, the same
+  // for every facet of the surface, so that neighbouring facets cut their shared edges alike
+  // (no T-vertices). 0: planned from its own edges, like a polygon (box faces).
+  double planLength = 0.0;
+};
+
 struct Surface {
   std::string name;
   uint32_t material = 0;            // index into Scene::materials
-  std::vector<glm::dvec3> polygon;  // convex, counter-clockwise seen from the front
+  std::vector<glm::dvec3> polygon;  // type "polygon": convex, counter-clockwise seen from the front
   std::string jsonPath;             // e.g. "/surfaces/3", for messages about this surface
+  std::string type = "polygon";     // "polygon", "mesh", "box", "sphere" or "torus"
+  std::vector<Facet> facets;        // every other type: its facets, transformed
+  bool twoSided = false;            // meshed twice, the second copy reversed (geometry.h)
 };
 
 struct Camera {
@@ -58,6 +72,9 @@ struct SolverSettings {
   double matrix_budget_mb = 512.0;  // memory for cached sparse form-factor rows
   uint64_t seed = 1;                // random hemicube rotations; same seed, same result
   int batch = 0;                    // shooters per device submission; 0 = chosen by the device
+  // Facets of a mesh or primitive meeting at more than this angle get separate vertices, so
+  // per-vertex radiosity does not blur across the edge.
+  double crease_angle_deg = 30.0;
 };
 
 struct Scene {
@@ -68,6 +85,7 @@ struct Scene {
   SolverSettings solver;
   bool patchSizeGiven = false;    // false: patch_size was derived from the scene's size
   bool elementSizeGiven = false;  // false: element_size was derived from patch_size
+  std::vector<std::string> warnings;  // "/surfaces/2/mesh/file: 3 degenerate faces skipped"
 };
 
 // One override of a scene key by dotted path ("solver.hemicube_resolution"), applied to the

@@ -7,4 +7,13 @@
 layout(location = 0) flat in uint vElement;
 layout(location = 0) out uint outId;
 
-void main() { outId = gl_FrontFacing ? vElement : RASTER_NO_ELEMENT; }
+// Depth ties: with reverse-Z (depth = near / distance, GREATER passes) the first-drawn of two
+// coincident triangles wins (skirts are drawn first: hemicube_source.h). Back faces move 2^-20
+// of their distance farther, so a front face always beats a back face in the same place (a
+// wall modelled as two back-to-back polygons). depth_less keeps early depth rejection.
+layout(depth_less) out float gl_FragDepth;
+
+void main() {
+  outId = gl_FrontFacing ? vElement : RASTER_NO_ELEMENT;
+  gl_FragDepth = gl_FrontFacing ? gl_FragCoord.z : gl_FragCoord.z * float(1.0 - RASTER_BACK_FACE_PUSH);
+}

@@ -14,5 +14,5 @@ target_link_libraries(rad_app PUBLIC rad_raster)
 target_compile_definitions(rad_app PRIVATE RADIOSITY_GIT_REVISION="${RADIOSITY_GIT_REVISION}")
 
 add_executable(radiosity main.cpp)
-target_link_libraries(radiosity PRIVATE rad_app)
+target_link_libraries(radiosity PRIVATE rad_app rad_bench)
 set_target_properties(radiosity PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR})

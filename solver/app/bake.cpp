@@ -13,11 +13,15 @@
 
 #include "camera_view.h"
 #include "context.h"
+#include "diagnostics.h"
 #include "error.h"
 #include "geometry.h"
 #include "hemicube_source.h"
+#include "hybrid_source.h"
+#include "mesh_export.h"
 #include "output.h"
 #include "progressive.h"
+#include "raycast_source.h"
 #include "vk_check.h"
 
 #ifndef RADIOSITY_GIT_REVISION
@@ -29,14 +33,28 @@ namespace rad {
 std::unique_ptr<FormFactorSource> makeFormFactorSource(const vk::Context& ctx, const Scene& scene,
                                                       const Geometry& geo) {
   const SolverSettings& s = scene.solver;
+  if (s.form_factors == "raycast" || s.form_factors == "hybrid") {
+    // The ray caster runs on the CPU (Embree); the device still draws the camera view.
+    RaycastOptions ro;
+    ro.shadowRays = s.raycast.shadow_rays;
+    auto raycast = std::make_unique<RaycastSource>(geo, ro);
+    if (s.form_factors == "raycast") return raycast;
+    Scene hemicube = scene;  // the hybrid's hemicube rows, built by the branch below
+    hemicube.solver.form_factors = "hemicube";
+    return std::make_unique<HybridSource>(makeFormFactorSource(ctx, hemicube, geo), std::move(raycast), geo,
+                                          s.hybrid.near_field);
+  }
   if (s.form_factors == "hemicube") {
     HemicubeOptions ho;
     ho.resolution = uint32_t(s.hemicube_resolution);
     ho.batch = uint32_t(s.batch);
     ho.samples = uint32_t(s.hemicube_samples);
     ho.cpuAccumulate = s.accumulation == "cpu";
-    if (s.accumulation == "device_float")
-      throw InputError(locate(scene.file, "/solver/accumulation", "'device_float' is not built yet"));
+    ho.floatAccumulate = s.accumulation == "device_float";
+    if (ho.floatAccumulate && !ctx.floatAtomics)
+      throw InputError(locate(scene.file, "/solver/accumulation",
+                              "'device_float' needs shaderBufferFloat32AtomicAdd, which " + ctx.deviceName +
+                                  " does not offer; use 'device'"));
     return std::make_unique<HemicubeSource>(ctx, geo, ho);
   }
   throw InputError(locate(scene.file, "/solver/form_factors", "'" + s.form_factors + "' is not built yet"));
@@ -133,7 +151,10 @@ BakeResult runBake(const BakeOptions& o) {
 
   Scene scene = loadScene(o.scenePath, o.overrides);
   double emitted = 0.0;
-  for (const Surface& s : scene.surfaces) emitted += glm::length(scene.materials[s.material].emission);
+  for (const Surface& s : scene.surfaces) {
+    emitted += glm::length(scene.materials[s.material].emission);
+    for (const Facet& f : s.facets) emitted += glm::length(scene.materials[f.material].emission);  // OBJ materials
+  }
   if (!(emitted > 0.0))
     throw InputError(locate(scene.file, "/surfaces",
                             "no surface has a material with emission > 0: there is no light to bake"));
@@ -148,12 +169,23 @@ BakeResult runBake(const BakeOptions& o) {
   }
   lap("load_s");
 
-  Geometry geo = buildGeometry(scene);
-  for (const std::string& w : geo.warnings) std::fprintf(stderr, "warning: %s: %s\n", scene.file.c_str(), w.c_str());
+  // Refused from the counts, before anything is allocated (solver/diagnostics.h).
+  checkRepresentable(scene);
+  MemoryLimits memory{availableHostMemory()};
+  checkElementBudget(scene, estimateElementCount(scene), memory);
+  Geometry geo = buildGeometry(scene, maxElements(memory));
+  std::vector<std::string> warnings = sceneWarnings(scene);
+  for (const std::string& w : geo.warnings) warnings.push_back(scene.file + ": " + w);
+  for (const std::string& w : warnings) std::fprintf(stderr, "warning: %s\n", w.c_str());
   lap("mesh_s");
 
   std::unique_ptr<vk::Context> ctx = vk::createContext(o.device);
   if (o.progress) std::fprintf(stderr, "device: %s\n", ctx->description().c_str());
+  memory.deviceBufferRange = ctx->props.limits.maxStorageBufferRange;
+  for (uint32_t h = 0; h < ctx->memory.memoryHeapCount; ++h)
+    if (ctx->memory.memoryHeaps[h].flags & VK_MEMORY_HEAP_DEVICE_LOCAL_BIT)
+      memory.deviceBytes = std::max<uint64_t>(memory.deviceBytes, ctx->memory.memoryHeaps[h].size);
+  checkElementBudget(scene, double(geo.elements.size()), memory);
   const uint32_t R = uint32_t(scene.solver.hemicube_resolution);
   if (R > HemicubeSource::maxResolution(*ctx))
     throw InputError(locate(scene.file, "/solver/hemicube_resolution",
@@ -210,10 +242,12 @@ BakeResult runBake(const BakeOptions& o) {
                    {"driver", ctx->driverName},
                    {"driver_info", ctx->driverInfo},
                    {"index", ctx->deviceIndex}};
+  run["warnings"] = warnings;
   run["counts"] = {{"surfaces", scene.surfaces.size()},
                    {"patches", geo.patches.size()},
                    {"elements", geo.elements.size()},
                    {"triangles", geo.triangleCount()},
+                   {"vertices", geo.vertices.size()},
                    {"batch", source.preferredBatch()}};
   run["result"] = {{"converged", result.converged},
                    {"stop_reason", toString(sol.reason)},
@@ -251,6 +285,12 @@ BakeResult runBake(const BakeOptions& o) {
       files.push_back(std::make_unique<AtomicFile>(path("preview.png")));
       writePng(*files.back(), image.width, image.height, toneMapSrgb8(image));
     }
+    // Meshes for viewers (solver/mesh_export.h), coloured as preview.png when there is one.
+    const ToneMap meshToneMap = scene.camera ? chooseToneMap(image) : toneMapForVertices(vertexL);
+    files.push_back(std::make_unique<AtomicFile>(path("baked.glb")));
+    writeGlb(*files.back(), scene, geo, vertexL, meshToneMap);
+    files.push_back(std::make_unique<AtomicFile>(path("baked.ply")));
+    writePly(*files.back(), geo, vertexL);
     text("surfaces.csv", surfacesCsv(result.surfaces));
     text("convergence.csv", convergenceCsv(sol.history));
     timings["write_s"] = now() - t;

@@ -1,5 +1,6 @@
 // The radiosity command: subcommands wire the floors together.
 #include <csignal>
+#include <cstdlib>
 #include <cstdio>
 #include <cstring>
 #include <string>
@@ -7,7 +8,9 @@
 
 #include <nlohmann/json.hpp>
 
+#include "audit.h"
 #include "bake.h"
+#include "bench.h"
 #include "error.h"
 #include "vk_check.h"
 
@@ -24,6 +27,8 @@ const char* kUsage = R"(radiosity: bakes diffuse global illumination (radiosity)
 
 usage:
   radiosity bake SCENE.json [flags]   progressive-refinement bake of a scene
+  radiosity audit SCENE.json [flags]  visibility audit: hemicube item buffers against Embree rays
+  radiosity bench EXPERIMENT.json     benchmark sweep: what accuracy costs in time (bench/README.md)
   radiosity --help                    this text
   radiosity --version                 the version
   radiosity COMMAND --help            a command's flags
@@ -35,7 +40,8 @@ const char* kBakeUsage = R"(usage: radiosity bake SCENE.json [flags]
 
 Bakes SCENE.json (format: docs/scene-format.md) and writes, each atomically, into the output
 directory: radiance.exr (camera view, linear radiance B/pi, float RGB), preview.png (tone-mapped
-sRGB), surfaces.csv (per surface name: area, mean radiosity B, element count), convergence.csv
+sRGB), baked.glb and baked.ply (the baked mesh with per-vertex colour and radiance B/pi),
+surfaces.csv (per surface name: area, mean radiosity B, element count), convergence.csv
 (per shot: seconds, unshot fraction) and run.json (settings, device, counts, timings).
 The images need a "camera" in the scene. Progress goes to stderr.
 
@@ -144,6 +150,109 @@ int bake(const std::vector<std::string>& args) {
   return 0;
 }
 
+const char* kAuditUsage = R"(usage: radiosity audit SCENE.json [flags]
+
+Visibility audit of the raster path: renders the hemicubes of a sample of shooters, casts one
+Embree ray from the same eye through every pixel centre, and counts the pixels, and the
+form-factor weight (each pixel's delta form factor; a hemisphere sums to 1), where the item
+buffer names another element than the ray's first front-face hit. Mismatches are split into
+kinds: neighbour (another element of the same surface: an edge between elements), other
+(another surface), raster_only (the item buffer shows an element where the ray sees none or a
+back face: a leak), ray_only (a hole) and near_plane (the ray's hit is nearer than the near
+plane). Prints the totals and the worst shooters; writes audit.json (atomically) into the
+output directory.
+
+flags:
+  --shooters N             shooters to audit, spread evenly over the patches (default 64)
+  --worst N                shooters listed as the worst (default 10)
+  --device auto|cpu|gpu|N  Vulkan device, as for bake (default auto)
+  --out DIR                output directory (default out/<scene file stem>)
+  --hemicube R             hemicube resolution, solver.hemicube_resolution (even)
+  --patch-size X           shooter patch edge, solver.patch_size (scene units)
+  --element-size X         receiver element edge, solver.element_size (scene units)
+  --seed S                 seed of the random hemicube rotations, solver.seed
+  --set KEY=JSON           set any scene key by dotted path, e.g. --set solver.hemicube_samples=4
+  --quiet                  no progress output
+  --help                   this text
+
+Exit codes: 0 audited (whatever the mismatch); 1 runtime failure; 2 bad input or usage.
+)";
+
+int audit(const std::vector<std::string>& args) {
+  rad::AuditOptions o;
+  auto value = [&](size_t& i) -> const std::string& {
+    if (i + 1 >= args.size()) throw UsageError(args[i] + ": expected a value");
+    return args[++i];
+  };
+  auto count = [&](size_t& i) {
+    const std::string& flag = args[i];
+    const std::string& v = value(i);
+    char* end = nullptr;
+    long n = std::strtol(v.c_str(), &end, 10);
+    if (v.empty() || *end || n < 1 || n > 1000000)
+      throw UsageError(flag + ": expected an integer in [1, 1000000], got '" + v + "'");
+    return int(n);
+  };
+  const std::pair<const char*, const char*> keyed[] = {{"--hemicube", "solver.hemicube_resolution"},
+                                                       {"--patch-size", "solver.patch_size"},
+                                                       {"--element-size", "solver.element_size"},
+                                                       {"--seed", "solver.seed"}};
+  for (size_t i = 0; i < args.size(); ++i) {
+    const std::string& a = args[i];
+    bool matched = false;
+    for (auto [flag, key] : keyed)
+      if (a == flag) {
+        o.overrides.emplace_back(key, parseValue(a, value(i)));
+        matched = true;
+      }
+    if (matched) continue;
+    if (a == "--help" || a == "-h") {
+      std::fputs(kAuditUsage, stdout);
+      return 0;
+    } else if (a == "--shooters") {
+      o.shooters = count(i);
+    } else if (a == "--worst") {
+      o.worst = count(i);
+    } else if (a == "--device") {
+      o.device = value(i);
+    } else if (a == "--out") {
+      o.outDir = value(i);
+    } else if (a == "--set") {
+      const std::string& kv = value(i);
+      size_t eq = kv.find('=');
+      if (eq == std::string::npos || eq == 0) throw UsageError("--set: expected KEY=JSON, got '" + kv + "'");
+      o.overrides.emplace_back(kv.substr(0, eq), parseValue("--set " + kv.substr(0, eq), kv.substr(eq + 1)));
+    } else if (a == "--quiet" || a == "-q") {
+      o.progress = false;
+    } else if (!a.empty() && a[0] == '-') {
+      throw UsageError("audit: unknown flag '" + a + "' (see radiosity audit --help)");
+    } else if (o.scenePath.empty()) {
+      o.scenePath = a;
+    } else {
+      throw UsageError("audit: one scene file expected, got a second: '" + a + "'");
+    }
+  }
+  if (o.scenePath.empty()) throw UsageError("audit: expected a scene file (see radiosity audit --help)");
+  rad::AuditResult r = rad::runAudit(o);
+  const auto& c = r.report["counts"];
+  std::printf("audit of %zu shooters (%llu hemicubes, R = %u) of %zu patches: %llu pixels\n",
+              c["shooters"].get<size_t>(), (unsigned long long)c["hemicubes"].get<uint64_t>(),
+              r.report["hemicube"]["resolution"].get<uint32_t>(), c["patches"].get<size_t>(),
+              (unsigned long long)c["pixels"].get<uint64_t>());
+  std::printf("mismatched: %.4f%% of pixels, %.4f%% of form-factor weight\n", 100 * r.pixelMismatch,
+              100 * r.weightMismatch);
+  for (auto& [kind, v] : r.report["kinds"].items())
+    std::printf("  %-12s %9llu pixels  %.4f%% of weight\n", kind.c_str(),
+                (unsigned long long)v["pixels"].get<uint64_t>(), 100 * v["weight_fraction"].get<double>());
+  std::printf("worst shooters (share of their hemisphere mismatched):\n");
+  for (const auto& w : r.report["worst"])
+    std::printf("  patch %-6u %-20s %.4f%% of weight, %llu pixels\n", w["patch"].get<uint32_t>(),
+                w["surface"].get<std::string>().c_str(), 100 * w["weight_mismatch"].get<double>(),
+                (unsigned long long)w["mismatched_pixels"].get<uint64_t>());
+  for (const std::string& f : r.files) std::printf("wrote %s\n", f.c_str());
+  return 0;
+}
+
 }  // namespace
 
 int main(int argc, char** argv) {
@@ -162,6 +271,8 @@ int main(int argc, char** argv) {
       return 0;
     }
     if (args[0] == "bake") return bake({args.begin() + 1, args.end()});
+    if (args[0] == "audit") return audit({args.begin() + 1, args.end()});
+    if (args[0] == "bench") return rad::bench::command({args.begin() + 1, args.end()});
     throw UsageError("unknown command '" + args[0] + "' (see radiosity --help)");
   } catch (const UsageError& e) {
     std::fprintf(stderr, "radiosity: %s\n", e.what());

@@ -1,0 +1,364 @@
+#include "bench.h"
+
+#include <atomic>
+#include <csignal>
+#include <cstdio>
+#include <ctime>
+#include <filesystem>
+#include <fstream>
+#include <sstream>
+#include <unistd.h>
+
+#include "bake.h"
+#include "error.h"
+#include "experiment.h"
+#include "metrics.h"
+#include "output.h"
+#include "report.h"
+
+namespace rad::bench {
+namespace {
+
+namespace fs = std::filesystem;
+
+std::atomic<int> g_stop{0};
+
+void onSignal(int sig) {
+  g_stop.store(sig);
+  std::signal(sig, SIG_DFL);  // a second signal ends the process at once
+}
+
+std::string utcNow() {
+  std::time_t t = std::time(nullptr);
+  char buf[32];
+  std::strftime(buf, sizeof buf, "%Y-%m-%dT%H:%M:%SZ", std::gmtime(&t));
+  return buf;
+}
+
+std::string hostName() {
+  char buf[256] = {0};
+  return ::gethostname(buf, sizeof buf - 1) == 0 ? buf : "unknown";
+}
+
+OJson toJson(const std::vector<Override>& overrides) {
+  OJson o = OJson::object();
+  for (const auto& [k, v] : overrides) o[k] = OJson(v);
+  return o;
+}
+
+std::string display(const nlohmann::json& v) { return v.is_string() ? v.get<std::string>() : v.dump(); }
+
+std::string shortLabel(const Point& p) {
+  std::string s;
+  for (const auto& [k, v] : p.values) {
+    size_t dot = k.rfind('.');
+    s += (s.empty() ? "" : " ") + (dot == std::string::npos ? k : k.substr(dot + 1)) + "=" + display(v);
+  }
+  return s.empty() ? "(base)" : s;
+}
+
+std::string sci(const OJson& v) {
+  if (!v.is_number()) return "-";
+  char buf[32];
+  std::snprintf(buf, sizeof buf, "%.2e", v.get<double>());
+  return buf;
+}
+
+std::string shellQuote(const std::string& s) {
+  if (!s.empty() && s.find_first_not_of("abcdefghijklmnopqrstuvwxyzABCDEFGHIJKLMNOPQRSTUVWXYZ0123456789_-./=:,") ==
+                        std::string::npos)
+    return s;
+  std::string q = "'";
+  for (char c : s) q += c == '\'' ? std::string("'\\''") : std::string(1, c);
+  return q + "'";
+}
+
+// Reruns an exception with `context` in front, keeping its kind (and so the exit status).
+[[noreturn]] void rethrowWith(const std::string& context) {
+  try {
+    throw;
+  } catch (const InputError& e) {
+    throw InputError(context + e.what());
+  } catch (const std::exception& e) {
+    throw RuntimeError(context + e.what());
+  }
+}
+
+std::string seconds(double s) {
+  char buf[32];
+  std::snprintf(buf, sizeof buf, "%.3f s", s);
+  return buf;
+}
+
+void writeResults(const OJson& results, const std::string& outDir) {
+  writeTextAtomic((fs::path(outDir) / "results.csv").string(), resultsCsv(results));
+  writeTextAtomic((fs::path(outDir) / "results.json").string(), results.dump(2) + "\n");
+}
+
+}  // namespace
+
+const char* const kUsage = R"(usage: radiosity bench EXPERIMENT.json [flags]
+
+Runs an experiment (format: bench/README.md): every point of its sweep, "repeat" times, after
+one warm-up run that is not recorded, each run measured against the experiment's reference.
+Writes, each file atomically, into the output directory:
+  results.csv    one row per run: the swept values, wall and per-stage times, GPU/CPU split,
+                 hemicubes per second, shots, memory, error against the reference, device
+  results.json   the same, plus the experiment, the reference and per-surface means
+  summary.md     one row per point (medians over the repeats), and the plots
+  NAME.png       each plot of the experiment, drawn by gnuplot from NAME.gp beside it
+results.csv and results.json are rewritten after every run, so an interrupted sweep keeps
+what it measured. One progress line per run goes to stderr.
+
+flags:
+  --out DIR                output directory (default out/bench/<experiment file stem>)
+  --device auto|cpu|gpu|N  Vulkan device, as for `radiosity bake` (default auto)
+  --repeat N               run each point N times, instead of the experiment's "repeat"
+  --replot                 run nothing: redraw summary.md and the plots from DIR/results.json
+                           (after editing the experiment's "plots", or when the runs were made
+                           where gnuplot is not installed)
+  --quiet                  no progress lines
+  --help                   this text
+
+Exit codes: 0 ok; 1 a run failed or the sweep was interrupted (the outputs hold the runs
+made); 2 a bad experiment file or flag, e.g.
+  bench/x.json: /sweep/solver.hemicube_resolution/2: expected an integer in [2, 8192], got 3
+)";
+
+int runBench(const BenchOptions& o) {
+  Experiment e = loadExperiment(o.experimentPath);
+  if (o.repeat) e.repeat = *o.repeat;
+  const std::string outDir = o.outDir.empty() ? (fs::path("out") / "bench" / e.name).string() : o.outDir;
+  try {
+    ensureWritableDirectory(outDir);
+  } catch (const RuntimeError& err) {
+    throw InputError(std::string("--out: ") + err.what());
+  }
+  auto say = [&](const std::string& line) {
+    if (!o.quiet) std::fprintf(stderr, "%s\n", line.c_str());
+  };
+  auto finish = [&](const OJson& results) {
+    std::string summary = (fs::path(outDir) / "summary.md").string();
+    writeTextAtomic(summary, summaryMarkdown(e, results));
+    std::vector<std::string> warnings;
+    std::vector<std::string> pngs = drawPlots(e, results, outDir, warnings);
+    for (const std::string& w : warnings) std::fprintf(stderr, "warning: %s\n", w.c_str());
+    std::printf("results in %s/\n", outDir.c_str());
+    for (const char* f : {"results.csv", "results.json", "summary.md"})
+      if (fs::exists(fs::path(outDir) / f)) std::printf("  %s\n", (fs::path(outDir) / f).c_str());
+    for (const std::string& p : pngs) std::printf("  %s\n", p.c_str());
+  };
+
+  if (o.replot) {
+    fs::path saved = fs::path(outDir) / "results.json";
+    std::ifstream f(saved);
+    if (!f) throw InputError(saved.string() + ": cannot read file (--replot needs the results of an earlier run)");
+    OJson results;
+    try {
+      results = OJson::parse(f);
+    } catch (const std::exception& err) {
+      throw InputError(saved.string() + ": not valid JSON: " + err.what());
+    }
+    if (results.value("format", "") != "radiosity-bench" || results.value("version", 0) != 1)
+      throw InputError(saved.string() + ": not the results of radiosity bench (format radiosity-bench, version 1)");
+    if (results.value("name", "") != e.name)
+      std::fprintf(stderr, "warning: %s holds the results of '%s', not of %s\n", saved.c_str(),
+                   results.value("name", "").c_str(), e.file.c_str());
+    finish(results);
+    return 0;
+  }
+
+  const std::vector<Point> points = expand(e);
+  OJson results;
+  results["format"] = "radiosity-bench";
+  results["version"] = 1;
+  results["experiment"] = e.file;
+  results["name"] = e.name;
+  results["description"] = e.description;
+  results["scene"] = e.scenePath;
+  results["command"] = o.command;
+  results["date_utc"] = utcNow();
+  results["host"] = hostName();
+  results["device"] = "";
+  results["driver"] = "";
+  results["git_revision"] = "";
+  results["repeat"] = e.repeat;
+  results["warmup"] = e.warmup;
+  results["base"] = toJson(e.base);
+  results["sweep_keys"] = sweepKeys(e);
+  results["experiment_json"] = e.document;
+  results["reference"] = {{"kind", "none"}};
+  results["runs"] = OJson::array();
+  results["complete"] = false;
+
+  g_stop.store(0);
+  std::signal(SIGINT, onSignal);
+  std::signal(SIGTERM, onSignal);
+  BakeOptions bakeBase;
+  bakeBase.scenePath = e.scenePath;
+  bakeBase.device = o.device;
+  bakeBase.progress = false;
+  bakeBase.writeOutputs = false;
+  bakeBase.stopSignal = &g_stop;
+  auto bake = [&](const std::vector<Override>& extra) {
+    BakeOptions b = bakeBase;
+    b.overrides = e.base;
+    b.overrides.insert(b.overrides.end(), extra.begin(), extra.end());
+    return runBake(b);
+  };
+  auto noteDevice = [&](const OJson& m) {
+    if (results["device"] == "") {
+      results["device"] = m["device"];
+      results["driver"] = m["driver"];
+      results["git_revision"] = m["git_revision"];
+    }
+  };
+
+  const size_t total = points.size() * size_t(e.repeat);
+  say("bench " + e.name + ": " + std::to_string(points.size()) + " points x " + std::to_string(e.repeat) +
+      " repeats = " + std::to_string(total) + " runs of " + e.scenePath);
+  if (e.warmup) {
+    try {
+      BakeResult w = bake(points[0].values);
+      say("warm-up (not recorded): " + shortLabel(points[0]) + ", " +
+          seconds(w.run["timings"]["total_s"].get<double>()) + " on " + w.run["device"]["name"].get<std::string>());
+    } catch (...) {
+      rethrowWith("warm-up run (" + points[0].label() + "): ");
+    }
+    if (g_stop.load()) throw RuntimeError("interrupted during the warm-up run: nothing measured");
+  }
+
+  ReferenceData ref = referenceFrom(e.reference);
+  if (e.reference.kind == Reference::Kind::Run) {
+    say("reference run: " + toJson(e.reference.overrides).dump());
+    BakeResult r;
+    resetPeakRss();
+    double cpu0 = processCpuSeconds();
+    try {
+      r = bake(e.reference.overrides);
+    } catch (...) {
+      rethrowWith("reference run: ");
+    }
+    if (r.interrupted) throw RuntimeError("interrupted during the reference run: nothing measured");
+    if (!r.converged)
+      std::fprintf(stderr, "warning: the reference run stopped at max_shots before converging\n");
+    ref = referenceFrom(r);
+    OJson m = measure(r, peakRssBytes(), processCpuSeconds() - cpu0);
+    noteDevice(m);
+    OJson rj = {{"kind", "run"}, {"overrides", toJson(e.reference.overrides)}};
+    for (auto& [k, v] : m.items()) rj[k] = v;
+    results["reference"] = rj;
+    say("reference: solve " + seconds(m["solve_s"].get<double>()) + ", " +
+        std::to_string(m["hemicubes"].get<uint64_t>()) + " rows, " + std::to_string(m["shots"].get<int64_t>()) +
+        " shots");
+  } else if (e.reference.kind == Reference::Kind::Analytic) {
+    OJson values = OJson::object();
+    for (const auto& [name, B] : e.reference.analytic) values[name] = {B.x, B.y, B.z};
+    results["reference"] = {{"kind", "analytic"}, {"values", values}};
+  }
+
+  size_t failed = 0, done = 0;
+  bool interrupted = false;
+  if (!resetPeakRss())
+    std::fprintf(stderr, "warning: cannot reset the peak-memory counter: peak_rss_bytes is the process's peak\n");
+  for (int rep = 0; rep < e.repeat && !interrupted; ++rep)
+    for (size_t p = 0; p < points.size() && !interrupted; ++p) {
+      OJson rec;
+      rec["run"] = done;
+      rec["point"] = p;
+      rec["repeat"] = rep;
+      rec["values"] = toJson(points[p].values);
+      std::string line;
+      resetPeakRss();
+      double cpu0 = processCpuSeconds();
+      try {
+        BakeResult r = bake(points[p].values);
+        OJson m = measure(r, peakRssBytes(), processCpuSeconds() - cpu0);
+        rec["status"] = r.interrupted ? "interrupted" : "ok";
+        for (auto& [k, v] : m.items()) rec[k] = v;
+        addErrors(rec, r, ref);
+        noteDevice(m);
+        interrupted = r.interrupted;
+        char buf[256];
+        std::snprintf(buf, sizeof buf, "solve %.3f s, %llu hemicubes (%.0f/s), %lld shots, error max %s rms %s",
+                      m["solve_s"].get<double>(), (unsigned long long)m["hemicubes"].get<uint64_t>(),
+                      m["hemicubes_per_s"].get<double>(), (long long)m["shots"].get<int64_t>(),
+                      sci(rec["error_max_surface"]).c_str(), sci(rec["error_rms"]).c_str());
+        line = buf;
+        if (!r.converged) line += r.interrupted ? " (interrupted)" : " (max_shots reached)";
+      } catch (const std::exception& err) {
+        rec["status"] = std::string("failed: ") + err.what();
+        line = std::string("FAILED: ") + err.what();
+        ++failed;
+      }
+      ++done;
+      results["runs"].push_back(rec);
+      writeResults(results, outDir);
+      char head[64];
+      std::snprintf(head, sizeof head, "[%zu/%zu] ", done, total);
+      say(head + shortLabel(points[p]) + (e.repeat > 1 ? " #" + std::to_string(rep + 1) : "") + ": " + line);
+      if (g_stop.load()) interrupted = true;
+    }
+  results["complete"] = !interrupted;
+  writeResults(results, outDir);
+  finish(results);
+  std::signal(SIGINT, SIG_DFL);
+  std::signal(SIGTERM, SIG_DFL);
+  if (interrupted) {
+    std::fprintf(stderr, "radiosity: interrupted by signal %d after %zu of %zu runs; the outputs hold those\n",
+                 g_stop.load(), done, total);
+    return 1;
+  }
+  if (failed) {
+    std::fprintf(stderr, "radiosity: %zu of %zu runs failed (their status is in results.csv)\n", failed, total);
+    return 1;
+  }
+  return 0;
+}
+
+int command(const std::vector<std::string>& args) {
+  BenchOptions o;
+  o.command = "radiosity bench";
+  for (const std::string& a : args) o.command += " " + shellQuote(a);
+  auto value = [&](size_t& i) -> const std::string& {
+    if (i + 1 >= args.size()) throw InputError(args[i] + ": expected a value");
+    return args[++i];
+  };
+  for (size_t i = 0; i < args.size(); ++i) {
+    const std::string& a = args[i];
+    if (a == "--help" || a == "-h") {
+      std::fputs(kUsage, stdout);
+      return 0;
+    } else if (a == "--out") {
+      o.outDir = value(i);
+    } else if (a == "--device") {
+      o.device = value(i);
+    } else if (a == "--repeat") {
+      const std::string& v = value(i);
+      size_t used = 0;
+      int n = 0;
+      try {
+        n = std::stoi(v, &used);
+      } catch (const std::exception&) {
+        used = 0;
+      }
+      if (used != v.size() || n < 1 || n > 1000)
+        throw InputError("--repeat: expected an integer in [1, 1000], got '" + v + "'");
+      o.repeat = n;
+    } else if (a == "--replot") {
+      o.replot = true;
+    } else if (a == "--quiet" || a == "-q") {
+      o.quiet = true;
+    } else if (!a.empty() && a[0] == '-') {
+      throw InputError("bench: unknown flag '" + a + "' (see radiosity bench --help)");
+    } else if (o.experimentPath.empty()) {
+      o.experimentPath = a;
+    } else {
+      throw InputError("bench: one experiment file expected, got a second: '" + a + "'");
+    }
+  }
+  if (o.experimentPath.empty()) throw InputError("bench: expected an experiment file (see radiosity bench --help)");
+  return runBench(o);
+}
+
+}  // namespace rad::bench

@@ -1,0 +1,166 @@
+#include "metrics.h"
+
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+#include <fstream>
+#include <string>
+#include <sys/resource.h>
+
+namespace rad::bench {
+
+bool resetPeakRss() {
+  std::FILE* f = std::fopen("/proc/self/clear_refs", "w");
+  if (!f) return false;
+  bool ok = std::fputs("5", f) >= 0;
+  return std::fclose(f) == 0 && ok;
+}
+
+uint64_t peakRssBytes() {
+  std::ifstream f("/proc/self/status");
+  std::string line;
+  while (std::getline(f, line))
+    if (line.rfind("VmHWM:", 0) == 0) return uint64_t(std::stoull(line.substr(6))) * 1024;  // kB
+  return 0;
+}
+
+double processCpuSeconds() {
+  rusage u{};
+  if (getrusage(RUSAGE_SELF, &u) != 0) return 0.0;
+  return double(u.ru_utime.tv_sec + u.ru_stime.tv_sec) + 1e-6 * double(u.ru_utime.tv_usec + u.ru_stime.tv_usec);
+}
+
+ReferenceData referenceFrom(const BakeResult& run) {
+  return {Reference::Kind::Run, run.surfaces, run.elementB, run.elementArea};
+}
+
+ReferenceData referenceFrom(const Reference& r) {
+  ReferenceData d;
+  d.kind = r.kind;
+  for (const auto& [name, B] : r.analytic) {
+    SurfaceSummary s;
+    s.name = name;
+    for (int c = 0; c < 3; ++c) s.B[c] = B[c];
+    d.surfaces.push_back(s);
+  }
+  return d;
+}
+
+void addErrors(OJson& rec, const BakeResult& run, const ReferenceData& ref) {
+  rec["error_max_surface"] = nullptr;
+  rec["error_mean_surface"] = nullptr;
+  rec["error_rms"] = nullptr;
+  std::string note;
+  if (ref.kind == Reference::Kind::None) {
+    rec["error_note"] = "no reference in the experiment";
+    return;
+  }
+  // Per surface: the largest relative error of its mean B over the channels whose reference is
+  // not (numerically) zero; then the max and the mean over surfaces.
+  double peak = 0.0;
+  for (const SurfaceSummary& s : ref.surfaces)
+    for (double b : s.B) peak = std::max(peak, b);
+  double maxErr = 0.0, sumErr = 0.0;
+  size_t counted = 0;
+  for (const SurfaceSummary& r : ref.surfaces) {
+    auto it = std::find_if(run.surfaces.begin(), run.surfaces.end(),
+                           [&](const SurfaceSummary& s) { return s.name == r.name; });
+    if (it == run.surfaces.end()) {
+      note += "surface '" + r.name + "' is missing from the run; ";
+      continue;
+    }
+    double e = -1.0;
+    for (int c = 0; c < 3; ++c)
+      if (r.B[c] > 1e-12 * peak) e = std::max(e, std::abs(it->B[c] - r.B[c]) / r.B[c]);
+    if (e < 0) continue;  // black in every channel: no relative error
+    maxErr = std::max(maxErr, e);
+    sumErr += e;
+    ++counted;
+  }
+  if (counted > 0) {
+    rec["error_max_surface"] = maxErr;
+    rec["error_mean_surface"] = sumErr / double(counted);
+  }
+  // Area-weighted RMS over elements, over the reference's area-weighted mean B; only where the
+  // two runs cut the scene into the same elements.
+  if (ref.kind == Reference::Kind::Analytic) {
+    note += "error_rms needs a reference run: analytic values are per surface";
+  } else if (ref.elementB.size() != run.elementB.size()) {
+    note += "error_rms undefined: the reference has " + std::to_string(ref.elementB.size()) + " elements, this run " +
+            std::to_string(run.elementB.size()) + " (different meshing)";
+  } else {
+    bool same = true;
+    for (size_t i = 0; i < ref.elementArea.size() && same; ++i)
+      same = std::abs(ref.elementArea[i] - run.elementArea[i]) <= 1e-6 * std::max(ref.elementArea[i], 1e-300);
+    if (!same) {
+      note += "error_rms undefined: the elements differ in area from the reference's (different meshing)";
+    } else {
+      double area = 0.0, sq = 0.0, mean = 0.0;
+      for (size_t i = 0; i < run.elementB.size(); ++i) {
+        double a = run.elementArea[i];
+        area += a;
+        for (int c = 0; c < 3; ++c) {
+          double d = run.elementB[i][c] - ref.elementB[i][c];
+          sq += a * d * d / 3.0;
+          mean += a * ref.elementB[i][c] / 3.0;
+        }
+      }
+      if (area > 0 && mean > 0) rec["error_rms"] = std::sqrt(sq / area) / (mean / area);
+    }
+  }
+  if (note.size() >= 2 && note.ends_with("; ")) note.resize(note.size() - 2);
+  rec["error_note"] = note;
+}
+
+OJson measure(const BakeResult& r, uint64_t peakRss, double processCpu) {
+  const nlohmann::json& run = r.run;
+  const nlohmann::json& t = run["timings"];
+  auto num = [](const nlohmann::json& j, const char* key) {
+    return j.contains(key) && j[key].is_number() ? j[key].get<double>() : 0.0;
+  };
+  const nlohmann::json stages = t.contains("stages") ? t["stages"] : nlohmann::json::object();
+  OJson m;
+  m["converged"] = r.converged;
+  m["stop_reason"] = run["result"]["stop_reason"];
+  double solve = num(t, "solve_s");
+  m["wall_s"] = num(t, "total_s");
+  m["solve_s"] = solve;
+  m["process_cpu_s"] = processCpu;
+  double vertices = num(run["counts"], "vertices");
+  m["time_per_vertex_s"] = vertices > 0 ? OJson(solve / vertices) : OJson(nullptr);
+  for (const char* s : {"raster_gpu_s", "accumulate_gpu_s", "compact_gpu_s", "readback_gpu_s", "device_wait_s",
+                        "readback_cpu_s", "accumulate_cpu_s"})
+    m[s] = num(stages, s);
+  m["shooting_s"] = num(t, "shooting_s");
+  m["rows_s"] = num(t, "rows_s");
+  // GPU: what the device's timestamps measured. CPU: the rest of the solve, everything the
+  // host did while not waiting on the device (shooting, CPU accumulation, readback unpacking,
+  // shooter selection, row averaging, ray casting).
+  double gpu = num(stages, "raster_gpu_s") + num(stages, "accumulate_gpu_s") + num(stages, "compact_gpu_s") +
+               num(stages, "readback_gpu_s");
+  double cpu = std::max(0.0, solve - num(stages, "device_wait_s"));
+  m["gpu_s"] = gpu;
+  m["cpu_s"] = cpu;
+  m["gpu_cpu_ratio"] = cpu > 0 ? OJson(gpu / cpu) : OJson(nullptr);
+  const nlohmann::json& res = run["result"];
+  m["hemicubes"] = res["hemicubes"];
+  m["hemicubes_per_s"] = res["hemicubes_per_second"];
+  m["shots"] = res["shots"];
+  m["unshot_fraction"] = res["unshot_fraction"];
+  for (const char* c : {"patches", "elements", "vertices", "triangles"})
+    m[c] = run["counts"].contains(c) ? OJson(run["counts"][c]) : OJson(nullptr);
+  m["matrix_bytes"] = res["matrix_bytes"];
+  m["matrix_peak_bytes"] = res["matrix_peak_bytes"];
+  m["device_bytes"] = res["device_bytes"];
+  m["peak_rss_bytes"] = peakRss > 0 ? OJson(peakRss) : OJson(nullptr);
+  m["device"] = run["device"]["name"];
+  m["driver"] = run["device"]["driver"].get<std::string>() + " " + run["device"]["driver_info"].get<std::string>();
+  m["git_revision"] = run["git_revision"];
+  OJson surfaces = OJson::array();
+  for (const SurfaceSummary& s : r.surfaces)
+    surfaces.push_back({{"name", s.name}, {"area", s.area}, {"B", {s.B[0], s.B[1], s.B[2]}}, {"elements", s.elements}});
+  m["surfaces"] = surfaces;
+  return m;
+}
+
+}  // namespace rad::bench

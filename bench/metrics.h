@@ -1,0 +1,43 @@
+// What one benchmark run records (bench/README.md defines every field): times per stage, the
+// GPU/CPU split, throughput, memory, and error against a reference run or analytic values.
+#pragma once
+#include <cstdint>
+#include <string>
+#include <utility>
+#include <vector>
+
+#include <glm/vec3.hpp>
+
+#include "bake.h"
+#include "experiment.h"
+
+namespace rad::bench {
+
+// Peak resident memory of this process since the last reset (Linux: VmHWM, reset by writing
+// 5 to /proc/self/clear_refs). resetPeakRss returns false where the kernel does not allow it;
+// peakRssBytes returns 0 where /proc is missing.
+bool resetPeakRss();
+uint64_t peakRssBytes();
+// User + system CPU time of this process, all threads (the driver's too), in seconds. Unlike
+// wall time it hardly changes when other programs share the cores.
+double processCpuSeconds();
+
+// The reference that errors are measured against.
+struct ReferenceData {
+  Reference::Kind kind = Reference::Kind::None;
+  std::vector<SurfaceSummary> surfaces;  // Run: every surface; Analytic: the ones given
+  std::vector<glm::dvec3> elementB;      // Run only
+  std::vector<double> elementArea;
+};
+
+ReferenceData referenceFrom(const BakeResult& run);
+ReferenceData referenceFrom(const Reference& analytic);
+
+// error_max_surface, error_mean_surface, error_rms (null when not defined) and error_note.
+void addErrors(OJson& record, const BakeResult& run, const ReferenceData& ref);
+
+// Every metric of metricNames() except the errors, from run.json and what was measured around
+// the run; plus converged, stop_reason, device, driver, git_revision and the surface means.
+OJson measure(const BakeResult& run, uint64_t peakRss, double processCpu);
+
+}  // namespace rad::bench

@@ -1,0 +1,365 @@
+#include "diagnostics.h"
+
+#include <algorithm>
+#include <array>
+#include <cmath>
+#include <cstdio>
+#include <fstream>
+#include <limits>
+#include <numeric>
+#include <string>
+#include <unistd.h>
+
+#include <glm/geometric.hpp>
+
+#include "error.h"
+#include "geometry.h"
+
+namespace rad {
+
+namespace {
+
+using glm::dvec3;
+
+std::string g4(double x) {
+  char b[32];
+  std::snprintf(b, sizeof b, "%.4g", x);
+  return b;
+}
+
+std::string bytesText(double b) {
+  const char* unit[] = {"bytes", "KiB", "MiB", "GiB", "TiB", "PiB", "EiB"};
+  int u = 0;
+  while (b >= 1024.0 && u < 6) b /= 1024.0, ++u;
+  return g4(b) + " " + unit[u];
+}
+
+struct PolygonInfo {
+  dvec3 normal{0.0};  // unit Newell normal
+  dvec3 center{0.0};
+  double offset = 0.0;  // dot(normal, center)
+  double area = 0.0;
+  dvec3 lo{0.0}, hi{0.0};
+  double diameter = 0.0;
+};
+
+PolygonInfo info(const std::vector<dvec3>& p) {
+  PolygonInfo s;
+  for (const dvec3& v : p) s.center += v / double(p.size());
+  dvec3 newell(0.0);
+  for (size_t i = 0; i < p.size(); ++i) newell += glm::cross(p[i] - s.center, p[(i + 1) % p.size()] - s.center);
+  s.area = 0.5 * glm::length(newell);
+  s.normal = s.area > 0.0 ? newell / (2.0 * s.area) : dvec3(0.0);
+  s.offset = glm::dot(s.normal, s.center);
+  s.lo = s.hi = p[0];
+  for (const dvec3& v : p) s.lo = glm::min(s.lo, v), s.hi = glm::max(s.hi, v);
+  for (size_t i = 0; i < p.size(); ++i)
+    for (size_t j = i + 1; j < p.size(); ++j) s.diameter = std::max(s.diameter, glm::distance(p[i], p[j]));
+  return s;
+}
+
+// Area of the intersection of two convex polygons in the plane with normal n (both counter-
+// clockwise about n): project to the two axes other than n's largest, clip (Sutherland-Hodgman).
+double overlapArea(const std::vector<dvec3>& a, const std::vector<dvec3>& b, const dvec3& n) {
+  int drop = 0;
+  for (int k = 1; k < 3; ++k)
+    if (std::abs(n[k]) > std::abs(n[drop])) drop = k;
+  const int u = (drop + 1) % 3, v = (drop + 2) % 3;
+  const double sign = n[drop] > 0 ? 1.0 : -1.0;  // keeps the projection counter-clockwise
+  using P = std::pair<double, double>;
+  auto project = [&](const std::vector<dvec3>& poly) {
+    std::vector<P> out;
+    for (const dvec3& p : poly) out.push_back({p[u], sign * p[v]});
+    return out;
+  };
+  std::vector<P> subject = project(a), clip = project(b);
+  auto cross = [](const P& o, const P& x, const P& y) {
+    return (x.first - o.first) * (y.second - o.second) - (x.second - o.second) * (y.first - o.first);
+  };
+  for (size_t e = 0; e < clip.size() && !subject.empty(); ++e) {
+    const P &c0 = clip[e], &c1 = clip[(e + 1) % clip.size()];
+    std::vector<P> kept;
+    for (size_t i = 0; i < subject.size(); ++i) {
+      const P &s0 = subject[i], &s1 = subject[(i + 1) % subject.size()];
+      double d0 = cross(c0, c1, s0), d1 = cross(c0, c1, s1);
+      if (d0 >= 0) kept.push_back(s0);
+      if ((d0 >= 0) != (d1 >= 0)) {
+        double t = d0 / (d0 - d1);
+        kept.push_back({s0.first + t * (s1.first - s0.first), s0.second + t * (s1.second - s0.second)});
+      }
+    }
+    subject.swap(kept);
+  }
+  double twice = 0.0;
+  for (size_t i = 0; i < subject.size(); ++i) {
+    const P &p = subject[i], &q = subject[(i + 1) % subject.size()];
+    twice += p.first * q.second - q.first * p.second;
+  }
+  // Projected area over |n[drop]| is the area in the plane.
+  return std::abs(twice) * 0.5 / std::max(std::abs(n[drop]), 1e-300);
+}
+
+bool sameVertices(const std::vector<dvec3>& a, const std::vector<dvec3>& b, double tol) {
+  if (a.size() != b.size()) return false;
+  for (size_t shift = 0; shift < a.size(); ++shift) {
+    bool all = true;
+    for (size_t i = 0; i < a.size() && all; ++i) all = glm::distance(a[i], b[(i + shift) % b.size()]) <= tol;
+    if (all) return true;
+  }
+  return false;
+}
+
+// One kind of warning, with at most `limit` lines and a count of the rest.
+struct Reporter {
+  std::vector<std::string>& out;
+  size_t limit;
+  size_t count = 0;
+  std::string more;  // "more duplicate surfaces"
+  void add(const std::string& line) {
+    if (count++ < limit) out.push_back(line);
+  }
+  void finish(const std::string& file) {
+    if (count > limit) out.push_back(file + ": ... and " + std::to_string(count - limit) + " " + more);
+  }
+};
+
+// A planar convex piece of the scene: a polygon surface, or one facet of a mesh or primitive.
+struct Piece {
+  uint32_t surface = 0;
+  int64_t facet = -1;  // -1: the surface's own polygon
+  const std::vector<dvec3>* polygon = nullptr;
+};
+
+std::vector<Piece> piecesOf(const Scene& scene) {
+  std::vector<Piece> out;
+  for (uint32_t i = 0; i < scene.surfaces.size(); ++i) {
+    const Surface& s = scene.surfaces[i];
+    if (s.polygon.size() >= 3) out.push_back({i, -1, &s.polygon});
+    for (size_t f = 0; f < s.facets.size(); ++f)
+      if (s.facets[f].polygon.size() >= 3) out.push_back({i, int64_t(f), &s.facets[f].polygon});
+  }
+  return out;
+}
+
+}  // namespace
+
+std::vector<std::string> sceneWarnings(const Scene& scene, size_t limit) {
+  std::vector<std::string> out;
+  const std::vector<Piece> pieces = piecesOf(scene);
+  const size_t n = pieces.size();
+  if (n == 0) return out;
+  std::vector<PolygonInfo> s(n);
+  dvec3 lo(std::numeric_limits<double>::max()), hi(-std::numeric_limits<double>::max());
+  for (size_t i = 0; i < n; ++i) {
+    s[i] = info(*pieces[i].polygon);
+    lo = glm::min(lo, s[i].lo);
+    hi = glm::max(hi, s[i].hi);
+  }
+  const double diag = glm::length(hi - lo);
+  // "surface 'floor'", "facet 12 of surface 'bunny'"; the path is the surface's.
+  auto what = [&](size_t i) {
+    const Surface& surface = scene.surfaces[pieces[i].surface];
+    return (pieces[i].facet >= 0 ? "facet " + std::to_string(pieces[i].facet) + " of surface '" : "surface '") +
+           surface.name + "'";
+  };
+  auto path = [&](size_t i) { return scene.surfaces[pieces[i].surface].jsonPath; };
+  auto where = [&](size_t i) { return path(i) + " (" + what(i) + ")"; };
+
+  // Slivers: elements too thin to cover hemicube pixels stably. Quads mesh into a bilinear
+  // grid of cells (thin only if the cells are); other polygons into a fan of triangles, each
+  // cut barycentrically into copies of itself, so a thin fan triangle gives thin elements and
+  // a collinear one (allowed: collinear vertices along an edge) gives zero-area elements.
+  Reporter slivers{out, limit, 0, "more sliver surfaces"};
+  for (size_t i = 0; i < n; ++i) {
+    const auto& p = *pieces[i].polygon;
+    const std::string name = what(i);
+    if (p.size() == 4) {
+      double lu = std::max(glm::length(p[1] - p[0]), glm::length(p[2] - p[3]));
+      double lv = std::max(glm::length(p[3] - p[0]), glm::length(p[2] - p[1]));
+      double es = scene.solver.element_size;
+      double cu = lu / std::max(1.0, std::ceil(lu / es - 1e-9)), cv = lv / std::max(1.0, std::ceil(lv / es - 1e-9));
+      double aspect = std::min(cu, cv) / std::max(cu, cv);
+      if (aspect < 1e-3)
+        slivers.add(locate(scene.file, path(i),
+                           name + " meshes into sliver elements about " + g4(cu) + " x " + g4(cv) +
+                               " (aspect " + g4(aspect) + "); they cover few hemicube pixels and receive a noisy "
+                               "share of light"));
+      continue;
+    }
+    double worst = 1.0;
+    size_t at = 1;
+    for (size_t k = 1; k + 1 < p.size(); ++k) {
+      double longest = std::max({glm::distance(p[0], p[k]), glm::distance(p[k], p[k + 1]), glm::distance(p[k + 1], p[0])});
+      double ratio = 0.5 * glm::length(glm::cross(p[k] - p[0], p[k + 1] - p[0])) / (longest * longest);
+      if (ratio < worst) worst = ratio, at = k;
+    }
+    std::string tri = "fan triangle (0, " + std::to_string(at) + ", " + std::to_string(at + 1) + ")";
+    if (worst < 1e-12)
+      slivers.add(locate(scene.file, path(i),
+                         name + ": its " + tri + " has zero area (its vertices are collinear); its "
+                             "elements there have zero area: they receive and shoot nothing and keep their emission"));
+    else if (worst < 1e-3)
+      slivers.add(locate(scene.file, path(i),
+                         name + ": its " + tri + " is a sliver (area over longest edge squared " +
+                             g4(worst) + ", below 1e-3); its elements are as thin, cover few hemicube pixels and "
+                             "receive a noisy share of light"));
+  }
+  slivers.finish(scene.file);
+
+  // Duplicates and coplanar overlaps, facing the same way. Back-to-back polygons in one plane
+  // are a two-sided wall and fine. Candidates: sorted by a coarse normal cell, then by plane
+  // offset; within a run of (nearly) one plane, swept along the largest in-plane axis, so a
+  // planar mesh of k triangles costs about k^1.5 box tests, not k^2.
+  Reporter duplicates{out, limit, 0, "more duplicate surfaces"};
+  Reporter overlaps{out, limit, 0, "more coplanar overlapping surfaces"};
+  const double planeTol = 1e-6 * diag;
+  auto cell = [](const dvec3& nrm) {
+    return std::array<long, 3>{std::lround(nrm.x * 1e3), std::lround(nrm.y * 1e3), std::lround(nrm.z * 1e3)};
+  };
+  std::vector<size_t> order(n);
+  std::iota(order.begin(), order.end(), size_t(0));
+  std::vector<std::array<long, 3>> cells(n);
+  for (size_t i = 0; i < n; ++i) cells[i] = cell(s[i].normal);
+  std::stable_sort(order.begin(), order.end(), [&](size_t a, size_t b) {
+    if (cells[a] != cells[b]) return cells[a] < cells[b];
+    return s[a].offset < s[b].offset;
+  });
+  std::vector<std::pair<size_t, size_t>> pairs;
+  for (size_t begin = 0; begin < n;) {
+    size_t end = begin + 1;
+    while (end < n && cells[order[end]] == cells[order[begin]] &&
+           s[order[end]].offset - s[order[end - 1]].offset <= planeTol)
+      ++end;
+    if (end - begin > 1) {
+      std::vector<size_t> run(order.begin() + begin, order.begin() + end);
+      const dvec3& nrm = s[run[0]].normal;
+      int axis = std::abs(nrm.x) < std::abs(nrm.y) ? (std::abs(nrm.x) < std::abs(nrm.z) ? 0 : 2)
+                                                     : (std::abs(nrm.y) < std::abs(nrm.z) ? 1 : 2);
+      std::sort(run.begin(), run.end(), [&](size_t a, size_t b) {
+        return s[a].lo[axis] != s[b].lo[axis] ? s[a].lo[axis] < s[b].lo[axis] : a < b;
+      });
+      for (size_t x = 0; x < run.size(); ++x)
+        for (size_t y = x + 1; y < run.size() && s[run[y]].lo[axis] <= s[run[x]].hi[axis]; ++y) {
+          size_t a = std::min(run[x], run[y]), b = std::max(run[x], run[y]);
+          bool boxes = true;
+          for (int k = 0; k < 3; ++k) boxes = boxes && s[a].lo[k] <= s[b].hi[k] && s[b].lo[k] <= s[a].hi[k];
+          if (boxes && glm::dot(s[a].normal, s[b].normal) > 1.0 - 1e-9) pairs.push_back({a, b});
+        }
+    }
+    begin = end;
+  }
+  std::sort(pairs.begin(), pairs.end());
+  for (auto [a, b] : pairs) {
+    const auto &pa = *pieces[a].polygon, &pb = *pieces[b].polygon;
+    bool coplanar = true;
+    for (const dvec3& v : pb) coplanar = coplanar && std::abs(glm::dot(s[a].normal, v - s[a].center)) <= planeTol;
+    if (!coplanar) continue;
+    if (sameVertices(pa, pb, planeTol)) {
+      duplicates.add(locate(scene.file, path(b),
+                            what(b) + " duplicates " + where(a) +
+                                ": the same polygon facing the same way. Where they coincide each hemicube pixel "
+                                "shows one of the two (a depth tie: mostly the one listed first, the same in every "
+                                "run), so they split the light they receive arbitrarily. Remove one of them"));
+      continue;
+    }
+    double overlap = overlapArea(pa, pb, s[a].normal);
+    double smaller = std::min(s[a].area, s[b].area);
+    if (overlap > 1e-4 * smaller)
+      overlaps.add(locate(scene.file, path(b),
+                          what(b) + " overlaps " + where(a) +
+                              " in the same plane, facing the same way (overlap " + g4(overlap) + ", " +
+                              g4(100.0 * overlap / smaller) + "% of the smaller): they z-fight, each hemicube "
+                              "pixel of the overlap shows one of them (the same one in every run)"));
+  }
+  duplicates.finish(scene.file);
+  overlaps.finish(scene.file);
+
+  // Float vertices: the device sees coordinates as 32-bit floats (about 7 digits). A scene far
+  // from the origin compared with its size loses its shape.
+  double maxAbs = 0.0;
+  for (int k = 0; k < 3; ++k) maxAbs = std::max({maxAbs, std::abs(lo[k]), std::abs(hi[k])});
+  if (diag > 0 && maxAbs > 1e4 * diag)
+    out.push_back(locate(scene.file, "/surfaces",
+                         "the scene lies " + g4(maxAbs) + " from the origin but is only " + g4(diag) +
+                             " across: float vertex coordinates resolve only about " + g4(maxAbs * 6e-8 / diag) +
+                             " of its size; move it near the origin"));
+  return out;
+}
+
+void checkRepresentable(const Scene& scene) {
+  dvec3 lo(std::numeric_limits<double>::max()), hi(-std::numeric_limits<double>::max());
+  for (const Piece& piece : piecesOf(scene))
+    for (size_t k = 0; k < piece.polygon->size(); ++k) {
+      const dvec3& v = (*piece.polygon)[k];
+      for (int c = 0; c < 3; ++c)
+        if (!(std::abs(v[c]) <= 1e30)) {
+          const Surface& surface = scene.surfaces[piece.surface];
+          std::string at = piece.facet < 0 ? surface.jsonPath + "/polygon/" + std::to_string(k) + "/" + std::to_string(c)
+                                           : surface.jsonPath;
+          std::string which = piece.facet < 0 ? "" : " (facet " + std::to_string(piece.facet) + ")";
+          throw InputError(locate(scene.file, at,
+                                  "expected a coordinate within +-1e30 (the device holds vertices as 32-bit "
+                                  "floats), got " + g4(v[c]) + which));
+        }
+      lo = glm::min(lo, v);
+      hi = glm::max(hi, v);
+    }
+  const double diag = glm::length(hi - lo);
+  if (!(diag >= 1e-15))
+    throw InputError(locate(scene.file, "/surfaces",
+                            "the scene is " + g4(diag) + " across: too small for float depth and hemicube offsets "
+                            "(at least 1e-15); scale it up"));
+}
+
+uint64_t maxElements(const MemoryLimits& l) {
+  uint64_t m = kMaxElementIds;
+  if (l.hostBytes) m = std::min(m, l.hostBytes / kHostBytesPerElement);
+  if (l.deviceBytes) m = std::min(m, l.deviceBytes / kDeviceBytesPerElement);
+  if (l.deviceBufferRange) m = std::min(m, l.deviceBufferRange / sizeof(uint64_t));
+  return m;
+}
+
+double estimateElementCount(const Scene& scene) {
+  double total = 0.0;
+  for (const Surface& surface : scene.surfaces)
+    total += estimateElements(surface, scene.solver.patch_size, scene.solver.element_size);
+  return total;
+}
+
+void checkElementBudget(const Scene& scene, double elements, const MemoryLimits& l) {
+  const uint64_t limit = maxElements(l);
+  if (elements <= double(limit)) return;
+  std::string count = elements < 1e15 ? std::to_string(uint64_t(elements))
+                      : std::isfinite(elements) ? g4(elements) : "more than 1e308";
+  std::string why;
+  if (elements > double(kMaxElementIds))
+    why = "more than the " + std::to_string(kMaxElementIds) + " that 32-bit element ids and the mesher's counts allow";
+  else if (l.hostBytes && elements > double(l.hostBytes / kHostBytesPerElement))
+    why = "needing about " + bytesText(elements * kHostBytesPerElement) + " of host memory (" +
+          std::to_string(kHostBytesPerElement) + " bytes each), more than the " + bytesText(double(l.hostBytes)) +
+          " available";
+  else if (l.deviceBufferRange && elements > double(l.deviceBufferRange / sizeof(uint64_t)))
+    why = "but one form-factor row of that many elements (" + bytesText(elements * 8) +
+          ") exceeds the device's largest storage buffer (" + bytesText(double(l.deviceBufferRange)) + ")";
+  else
+    why = "needing about " + bytesText(elements * kDeviceBytesPerElement) + " of device memory (" +
+          std::to_string(kDeviceBytesPerElement) + " bytes each), more than its " + bytesText(double(l.deviceBytes)) +
+          " heap";
+  const char* knob = scene.elementSizeGiven ? "/solver/element_size" : "/solver";
+  throw InputError(locate(scene.file, knob,
+                          "element size " + g4(scene.solver.element_size) + " would make " + count + " elements, " +
+                              why + "; use a larger element_size"));
+}
+
+uint64_t availableHostMemory() {
+  std::ifstream meminfo("/proc/meminfo");
+  std::string key;
+  uint64_t kib = 0;
+  std::string unit;
+  while (meminfo >> key >> kib >> unit)
+    if (key == "MemAvailable:") return kib * 1024;
+  long pages = sysconf(_SC_PHYS_PAGES), size = sysconf(_SC_PAGESIZE);
+  return pages > 0 && size > 0 ? uint64_t(pages) * uint64_t(size) : 0;
+}
+
+}  // namespace rad

@@ -1,0 +1,156 @@
+#include "hybrid_source.h"
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+
+#include <glm/geometric.hpp>
+
+namespace rad {
+
+namespace {
+
+using glm::dvec3;
+
+double now() {
+  return std::chrono::duration<double>(std::chrono::steady_clock::now().time_since_epoch()).count();
+}
+
+double distanceToSegment(const dvec3& x, const dvec3& a, const dvec3& b) {
+  dvec3 ab = b - a;
+  double len2 = glm::dot(ab, ab);
+  double t = len2 > 0.0 ? std::clamp(glm::dot(x - a, ab) / len2, 0.0, 1.0) : 0.0;
+  return glm::length(x - (a + t * ab));
+}
+
+constexpr double kTouch = 1e-6;  // x the scene diagonal: closer than this is touching
+
+}  // namespace
+
+double distanceToPolygon(const dvec3& x, std::span<const dvec3> polygon, const dvec3& n) {
+  const size_t m = polygon.size();
+  dvec3 c(0.0);
+  for (const dvec3& v : polygon) c += v;
+  c /= double(m);
+  const double h = glm::dot(x - c, n);
+  const dvec3 q = x - h * n;  // x projected onto the polygon's plane
+  bool inside = true;
+  for (size_t k = 0; k < m && inside; ++k)
+    inside = glm::dot(glm::cross(polygon[(k + 1) % m] - polygon[k], q - polygon[k]), n) >= 0.0;
+  if (inside) return std::abs(h);
+  double d = INFINITY;
+  for (size_t k = 0; k < m; ++k) d = std::min(d, distanceToSegment(x, polygon[k], polygon[(k + 1) % m]));
+  return d;
+}
+
+HybridSource::HybridSource(FormFactorSource& hemicube, RaycastSource& raycast, const Geometry& geometry,
+                           double nearField, bool keepRowSum)
+    : hemicube_(hemicube),
+      raycast_(raycast),
+      geo_(geometry),
+      nearField_(nearField),
+      keepRowSum_(keepRowSum),
+      flat_(flatSurfaces(geometry)) {
+  elementRadius_.reserve(geo_.elements.size());
+  for (const Element& e : geo_.elements) {
+    double r = 0.0;
+    for (uint32_t k = 0; k < e.vertexCount; ++k) r = std::max(r, glm::length(geo_.vertices[e.vertex[k]] - e.centroid));
+    elementRadius_.push_back(r);
+  }
+}
+
+HybridSource::HybridSource(std::unique_ptr<FormFactorSource> hemicube, std::unique_ptr<RaycastSource> raycast,
+                           const Geometry& geometry, double nearField, bool keepRowSum)
+    : HybridSource(*hemicube, *raycast, geometry, nearField, keepRowSum) {
+  ownedHemicube_ = std::move(hemicube);
+  ownedRaycast_ = std::move(raycast);
+}
+
+StageTimes HybridSource::stageTimes() const {
+  StageTimes t = hemicube_.stageTimes();
+  t["near_field_select"] = selectSeconds_;
+  t["near_field_raycast"] = raycastSeconds_;
+  return t;
+}
+
+std::vector<uint32_t> HybridSource::nearField(uint32_t patchId) const {
+  const Patch& p = geo_.patches[patchId];
+  std::span<const dvec3> poly(p.corner, p.cornerCount);
+  double diam = 0.0, radius = 0.0;
+  for (uint32_t a = 0; a < p.cornerCount; ++a) {
+    radius = std::max(radius, glm::length(p.corner[a] - p.centroid));
+    for (uint32_t b = a + 1; b < p.cornerCount; ++b) diam = std::max(diam, glm::length(p.corner[a] - p.corner[b]));
+  }
+  const double reach = nearField_ * diam, touch = kTouch * geo_.diagonal;
+  std::vector<uint32_t> out;
+  for (uint32_t j = 0; j < geo_.elements.size(); ++j) {
+    const Element& e = geo_.elements[j];
+    if (e.surface == p.surface && flat_[p.surface]) continue;  // a flat surface does not see itself
+    // Bounding spheres first: most elements are far from both thresholds.
+    double gap = glm::length(e.centroid - p.centroid) - radius;
+    if (gap >= reach && gap - elementRadius_[j] > touch) continue;
+    bool near = distanceToPolygon(e.centroid, poly, p.normal) < reach;
+    for (uint32_t k = 0; k < e.vertexCount && !near; ++k)
+      near = distanceToPolygon(geo_.vertices[e.vertex[k]], poly, p.normal) <= touch;
+    if (near) out.push_back(j);
+  }
+  return out;
+}
+
+void HybridSource::computeRows(std::span<const ShooterRequest> shooters, std::span<SparseRow> rows) {
+  hemicube_.computeRows(shooters, rows);
+  double t0 = now();
+  std::vector<std::vector<uint32_t>> near(shooters.size());
+  for (size_t s = 0; s < shooters.size(); ++s) near[s] = nearField(shooters[s].patch);
+  double t1 = now();
+  std::vector<std::vector<float>> values(shooters.size());
+  raycast_.factors(shooters, near, values);
+  double t2 = now();
+  selectSeconds_ += t1 - t0;
+  raycastSeconds_ += t2 - t1;
+  // Merge: the hemicube's entries outside the near field, the ray-cast ones inside it.
+  for (size_t s = 0; s < shooters.size(); ++s) {
+    const SparseRow& h = rows[s];
+    const std::vector<uint32_t>& nf = near[s];
+    // With keepRowSum the far entries are scaled so the row keeps the hemicube's sum (see the
+    // header): hemicube total H, its near part Hn, the ray-cast near part Rn.
+    double scale = 1.0;
+    if (keepRowSum_) {
+      double H = 0.0, Hn = 0.0, Rn = 0.0;
+      for (size_t a = 0, b = 0; a < h.element.size(); ++a) {
+        H += h.factor[a];
+        while (b < nf.size() && nf[b] < h.element[a]) ++b;
+        if (b < nf.size() && nf[b] == h.element[a]) Hn += h.factor[a];
+      }
+      for (float v : values[s]) Rn += v;
+      // Within a factor 2: a far field that is a sliver of the row does not absorb the rest.
+      if (H - Hn > 0.0) scale = std::clamp((H - Rn) / (H - Hn), 0.5, 2.0);
+    }
+    SparseRow merged;
+    merged.element.reserve(h.element.size() + nf.size());
+    merged.factor.reserve(h.element.size() + nf.size());
+    size_t a = 0, b = 0;
+    while (a < h.element.size() || b < nf.size()) {
+      uint32_t ea = a < h.element.size() ? h.element[a] : UINT32_MAX, eb = b < nf.size() ? nf[b] : UINT32_MAX;
+      if (eb <= ea) {
+        if (values[s][b] > 0.0f) {
+          merged.element.push_back(eb);
+          merged.factor.push_back(values[s][b]);
+        }
+        if (ea == eb) ++a;
+        ++b;
+      } else {
+        float f = float(h.factor[a] * scale);
+        if (f > 0.0f) {
+          merged.element.push_back(ea);
+          merged.factor.push_back(f);
+        }
+        ++a;
+      }
+    }
+    nearEntries_ += nf.size();
+    rows[s] = std::move(merged);
+  }
+}
+
+}  // namespace rad

@@ -1,0 +1,293 @@
+#include "raycast_source.h"
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <thread>
+
+#include <glm/geometric.hpp>
+
+#include "hemicube.h"
+
+namespace rad {
+
+namespace {
+
+using glm::dvec3;
+
+double now() {
+  return std::chrono::duration<double>(std::chrono::steady_clock::now().time_since_epoch()).count();
+}
+
+uint64_t mix(uint64_t z) {  // splitmix64's finalizer
+  z += 0x9E3779B97F4A7C15ull;
+  z = (z ^ (z >> 30)) * 0xBF58476D1CE4E5B9ull;
+  z = (z ^ (z >> 27)) * 0x94D049BB133111EBull;
+  return z ^ (z >> 31);
+}
+
+// A stream of uniform numbers in [0, 1) per (request seed, receiver): the jitter of a receiver's
+// shadow rays does not depend on threads or batch boundaries.
+struct Rng {
+  uint64_t state;
+  double next() {
+    state += 0x9E3779B97F4A7C15ull;
+    return double(mix(state) >> 11) * (1.0 / 9007199254740992.0);
+  }
+};
+
+// The part of `polygon` in front of the plane through p with normal n, relative to p.
+void clipToHemisphere(const dvec3& p, const dvec3& n, std::span<const dvec3> polygon, std::vector<dvec3>& out) {
+  out.clear();
+  const size_t m = polygon.size();
+  double scale = 0.0;
+  for (const dvec3& v : polygon) scale = std::max(scale, glm::length(v - p));
+  const double tol = 1e-12 * scale;
+  auto height = [&](const dvec3& r) {
+    double d = glm::dot(n, r);
+    return std::abs(d) <= tol ? 0.0 : d;
+  };
+  for (size_t k = 0; k < m; ++k) {
+    dvec3 a = polygon[k] - p, b = polygon[(k + 1) % m] - p;
+    double da = height(a), db = height(b);
+    if (da >= 0.0) out.push_back(a);
+    if ((da > 0.0 && db < 0.0) || (da < 0.0 && db > 0.0)) out.push_back(a + (b - a) * (da / (da - db)));
+  }
+}
+
+// Lambert's sum over the edges of a polygon given relative to the receiving point.
+double lambertSum(const dvec3& n, const std::vector<dvec3>& R) {
+  if (R.size() < 3) return 0.0;
+  double sum = 0.0;
+  for (size_t k = 0; k < R.size(); ++k) {
+    const dvec3& a = R[k];
+    const dvec3& b = R[(k + 1) % R.size()];
+    dvec3 c = glm::cross(a, b);
+    double len = glm::length(c);
+    // An edge in line with the point subtends no angle (a repeated vertex, or p on its line).
+    if (!(len > 1e-14 * glm::length(a) * glm::length(b))) continue;
+    sum += std::atan2(len, glm::dot(a, b)) * glm::dot(n, c) / len;
+  }
+  return std::abs(sum) / (2.0 * M_PI);
+}
+
+// A point of a quad (bilinear) or triangle (square to triangle, area-preserving) at (u, v) in
+// the unit square, and the area element |dx/du x dx/dv| there.
+dvec3 pointOn(const dvec3* c, uint32_t count, double u, double v, double& jacobian) {
+  if (count == 4) {
+    dvec3 du = (1 - v) * (c[1] - c[0]) + v * (c[2] - c[3]), dv = (1 - u) * (c[3] - c[0]) + u * (c[2] - c[1]);
+    jacobian = glm::length(glm::cross(du, dv));
+    return (1 - u) * (1 - v) * c[0] + u * (1 - v) * c[1] + u * v * c[2] + (1 - u) * v * c[3];
+  }
+  jacobian = glm::length(glm::cross(c[1] - c[0], c[2] - c[0]));
+  double su = std::sqrt(u);
+  return (1 - su) * c[0] + su * (1 - v) * c[1] + su * v * c[2];
+}
+
+std::vector<uint32_t>& scratchPerm() {
+  thread_local std::vector<uint32_t> perm;
+  return perm;
+}
+
+}  // namespace
+
+double pointToPolygonFactor(const dvec3& p, const dvec3& n, std::span<const dvec3> polygon) {
+  std::vector<dvec3> clipped;
+  clipToHemisphere(p, n, polygon, clipped);
+  return lambertSum(n, clipped);
+}
+
+std::vector<uint8_t> flatSurfaces(const Geometry& g) {
+  uint32_t surfaces = 0;
+  for (const Element& e : g.elements) surfaces = std::max(surfaces, e.surface + 1);
+  std::vector<uint8_t> flat(surfaces, 1);
+  std::vector<dvec3> first(surfaces, dvec3(0.0));
+  for (const Element& e : g.elements) {
+    if (!(e.area > 0.0)) continue;
+    if (first[e.surface] == dvec3(0.0)) first[e.surface] = e.normal;
+    else if (std::abs(glm::dot(first[e.surface], e.normal)) < 0.999) flat[e.surface] = 0;
+  }
+  return flat;
+}
+
+struct RaycastSource::Shooter {
+  uint32_t patch = 0, surface = 0;
+  uint64_t seed = 0;
+  dvec3 corner[4];
+  uint32_t cornerCount = 0;
+  dvec3 centroid{0.0}, normal{0.0};
+  double area = 0.0;
+};
+
+RaycastSource::RaycastSource(const Geometry& geometry, const RaycastOptions& options) : geo_(geometry), opt_(options) {
+  double t = now();
+  embree_ = std::make_unique<EmbreeScene>(geometry);
+  flat_ = flatSurfaces(geometry);
+  buildSeconds_ = now() - t;
+  opt_.shadowRays = std::max(1, opt_.shadowRays);
+  // N cells over the unit square: rows of nearly equal counts, so any N stratifies.
+  const int N = opt_.shadowRays, rowsV = std::max(1, int(std::lround(std::sqrt(double(N)))));
+  for (int row = 0; row < rowsV; ++row) {
+    const int cellsU = N / rowsV + (row < N % rowsV ? 1 : 0);
+    for (int col = 0; col < cellsU; ++col)
+      cells_.push_back({double(col) / cellsU, double(row) / rowsV, 1.0 / cellsU, 1.0 / rowsV,
+                        1.0 / (double(cellsU) * rowsV)});
+  }
+  threads_ = opt_.threads ? opt_.threads : std::max(1u, std::thread::hardware_concurrency());
+}
+
+RaycastSource::~RaycastSource() = default;
+
+StageTimes RaycastSource::stageTimes() const { return {{"raycast", seconds_}, {"embree_build", buildSeconds_}}; }
+
+RaycastSource::Shooter RaycastSource::prepare(const ShooterRequest& r) const {
+  const Patch& p = geo_.patches[r.patch];
+  Shooter s;
+  s.patch = r.patch;
+  s.surface = p.surface;
+  s.seed = r.seed;
+  s.cornerCount = p.cornerCount;
+  std::copy(p.corner, p.corner + p.cornerCount, s.corner);
+  s.centroid = p.centroid;
+  s.normal = p.normal;
+  s.area = p.area;
+  return s;
+}
+
+double RaycastSource::factor(const Shooter& s, uint32_t j, std::vector<WorldRay>& rays, std::vector<double>& weight,
+                             std::vector<uint8_t>& blocked) const {
+  const Element& e = geo_.elements[j];
+  // A flat surface cannot see itself; a receiver must lie in front of the shooter.
+  if ((e.surface == s.surface && flat_[s.surface]) || !(e.area > 0.0) || !(s.area > 0.0)) return 0.0;
+  if (!(glm::dot(s.normal, e.centroid - s.centroid) > 1e-9 * geo_.diagonal)) return 0.0;
+  thread_local std::vector<dvec3> clipped;
+  clipToHemisphere(e.centroid, e.normal, std::span<const dvec3>(s.corner, s.cornerCount), clipped);
+  const double F0 = lambertSum(e.normal, clipped);
+  if (!(F0 > 0.0)) return 0.0;
+
+  // Visibility: shadow rays between stratified jittered points of the receiver element and of
+  // the shooter (cell k of the shooter paired with a shuffled cell of the receiver), each
+  // weighted by the form-factor kernel cos_j cos_i / r^2 times its cells' areas. The ratio
+  // sum(w V) / sum(w) estimates int int V K / int int K: the factor by which occlusion scales
+  // F0, averaged over the receiver (so an element half under a block gets half) and weighted
+  // right in the near field, where K varies across the shooter.
+  const size_t N = cells_.size();
+  Rng rng{mix(s.seed ^ mix(uint64_t(j) + 0x51ED270B2A1F4E3Dull))};
+  std::vector<uint32_t>& perm = scratchPerm();
+  perm.resize(N);
+  for (size_t k = 0; k < N; ++k) perm[k] = uint32_t(k);
+  for (size_t k = N; k > 1; --k) std::swap(perm[k - 1], perm[size_t(rng.next() * double(k))]);
+  const double off = embree_->offset();
+  dvec3 rv[4];
+  for (uint32_t k = 0; k < e.vertexCount; ++k) rv[k] = geo_.vertices[e.vertex[k]];
+  rays.clear();
+  weight.clear();
+  double total = 0.0, visible = 0.0;
+  for (size_t k = 0; k < N; ++k) {
+    const Cell &cs = cells_[k], &cr = cells_[perm[k]];
+    double js = 0.0, jr = 0.0;
+    dvec3 y = pointOn(s.corner, s.cornerCount, cs.u + cs.du * rng.next(), cs.v + cs.dv * rng.next(), js);
+    dvec3 x = pointOn(rv, e.vertexCount, cr.u + cr.du * rng.next(), cr.v + cr.dv * rng.next(), jr);
+    dvec3 w = y - x;
+    double r2 = glm::dot(w, w), cj = glm::dot(e.normal, w), ci = -glm::dot(s.normal, w);
+    if (!(cj > 0.0 && ci > 0.0 && r2 > 0.0)) continue;
+    double kw = cs.area * js * cr.area * jr * cj * ci / (r2 * r2);
+    total += kw;
+    dvec3 origin = x + off * e.normal, d = y - origin;
+    double len = glm::length(d);
+    if (!(len > 2.0 * off)) {  // the points touch: nothing fits between
+      visible += kw;
+      continue;
+    }
+    rays.push_back({origin, d / len, len - off});
+    weight.push_back(kw);
+  }
+  if (!(total > 0.0)) {
+    // No sample fell in the visible part of the shooter (a sliver above the horizon): one ray
+    // to the middle of that part.
+    dvec3 mid(0.0);
+    for (const dvec3& r : clipped) mid += r;
+    mid = e.centroid + mid / double(clipped.size());
+    const dvec3 origin = e.centroid + off * e.normal, d = mid - origin;
+    double len = glm::length(d);
+    if (!(len > 2.0 * off)) return F0 * e.area / s.area;
+    rays.push_back({origin, d / len, len - off});
+    weight.push_back(1.0);
+    total = 1.0;
+  }
+  if (!rays.empty()) {
+    blocked.resize(rays.size());
+    embree_->occluded(rays, blocked, opt_.batching);
+    rays_.fetch_add(rays.size(), std::memory_order_relaxed);
+    for (size_t k = 0; k < rays.size(); ++k)
+      if (!blocked[k]) visible += weight[k];
+  }
+  return F0 * (visible / total) * e.area / s.area;
+}
+
+void RaycastSource::parallelFor(size_t count, const std::function<void(size_t)>& fn) const {
+  const unsigned workers = unsigned(std::min<size_t>(threads_, count));
+  std::atomic<size_t> next{0};
+  auto loop = [&] {
+    for (size_t t; (t = next.fetch_add(1)) < count;) fn(t);
+  };
+  if (workers <= 1) return loop();
+  std::vector<std::thread> pool;
+  for (unsigned k = 1; k < workers; ++k) pool.emplace_back(loop);
+  loop();
+  for (auto& th : pool) th.join();
+}
+
+namespace {
+constexpr size_t kChunk = 256;  // receivers per task
+}
+
+void RaycastSource::computeRows(std::span<const ShooterRequest> shooters, std::span<SparseRow> rows) {
+  const double t0 = now();
+  const size_t N = geo_.elements.size(), chunks = (N + kChunk - 1) / kChunk;
+  std::vector<Shooter> prepared;
+  for (const ShooterRequest& r : shooters) prepared.push_back(prepare(r));
+  std::vector<std::vector<float>> dense(shooters.size(), std::vector<float>(N, 0.0f));
+  parallelFor(shooters.size() * chunks, [&](size_t task) {
+    const size_t s = task / chunks, begin = (task % chunks) * kChunk, end = std::min(N, begin + kChunk);
+    std::vector<WorldRay> rays;
+    std::vector<double> weight;
+    std::vector<uint8_t> blocked;
+    for (size_t j = begin; j < end; ++j) dense[s][j] = float(factor(prepared[s], uint32_t(j), rays, weight, blocked));
+  });
+  for (size_t s = 0; s < shooters.size(); ++s) {
+    SparseRow& row = rows[s];
+    row.element.clear();
+    row.factor.clear();
+    for (size_t j = 0; j < N; ++j)
+      if (dense[s][j] > 0.0f) {
+        row.element.push_back(uint32_t(j));
+        row.factor.push_back(dense[s][j]);
+      }
+  }
+  rows_ += shooters.size();
+  seconds_ += now() - t0;
+}
+
+void RaycastSource::factors(std::span<const ShooterRequest> shooters, std::span<const std::vector<uint32_t>> receivers,
+                            std::span<std::vector<float>> out) {
+  const double t0 = now();
+  std::vector<Shooter> prepared;
+  std::vector<std::pair<size_t, size_t>> tasks;  // (shooter, first receiver)
+  for (size_t s = 0; s < shooters.size(); ++s) {
+    prepared.push_back(prepare(shooters[s]));
+    out[s].assign(receivers[s].size(), 0.0f);
+    for (size_t b = 0; b < receivers[s].size(); b += kChunk) tasks.emplace_back(s, b);
+  }
+  parallelFor(tasks.size(), [&](size_t task) {
+    auto [s, begin] = tasks[task];
+    const size_t end = std::min(receivers[s].size(), begin + kChunk);
+    std::vector<WorldRay> rays;
+    std::vector<double> weight;
+    std::vector<uint8_t> blocked;
+    for (size_t k = begin; k < end; ++k) out[s][k] = float(factor(prepared[s], receivers[s][k], rays, weight, blocked));
+  });
+  seconds_ += now() - t0;
+}
+
+}  // namespace rad

@@ -1,0 +1,85 @@
+// The ray-cast form-factor source (Embree, CPU only): for a shooter patch i and each receiver
+// element j, the exact unoccluded factor from j's centroid to i's polygon (Lambert's
+// point-to-polygon formula) times the visible fraction of i seen from j (shadow rays between
+// stratified points on j and on i), turned into the shooting row by reciprocity:
+//   F(i -> j) = F(dA_j -> A_i) * V_ij * A_j / A_i.
+// It integrates the shooter exactly, so it has no hemicube aliasing and none of the hemicube's
+// near-field error (a point-to-area factor at the shooter's centre): it is the reference the
+// raster path is judged against.
+#pragma once
+#include <atomic>
+#include <cstdint>
+#include <functional>
+#include <memory>
+#include <span>
+#include <vector>
+
+#include <glm/vec3.hpp>
+
+#include "embree_scene.h"
+#include "form_factors.h"
+#include "geometry.h"
+
+namespace rad {
+
+// Unoccluded form factor from a differential area at p with unit normal n to a polygon
+// (Lambert 1760): F = |sum_k theta_k n . unit(R_k x R_k+1)| / (2 pi), R_k = polygon[k] - p,
+// theta_k the angle between R_k and R_k+1. The polygon is first clipped to the half-space in
+// front of p's tangent plane, so a polygon that crosses the horizon counts only its visible
+// part; a vertex within 1e-12 (relative) of the plane counts as on it. Either orientation.
+double pointToPolygonFactor(const glm::dvec3& p, const glm::dvec3& n, std::span<const glm::dvec3> polygon);
+
+// Per surface: 1 when all its elements face the same way (within 2.6 degrees, either side),
+// so its elements cannot see each other (a polygon, or a flat mesh) and pairs within it are
+// skipped; 0 for curved surfaces (a sphere sees itself).
+std::vector<uint8_t> flatSurfaces(const Geometry& geometry);
+
+struct RaycastOptions {
+  int shadowRays = 16;  // shadow rays per receiver, between stratified points of it and the shooter
+  unsigned threads = 0;  // 0: every core
+  RayBatching batching = RayBatching::Packet16;
+};
+
+class RaycastSource final : public FormFactorSource {
+ public:
+  RaycastSource(const Geometry& geometry, const RaycastOptions& options);
+  ~RaycastSource() override;
+
+  std::string name() const override { return "raycast"; }
+  size_t preferredBatch() const override { return 4; }
+  void computeRows(std::span<const ShooterRequest> shooters, std::span<SparseRow> rows) override;
+  StageTimes stageTimes() const override;
+  uint64_t rowsComputed() const override { return rows_; }
+
+  // F(shooter -> receivers[k]) into out[k] (0 where j cannot see the shooter), for each
+  // shooter of the batch: the near-field values of the hybrid source.
+  void factors(std::span<const ShooterRequest> shooters, std::span<const std::vector<uint32_t>> receivers,
+               std::span<std::vector<float>> out);
+
+  const EmbreeScene& embree() const { return *embree_; }
+  uint64_t raysCast() const { return rays_.load(); }
+
+ private:
+  struct Shooter;
+  Shooter prepare(const ShooterRequest& r) const;
+  // F(i -> j) for one receiver, shadow rays included.
+  double factor(const Shooter& s, uint32_t j, std::vector<WorldRay>& rays, std::vector<double>& weight,
+                std::vector<uint8_t>& blocked) const;
+  // Runs fn(task) for tasks [0, count) over the worker threads.
+  void parallelFor(size_t count, const std::function<void(size_t)>& fn) const;
+
+  const Geometry& geo_;
+  RaycastOptions opt_;
+  std::unique_ptr<EmbreeScene> embree_;
+  std::vector<uint8_t> flat_;  // flatSurfaces
+  struct Cell {
+    double u, v, du, dv, area;  // a stratum of the unit square
+  };
+  std::vector<Cell> cells_;  // shadowRays strata, for the shooter's and the receiver's points
+  unsigned threads_ = 1;
+  uint64_t rows_ = 0;
+  mutable std::atomic<uint64_t> rays_{0};
+  double seconds_ = 0.0, buildSeconds_ = 0.0;
+};
+
+}  // namespace rad

@@ -1,0 +1,180 @@
+// `radiosity bench` end to end on a tiny experiment: two parallel unit squares one unit apart,
+// the emitter black with E = 1, the receiver grey (rho = 0.5), so the receiver's mean radiosity
+// is rho * F(receiver -> emitter) * E = 0.5 * 0.1998243 (the closed form for parallel squares;
+// Howell's catalogue, C-11). Two hemicube resolutions, 8 and 32, on 0.1-wide patches: at R = 8
+// the pixel aliasing dominates the error (0.7% measured), at R = 32 it is 5 times smaller, so
+// "error falls as R grows" is a real check here, not luck in the noise.
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <cstdlib>
+#include <filesystem>
+#include <fstream>
+#include <sstream>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <nlohmann/json.hpp>
+
+namespace fs = std::filesystem;
+
+namespace {
+
+int run(const std::string& args, std::string* log = nullptr) {
+  fs::path out = fs::temp_directory_path() / ("radiosity_bench_test_" + std::to_string(::getpid()) + ".log");
+  std::string cmd = std::string(RADIOSITY_BINARY) + " " + args + " >" + out.string() + " 2>&1";
+  int status = std::system(cmd.c_str());
+  std::ifstream f(out);
+  std::stringstream s;
+  s << f.rdbuf();
+  if (log) *log = s.str();
+  fs::remove(out);
+  return WIFEXITED(status) ? WEXITSTATUS(status) : -1;
+}
+
+// RFC 4180 rows: quoted cells may hold commas (the device name does).
+std::vector<std::vector<std::string>> readCsv(const fs::path& p) {
+  std::ifstream f(p);
+  std::vector<std::vector<std::string>> rows;
+  std::string line;
+  while (std::getline(f, line)) {
+    std::vector<std::string> cells(1);
+    bool quoted = false;
+    for (size_t i = 0; i < line.size(); ++i) {
+      char c = line[i];
+      if (quoted && c == '"' && i + 1 < line.size() && line[i + 1] == '"') cells.back() += '"', ++i;
+      else if (c == '"') quoted = !quoted;
+      else if (c == ',' && !quoted) cells.emplace_back();
+      else cells.back() += c;
+    }
+    rows.push_back(cells);
+  }
+  return rows;
+}
+
+bool isPng(const fs::path& p) {
+  std::ifstream f(p, std::ios::binary);
+  char sig[8] = {};
+  f.read(sig, 8);
+  return f && std::string(sig, 8) == std::string("\x89PNG\r\n\x1a\n", 8) && fs::file_size(p) > 1000;
+}
+
+fs::path tempDir(const std::string& name) {
+  fs::path d = fs::temp_directory_path() / ("radiosity_bench_" + name + "_" + std::to_string(::getpid()));
+  fs::remove_all(d);
+  fs::create_directories(d);
+  return d;
+}
+
+const char* kExperiment = R"({
+  "description": "CI: error and time against the hemicube resolution, parallel squares",
+  "scene": "SCENES/parallel_squares.json",
+  "base": {"solver.patch_size": 0.1, "solver.element_size": 0.1},
+  "sweep": {"solver.hemicube_resolution": [8, 32]},
+  "reference": {"analytic": {"receiver": [0.09991215, 0.09991215, 0.09991215]}},
+  "repeat": 1,
+  "plots": [
+    {"x": "solver.hemicube_resolution", "y": "error_max_surface", "logx": true, "logy": true, "file": "error.png"},
+    {"x": "solve_s", "y": "error_max_surface", "label": "solver.hemicube_resolution"}
+  ]
+})";
+
+std::string experimentText(const std::string& text) {
+  std::string s = text;
+  s.replace(s.find("SCENES"), 6, RADIOSITY_SCENES_DIR);
+  return s;
+}
+
+}  // namespace
+
+TEST(Bench, TinyExperimentEndToEnd) {
+  fs::path dir = tempDir("tiny");
+  std::ofstream(dir / "tiny.json") << experimentText(kExperiment);
+  std::string log;
+  ASSERT_EQ(run("bench " + (dir / "tiny.json").string() + " --out " + (dir / "out").string(), &log), 0) << log;
+  // One progress line per run on stderr.
+  EXPECT_NE(log.find("[1/2] hemicube_resolution=8"), std::string::npos) << log;
+  EXPECT_NE(log.find("[2/2] hemicube_resolution=32"), std::string::npos) << log;
+
+  auto rows = readCsv(dir / "out" / "results.csv");
+  ASSERT_EQ(rows.size(), 1u + 2u) << "a header and one row per run";
+  const auto& head = rows[0];
+  ASSERT_GE(head.size(), 6u);
+  EXPECT_EQ((std::vector<std::string>(head.begin(), head.begin() + 5)),
+            (std::vector<std::string>{"run", "point", "repeat", "solver.hemicube_resolution", "status"}));
+  auto col = [&](const std::string& name) {
+    auto it = std::find(head.begin(), head.end(), name);
+    EXPECT_NE(it, head.end()) << name;
+    return size_t(it - head.begin());
+  };
+  for (const char* name : {"wall_s", "raster_gpu_s", "accumulate_gpu_s", "readback_cpu_s", "shooting_s",
+                           "gpu_cpu_ratio", "hemicubes_per_s", "shots", "matrix_bytes", "peak_rss_bytes",
+                           "error_rms", "device", "driver", "git_revision"})
+    col(name);
+  std::vector<double> error;
+  for (size_t r = 1; r < rows.size(); ++r) {
+    ASSERT_EQ(rows[r].size(), head.size()) << "row " << r;
+    EXPECT_EQ(rows[r][col("status")], "ok");
+    EXPECT_EQ(rows[r][col("solver.hemicube_resolution")], r == 1 ? "8" : "32");
+    for (const char* positive : {"wall_s", "solve_s", "time_per_vertex_s", "hemicubes_per_s", "peak_rss_bytes"})
+      EXPECT_GT(std::stod(rows[r][col(positive)]), 0.0) << positive;
+    EXPECT_EQ(rows[r][col("hemicubes")], "200") << "100 emitter and 100 receiver patches, one hemicube each";
+    EXPECT_FALSE(rows[r][col("device")].empty());
+    EXPECT_EQ(rows[r][col("error_rms")], "") << "analytic values are per surface: no RMS over elements";
+    double e = std::stod(rows[r][col("error_max_surface")]);
+    EXPECT_TRUE(std::isfinite(e) && e >= 0.0);
+    EXPECT_LT(e, 0.03) << "the hemicube's receiver B is within 3% of the closed form";
+    error.push_back(e);
+  }
+  EXPECT_LT(error[1], error[0] / 2) << "error falls as R grows: R=8 " << error[0] << ", R=32 " << error[1];
+
+  nlohmann::json results = nlohmann::json::parse(std::ifstream(dir / "out" / "results.json"));
+  EXPECT_EQ(results["format"], "radiosity-bench");
+  EXPECT_EQ(results["runs"].size(), 2u);
+  EXPECT_EQ(results["reference"]["kind"], "analytic");
+  EXPECT_FALSE(results["device"].get<std::string>().empty());
+  std::ifstream summary(dir / "out" / "summary.md");
+  std::stringstream md;
+  md << summary.rdbuf();
+  EXPECT_NE(md.str().find("| hemicube_resolution |"), std::string::npos) << md.str();
+
+  ASSERT_EQ(std::system("gnuplot --version >/dev/null 2>&1"), 0) << "gnuplot (Debian gnuplot-nox) draws the plots";
+  EXPECT_TRUE(isPng(dir / "out" / "error.png"));
+  EXPECT_TRUE(isPng(dir / "out" / "error_max_surface_vs_solve_s.png"));
+  EXPECT_TRUE(fs::exists(dir / "out" / "error.gp"));
+
+  // --replot redraws from results.json without running anything.
+  fs::remove(dir / "out" / "error.png");
+  ASSERT_EQ(run("bench " + (dir / "tiny.json").string() + " --replot --quiet --out " + (dir / "out").string(), &log), 0)
+      << log;
+  EXPECT_TRUE(isPng(dir / "out" / "error.png"));
+  fs::remove_all(dir);
+}
+
+TEST(Bench, BadExperimentExitsWithCode2AndNamesThePath) {
+  fs::path dir = tempDir("bad");
+  std::string text = experimentText(kExperiment);
+  auto bad = [&](const std::string& from, const std::string& to, const std::string& path) {
+    std::string t = text;
+    t.replace(t.find(from), from.size(), to);
+    std::ofstream(dir / "bad.json") << t;
+    std::string log;
+    EXPECT_EQ(run("bench " + (dir / "bad.json").string() + " --out " + (dir / "out").string(), &log), 2) << log;
+    EXPECT_NE(log.find("bad.json: " + path + ": "), std::string::npos) << log;
+    EXPECT_FALSE(fs::exists(dir / "out" / "results.csv")) << "nothing runs before the file is valid";
+  };
+  bad("[8, 32]", "[8, 32, 3]", "/sweep/solver.hemicube_resolution/2");         // odd R, refused by the scene rules
+  bad("\"solver.hemicube_resolution\": [8", "\"solver.hemicube_res\": [8", "/sweep/solver.hemicube_res/0");
+  bad("\"repeat\": 1", "\"repat\": 1", "/repat");                               // unknown key
+  bad("\"y\": \"error_max_surface\", \"logx\"", "\"y\": \"eror\", \"logx\"", "/plots/0/y");
+  bad("\"receiver\":", "\"recever\":", "/reference/analytic/recever");
+  bad("\"repeat\": 1,", "\"repeat\": 1,,", "line 7, column 15");  // bad JSON: line and column
+
+  std::string log;
+  EXPECT_EQ(run("bench " + (dir / "missing.json").string(), &log), 2);
+  EXPECT_EQ(run("bench --no-such-flag x.json", &log), 2);
+  EXPECT_EQ(run("bench --help", &log), 0);
+  for (const char* flag : {"--out", "--device", "--repeat", "--quiet", "--replot"})
+    EXPECT_NE(log.find(flag), std::string::npos) << flag;
+  fs::remove_all(dir);
+}

@@ -1,0 +1,169 @@
+// The hybrid source (hemicube rows, near field ray-cast) on the default device (lavapipe in
+// CI) against the pure hemicube and the ray caster: closer to the analytic answer where the
+// hemicube's point-to-area factor is worst, and the three methods agreeing on the Cornell box.
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <memory>
+
+#include <glm/vec3.hpp>
+#include <nlohmann/json.hpp>
+
+#include "context.h"
+#include "geometry.h"
+#include "hemicube_source.h"
+#include "hybrid_source.h"
+#include "progressive.h"
+#include "raycast_source.h"
+#include "scene.h"
+
+using namespace rad;
+
+namespace {
+
+std::string scenePath(const char* name) { return std::string(RADIOSITY_SCENES_DIR) + "/" + name; }
+
+vk::Context& device() {
+  static std::unique_ptr<vk::Context> ctx = vk::createContext("auto");
+  return *ctx;
+}
+
+struct Bakes {
+  Scene scene;
+  Geometry geo;
+  Solution hemicube, raycast, hybrid;
+};
+
+Solution solve(const Bakes& b, FormFactorSource& source) {
+  SolveOptions so;
+  so.tolerance = b.scene.solver.tolerance;
+  so.maxShots = b.scene.solver.max_shots;
+  so.seed = b.scene.solver.seed;
+  return ProgressiveSolver(b.scene, b.geo, source, so).solve();
+}
+
+// The same scene solved with each method, at the scene's hemicube resolution.
+Bakes bakeAll(const char* file, const std::vector<Override>& overrides) {
+  Bakes b{loadScene(scenePath(file), overrides), {}, {}, {}, {}};
+  b.geo = buildGeometry(b.scene);
+  HemicubeOptions ho;
+  ho.resolution = uint32_t(b.scene.solver.hemicube_resolution);
+  HemicubeSource hemicube(device(), b.geo, ho);
+  RaycastSource raycast(b.geo, {b.scene.solver.raycast.shadow_rays});
+  HybridSource hybrid(hemicube, raycast, b.geo, b.scene.solver.hybrid.near_field);
+  b.hemicube = solve(b, hemicube);
+  b.raycast = solve(b, raycast);
+  b.hybrid = solve(b, hybrid);
+  return b;
+}
+
+// Area-weighted mean radiosity of one channel over the surfaces called `name`.
+double meanB(const Bakes& b, const Solution& s, const std::string& name, int channel = 0) {
+  double sum = 0.0, area = 0.0;
+  for (size_t i = 0; i < b.geo.elements.size(); ++i) {
+    const Element& e = b.geo.elements[i];
+    if (b.scene.surfaces[e.surface].name != name) continue;
+    sum += e.area * s.B[i][channel];
+    area += e.area;
+  }
+  return sum / area;
+}
+
+}  // namespace
+
+TEST(Hybrid, CloserThanTheHemicubeOnPerpendicularSquares) {
+  // Perpendicular unit squares sharing an edge, F = 0.20004 (Howell C-14), mean B_receiver =
+  // 0.5 F, R = 256 for both methods. The emitter as one patch: its hemicube measures the
+  // point-to-area factor from its centre, 0.1901 (5% low); every receiver element lies in the
+  // hybrid's near field, so it gets the area factor within 0.5%.
+  const double exact = 0.20004;
+  Bakes one = bakeAll("perpendicular_squares.json", {{"solver.patch_size", 1}, {"solver.element_size", 0.0625}});
+  double Fh = meanB(one, one.hemicube, "receiver") / 0.5, Fy = meanB(one, one.hybrid, "receiver") / 0.5;
+  std::printf("perpendicular squares, one patch: hemicube F = %.5f (%+.2f%%), hybrid %.5f (%+.2f%%)\n", Fh,
+              100 * (Fh / exact - 1), Fy, 100 * (Fy / exact - 1));
+  EXPECT_NEAR(Fh, 0.1901, 0.005) << "the centre's point-to-area factor";
+  EXPECT_LT(std::abs(Fy - exact), std::abs(Fh - exact));
+  EXPECT_NEAR(Fy, exact, 0.005 * exact);
+
+  // Patches 0.25: over 16 shooters the hemicube's total error mostly cancels (near receivers
+  // seen too little from each centre, far ones too much), but the strip of receiver elements
+  // along the shared edge stays dark. Against that strip's exact mean (Lambert's factor
+  // integrated over it, 32 x 128 points) the hemicube is off by more than 20% and the hybrid
+  // by less than 2%; both keep the mean within 0.5%.
+  Bakes b = bakeAll("perpendicular_squares.json", {{"solver.patch_size", 0.25}, {"solver.element_size", 0.0625}});
+  const std::vector<glm::dvec3> emitter = {{0, 0, 0}, {0, 0, 1}, {1, 0, 1}, {1, 0, 0}};
+  double strip = 0.0;
+  for (int i = 0; i < 32; ++i)
+    for (int k = 0; k < 128; ++k)
+      strip += pointToPolygonFactor({0.0, 0.0625 * (i + 0.5) / 32, (k + 0.5) / 128}, {1, 0, 0}, emitter);
+  strip /= 32 * 128;
+  auto stripF = [&](const Solution& s) {
+    double sum = 0.0, area = 0.0;
+    for (size_t i = 0; i < b.geo.elements.size(); ++i) {
+      const Element& e = b.geo.elements[i];
+      if (b.scene.surfaces[e.surface].name != "receiver" || e.centroid.y > 0.0625) continue;
+      sum += e.area * s.B[i].x / 0.5;
+      area += e.area;
+    }
+    return sum / area;
+  };
+  double Sh = stripF(b.hemicube), Sy = stripF(b.hybrid);
+  std::printf("perpendicular squares, patches 0.25: strip along the edge F = %.4f exact, hemicube %.4f (%+.1f%%), "
+              "hybrid %.4f (%+.1f%%); mean hemicube %+.2f%%, hybrid %+.2f%%\n",
+              strip, Sh, 100 * (Sh / strip - 1), Sy, 100 * (Sy / strip - 1),
+              100 * (meanB(b, b.hemicube, "receiver") / 0.5 / exact - 1),
+              100 * (meanB(b, b.hybrid, "receiver") / 0.5 / exact - 1));
+  EXPECT_GT(std::abs(Sh / strip - 1), 0.2);
+  EXPECT_LT(std::abs(Sy / strip - 1), 0.02);
+  EXPECT_NEAR(meanB(b, b.hemicube, "receiver") / 0.5, exact, 0.005 * exact);
+  EXPECT_NEAR(meanB(b, b.hybrid, "receiver") / 0.5, exact, 0.005 * exact);
+}
+
+TEST(Hybrid, ClosedBoxKeepsTheFurnaceAnswerWithLessSpreadThanTheHemicube) {
+  // Every wall emits E = 1 with reflectance 0.5 inside a closed box: B = 2 everywhere. The
+  // hybrid keeps each row's sum (the hemicube's, 1 here), so the mean stays 2 within 0.05%;
+  // its near-field entries are exact, so no element strays more than 2.5% (the hemicube's
+  // beside the edges: up to 8%), and the worst is under half the hemicube's.
+  Bakes b = bakeAll("closed_box.json", {});
+  auto stats = [&](const Solution& s, double& mean, double& worst) {
+    double sum = 0.0, area = 0.0;
+    worst = 0.0;
+    for (size_t i = 0; i < b.geo.elements.size(); ++i) {
+      sum += b.geo.elements[i].area * s.B[i].x;
+      area += b.geo.elements[i].area;
+      worst = std::max(worst, std::abs(s.B[i].x / 2.0 - 1));
+    }
+    mean = sum / area;
+  };
+  double mh, wh, my, wy;
+  stats(b.hemicube, mh, wh);
+  stats(b.hybrid, my, wy);
+  std::printf("closed box: hemicube mean B %.5f, worst element %.2f%%; hybrid mean %.5f, worst %.2f%%\n", mh,
+              100 * wh, my, 100 * wy);
+  EXPECT_NEAR(my, 2.0, 0.0005 * 2.0);
+  EXPECT_LT(wy, 0.025);
+  EXPECT_LT(wy, 0.5 * wh);
+}
+
+TEST(Hybrid, CornellBoxHemicubeRaycastAndHybridAgreePerSurface) {
+  // The Cornell box (patches 60, elements 20, R = 128) baked with each method: every surface's
+  // mean radiosity, per channel, within 2% of the ray caster's. What remains is each method's
+  // own discretization: the hemicube's point-to-area factors beside corners and contacts
+  // (largest on the blocks: ~1.2%), less of it in the hybrid (~0.6%), and the ray caster's
+  // point-sampled receivers.
+  Bakes b = bakeAll("cornell_box.json", {{"solver.patch_size", 60}, {"solver.element_size", 20}});
+  for (const Solution* s : {&b.hemicube, &b.raycast, &b.hybrid}) EXPECT_EQ(s->reason, StopReason::Converged);
+  double worstHemicube = 0.0, worstHybrid = 0.0;
+  for (const char* name :
+       {"floor", "ceiling", "back_wall", "right_wall", "left_wall", "light", "short_block", "tall_block"})
+    for (int c = 0; c < 3; ++c) {
+      double ref = meanB(b, b.raycast, name, c);
+      double h = meanB(b, b.hemicube, name, c), y = meanB(b, b.hybrid, name, c);
+      EXPECT_NEAR(h, ref, 0.02 * ref) << name << " channel " << c << " hemicube";
+      EXPECT_NEAR(y, ref, 0.02 * ref) << name << " channel " << c << " hybrid";
+      worstHemicube = std::max(worstHemicube, std::abs(h / ref - 1));
+      worstHybrid = std::max(worstHybrid, std::abs(y / ref - 1));
+    }
+  std::printf("cornell box, worst surface against raycast: hemicube %.2f%%, hybrid %.2f%%\n", 100 * worstHemicube,
+              100 * worstHybrid);
+}

@@ -1,0 +1,380 @@
+// The ray-cast form factors (Embree, CPU; no Vulkan): Lambert's point-to-polygon formula
+// against closed forms, Embree's occlusion and front/back semantics, analytic area-to-area
+// factors through the progressive solver, a closed box's rows, scale invariance and
+// determinism, and the hybrid source's near field and row merge.
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <fstream>
+#include <limits>
+
+#include <glm/geometric.hpp>
+#include <nlohmann/json.hpp>
+
+#include "embree_scene.h"
+#include "geometry.h"
+#include "hemicube.h"
+#include "hybrid_source.h"
+#include "progressive.h"
+#include "raycast_source.h"
+#include "scene.h"
+
+using namespace rad;
+using glm::dvec3;
+
+namespace {
+
+std::string scenePath(const char* name) { return std::string(RADIOSITY_SCENES_DIR) + "/" + name; }
+
+// Point dA to a parallel a x b rectangle at distance c, dA opposite one corner (Howell B-3):
+// F = (1/2pi) [X/sqrt(1+X^2) atan(Y/sqrt(1+X^2)) + Y/sqrt(1+Y^2) atan(X/sqrt(1+Y^2))], X=a/c, Y=b/c.
+double parallelCorner(double a, double b, double c) {
+  double X = a / c, Y = b / c;
+  return (X / std::sqrt(1 + X * X) * std::atan(Y / std::sqrt(1 + X * X)) +
+          Y / std::sqrt(1 + Y * Y) * std::atan(X / std::sqrt(1 + Y * Y))) /
+         (2 * M_PI);
+}
+
+// Point dA to a rectangle in a perpendicular plane, of height a (away from dA's plane) and
+// width b along the line where the planes meet, dA at distance c from that line opposite one
+// end of it (Howell B-4): F = (1/2pi) [atan(1/Y) - Y/sqrt(X^2+Y^2) atan(1/sqrt(X^2+Y^2))],
+// X = a/b, Y = c/b.
+double perpendicularCorner(double a, double b, double c) {
+  double X = a / b, Y = c / b, r = std::sqrt(X * X + Y * Y);
+  return (std::atan(1 / Y) - Y / r * std::atan(1 / r)) / (2 * M_PI);
+}
+
+struct Baked {
+  Scene scene;
+  Geometry geo;
+  Solution sol;
+};
+
+Baked bakeRaycast(Scene scene, int shadowRays = 16) {
+  Baked b{std::move(scene), {}, {}};
+  b.geo = buildGeometry(b.scene);
+  RaycastSource source(b.geo, {shadowRays});
+  SolveOptions so;
+  so.tolerance = b.scene.solver.tolerance;
+  so.maxShots = b.scene.solver.max_shots;
+  so.seed = b.scene.solver.seed;
+  b.sol = ProgressiveSolver(b.scene, b.geo, source, so).solve();
+  return b;
+}
+
+double meanB(const Baked& b, const std::string& name, int channel = 0) {
+  double sum = 0.0, area = 0.0;
+  for (size_t i = 0; i < b.geo.elements.size(); ++i) {
+    const Element& e = b.geo.elements[i];
+    if (b.scene.surfaces[e.surface].name != name) continue;
+    sum += e.area * b.sol.B[i][channel];
+    area += e.area;
+  }
+  return sum / area;
+}
+
+std::string polygonJson(const std::vector<dvec3>& p) {
+  nlohmann::json a = nlohmann::json::array();
+  for (const dvec3& v : p) a.push_back({v.x, v.y, v.z});
+  return a.dump();
+}
+
+// Emitter (E = 1, reflectance 0) and receiver (reflectance 0.5), plus optional blockers.
+std::string pairScene(const std::vector<dvec3>& emitter, const std::vector<dvec3>& receiver, double patch,
+                      double element, const std::vector<std::vector<dvec3>>& blockers = {}) {
+  std::string s = R"({"materials": {"e": {"reflectance": [0,0,0], "emission": [1,1,1]},
+                                    "g": {"reflectance": [0.5,0.5,0.5]}, "k": {"reflectance": [0,0,0]}},
+    "surfaces": [{"name": "emitter", "material": "e", "polygon": )" +
+                  polygonJson(emitter) + R"(}, {"name": "receiver", "material": "g", "polygon": )" +
+                  polygonJson(receiver) + "}";
+  for (const auto& b : blockers) s += R"(, {"name": "blocker", "material": "k", "polygon": )" + polygonJson(b) + "}";
+  return s + R"(], "solver": {"patch_size": )" + std::to_string(patch) + R"(, "element_size": )" +
+         std::to_string(element) + R"(, "tolerance": 1e-5}})";
+}
+
+std::vector<dvec3> square(double z, bool up) {  // unit square at height z facing +z or -z
+  if (up) return {{0, 0, z}, {1, 0, z}, {1, 1, z}, {0, 1, z}};
+  return {{0, 0, z}, {0, 1, z}, {1, 1, z}, {1, 0, z}};
+}
+
+}  // namespace
+
+TEST(Lambert, PointToParallelSquareFromItsCentre) {
+  // A unit square one unit above the centre of dA: four corner rectangles of 0.5 x 0.5,
+  // F = 4 (1/2pi) 2 (0.5/sqrt(1.25)) atan(0.5/sqrt(1.25)) = (4/pi) atan(1/sqrt5)/sqrt5 = 0.239456.
+  double exact = 4 * parallelCorner(0.5, 0.5, 1.0);
+  EXPECT_NEAR(exact, 0.239456, 1e-6);
+  std::vector<dvec3> sq = {{-0.5, -0.5, 1}, {0.5, -0.5, 1}, {0.5, 0.5, 1}, {-0.5, 0.5, 1}};
+  EXPECT_NEAR(pointToPolygonFactor(dvec3(0), dvec3(0, 0, 1), sq), exact, 1e-12);
+  // Orientation does not matter; off-centre against the corner formula.
+  std::vector<dvec3> rev(sq.rbegin(), sq.rend());
+  EXPECT_NEAR(pointToPolygonFactor(dvec3(0), dvec3(0, 0, 1), rev), exact, 1e-12);
+  std::vector<dvec3> r = {{0, 0, 2}, {3, 0, 2}, {3, 1.5, 2}, {0, 1.5, 2}};
+  EXPECT_NEAR(pointToPolygonFactor(dvec3(0), dvec3(0, 0, 1), r), parallelCorner(3, 1.5, 2), 1e-12);
+}
+
+TEST(Lambert, PointToPerpendicularSquareSharingAnEdgeFromTheCentre) {
+  // dA at the centre of a unit square; the other square stands on one of its edges, 0.5 away:
+  // two rectangles 1 high and 0.5 wide, F = 2 (1/2pi) [atan 1 - atan(1/sqrt5)/sqrt5] = 0.190136
+  // (the issue's 0.1901: a hemicube at the centre measures this, not the area factor 0.2000).
+  double exact = 2 * perpendicularCorner(1.0, 0.5, 0.5);
+  EXPECT_NEAR(exact, 0.190136, 1e-6);
+  // dA at (0.5, 0.5, 0) facing +z; the square in the plane x = 1 from z = 0 to 1.
+  std::vector<dvec3> sq = {{1, 0, 0}, {1, 1, 0}, {1, 1, 1}, {1, 0, 1}};
+  EXPECT_NEAR(pointToPolygonFactor(dvec3(0.5, 0.5, 0), dvec3(0, 0, 1), sq), exact, 1e-12);
+}
+
+TEST(Lambert, PolygonCrossingTheHorizonCountsOnlyItsUpperPart) {
+  // The same perpendicular square extended to z = -1: the half below dA's tangent plane is
+  // clipped away, so the factor is unchanged. Without clipping Lambert's sum would subtract
+  // the lower half's contribution and give ~0.
+  std::vector<dvec3> tall = {{1, 0, -1}, {1, 1, -1}, {1, 1, 1}, {1, 0, 1}};
+  double exact = 2 * perpendicularCorner(1.0, 0.5, 0.5);
+  EXPECT_NEAR(pointToPolygonFactor(dvec3(0.5, 0.5, 0), dvec3(0, 0, 1), tall), exact, 1e-12);
+  // Entirely below the horizon: nothing.
+  std::vector<dvec3> below = {{1, 0, -1}, {1, 1, -1}, {1, 1, -0.1}, {1, 0, -0.1}};
+  EXPECT_EQ(pointToPolygonFactor(dvec3(0.5, 0.5, 0), dvec3(0, 0, 1), below), 0.0);
+  // A whole hemisphere's worth: a huge square above dA sees almost everything, F -> 1.
+  std::vector<dvec3> sky = {{-1e4, -1e4, 1}, {1e4, -1e4, 1}, {1e4, 1e4, 1}, {-1e4, 1e4, 1}};
+  EXPECT_NEAR(pointToPolygonFactor(dvec3(0), dvec3(0, 0, 1), sky), 1.0, 1e-4);
+}
+
+TEST(Embree, FrontFacesShowTheirElementBackFacesOccludeAndShowNone) {
+  for (bool facing : {true, false}) {
+    Scene scene = parseScene(pairScene(square(0, true), square(1, !facing), 1, 1), "inline.json");
+    Geometry geo = buildGeometry(scene);
+    EmbreeScene embree(geo);
+    // From below the receiver, looking up at it (the receiver is surface 1, element 1).
+    uint32_t hit = embree.firstHit(dvec3(0.5, 0.5, 0.5), dvec3(0, 0, 1));
+    EXPECT_EQ(hit, facing ? 1u : kNoElement) << "facing " << facing;
+    WorldRay r{dvec3(0.5, 0.5, 0.5), dvec3(0, 0, 1), 1.0};
+    uint8_t blocked = 0;
+    for (RayBatching b : {RayBatching::Single, RayBatching::Packet16, RayBatching::Stream}) {
+      embree.occluded(std::span<const WorldRay>(&r, 1), std::span<uint8_t>(&blocked, 1), b);
+      EXPECT_EQ(blocked, 1) << "a polygon occludes from either side";
+    }
+    WorldRay shortRay{dvec3(0.5, 0.5, 0.5), dvec3(0, 0, 1), 0.4};
+    embree.occluded(std::span<const WorldRay>(&shortRay, 1), std::span<uint8_t>(&blocked, 1));
+    EXPECT_EQ(blocked, 0) << "nothing within tfar";
+    EXPECT_EQ(embree.firstHit(dvec3(0.5, 0.5, 0.5), dvec3(1, 0, 0)), kNoElement) << "nothing there";
+  }
+}
+
+TEST(Raycast, ParallelUnitSquaresMatchHowellC11) {
+  // Emitter E = 1, receiver reflectance 0.5 one unit above: mean B_receiver = 0.5 F with
+  // F = 0.19982 (Howell C-11). The ray caster integrates the emitter exactly and the receiver
+  // by its element centroids (0.05 apart): within 0.5%.
+  Baked b = bakeRaycast(loadScene(scenePath("parallel_squares.json")));
+  EXPECT_EQ(b.sol.reason, StopReason::Converged);
+  double F = meanB(b, "receiver") / 0.5;
+  std::printf("raycast parallel squares: F = %.5f (analytic 0.19982, error %+.3f%%)\n", F, 100 * (F / 0.19982 - 1));
+  EXPECT_NEAR(F, 0.19982, 0.005 * 0.19982);
+}
+
+TEST(Raycast, PerpendicularSquaresSharingAnEdgeMatchHowellC14) {
+  // Same, perpendicular, sharing an edge: F = 0.20004 (Howell C-14), within 0.5%.
+  Baked b = bakeRaycast(loadScene(scenePath("perpendicular_squares.json")));
+  double F = meanB(b, "receiver") / 0.5;
+  std::printf("raycast perpendicular squares: F = %.5f (analytic 0.20004, error %+.3f%%)\n", F,
+              100 * (F / 0.20004 - 1));
+  EXPECT_NEAR(F, 0.20004, 0.005 * 0.20004);
+}
+
+TEST(Raycast, CoaxialParallelDisksMatchHowellC41) {
+  // Disks of radius 1 one unit apart: F = (X - sqrt(X^2 - 4))/2 with X = 2 + 1/R^2 (Howell
+  // C-41), 0.381966 for R = 1. The disks are regular 64-gons, whose area is
+  // (64/2) sin(2pi/64) = 0.99839 pi: as disks of the same area (R = 0.99920) the exact value is
+  // 0.381693, 0.07% lower, well inside the 1% allowed for the receiver's midpoint quadrature.
+  const int n = 64;
+  std::vector<dvec3> lower, upper;
+  for (int k = 0; k < n; ++k) {
+    double a = 2 * M_PI * k / n;
+    lower.push_back({std::cos(a), std::sin(a), 0.0});  // counter-clockwise seen from +z
+  }
+  for (int k = 0; k < n; ++k) upper.push_back({lower[k].x, -lower[k].y, 1.0});  // facing -z
+  auto disks = [](double R) {
+    double X = 2 + 1 / (R * R);
+    return (X - std::sqrt(X * X - 4)) / 2;
+  };
+  double Req = std::sqrt(n / 2.0 * std::sin(2 * M_PI / n) / M_PI);
+  EXPECT_NEAR(disks(1.0), 0.38197, 1e-5);
+  // One patch per fan triangle (patch 2), elements 0.25: 62 shooters, 3968 receivers.
+  Baked b = bakeRaycast(parseScene(pairScene(lower, upper, 2.0, 0.25), "disks.json"));
+  double F = meanB(b, "receiver") / 0.5;
+  std::printf("raycast disks: F = %.5f (disk 0.38197, equal-area 64-gon %.5f, error %+.3f%%)\n", F, disks(Req),
+              100 * (F / disks(Req) - 1));
+  EXPECT_NEAR(F, 0.38197, 0.01 * 0.38197);
+  EXPECT_NEAR(F, disks(Req), 0.01 * disks(Req));
+}
+
+TEST(Raycast, ShadowRaysSeeBlockers) {
+  // A black square between two parallel squares, the same size: every ray is blocked, from
+  // its front or its back, and the receiver stays dark. Half the size (centred): the factor
+  // drops but stays above zero.
+  for (bool backwards : {false, true}) {
+    auto blocker = backwards ? square(0.5, false) : square(0.5, true);
+    Baked b = bakeRaycast(parseScene(pairScene(square(0, true), square(1, false), 0.25, 0.125, {blocker}), "x.json"));
+    EXPECT_EQ(meanB(b, "receiver"), 0.0) << "blocker facing " << (backwards ? "down" : "up");
+  }
+  std::vector<dvec3> half = {{0.25, 0.25, 0.5}, {0.75, 0.25, 0.5}, {0.75, 0.75, 0.5}, {0.25, 0.75, 0.5}};
+  Baked open = bakeRaycast(parseScene(pairScene(square(0, true), square(1, false), 0.25, 0.125), "x.json"));
+  Baked part = bakeRaycast(parseScene(pairScene(square(0, true), square(1, false), 0.25, 0.125, {half}), "x.json"));
+  double Fo = meanB(open, "receiver") / 0.5, Fp = meanB(part, "receiver") / 0.5;
+  std::printf("raycast blocker: open F = %.4f, with a centred half-size blocker %.4f\n", Fo, Fp);
+  EXPECT_LT(Fp, 0.8 * Fo);
+  EXPECT_GT(Fp, 0.1 * Fo);
+}
+
+TEST(Raycast, RowsInAClosedBoxSumToOne) {
+  // Inside a closed box every direction from a shooter meets a wall: each row (F from the
+  // patch to every element, by reciprocity from the elements' point-to-patch factors) sums
+  // to 1 within 1.5%, the receivers' midpoint quadrature beside the box's edges. Rows are
+  // sorted, positive, and never name the shooter's own surface.
+  Scene scene = loadScene(scenePath("closed_box.json"));
+  Geometry geo = buildGeometry(scene);
+  RaycastSource source(geo, {16});
+  std::vector<ShooterRequest> req;
+  for (uint32_t p = 0; p < geo.patches.size(); ++p) req.push_back({p, 100 + p});
+  std::vector<SparseRow> rows(req.size());
+  source.computeRows(req, rows);
+  double worst = 0.0;
+  for (size_t s = 0; s < rows.size(); ++s) {
+    worst = std::max(worst, std::abs(rows[s].sum() - 1.0));
+    for (size_t k = 0; k < rows[s].element.size(); ++k) {
+      EXPECT_GT(rows[s].factor[k], 0.0f);
+      if (k) EXPECT_LT(rows[s].element[k - 1], rows[s].element[k]);
+      EXPECT_NE(geo.elements[rows[s].element[k]].surface, geo.patches[req[s].patch].surface);
+    }
+  }
+  std::printf("raycast closed box: %zu rows, worst |row sum - 1| = %.2e\n", rows.size(), worst);
+  EXPECT_LT(worst, 0.015);
+  EXPECT_EQ(source.rowsComputed(), rows.size());
+}
+
+TEST(Raycast, SameSeedSameRowsOnAnyThreadCount) {
+  Scene scene = loadScene(scenePath("cornell_box.json"), {{"solver.patch_size", 120}, {"solver.element_size", 60}});
+  Geometry geo = buildGeometry(scene);
+  RaycastSource one(geo, {16, 1}), many(geo, {16, 4});
+  std::vector<ShooterRequest> req = {{3, 11}, {40, 12}, {77, 13}};
+  std::vector<SparseRow> a(3), b(3);
+  one.computeRows(req, a);
+  many.computeRows(req, b);
+  for (size_t s = 0; s < 3; ++s) {
+    EXPECT_EQ(a[s].element, b[s].element);
+    EXPECT_EQ(a[s].factor, b[s].factor);
+  }
+}
+
+TEST(Raycast, SceneScaleDoesNotMatter) {
+  // The Cornell box at 1e-3 and 1e4 times its size: every ray offset is relative to the scene
+  // diagonal, so each surface's radiosity is the same within 1e-4 (float rounding of the
+  // vertices decides a few grazing shadow rays differently).
+  nlohmann::json doc = nlohmann::json::parse(std::ifstream(scenePath("cornell_box.json")));
+  doc.erase("camera");
+  std::vector<std::vector<double>> B;
+  for (double scale : {1e-3, 1.0, 1e4}) {
+    nlohmann::json d = doc;
+    for (auto& s : d["surfaces"])
+      for (auto& v : s["polygon"])
+        for (auto& x : v) x = x.get<double>() * scale;
+    d["solver"] = {{"patch_size", 120 * scale}, {"element_size", 40 * scale}};
+    Baked b = bakeRaycast(parseScene(d.dump(), "scaled.json"));
+    std::vector<double> perSurface;
+    for (const Surface& s : b.scene.surfaces) perSurface.push_back(meanB(b, s.name, 1));
+    B.push_back(perSurface);
+  }
+  for (size_t s = 0; s < B[0].size(); ++s) {
+    EXPECT_NEAR(B[0][s], B[1][s], 1e-4 * B[1][s]) << doc["surfaces"][s]["name"];
+    EXPECT_NEAR(B[2][s], B[1][s], 1e-4 * B[1][s]) << doc["surfaces"][s]["name"];
+  }
+}
+
+namespace {
+// A stand-in for the hemicube: every even element gets 1e-2 (the hybrid only replaces entries).
+struct ConstantSource final : FormFactorSource {
+  const Geometry& geo;
+  explicit ConstantSource(const Geometry& g) : geo(g) {}
+  std::string name() const override { return "constant"; }
+  size_t preferredBatch() const override { return 2; }
+  uint64_t rowsComputed() const override { return 0; }
+  void computeRows(std::span<const ShooterRequest> shooters, std::span<SparseRow> rows) override {
+    for (size_t s = 0; s < shooters.size(); ++s) {
+      rows[s] = {};
+      for (uint32_t e = 0; e < geo.elements.size(); e += 2) {  // "misses" every odd element
+        rows[s].element.push_back(e);
+        rows[s].factor.push_back(1e-2f);
+      }
+    }
+  }
+};
+}  // namespace
+
+TEST(Hybrid, NearFieldEntriesTakeTheRayCastValue) {
+  // Perpendicular unit squares sharing an edge, patches 0.25, elements 0.125. Near field of a
+  // shooter patch at the shared edge with near_field 1 (diameter 0.354): receivers whose
+  // centroid is within 0.354 of the patch, or that touch it. Those entries (also the ones the
+  // stand-in "missed") equal the ray caster's; the others keep the stand-in's 1e-2.
+  Scene scene = loadScene(scenePath("perpendicular_squares.json"),
+                          {{"solver.patch_size", 0.25}, {"solver.element_size", 0.125}});
+  Geometry geo = buildGeometry(scene);
+  ConstantSource constant(geo);
+  RaycastSource raycast(geo, {16});
+  HybridSource hybrid(constant, raycast, geo, 1.0, /*keepRowSum=*/false);
+  HybridSource kept(constant, raycast, geo, 1.0, /*keepRowSum=*/true);
+  uint32_t shooter = 0;  // the emitter's first patch touches the shared edge (x = 0, z = 0)
+  std::vector<uint32_t> near = hybrid.nearField(shooter);
+  ASSERT_FALSE(near.empty());
+  const Patch& p = geo.patches[shooter];
+  double diam = glm::length(p.corner[2] - p.corner[0]);
+  for (uint32_t j = 0; j < geo.elements.size(); ++j) {
+    const Element& e = geo.elements[j];
+    bool expected = e.surface != p.surface &&
+                    (distanceToPolygon(e.centroid, std::span<const dvec3>(p.corner, p.cornerCount), p.normal) < diam ||
+                     distanceToPolygon(geo.vertices[e.vertex[0]], std::span<const dvec3>(p.corner, 4), p.normal) < 1e-9 ||
+                     distanceToPolygon(geo.vertices[e.vertex[1]], std::span<const dvec3>(p.corner, 4), p.normal) < 1e-9 ||
+                     distanceToPolygon(geo.vertices[e.vertex[2]], std::span<const dvec3>(p.corner, 4), p.normal) < 1e-9 ||
+                     distanceToPolygon(geo.vertices[e.vertex[3]], std::span<const dvec3>(p.corner, 4), p.normal) < 1e-9);
+    EXPECT_EQ(std::binary_search(near.begin(), near.end(), j), expected) << "element " << j;
+  }
+  std::vector<ShooterRequest> req = {{shooter, 5}};
+  std::vector<SparseRow> hy(1), rc(1);
+  hybrid.computeRows(req, hy);
+  raycast.computeRows(req, rc);
+  auto value = [](const SparseRow& r, uint32_t e) {
+    auto it = std::lower_bound(r.element.begin(), r.element.end(), e);
+    return it != r.element.end() && *it == e ? double(r.factor[it - r.element.begin()]) : 0.0;
+  };
+  for (size_t k = 1; k < hy[0].element.size(); ++k) EXPECT_LT(hy[0].element[k - 1], hy[0].element[k]);
+  for (uint32_t j = 0; j < geo.elements.size(); ++j) {
+    bool isNear = std::binary_search(near.begin(), near.end(), j);
+    double expected = isNear ? value(rc[0], j) : (j % 2 == 0 ? 1e-2 : 0.0);
+    EXPECT_FLOAT_EQ(value(hy[0], j), expected) << "element " << j << (isNear ? " (near)" : "");
+  }
+  EXPECT_EQ(hybrid.nearEntries(), near.size());
+
+  // keepRowSum: the same near entries, the far ones scaled by one factor so that the row sums
+  // to the stand-in's sum.
+  std::vector<SparseRow> kr(1), cr(1);
+  kept.computeRows(req, kr);
+  constant.computeRows(req, cr);
+  EXPECT_NEAR(kr[0].sum(), cr[0].sum(), 1e-6 * cr[0].sum());
+  double scale = -1.0;
+  for (uint32_t j = 0; j < geo.elements.size(); ++j) {
+    if (std::binary_search(near.begin(), near.end(), j)) {
+      EXPECT_FLOAT_EQ(value(kr[0], j), value(rc[0], j)) << "element " << j;
+    } else if (j % 2 == 0) {
+      if (scale < 0) scale = value(kr[0], j) / 1e-2;
+      EXPECT_NEAR(value(kr[0], j), scale * 1e-2, 1e-8) << "element " << j;
+    }
+  }
+  EXPECT_GT(scale, 0.0);
+}
+
+TEST(Hybrid, DistanceToPolygon) {
+  std::vector<dvec3> sq = square(0, true);
+  dvec3 n(0, 0, 1);
+  EXPECT_DOUBLE_EQ(distanceToPolygon(dvec3(0.5, 0.5, 2), sq, n), 2.0);   // above the inside
+  EXPECT_DOUBLE_EQ(distanceToPolygon(dvec3(2, 0.5, 0), sq, n), 1.0);     // beside an edge
+  EXPECT_DOUBLE_EQ(distanceToPolygon(dvec3(-3, -4, 0), sq, n), 5.0);     // beyond a corner
+  EXPECT_DOUBLE_EQ(distanceToPolygon(dvec3(1, 0.3, 0), sq, n), 0.0);     // on an edge
+}
