@@ -19,4 +19,5 @@ for b in "${bins[@]}"; do
     esac
   done
 done
+strip --strip-unneeded "$out"/bin/* "$out"/lib/* 2>/dev/null || true
 du -sh "$out"

@@ -257,11 +257,15 @@ std::vector<std::string> drawPlots(const Experiment& e, const OJson& results, co
       for (size_t i = 0; i < categories.size(); ++i) g << (i ? ", " : "") << quote(categories[i]) << " " << i;
       g << ")\nset xrange [-0.5:" << categories.size() - 0.5 << "]\n";
     } else if (xIsKey && xs.size() <= 12) {
+      // A tic at each swept value, and a margin so that the first and last keep their labels.
       std::vector<double> sorted = xs;
       std::sort(sorted.begin(), sorted.end());
       g << "set xtics (";
       for (size_t i = 0; i < sorted.size(); ++i) g << (i ? ", " : "") << fmt(sorted[i]);
       g << ")\n";
+      double lo = sorted.front(), hi = sorted.back(), pad = 0.05 * (hi - lo);
+      if (p.logx) g << "set xrange [" << fmt(lo / 1.2) << ":" << fmt(hi * 1.2) << "]\n";
+      else if (hi > lo) g << "set xrange [" << fmt(lo - pad) << ":" << fmt(hi + pad) << "]\n";
     }
     std::ostringstream plot;
     for (size_t i = 0; i < titles.size(); ++i) {
@@ -273,7 +277,7 @@ std::vector<std::string> drawPlots(const Experiment& e, const OJson& results, co
       for (const PlotPoint& q : pts) g << fmt(q.x) << " " << fmt(q.y) << " " << quote(q.label) << "\n";
       g << "EOD\n";
       plot << (i ? ", \\\n     " : "plot ") << "$s" << i << " using 1:2 with linespoints lw 2 pt 7 ps 1.2 lc " << i + 1
-           << " title " << quote(titles[i]);
+           << (p.series.empty() ? std::string(" notitle") : " title " + quote(titles[i]));
       if (!p.label.empty())
         plot << ", \\\n     $s" << i << " using 1:2:3 with labels offset char 0.6,0.7 font \",9\" tc lt " << i + 1
              << " notitle";

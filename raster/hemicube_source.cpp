@@ -185,8 +185,15 @@ HemicubeSource::HemicubeSource(const vk::Context& ctx, const Geometry& geometry,
   // Batch: as many hemicubes as the item-buffer budget, the layer limit and the row buffers allow.
   uint64_t perShooter = uint64_t(R_) * R_ * 5 * 8;
   uint32_t fit = uint32_t(std::max<uint64_t>(1, opt_.itemBudgetBytes / perShooter));
+  // Dense rows and their compact pairs take 16 bytes per element per shooter: at most half
+  // of the largest device-local heap.
+  uint64_t heap = 0;
+  for (uint32_t h = 0; h < ctx.memory.memoryHeapCount; ++h)
+    if (ctx.memory.memoryHeaps[h].flags & VK_MEMORY_HEAP_DEVICE_LOCAL_BIT)
+      heap = std::max<uint64_t>(heap, ctx.memory.memoryHeaps[h].size);
+  uint32_t memoryFit = heap ? uint32_t(std::clamp<uint64_t>(heap / 2 / (16 * uint64_t(std::max(numElements, 1u))), 1, 65535)) : 65535;
   fit = std::min({fit, ctx.props.limits.maxImageArrayLayers / 5, vk::FormFactorKernels::maxShootersFor(ctx, numElements),
-                  opt_.batch ? opt_.batch : 32u});
+                  memoryFit, opt_.batch ? opt_.batch : 32u});
   batch_ = std::max(fit, 1u);
   weights_ = fixedPointWeights(int(R_));
 

@@ -29,12 +29,14 @@ struct MemoryLimits {
   uint64_t deviceBufferRange = 0;  // maxStorageBufferRange (one dense row must fit); 0: not known
 };
 
-// Per element, measured from the data structures (rounded up): host: Element, its share of
-// grid vertices and triangles, the solver's B / unshot / reflectance, the vertex upload, the
-// output arrays (about 440 bytes); device: the vertex buffer and its staging copy (2 x 96),
-// one dense fixed-point row entry (8) and its compact pair (8). Row cache and item buffers
-// are bounded separately (matrix_budget_mb, the item budget).
-constexpr uint64_t kHostBytesPerElement = 512;
+// Per element, with headroom: host: the Element, its share of grid vertices and triangles,
+// the solver's B / unshot / reflectance, the vertex upload, the output arrays (a bake of the
+// Cornell box at 124k and 494k elements on lavapipe grew by 740 bytes per element, device
+// buffers included); device: the vertex buffer and its staging copy (2 x 96), one dense
+// fixed-point row entry (8) and its compact pair (8), at a batch of one shooter (the
+// hemicube source shrinks its batch to fit the rest). Row cache and item buffers are bounded
+// separately (matrix_budget_mb, the item budget).
+constexpr uint64_t kHostBytesPerElement = 1024;
 constexpr uint64_t kDeviceBytesPerElement = 208;
 // Element ids are 32-bit and the mesher counts cells in int.
 constexpr uint64_t kMaxElementIds = (uint64_t(1) << 31) - 1;

@@ -169,15 +169,12 @@ BakeResult runBake(const BakeOptions& o) {
   }
   lap("load_s");
 
-  // Refused from the counts, before anything is allocated (solver/diagnostics.h).
+  // A mesh too large for host or device memory is refused from the counts before anything is
+  // allocated (solver/diagnostics.h): host memory first, device memory once the device is known.
   checkRepresentable(scene);
   MemoryLimits memory{availableHostMemory()};
-  checkElementBudget(scene, estimateElementCount(scene), memory);
-  Geometry geo = buildGeometry(scene, maxElements(memory));
-  std::vector<std::string> warnings = sceneWarnings(scene);
-  for (const std::string& w : geo.warnings) warnings.push_back(scene.file + ": " + w);
-  for (const std::string& w : warnings) std::fprintf(stderr, "warning: %s\n", w.c_str());
-  lap("mesh_s");
+  const double estimatedElements = estimateElementCount(scene);
+  checkElementBudget(scene, estimatedElements, memory);
 
   std::unique_ptr<vk::Context> ctx = vk::createContext(o.device);
   if (o.progress) std::fprintf(stderr, "device: %s\n", ctx->description().c_str());
@@ -185,13 +182,19 @@ BakeResult runBake(const BakeOptions& o) {
   for (uint32_t h = 0; h < ctx->memory.memoryHeapCount; ++h)
     if (ctx->memory.memoryHeaps[h].flags & VK_MEMORY_HEAP_DEVICE_LOCAL_BIT)
       memory.deviceBytes = std::max<uint64_t>(memory.deviceBytes, ctx->memory.memoryHeaps[h].size);
-  checkElementBudget(scene, double(geo.elements.size()), memory);
+  checkElementBudget(scene, estimatedElements, memory);
   const uint32_t R = uint32_t(scene.solver.hemicube_resolution);
   if (R > HemicubeSource::maxResolution(*ctx))
     throw InputError(locate(scene.file, "/solver/hemicube_resolution",
                             "expected at most " + std::to_string(HemicubeSource::maxResolution(*ctx)) +
                                 " (the device's image limit), got " + std::to_string(R)));
   lap("device_s");
+
+  Geometry geo = buildGeometry(scene, maxElements(memory));
+  std::vector<std::string> warnings = sceneWarnings(scene);
+  for (const std::string& w : geo.warnings) warnings.push_back(scene.file + ": " + w);
+  for (const std::string& w : warnings) std::fprintf(stderr, "warning: %s\n", w.c_str());
+  lap("mesh_s");
 
   std::unique_ptr<FormFactorSource> sourcePtr = makeFormFactorSource(*ctx, scene, geo);
   FormFactorSource& source = *sourcePtr;

@@ -59,8 +59,11 @@ flags:
   --batch B                shooters per device submission, solver.batch (0 = automatic)
   --matrix-budget-mb MB    memory for cached form-factor rows, solver.matrix_budget_mb
   --set KEY=JSON           set any scene key by dotted path, e.g. --set camera.width=256
-  --accumulate device|cpu  sum delta form factors in a compute shader (device, default) or
-                           read the item buffers back and sum them on the CPU
+  --accumulate device|cpu|device_float
+                           sum delta form factors in a compute shader with fixed-point atomics
+                           (device, default: deterministic), read the item buffers back and sum
+                           them on the CPU (cpu), or with float atomics (device_float: order-
+                           dependent, to measure what determinism costs)
   --ambient                add the ambient term (Cohen et al. 1988) to the images
   --quiet                  no progress output
   --help                   this text
@@ -116,7 +119,8 @@ int bake(const std::vector<std::string>& args) {
       o.overrides.emplace_back(kv.substr(0, eq), parseValue("--set " + kv.substr(0, eq), kv.substr(eq + 1)));
     } else if (a == "--accumulate") {
       const std::string& v = value(i);
-      if (v != "device" && v != "cpu") throw UsageError("--accumulate: expected device or cpu, got '" + v + "'");
+      if (v != "device" && v != "cpu" && v != "device_float")
+        throw UsageError("--accumulate: expected device, cpu or device_float, got '" + v + "'");
       o.overrides.emplace_back("solver.accumulation", v);
     } else if (a == "--ambient") {
       o.ambient = true;

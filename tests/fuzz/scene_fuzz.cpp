@@ -48,6 +48,9 @@ extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
       }
     }
     require(s.solver.patch_size > 0 && s.solver.element_size > 0, "sizes > 0");
+#ifdef SCENE_FUZZ_UNGUARDED  // meshing counts without the bake's pre-checks (how the countMesh overflow was found)
+    (void)rad::countMesh(s);
+#endif
     (void)rad::settingsJson(s);
     (void)rad::sceneWarnings(s, 5);
     rad::checkRepresentable(s);

@@ -333,11 +333,11 @@ TEST(ElementBudget, AbsurdElementSizesAreRefusedFromTheCountsWithTheCount) {
 TEST(ElementBudget, TheLimitFollowsHostAndDeviceMemoryAndTheBufferRange) {
   MemoryLimits l;
   EXPECT_EQ(maxElements(l), kMaxElementIds);
-  l.hostBytes = uint64_t(1) << 30;  // 1 GiB host: 2M elements at 512 bytes
+  l.hostBytes = uint64_t(1) << 30;  // 1 GiB host: 1M elements at 1024 bytes
   EXPECT_EQ(maxElements(l), (uint64_t(1) << 30) / kHostBytesPerElement);
   l.deviceBufferRange = uint64_t(1) << 20;  // one row of 8-byte entries: 131072 elements
   EXPECT_EQ(maxElements(l), 131072u);
-  l.deviceBytes = 208 * 1000;
+  l.deviceBytes = kDeviceBytesPerElement * 1000;
   EXPECT_EQ(maxElements(l), 1000u);
   // The message names the limit that binds.
   Scene scene = parseScene(closedBox(0.5, false), "box.json");
@@ -349,6 +349,29 @@ TEST(ElementBudget, TheLimitFollowsHostAndDeviceMemoryAndTheBufferRange) {
     EXPECT_NE(std::string(e.what()).find("exceeds the device's largest storage buffer"), std::string::npos) << e.what();
   }
   EXPECT_NO_THROW(checkElementBudget(scene, 1000, device));
+}
+
+TEST(FuzzRegression, AnElementSizeThatOverflowsTheMeshersCountsIsRefusedBeforeCounting) {
+  // Found by tests/fuzz (tests/fuzz/corpus/regress_countmesh_overflow.json): element_size
+  // 0.51e-300 makes countMesh convert ~1e300 cells to int (undefined behaviour, geometry.cpp).
+  // The bake checks the overflow-safe estimate first and refuses it with an input error.
+  const char* text = R"({"materials":{"w":{"reflectance":[0.5,0.5,0.5],"emission":[1,1,1]}},"surfaces":[
+    {"name":"room","material":"w","box":{"size":[5,3,4],"inward":true}},
+    {"name":"ball","material":"w","sphere":{"radius":0.5,"segments":[8,4]},"transform":{"translate":[0,1,0]}},
+    {"name":"ring","material":"w","torus":{"major_radius":4,"minor_radius":0.2,"segments":[8,4]},
+     "transform":{"rotate":{"axis":[1,0,0],"deg":30},"scale":0.5}},
+    {"name":"wall","material":"w","polygon":[[0,0,0],[1,0,0],[1,1,0],[0,1,0]],"two_sided":true}],
+    "solver":{"patch_size":2,"element_size":0.51e-300,"crease_angle_deg":30}})";
+  Scene scene = parseScene(text, "fuzz.json");
+  double n = estimateElementCount(scene);
+  EXPECT_GT(n, 1e300);
+  try {
+    checkElementBudget(scene, n, MemoryLimits{uint64_t(16) << 30, 0, 0});
+    FAIL() << "no InputError";
+  } catch (const InputError& e) {
+    EXPECT_TRUE(std::string(e.what()).starts_with("fuzz.json: /solver/element_size: element size 5.1e-301 would make"))
+        << e.what();
+  }
 }
 
 TEST(ElementBudget, EstimateMatchesTheMesherOnOrdinaryScenes) {
