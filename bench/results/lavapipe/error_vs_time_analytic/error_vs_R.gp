@@ -10,6 +10,7 @@ set key outside right top
 set logscale x 2
 set logscale y 10
 set xtics (8, 16, 32, 64, 128, 256, 512)
+set xrange [6.66666667:614.4]
 $s0 << EOD
 8 0.0136290154 ""
 16 0.00112914687 ""

@@ -10,6 +10,7 @@ set key outside right top
 set logscale x 2
 set logscale y 10
 set xtics (16, 32, 64, 128, 256, 512)
+set xrange [13.3333333:614.4]
 $s0 << EOD
 16 0.00798293177 ""
 32 0.0106844097 ""

@@ -10,6 +10,7 @@ set key outside right top
 set logscale x 2
 set logscale y 10
 set xtics (32, 64, 128, 256)
+set xrange [26.6666667:307.2]
 $s0 << EOD
 32 0.174426684 ""
 64 0.0936897633 ""

@@ -16,5 +16,5 @@ $s0 << EOD
 10807 3.78842396 "15"
 37269 11.5918469 "7.5"
 EOD
-plot $s0 using 1:2 with linespoints lw 2 pt 7 ps 1.2 lc 1 title "solve_s", \
+plot $s0 using 1:2 with linespoints lw 2 pt 7 ps 1.2 lc 1 notitle, \
      $s0 using 1:2:3 with labels offset char 0.6,0.7 font ",9" tc lt 1 notitle

@@ -16,5 +16,5 @@ $s0 << EOD
 10807 0.000350552786 "15"
 37269 0.000311031872 "7.5"
 EOD
-plot $s0 using 1:2 with linespoints lw 2 pt 7 ps 1.2 lc 1 title "time_per_vertex_s", \
+plot $s0 using 1:2 with linespoints lw 2 pt 7 ps 1.2 lc 1 notitle, \
      $s0 using 1:2:3 with labels offset char 0.6,0.7 font ",9" tc lt 1 notitle

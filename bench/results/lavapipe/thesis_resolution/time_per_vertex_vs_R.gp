@@ -10,6 +10,7 @@ set key outside right top
 set logscale x 2
 set logscale y 10
 set xtics (16, 32, 64, 128, 256, 512)
+set xrange [13.3333333:614.4]
 $s0 << EOD
 16 0.000333628882 ""
 32 0.000367796336 ""
@@ -18,4 +19,4 @@ $s0 << EOD
 256 0.000733579128 ""
 512 0.0014450826 ""
 EOD
-plot $s0 using 1:2 with linespoints lw 2 pt 7 ps 1.2 lc 1 title "time_per_vertex_s"
+plot $s0 using 1:2 with linespoints lw 2 pt 7 ps 1.2 lc 1 notitle
