@@ -100,19 +100,22 @@ std::vector<Skirt> hemicubeSkirts(const Geometry& g, double depth) {
   for (uint32_t i = 0; i < edges.size(); ++i)
     if ((succ[i] = next(i)) >= 0) hasPrev[size_t(succ[i])] = true;
   std::vector<Skirt> out;
-  // A run is cut every 200 x depth of length: long thin skirts are rasterized with
-  // gaps of their own (lavapipe leaked again beyond about 500:1).
-  const double maxLength = 200.0 * depth;
+  // Skirts are at most a tenth of the smallest element along their run wide, so that a tiny
+  // surface is not hidden behind its own, and at most 400 times as long as wide: long thin
+  // skirts are rasterized with gaps of their own (lavapipe leaked again at about 1000:1).
   auto emit = [&](uint32_t first) -> int64_t {  // returns the edge after the run, or -1
     std::vector<uint32_t> run;
-    double length = 0.0;
+    double length = 0.0, w = depth;
     int64_t i = first;
     for (; i >= 0 && !used[size_t(i)]; i = succ[size_t(i)]) {
-      double l = glm::distance(g.vertices[edges[size_t(i)].a], g.vertices[edges[size_t(i)].b]);
-      if (!run.empty() && length + l > maxLength) break;
+      const Edge& e = edges[size_t(i)];
+      double l = glm::distance(g.vertices[e.a], g.vertices[e.b]);
+      double wi = std::min(w, 0.1 * std::sqrt(g.elements[e.element].area));
+      if (!run.empty() && length + l > 400.0 * wi) break;
       used[size_t(i)] = true;
       run.push_back(uint32_t(i));
       length += l;
+      w = wi;
     }
     glm::dvec3 n(0.0);
     for (uint32_t k : run) n += g.elements[edges[k].element].normal;
@@ -126,10 +129,6 @@ std::vector<Skirt> hemicubeSkirts(const Geometry& g, double depth) {
       // at a right angle, and straddling the edge, so the seam lies inside the skirt, not on an
       // edge of it; overhanging both ends, so that the skirts along an edge and around a corner
       // overlap.
-      // At most a tenth of the smallest element along the run wide, so that a tiny surface is
-      // not hidden behind its own skirts.
-      double w = depth;
-      for (uint32_t k : run) w = std::min(w, 0.1 * std::sqrt(g.elements[edges[k].element].area));
       glm::dvec3 slant = glm::normalize(in - n);
       glm::dvec3 along = w * glm::normalize(b - a), a0 = a - along, b0 = b + along;
       out.push_back({{a0 - w * slant, b0 - w * slant, b0 + w * slant, a0 + w * slant},

@@ -8,7 +8,7 @@ layout(location = 0) flat in uint vElement;
 layout(location = 0) out uint outId;
 
 // Depth ties: with reverse-Z (depth = near / distance, GREATER passes) the first-drawn of two
-// coincident triangles wins (skirts are drawn first: hemicube_source.h). Back faces move 2^-20
+// coincident triangles wins (skirts are drawn first: hemicube_source.h). Back faces move 2^-16
 // of their distance farther, so a front face always beats a back face in the same place (a
 // wall modelled as two back-to-back polygons). depth_less keeps early depth rejection.
 layout(depth_less) out float gl_FragDepth;

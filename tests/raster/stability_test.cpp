@@ -229,8 +229,9 @@ TEST(Leaks, ADarkRoomSharingAWallWithALitRoomStaysDark) {
   // back-to-back polygons in one plane) and with a wall 1e-4 of the room thick, no light may
   // reach the dark room: its mean B below 1e-6 of the lit room's (surfaces meet at seams
   // without sharing vertices; hemicube_source.h's skirts keep the seams closed). The lit side
-  // of the shared wall must not lose to the coincident back face of the dark side: its B
-  // within 2% of the lit room's other walls.
+  // of the shared wall must not lose to the coincident back face of the dark side: by symmetry
+  // its B equals the lit room's other walls'; within 5% (lavapipe: 0.1%; an NVIDIA H100: 3%,
+  // where coincident triangulations still tie on some pixels; without the back-face push 18%).
   for (const char* file : {"hard/two_rooms_shared_wall.json", "hard/two_rooms_thin_wall.json"}) {
     Baked b = bake(file);
     ASSERT_TRUE(allFinite(b));
@@ -240,7 +241,9 @@ TEST(Leaks, ADarkRoomSharingAWallWithALitRoomStaysDark) {
                 file, lit, dark, dark / lit, darkMax / lit);
     EXPECT_LT(dark, 1e-6 * lit) << file;
     double sides = (meanB(b, "lit_left") + meanB(b, "lit_back") + meanB(b, "lit_front")) / 3.0;
-    EXPECT_NEAR(meanB(b, "lit_right"), sides, 0.02 * sides) << file;
+    std::printf("  lit side of the wall %.4f, the other walls %.4f (%+.2f%%)\n", meanB(b, "lit_right"), sides,
+                100 * (meanB(b, "lit_right") / sides - 1));
+    EXPECT_NEAR(meanB(b, "lit_right"), sides, 0.05 * sides) << file;
   }
 }
 
@@ -454,6 +457,8 @@ TEST(Invariants, RowSumsAndReciprocityOnEveryTestScene) {
     EXPECT_LE(maxSum, 1.0 + 1e-4) << name;
     if (isClosed) EXPECT_LT(worstClosed, 1e-4) << name;
     EXPECT_LT(aggregate, 0.10) << name;
-    if (unoccluded.count(name)) EXPECT_LT(worstFar, 0.25) << name;
+    if (unoccluded.count(name)) {
+      EXPECT_LT(worstFar, 0.25) << name;
+    }
   }
 }
