@@ -229,7 +229,11 @@ std::unique_ptr<Context> createContext(const std::string& request) {
   }
   VkResult r = vkCreateInstance(&ici, nullptr, &ctx->instance);
   if (r == VK_ERROR_INCOMPATIBLE_DRIVER)
-    throw RuntimeError("no Vulkan 1.3 driver found: install one (Debian: mesa-vulkan-drivers for lavapipe)");
+    throw RuntimeError(
+        "no Vulkan 1.3 driver found: looked for Vulkan ICDs through the loader (VK_DRIVER_FILES / VK_ICD_FILENAMES, "
+        "else /usr/share/vulkan/icd.d and /etc/vulkan/icd.d) for a device with Vulkan 1.3, shaderInt64, "
+        "shaderBufferInt64Atomics, multiViewport, shaderOutputLayer and shaderOutputViewportIndex; install one "
+        "(Debian: mesa-vulkan-drivers gives the CPU driver lavapipe)");
   VK_CHECK(r);
 
   uint32_t n = 0;

@@ -25,7 +25,11 @@ struct Plan {
   int perPatchU = 1, perPatchV = 1;
 };
 
-int cells(double length, double size) { return std::max(1, int(std::ceil(length / size - 1e-9))); }
+// Saturates instead of overflowing: absurd counts are refused later by the element limit.
+int cells(double length, double size) {
+  double c = std::ceil(length / size - 1e-9);
+  return !(c >= 1) ? 1 : c > 2e9 ? 2000000000 : int(c);
+}
 
 Plan plan(const std::vector<dvec3>& p, double patchSize, double elementSize) {
   Plan pl;
@@ -51,16 +55,17 @@ Plan plan(const std::vector<dvec3>& p, double patchSize, double elementSize) {
 }
 
 MeshCounts counts(const Plan& pl, size_t polygonSize) {
-  MeshCounts c;
+  // In double, saturated: products of saturated cell counts must not wrap around.
+  auto sat = [](double x) { return x >= 9e18 ? uint64_t(9e18) : uint64_t(x); };
+  double patches, perPatch;
   if (pl.quad) {
-    c.patches = uint64_t(pl.patchesU) * pl.patchesV;
-    c.elements = c.patches * uint64_t(pl.perPatchU) * pl.perPatchV;
+    patches = double(pl.patchesU) * pl.patchesV;
+    perPatch = double(pl.perPatchU) * pl.perPatchV;
   } else {
-    uint64_t tris = polygonSize - 2;
-    c.patches = tris * uint64_t(pl.patchesU) * pl.patchesU;
-    c.elements = c.patches * uint64_t(pl.perPatchU) * pl.perPatchU;
+    patches = double(polygonSize - 2) * pl.patchesU * pl.patchesU;
+    perPatch = double(pl.perPatchU) * pl.perPatchU;
   }
-  return c;
+  return {sat(patches), sat(patches * perPatch)};
 }
 
 // A facet surface's grid point: a corner (kind 0, by its smooth cluster), a point of an edge

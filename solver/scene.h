@@ -8,7 +8,7 @@
 #include <vector>
 
 #include <glm/vec3.hpp>
-#include <nlohmann/json_fwd.hpp>
+#include <nlohmann/json.hpp>  // complete type: Override's default arguments need it (clang)
 
 namespace rad {
 

@@ -16,6 +16,7 @@ using namespace scene_json;
 namespace {
 
 constexpr int kMaxSegments = 4096;        // given
+constexpr int64_t kMaxFacets = 1'000'000;  // given segments, u x v
 constexpr int kMaxDerivedSegments = 1024;  // derived from a patch size far below the shape's size
 
 glm::dmat4 parseMatrix(const Node& n) {
@@ -67,6 +68,11 @@ void segments(const Node& n, ShapeSpec& s, int minU, int minV) {
             (v->value.is_array() ? "an array of " + std::to_string(v->value.size()) : kind(v->value)));
   s.segmentsU = int(integer((*v)[0], minU, kMaxSegments));
   s.segmentsV = int(integer((*v)[1], minV, kMaxSegments));
+  // Refuse before building: facets are made while the scene is parsed.
+  if (int64_t(s.segmentsU) * s.segmentsV > kMaxFacets)
+    v->fail("segments [" + std::to_string(s.segmentsU) + ", " + std::to_string(s.segmentsV) + "] would make " +
+            std::to_string(int64_t(s.segmentsU) * s.segmentsV) + " facets, more than the limit of " +
+            std::to_string(kMaxFacets));
 }
 
 double positive(const Node& n) {
