@@ -24,9 +24,7 @@
 #include "raycast_source.h"
 #include "vk_check.h"
 
-#ifndef RADIOSITY_GIT_REVISION
-#define RADIOSITY_GIT_REVISION "unknown"
-#endif
+#include "git_revision.h"  // generated at build time: cmake/GitRevision.cmake
 
 namespace rad {
 
