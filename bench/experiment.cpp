@@ -14,6 +14,7 @@
 #include <sstream>
 
 #include "error.h"
+#include "scene.h"
 
 namespace rad::bench {
 namespace {
@@ -32,71 +33,6 @@ std::string kind(const OJson& j) {
   return (name[0] == 'a' || name[0] == 'o' ? "an " : "a ") + name;
 }
 
-// nlohmann's DOM builder that also keeps the byte offset of an error and refuses duplicate
-// keys (the same rules as scene files; see solver/scene.cpp).
-class Builder : public nlohmann::detail::json_sax_dom_parser<OJson> {
-  using Base = nlohmann::detail::json_sax_dom_parser<OJson>;
-  struct Level {
-    explicit Level(bool isObject) : object(isObject) {}
-    bool object;
-    size_t count = 0;
-    std::string key;
-    std::set<std::string> keys;
-  };
-  std::vector<Level> levels_;
-  void begin() {
-    if (!levels_.empty() && !levels_.back().object) ++levels_.back().count;
-  }
-
- public:
-  using Base::Base;
-  size_t errorByte = 0;
-  std::string error, duplicatePath;
-
-  bool null() { return begin(), Base::null(); }
-  bool boolean(bool v) { return begin(), Base::boolean(v); }
-  bool number_integer(number_integer_t v) { return begin(), Base::number_integer(v); }
-  bool number_unsigned(number_unsigned_t v) { return begin(), Base::number_unsigned(v); }
-  bool number_float(number_float_t v, const string_t& s) { return begin(), Base::number_float(v, s); }
-  bool string(string_t& v) { return begin(), Base::string(v); }
-  bool binary(binary_t& v) { return begin(), Base::binary(v); }
-  bool start_object(size_t n) { return begin(), levels_.emplace_back(true), Base::start_object(n); }
-  bool start_array(size_t n) { return begin(), levels_.emplace_back(false), Base::start_array(n); }
-  bool end_object() { return levels_.pop_back(), Base::end_object(); }
-  bool end_array() { return levels_.pop_back(), Base::end_array(); }
-  bool key(string_t& k) {
-    Level& level = levels_.back();
-    level.key = k;
-    if (!level.keys.insert(k).second) {
-      for (const Level& l : levels_)
-        duplicatePath += "/" + (l.object ? escapeKey(l.key) : std::to_string(l.count - 1));
-      return false;
-    }
-    return Base::key(k);
-  }
-  template <class Exception>
-  bool parse_error(size_t byte, const std::string&, const Exception& e) {
-    errorByte = byte;
-    error = e.what();
-    return false;
-  }
-};
-
-OJson parseJson(const std::string& text, const std::string& file) {
-  OJson doc;
-  Builder builder(doc);
-  if (OJson::sax_parse(text, &builder)) return doc;
-  if (!builder.duplicatePath.empty()) throw InputError(locate(file, builder.duplicatePath, "duplicate key"));
-  std::string what = builder.error;
-  if (size_t p = what.find("] "); p != std::string::npos) what.erase(0, p + 2);
-  if (what.starts_with("parse error"))
-    if (size_t p = what.find(": "); p != std::string::npos) what.erase(0, p + 2);
-  size_t at = std::min(builder.errorByte > 0 ? builder.errorByte - 1 : 0, text.size());
-  size_t line = 1 + std::count(text.begin(), text.begin() + at, '\n');
-  size_t lineStart = text.rfind('\n', at == 0 ? 0 : at - 1);
-  size_t column = lineStart == std::string::npos || at == 0 ? at + 1 : at - lineStart;
-  throw InputError(file + ": line " + std::to_string(line) + ", column " + std::to_string(column) + ": " + what);
-}
 
 struct Node {
   const OJson& value;
@@ -402,7 +338,7 @@ Experiment parseExperiment(const std::string& text, const std::string& file) {
   Experiment e;
   e.file = file;
   e.name = fs::path(file).stem().string();
-  e.document = parseJson(text, file);
+  e.document = parseJsonText(text, file);
   Node root{e.document, "", e.file};
   expectKeys(root, {"version", "description", "scene", "base", "sweep", "reference", "repeat", "warmup", "plots"});
   if (e.document.contains("version")) {

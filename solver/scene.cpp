@@ -415,6 +415,10 @@ nlohmann::json toJson(const glm::dvec3& v) { return nlohmann::json::array({v.x, 
 
 }  // namespace
 
+nlohmann::ordered_json parseJsonText(const std::string& text, const std::string& file) {
+  return parseJson(text, file);
+}
+
 Scene parseScene(const std::string& text, const std::string& file, const std::vector<Override>& overrides) {
   Json doc = parseJson(text, file);
   Node root{doc, "", file};

@@ -98,6 +98,11 @@ Scene loadScene(const std::string& path, const std::vector<Override>& overrides 
 Scene parseScene(const std::string& text, const std::string& file,
                  const std::vector<Override>& overrides = {});
 
+// Parses JSON text as scene and experiment files are parsed: objects keep the file's key order,
+// a duplicate key is an error naming its JSON path, a syntax error names line and column.
+// Throws InputError naming `file`.
+nlohmann::ordered_json parseJsonText(const std::string& text, const std::string& file);
+
 // The settings after defaults, as written to run.json.
 nlohmann::json settingsJson(const Scene& scene);
 

@@ -3,6 +3,7 @@
 #include <cstdlib>
 #include <cstdio>
 #include <cstring>
+#include <span>
 #include <string>
 #include <vector>
 
@@ -85,26 +86,40 @@ nlohmann::json parseValue(const std::string& flag, const std::string& text) {
   }
 }
 
+const std::string& flagValue(const std::vector<std::string>& args, size_t& i) {
+  if (i + 1 >= args.size()) throw UsageError(args[i] + ": expected a value");
+  return args[++i];
+}
+
+// Flags that set scene keys: those in `keyed` (flag, dotted key), and --set KEY=JSON. Returns
+// whether args[i] was one (and consumes its value).
+bool takeSceneFlag(const std::vector<std::string>& args, size_t& i,
+                   std::span<const std::pair<const char*, const char*>> keyed, std::vector<rad::Override>& out) {
+  const std::string& a = args[i];
+  for (auto [flag, key] : keyed)
+    if (a == flag) {
+      out.emplace_back(key, parseValue(a, flagValue(args, i)));
+      return true;
+    }
+  if (a != "--set") return false;
+  const std::string& kv = flagValue(args, i);
+  size_t eq = kv.find('=');
+  if (eq == std::string::npos || eq == 0) throw UsageError("--set: expected KEY=JSON, got '" + kv + "'");
+  out.emplace_back(kv.substr(0, eq), parseValue("--set " + kv.substr(0, eq), kv.substr(eq + 1)));
+  return true;
+}
+
 int bake(const std::vector<std::string>& args) {
   rad::BakeOptions o;
-  auto value = [&](size_t& i) -> const std::string& {
-    if (i + 1 >= args.size()) throw UsageError(args[i] + ": expected a value");
-    return args[++i];
-  };
+  auto value = [&](size_t& i) -> const std::string& { return flagValue(args, i); };
   const std::pair<const char*, const char*> keyed[] = {
       {"--hemicube", "solver.hemicube_resolution"}, {"--patch-size", "solver.patch_size"},
       {"--element-size", "solver.element_size"},   {"--tolerance", "solver.tolerance"},
       {"--max-shots", "solver.max_shots"},         {"--seed", "solver.seed"},
       {"--batch", "solver.batch"},                 {"--matrix-budget-mb", "solver.matrix_budget_mb"}};
   for (size_t i = 0; i < args.size(); ++i) {
+    if (takeSceneFlag(args, i, keyed, o.overrides)) continue;
     const std::string& a = args[i];
-    bool matched = false;
-    for (auto [flag, key] : keyed)
-      if (a == flag) {
-        o.overrides.emplace_back(key, parseValue(a, value(i)));
-        matched = true;
-      }
-    if (matched) continue;
     if (a == "--help" || a == "-h") {
       std::fputs(kBakeUsage, stdout);
       return 0;
@@ -112,11 +127,6 @@ int bake(const std::vector<std::string>& args) {
       o.device = value(i);
     } else if (a == "--out") {
       o.outDir = value(i);
-    } else if (a == "--set") {
-      const std::string& kv = value(i);
-      size_t eq = kv.find('=');
-      if (eq == std::string::npos || eq == 0) throw UsageError("--set: expected KEY=JSON, got '" + kv + "'");
-      o.overrides.emplace_back(kv.substr(0, eq), parseValue("--set " + kv.substr(0, eq), kv.substr(eq + 1)));
     } else if (a == "--accumulate") {
       const std::string& v = value(i);
       if (v != "device" && v != "cpu" && v != "device_float")
@@ -184,10 +194,7 @@ Exit codes: 0 audited (whatever the mismatch); 1 runtime failure; 2 bad input or
 
 int audit(const std::vector<std::string>& args) {
   rad::AuditOptions o;
-  auto value = [&](size_t& i) -> const std::string& {
-    if (i + 1 >= args.size()) throw UsageError(args[i] + ": expected a value");
-    return args[++i];
-  };
+  auto value = [&](size_t& i) -> const std::string& { return flagValue(args, i); };
   auto count = [&](size_t& i) {
     const std::string& flag = args[i];
     const std::string& v = value(i);
@@ -202,14 +209,8 @@ int audit(const std::vector<std::string>& args) {
                                                        {"--element-size", "solver.element_size"},
                                                        {"--seed", "solver.seed"}};
   for (size_t i = 0; i < args.size(); ++i) {
+    if (takeSceneFlag(args, i, keyed, o.overrides)) continue;
     const std::string& a = args[i];
-    bool matched = false;
-    for (auto [flag, key] : keyed)
-      if (a == flag) {
-        o.overrides.emplace_back(key, parseValue(a, value(i)));
-        matched = true;
-      }
-    if (matched) continue;
     if (a == "--help" || a == "-h") {
       std::fputs(kAuditUsage, stdout);
       return 0;
@@ -221,11 +222,6 @@ int audit(const std::vector<std::string>& args) {
       o.device = value(i);
     } else if (a == "--out") {
       o.outDir = value(i);
-    } else if (a == "--set") {
-      const std::string& kv = value(i);
-      size_t eq = kv.find('=');
-      if (eq == std::string::npos || eq == 0) throw UsageError("--set: expected KEY=JSON, got '" + kv + "'");
-      o.overrides.emplace_back(kv.substr(0, eq), parseValue("--set " + kv.substr(0, eq), kv.substr(eq + 1)));
     } else if (a == "--quiet" || a == "-q") {
       o.progress = false;
     } else if (!a.empty() && a[0] == '-') {

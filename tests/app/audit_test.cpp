@@ -11,27 +11,15 @@
 
 #include <nlohmann/json.hpp>
 
+#include "app/run_radiosity.h"
+
 namespace fs = std::filesystem;
 
 namespace {
 
-int run(const std::string& args, std::string* out = nullptr) {
-  fs::path log = fs::temp_directory_path() / ("radiosity_audit_test_" + std::to_string(::getpid()) + ".log");
-  std::string cmd = std::string(RADIOSITY_BINARY) + " " + args + " >" + log.string() + " 2>&1";
-  int status = std::system(cmd.c_str());
-  std::ifstream f(log);
-  std::stringstream s;
-  s << f.rdbuf();
-  if (out) *out = s.str();
-  fs::remove(log);
-  return WIFEXITED(status) ? WEXITSTATUS(status) : -1;
-}
+int run(const std::string& args, std::string* out = nullptr) { return apptest::runRadiosity(args, out); }
 
-fs::path tempDir(const std::string& name) {
-  fs::path d = fs::temp_directory_path() / ("radiosity_audit_" + name + "_" + std::to_string(::getpid()));
-  fs::remove_all(d);
-  return d;
-}
+fs::path tempDir(const std::string& name) { return apptest::freshDir("audit_" + name); }
 
 }  // namespace
 

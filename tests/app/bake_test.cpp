@@ -13,23 +13,15 @@
 
 #include "output.h"
 
+#include "app/run_radiosity.h"
+
 namespace fs = std::filesystem;
 
 namespace {
 
 std::string scenes() { return RADIOSITY_SCENES_DIR; }
 
-int run(const std::string& args, std::string* err = nullptr) {
-  fs::path log = fs::temp_directory_path() / ("radiosity_test_" + std::to_string(::getpid()) + ".log");
-  std::string cmd = std::string(RADIOSITY_BINARY) + " " + args + " >" + log.string() + " 2>&1";
-  int status = std::system(cmd.c_str());
-  std::ifstream f(log);
-  std::stringstream s;
-  s << f.rdbuf();
-  if (err) *err = s.str();
-  fs::remove(log);
-  return WIFEXITED(status) ? WEXITSTATUS(status) : -1;
-}
+int run(const std::string& args, std::string* err = nullptr) { return apptest::runRadiosity(args, err); }
 
 std::vector<std::vector<std::string>> readCsv(const fs::path& p) {
   std::ifstream f(p);
@@ -45,11 +37,7 @@ std::vector<std::vector<std::string>> readCsv(const fs::path& p) {
   return rows;
 }
 
-fs::path tempDir(const std::string& name) {
-  fs::path d = fs::temp_directory_path() / ("radiosity_" + name + "_" + std::to_string(::getpid()));
-  fs::remove_all(d);
-  return d;
-}
+fs::path tempDir(const std::string& name) { return apptest::freshDir(name); }
 
 }  // namespace
 

@@ -16,21 +16,13 @@
 
 #include <nlohmann/json.hpp>
 
+#include "app/run_radiosity.h"
+
 namespace fs = std::filesystem;
 
 namespace {
 
-int run(const std::string& args, std::string* log = nullptr) {
-  fs::path out = fs::temp_directory_path() / ("radiosity_bench_test_" + std::to_string(::getpid()) + ".log");
-  std::string cmd = std::string(RADIOSITY_BINARY) + " " + args + " >" + out.string() + " 2>&1";
-  int status = std::system(cmd.c_str());
-  std::ifstream f(out);
-  std::stringstream s;
-  s << f.rdbuf();
-  if (log) *log = s.str();
-  fs::remove(out);
-  return WIFEXITED(status) ? WEXITSTATUS(status) : -1;
-}
+int run(const std::string& args, std::string* log = nullptr) { return apptest::runRadiosity(args, log); }
 
 // RFC 4180 rows: quoted cells may hold commas (the device name does).
 std::vector<std::vector<std::string>> readCsv(const fs::path& p) {

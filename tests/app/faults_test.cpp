@@ -24,6 +24,8 @@
 
 #include "output.h"
 
+#include "app/run_radiosity.h"
+
 namespace fs = std::filesystem;
 using nlohmann::json;
 
@@ -31,29 +33,14 @@ namespace {
 
 std::string scenes() { return RADIOSITY_SCENES_DIR; }
 
-std::string readFile(const fs::path& p) {
-  std::ifstream f(p, std::ios::binary);
-  std::stringstream s;
-  s << f.rdbuf();
-  return s.str();
-}
+using apptest::readFile;
 
 // Runs the binary with `env` prepended (e.g. "VAR=x "); stdout and stderr to `log`.
 int run(const std::string& args, std::string* out = nullptr, const std::string& env = "") {
-  fs::path log = fs::temp_directory_path() / ("radiosity_faults_" + std::to_string(::getpid()) + ".log");
-  std::string cmd = env + std::string(RADIOSITY_BINARY) + " " + args + " >" + log.string() + " 2>&1";
-  int status = std::system(cmd.c_str());
-  if (out) *out = readFile(log);
-  fs::remove(log);
-  return WIFEXITED(status) ? WEXITSTATUS(status) : -1;
+  return apptest::runRadiosity(args, out, env);
 }
 
-fs::path tempDir(const std::string& name) {
-  fs::path d = fs::temp_directory_path() / ("radiosity_faults_" + name + "_" + std::to_string(::getpid()));
-  fs::remove_all(d);
-  fs::create_directories(d);
-  return d;
-}
+fs::path tempDir(const std::string& name) { return apptest::freshDir("faults_" + name, true); }
 
 // A small scene that bakes in about a second: a lit floor under a ceiling lamp in a box.
 json smallScene() {

@@ -16,21 +16,14 @@
 
 #include "output.h"
 
+#include "app/run_radiosity.h"
+
 namespace fs = std::filesystem;
 using nlohmann::json;
 
 namespace {
 
-int runCommand(const std::string& cmd, std::string* out = nullptr) {
-  fs::path log = fs::temp_directory_path() / ("mesh_export_test_" + std::to_string(::getpid()) + ".log");
-  int status = std::system((cmd + " >" + log.string() + " 2>&1").c_str());
-  std::ifstream f(log);
-  std::stringstream s;
-  s << f.rdbuf();
-  if (out) *out = s.str();
-  fs::remove(log);
-  return WIFEXITED(status) ? WEXITSTATUS(status) : -1;
-}
+using apptest::runCommand;
 
 struct TempDir {
   fs::path path;

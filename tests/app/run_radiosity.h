@@ -1,0 +1,48 @@
+// Shared by the app tests: running the radiosity binary (RADIOSITY_BINARY) and scratch folders.
+#pragma once
+#include <atomic>
+#include <cstdlib>
+#include <filesystem>
+#include <fstream>
+#include <sstream>
+#include <string>
+#include <sys/wait.h>
+#include <unistd.h>
+
+namespace apptest {
+
+namespace fs = std::filesystem;
+
+inline std::string readFile(const fs::path& p) {
+  std::ifstream f(p, std::ios::binary);
+  std::stringstream s;
+  s << f.rdbuf();
+  return s.str();
+}
+
+// Runs a shell command line with stdout and stderr captured into *out; returns its exit code,
+// or -1 when a signal ended it.
+inline int runCommand(const std::string& cmd, std::string* out = nullptr) {
+  static std::atomic<int> counter{0};
+  fs::path log = fs::temp_directory_path() /
+                 ("radiosity_test_" + std::to_string(::getpid()) + "_" + std::to_string(counter++) + ".log");
+  int status = std::system((cmd + " >" + log.string() + " 2>&1").c_str());
+  if (out) *out = readFile(log);
+  fs::remove(log);
+  return WIFEXITED(status) ? WEXITSTATUS(status) : -1;
+}
+
+// The radiosity binary with `args`; `env` ("VAR=x ") goes in front of it.
+inline int runRadiosity(const std::string& args, std::string* out = nullptr, const std::string& env = "") {
+  return runCommand(env + std::string(RADIOSITY_BINARY) + " " + args, out);
+}
+
+// A scratch folder unique to this process, emptied; created when `create`.
+inline fs::path freshDir(const std::string& name, bool create = false) {
+  fs::path d = fs::temp_directory_path() / ("radiosity_" + name + "_" + std::to_string(::getpid()));
+  fs::remove_all(d);
+  if (create) fs::create_directories(d);
+  return d;
+}
+
+}  // namespace apptest
