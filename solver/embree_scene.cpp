@@ -101,6 +101,28 @@ void EmbreeScene::check(const char* during) const {
   if (!impl_->error.empty()) throw RuntimeError("embree: " + impl_->error + " (while " + during + ")");
 }
 
+// Fills a packet with rays[first, first + 16) (lanes past the end repeat the last ray and are
+// invalid); returns how many lanes are valid.
+template <class Impl>  // EmbreeScene::Impl, private to the class
+size_t fillPacket(const Impl& impl, std::span<const WorldRay> rays, size_t first, RTCRay16& p, int* valid) {
+  const size_t m = std::min<size_t>(16, rays.size() - first);
+  for (size_t k = 0; k < 16; ++k) {
+    valid[k] = k < m ? -1 : 0;
+    const WorldRay& r = rays[first + std::min(k, m - 1)];
+    float o[3], d[3];
+    impl.local(r, o, d);
+    p.org_x[k] = o[0], p.org_y[k] = o[1], p.org_z[k] = o[2];
+    p.dir_x[k] = d[0], p.dir_y[k] = d[1], p.dir_z[k] = d[2];
+    p.tnear[k] = 0.0f;
+    p.tfar[k] = float(r.tfar);
+    p.time[k] = 0.0f;
+    p.mask[k] = 0xFFFFFFFFu;
+    p.id[k] = unsigned(k);
+    p.flags[k] = 0;
+  }
+  return m;
+}
+
 void EmbreeScene::occluded(std::span<const WorldRay> rays, std::span<uint8_t> blocked, RayBatching batching) const {
   RTCIntersectContext ctx;
   rtcInitIntersectContext(&ctx);
@@ -110,21 +132,7 @@ void EmbreeScene::occluded(std::span<const WorldRay> rays, std::span<uint8_t> bl
     for (size_t first = 0; first < n; first += 16) {
       alignas(64) RTCRay16 p;
       alignas(64) int valid[16];
-      const size_t m = std::min<size_t>(16, n - first);
-      for (size_t k = 0; k < 16; ++k) {
-        valid[k] = k < m ? -1 : 0;
-        const WorldRay& r = rays[first + std::min(k, m - 1)];
-        float o[3], d[3];
-        impl_->local(r, o, d);
-        p.org_x[k] = o[0], p.org_y[k] = o[1], p.org_z[k] = o[2];
-        p.dir_x[k] = d[0], p.dir_y[k] = d[1], p.dir_z[k] = d[2];
-        p.tnear[k] = 0.0f;
-        p.tfar[k] = float(r.tfar);
-        p.time[k] = 0.0f;
-        p.mask[k] = 0xFFFFFFFFu;
-        p.id[k] = unsigned(k);
-        p.flags[k] = 0;
-      }
+      const size_t m = fillPacket(*impl_, rays, first, p, valid);
       rtcOccluded16(valid, impl_->scene, &ctx, &p);
       for (size_t k = 0; k < m; ++k) blocked[first + k] = p.tfar[k] == -kInf;
     }
@@ -173,23 +181,8 @@ void EmbreeScene::firstHit(std::span<const WorldRay> rays, std::span<uint32_t> e
     for (size_t first = 0; first < n; first += 16) {
       alignas(64) RTCRayHit16 p;
       alignas(64) int valid[16];
-      const size_t m = std::min<size_t>(16, n - first);
-      for (size_t k = 0; k < 16; ++k) {
-        valid[k] = k < m ? -1 : 0;
-        const WorldRay& r = rays[first + std::min(k, m - 1)];
-        float o[3], d[3];
-        impl_->local(r, o, d);
-        p.ray.org_x[k] = o[0], p.ray.org_y[k] = o[1], p.ray.org_z[k] = o[2];
-        p.ray.dir_x[k] = d[0], p.ray.dir_y[k] = d[1], p.ray.dir_z[k] = d[2];
-        p.ray.tnear[k] = 0.0f;
-        p.ray.tfar[k] = float(r.tfar);
-        p.ray.time[k] = 0.0f;
-        p.ray.mask[k] = 0xFFFFFFFFu;
-        p.ray.id[k] = unsigned(k);
-        p.ray.flags[k] = 0;
-        p.hit.geomID[k] = RTC_INVALID_GEOMETRY_ID;
-        p.hit.primID[k] = RTC_INVALID_GEOMETRY_ID;
-      }
+      const size_t m = fillPacket(*impl_, rays, first, p.ray, valid);
+      for (size_t k = 0; k < 16; ++k) p.hit.geomID[k] = p.hit.primID[k] = RTC_INVALID_GEOMETRY_ID;
       rtcIntersect16(valid, impl_->scene, &ctx, &p);
       for (size_t k = 0; k < m; ++k)
         resolve(first + k, p.hit.geomID[k] == RTC_INVALID_GEOMETRY_ID ? RTC_INVALID_GEOMETRY_ID : p.hit.primID[k],

@@ -14,16 +14,15 @@
 
 #include <nlohmann/json.hpp>
 
+#include "test_support.h"
+#include "raster/raster_device.h"
+
 using namespace rad;
 
 namespace {
 
-std::string scenePath(const char* name) { return std::string(RADIOSITY_SCENES_DIR) + "/" + name; }
+using testing_support::scenePath;
 
-vk::Context& device() {
-  static std::unique_ptr<vk::Context> ctx = vk::createContext("auto");
-  return *ctx;
-}
 
 struct Baked {
   Scene scene;
@@ -37,24 +36,14 @@ Baked bake(const char* file, std::vector<Override> overrides = {}) {
   HemicubeOptions ho;
   ho.resolution = uint32_t(b.scene.solver.hemicube_resolution);
   HemicubeSource source(device(), b.geo, ho);
-  SolveOptions so;
-  so.tolerance = b.scene.solver.tolerance;
-  so.maxShots = b.scene.solver.max_shots;
-  so.seed = b.scene.solver.seed;
+  SolveOptions so = testing_support::solveOptions(b.scene);
   b.sol = ProgressiveSolver(b.scene, b.geo, source, so).solve();
   return b;
 }
 
 // Area-weighted mean radiosity (one channel) of the surfaces called `name`.
 double meanB(const Baked& b, const std::string& name, int channel = 0) {
-  double sum = 0.0, area = 0.0;
-  for (size_t i = 0; i < b.geo.elements.size(); ++i) {
-    const Element& e = b.geo.elements[i];
-    if (b.scene.surfaces[e.surface].name != name) continue;
-    sum += e.area * b.sol.B[i][channel];
-    area += e.area;
-  }
-  return sum / area;
+  return testing_support::surfaceMean(b.scene, b.geo, b.sol.B, name, channel);
 }
 
 }  // namespace

@@ -17,16 +17,15 @@
 #include "raycast_source.h"
 #include "scene.h"
 
+#include "test_support.h"
+#include "raster/raster_device.h"
+
 using namespace rad;
 
 namespace {
 
-std::string scenePath(const char* name) { return std::string(RADIOSITY_SCENES_DIR) + "/" + name; }
+using testing_support::scenePath;
 
-vk::Context& device() {
-  static std::unique_ptr<vk::Context> ctx = vk::createContext("auto");
-  return *ctx;
-}
 
 struct Bakes {
   Scene scene;
@@ -35,10 +34,7 @@ struct Bakes {
 };
 
 Solution solve(const Bakes& b, FormFactorSource& source) {
-  SolveOptions so;
-  so.tolerance = b.scene.solver.tolerance;
-  so.maxShots = b.scene.solver.max_shots;
-  so.seed = b.scene.solver.seed;
+  SolveOptions so = testing_support::solveOptions(b.scene);
   return ProgressiveSolver(b.scene, b.geo, source, so).solve();
 }
 
@@ -59,14 +55,7 @@ Bakes bakeAll(const char* file, const std::vector<Override>& overrides) {
 
 // Area-weighted mean radiosity of one channel over the surfaces called `name`.
 double meanB(const Bakes& b, const Solution& s, const std::string& name, int channel = 0) {
-  double sum = 0.0, area = 0.0;
-  for (size_t i = 0; i < b.geo.elements.size(); ++i) {
-    const Element& e = b.geo.elements[i];
-    if (b.scene.surfaces[e.surface].name != name) continue;
-    sum += e.area * s.B[i][channel];
-    area += e.area;
-  }
-  return sum / area;
+  return testing_support::surfaceMean(b.scene, b.geo, s.B, name, channel);
 }
 
 }  // namespace

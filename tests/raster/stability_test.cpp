@@ -27,17 +27,16 @@
 #include "progressive.h"
 #include "scene.h"
 
+#include "test_support.h"
+#include "raster/raster_device.h"
+
 using namespace rad;
 namespace fs = std::filesystem;
 
 namespace {
 
-std::string scenePath(const std::string& name) { return std::string(RADIOSITY_SCENES_DIR) + "/" + name; }
+using testing_support::scenePath;
 
-vk::Context& device() {
-  static std::unique_ptr<vk::Context> ctx = vk::createContext("auto");
-  return *ctx;
-}
 
 HemicubeOptions optionsFor(const Scene& s) {
   HemicubeOptions ho;
@@ -57,10 +56,7 @@ Baked bake(Scene scene) {
   Baked b{std::move(scene), {}, {}};
   b.geo = buildGeometry(b.scene);
   HemicubeSource source(device(), b.geo, optionsFor(b.scene));
-  SolveOptions so;
-  so.tolerance = b.scene.solver.tolerance;
-  so.maxShots = b.scene.solver.max_shots;
-  so.seed = b.scene.solver.seed;
+  SolveOptions so = testing_support::solveOptions(b.scene);
   b.sol = ProgressiveSolver(b.scene, b.geo, source, so).solve();
   return b;
 }

@@ -19,12 +19,14 @@
 #include "raycast_source.h"
 #include "scene.h"
 
+#include "test_support.h"
+
 using namespace rad;
 using glm::dvec3;
 
 namespace {
 
-std::string scenePath(const char* name) { return std::string(RADIOSITY_SCENES_DIR) + "/" + name; }
+using testing_support::scenePath;
 
 // Point dA to a parallel a x b rectangle at distance c, dA opposite one corner (Howell B-3):
 // F = (1/2pi) [X/sqrt(1+X^2) atan(Y/sqrt(1+X^2)) + Y/sqrt(1+Y^2) atan(X/sqrt(1+Y^2))], X=a/c, Y=b/c.
@@ -54,23 +56,13 @@ Baked bakeRaycast(Scene scene, int shadowRays = 16) {
   Baked b{std::move(scene), {}, {}};
   b.geo = buildGeometry(b.scene);
   RaycastSource source(b.geo, {shadowRays});
-  SolveOptions so;
-  so.tolerance = b.scene.solver.tolerance;
-  so.maxShots = b.scene.solver.max_shots;
-  so.seed = b.scene.solver.seed;
+  SolveOptions so = testing_support::solveOptions(b.scene);
   b.sol = ProgressiveSolver(b.scene, b.geo, source, so).solve();
   return b;
 }
 
 double meanB(const Baked& b, const std::string& name, int channel = 0) {
-  double sum = 0.0, area = 0.0;
-  for (size_t i = 0; i < b.geo.elements.size(); ++i) {
-    const Element& e = b.geo.elements[i];
-    if (b.scene.surfaces[e.surface].name != name) continue;
-    sum += e.area * b.sol.B[i][channel];
-    area += e.area;
-  }
-  return sum / area;
+  return testing_support::surfaceMean(b.scene, b.geo, b.sol.B, name, channel);
 }
 
 std::string polygonJson(const std::vector<dvec3>& p) {
