@@ -71,7 +71,7 @@ struct SolverSettings {
   int64_t max_shots = 200000;
   double matrix_budget_mb = 512.0;  // memory for cached sparse form-factor rows
   uint64_t seed = 1;                // random hemicube rotations; same seed, same result
-  int batch = 0;                    // shooters per device submission; 0 = chosen by the device
+  int batch = 0;                    // hemicubes per device batch; 0 = chosen from device limits
   // Facets of a mesh or primitive meeting at more than this angle get separate vertices, so
   // per-vertex radiosity does not blur across the edge.
   double crease_angle_deg = 30.0;

@@ -57,7 +57,7 @@ flags:
   --tolerance T            stop when unshot / emitted power < T, solver.tolerance
   --max-shots N            stop after N shots, solver.max_shots
   --seed S                 seed of the random hemicube rotations, solver.seed
-  --batch B                shooters per device submission, solver.batch (0 = automatic)
+  --batch B                hemicubes per device batch, solver.batch (0 = automatic)
   --matrix-budget-mb MB    memory for cached form-factor rows, solver.matrix_budget_mb
   --set KEY=JSON           set any scene key by dotted path, e.g. --set camera.width=256
   --accumulate device|cpu|device_float
