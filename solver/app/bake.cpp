@@ -67,7 +67,8 @@ double now() {
 // Live convergence on stderr: redrawn in place on a terminal, one line a second otherwise.
 class ProgressPrinter {
  public:
-  explicit ProgressPrinter(bool enabled) : enabled_(enabled), tty_(isatty(fileno(stderr))) {}
+  // rows: what the source computes, "hemicubes" or ray-cast "rows".
+  ProgressPrinter(bool enabled, const char* rows) : enabled_(enabled), tty_(isatty(fileno(stderr))), rows_(rows) {}
   void operator()(const Progress& p) {
     if (!enabled_) return;
     double t = now();
@@ -75,14 +76,15 @@ class ProgressPrinter {
     if (!p.final && t - last_ < every) return;
     last_ = t;
     double rate = p.seconds > 0 ? double(p.rowsComputed) / p.seconds : 0.0;
-    std::fprintf(stderr, "%sshot %lld  unshot %.3e  hemicubes %llu (%.0f/s)  %.1f s%s", tty_ ? "\r\033[K" : "",
-                 (long long)p.shots, p.unshotFraction, (unsigned long long)p.rowsComputed, rate, p.seconds,
+    std::fprintf(stderr, "%sshot %lld  unshot %.3e  %s %llu (%.0f/s)  %.1f s%s", tty_ ? "\r\033[K" : "",
+                 (long long)p.shots, p.unshotFraction, rows_, (unsigned long long)p.rowsComputed, rate, p.seconds,
                  tty_ && !p.final ? "" : "\n");
     std::fflush(stderr);
   }
 
  private:
   bool enabled_, tty_;
+  const char* rows_;
   double last_ = -1e30;
 };
 
@@ -202,7 +204,7 @@ BakeResult runBake(const BakeOptions& o) {
                  scene.surfaces.size(), geo.patches.size(), geo.elements.size(), geo.triangleCount(), R,
                  source.preferredBatch());
 
-  ProgressPrinter printer(o.progress);
+  ProgressPrinter printer(o.progress, source.name() == "raycast" ? "rows" : "hemicubes");
   SolveOptions so;
   so.tolerance = scene.solver.tolerance;
   so.maxShots = scene.solver.max_shots;
