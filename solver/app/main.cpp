@@ -150,9 +150,10 @@ int bake(const std::vector<std::string>& args) {
   std::signal(SIGTERM, onSignal);
   rad::BakeResult r = rad::runBake(o);
   const auto& res = r.run["result"];
-  std::printf("%s after %lld shots, %llu hemicubes, %.2f s (unshot fraction %.3g)\n",
+  std::printf("%s after %lld shots, %llu %s, %.2f s (unshot fraction %.3g)\n",
               r.interrupted ? "interrupted" : r.converged ? "converged" : "stopped at max_shots",
               (long long)res["shots"].get<int64_t>(), (unsigned long long)res["hemicubes"].get<uint64_t>(),
+              res["source"] == "raycast" ? "ray-cast rows" : "hemicubes",
               r.run["timings"]["total_s"].get<double>(), res["unshot_fraction"].get<double>());
   std::printf("results in %s/\n", r.outDir.c_str());
   for (const std::string& f : r.files) std::printf("  %s\n", f.c_str());
