@@ -33,18 +33,23 @@ void append(std::vector<unsigned char>& bytes, const std::vector<T>& values) {
   if (!values.empty()) std::memcpy(bytes.data() + at, values.data(), values.size() * sizeof(T));
 }
 
-// A tightly packed buffer view and its accessor; returns the accessor's index.
-int addAccessor(tinygltf::Model& m, const std::vector<float>& data, int type, int target, bool minMax) {
-  tinygltf::Buffer& buffer = m.buffers[0];
+// Appends values to buffer 0 as a tightly packed buffer view; returns the view's index.
+template <class T>
+int addView(tinygltf::Model& m, const std::vector<T>& values, int target) {
   tinygltf::BufferView view;
   view.buffer = 0;
-  view.byteOffset = buffer.data.size();
-  view.byteLength = data.size() * sizeof(float);
+  view.byteOffset = m.buffers[0].data.size();
+  view.byteLength = values.size() * sizeof(T);
   view.target = target;
-  append(buffer.data, data);
+  append(m.buffers[0].data, values);
   m.bufferViews.push_back(view);
+  return int(m.bufferViews.size() - 1);
+}
+
+// A tightly packed buffer view and its accessor; returns the accessor's index.
+int addAccessor(tinygltf::Model& m, const std::vector<float>& data, int type, int target, bool minMax) {
   tinygltf::Accessor a;
-  a.bufferView = int(m.bufferViews.size() - 1);
+  a.bufferView = addView(m, data, target);
   a.componentType = TINYGLTF_COMPONENT_TYPE_FLOAT;
   a.type = type;
   a.count = data.size() / 3;
@@ -61,16 +66,8 @@ int addAccessor(tinygltf::Model& m, const std::vector<float>& data, int type, in
 }
 
 int addIndices(tinygltf::Model& m, const std::vector<uint32_t>& indices, uint32_t maxIndex) {
-  tinygltf::Buffer& buffer = m.buffers[0];
-  tinygltf::BufferView view;
-  view.buffer = 0;
-  view.byteOffset = buffer.data.size();
-  view.byteLength = indices.size() * sizeof(uint32_t);
-  view.target = TINYGLTF_TARGET_ELEMENT_ARRAY_BUFFER;
-  append(buffer.data, indices);
-  m.bufferViews.push_back(view);
   tinygltf::Accessor a;
-  a.bufferView = int(m.bufferViews.size() - 1);
+  a.bufferView = addView(m, indices, TINYGLTF_TARGET_ELEMENT_ARRAY_BUFFER);
   a.componentType = TINYGLTF_COMPONENT_TYPE_UNSIGNED_INT;
   a.type = TINYGLTF_TYPE_SCALAR;
   a.count = indices.size();

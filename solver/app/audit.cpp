@@ -1,5 +1,7 @@
 #include "audit.h"
 
+#include "bake.h"
+
 #include <algorithm>
 #include <atomic>
 #include <chrono>
@@ -123,15 +125,7 @@ AuditResult runAudit(const AuditOptions& o) {
   const double tStart = now();
   Scene scene = loadScene(o.scenePath, o.overrides);
   if (o.shooters < 1) throw InputError("--shooters: expected at least 1, got " + std::to_string(o.shooters));
-  result.outDir = o.outDir.empty() ? (std::filesystem::path("out") / std::filesystem::path(o.scenePath).stem()).string()
-                                   : o.outDir;
-  if (o.writeOutputs) {
-    try {
-      ensureWritableDirectory(result.outDir);
-    } catch (const RuntimeError& e) {
-      throw InputError(std::string("--out: ") + e.what());
-    }
-  }
+  result.outDir = resolveOutDir(o.scenePath, o.outDir, o.writeOutputs);
   Geometry geo = buildGeometry(scene);
   for (const std::string& w : geo.warnings) std::fprintf(stderr, "warning: %s: %s\n", scene.file.c_str(), w.c_str());
   if (geo.patches.empty()) throw InputError(locate(scene.file, "/surfaces", "no patches to audit"));

@@ -138,6 +138,19 @@ std::string convergenceCsv(const std::vector<Progress>& history) {
 
 }  // namespace
 
+std::string resolveOutDir(const std::string& scenePath, const std::string& outDir, bool check) {
+  std::string dir =
+      outDir.empty() ? (std::filesystem::path("out") / std::filesystem::path(scenePath).stem()).string() : outDir;
+  if (check) {
+    try {
+      ensureWritableDirectory(dir);
+    } catch (const RuntimeError& e) {
+      throw InputError(std::string("--out: ") + e.what());  // the user's flag: bad input, exit 2
+    }
+  }
+  return dir;
+}
+
 BakeResult runBake(const BakeOptions& o) {
   BakeResult result;
   nlohmann::json timings;
@@ -158,15 +171,7 @@ BakeResult runBake(const BakeOptions& o) {
   if (!(emitted > 0.0))
     throw InputError(locate(scene.file, "/surfaces",
                             "no surface has a material with emission > 0: there is no light to bake"));
-  result.outDir = o.outDir.empty() ? (std::filesystem::path("out") / std::filesystem::path(o.scenePath).stem()).string()
-                                   : o.outDir;
-  if (o.writeOutputs) {
-    try {
-      ensureWritableDirectory(result.outDir);
-    } catch (const RuntimeError& e) {
-      throw InputError(std::string("--out: ") + e.what());
-    }
-  }
+  result.outDir = resolveOutDir(o.scenePath, o.outDir, o.writeOutputs);
   lap("load_s");
 
   // A mesh too large for host or device memory is refused from the counts before anything is

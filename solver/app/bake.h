@@ -55,6 +55,10 @@ struct BakeResult {
 std::unique_ptr<FormFactorSource> makeFormFactorSource(const vk::Context& ctx, const Scene& scene,
                                                       const Geometry& geo);
 
+// The output directory: `outDir`, or out/<scene file stem> when empty. With `check`, it is
+// created and probed for writing before any work, failing as InputError naming --out.
+std::string resolveOutDir(const std::string& scenePath, const std::string& outDir, bool check);
+
 // Throws InputError (exit 2) or RuntimeError (exit 1). Outputs are written atomically: on a
 // failure before the end, earlier results in the directory are left as they were.
 BakeResult runBake(const BakeOptions& options);

@@ -23,19 +23,7 @@ std::string scenes() { return RADIOSITY_SCENES_DIR; }
 
 int run(const std::string& args, std::string* err = nullptr) { return apptest::runRadiosity(args, err); }
 
-std::vector<std::vector<std::string>> readCsv(const fs::path& p) {
-  std::ifstream f(p);
-  std::vector<std::vector<std::string>> rows;
-  std::string line;
-  while (std::getline(f, line)) {
-    std::vector<std::string> cells;
-    std::stringstream s(line);
-    std::string cell;
-    while (std::getline(s, cell, ',')) cells.push_back(cell);
-    rows.push_back(cells);
-  }
-  return rows;
-}
+using apptest::readCsv;
 
 fs::path tempDir(const std::string& name) { return apptest::freshDir(name); }
 

@@ -6,6 +6,7 @@
 #include <fstream>
 #include <sstream>
 #include <string>
+#include <vector>
 #include <sys/wait.h>
 #include <unistd.h>
 
@@ -35,6 +36,21 @@ inline int runCommand(const std::string& cmd, std::string* out = nullptr) {
 // The radiosity binary with `args`; `env` ("VAR=x ") goes in front of it.
 inline int runRadiosity(const std::string& args, std::string* out = nullptr, const std::string& env = "") {
   return runCommand(env + std::string(RADIOSITY_BINARY) + " " + args, out);
+}
+
+// Rows of a CSV file whose cells hold no commas or quotes.
+inline std::vector<std::vector<std::string>> readCsv(const fs::path& p) {
+  std::ifstream f(p);
+  std::vector<std::vector<std::string>> rows;
+  std::string line;
+  while (std::getline(f, line)) {
+    std::vector<std::string> cells;
+    std::stringstream s(line);
+    std::string cell;
+    while (std::getline(s, cell, ',')) cells.push_back(cell);
+    rows.push_back(cells);
+  }
+  return rows;
 }
 
 // A scratch folder unique to this process, emptied; created when `create`.
