@@ -10,6 +10,7 @@
 #include <unistd.h>
 
 #include "bake.h"
+#include "context.h"
 #include "error.h"
 #include "experiment.h"
 #include "metrics.h"
@@ -194,9 +195,14 @@ int runBench(const BenchOptions& o) {
   g_stop.store(0);
   std::signal(SIGINT, onSignal);
   std::signal(SIGTERM, onSignal);
+  // One device for the whole experiment: opening it is not part of any run's cost, and NVIDIA's
+  // driver stops creating instances after ~30 in one process.
+  std::unique_ptr<vk::Context> context = vk::createContext(o.device);
+  say("device: " + context->description());
   BakeOptions bakeBase;
   bakeBase.scenePath = e.scenePath;
   bakeBase.device = o.device;
+  bakeBase.context = context.get();
   bakeBase.progress = false;
   bakeBase.writeOutputs = false;
   bakeBase.stopSignal = &g_stop;

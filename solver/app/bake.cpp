@@ -181,7 +181,12 @@ BakeResult runBake(const BakeOptions& o) {
   const double estimatedElements = estimateElementCount(scene);
   checkElementBudget(scene, estimatedElements, memory);
 
-  std::unique_ptr<vk::Context> ctx = vk::createContext(o.device);
+  std::unique_ptr<vk::Context> owned;
+  vk::Context* ctx = o.context;
+  if (!ctx) {
+    owned = vk::createContext(o.device);
+    ctx = owned.get();
+  }
   if (o.progress) std::fprintf(stderr, "device: %s\n", ctx->description().c_str());
   memory.deviceBufferRange = ctx->props.limits.maxStorageBufferRange;
   for (uint32_t h = 0; h < ctx->memory.memoryHeapCount; ++h)

@@ -24,6 +24,11 @@ struct BakeOptions {
   std::string scenePath;
   std::vector<Override> overrides;  // from flags ("solver.hemicube_resolution" = 256, ...)
   std::string device = "auto";
+  // An open device to bake on, shared by several bakes in one process (bench/); null: open
+  // `device` for this bake. NVIDIA's driver refuses new instances after ~30 create/destroy
+  // cycles in one process (vkCreateInstance -> VK_ERROR_INCOMPATIBLE_DRIVER), so a sweep must
+  // not open one per run.
+  vk::Context* context = nullptr;
   std::string outDir;       // empty: out/<scene file stem>
   bool progress = true;     // live convergence on stderr
   bool ambient = false;     // add the ambient term to the images

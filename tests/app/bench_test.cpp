@@ -87,6 +87,12 @@ TEST(Bench, TinyExperimentEndToEnd) {
   // One progress line per run on stderr.
   EXPECT_NE(log.find("[1/2] hemicube_resolution=8"), std::string::npos) << log;
   EXPECT_NE(log.find("[2/2] hemicube_resolution=32"), std::string::npos) << log;
+  // The device is opened once for the experiment, not per run (NVIDIA's driver refuses new
+  // instances after ~30 in one process): one "device:" line, before the first run.
+  size_t firstDevice = log.find("device: ");
+  ASSERT_NE(firstDevice, std::string::npos) << log;
+  EXPECT_EQ(log.find("device: ", firstDevice + 1), std::string::npos) << "device opened more than once:\n" << log;
+  EXPECT_LT(firstDevice, log.find("[1/2]")) << log;
 
   auto rows = readCsv(dir / "out" / "results.csv");
   ASSERT_EQ(rows.size(), 1u + 2u) << "a header and one row per run";
