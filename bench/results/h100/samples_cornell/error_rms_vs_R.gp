@@ -1,0 +1,34 @@
+# error_rms_vs_R.png from results.json of bench/experiments/samples_cornell.json (radiosity bench); redraw: gnuplot error_rms_vs_R.gp
+if (!exists("outfile")) outfile = "error_rms_vs_R.png"
+set terminal pngcairo size 800,500 font "DejaVu Sans,10" noenhanced
+set output outfile
+set title "Cornell box, 120 mm patches: RMS error against hemicube size, per hemicubes per shooter"
+set xlabel "hemicube resolution R"
+set ylabel "RMS error / mean B"
+set grid
+set key outside right top
+set logscale x 2
+set logscale y 10
+set xtics (32, 64, 128, 256)
+set xrange [26.6666667:307.2]
+$s0 << EOD
+32 0.175102264 ""
+64 0.0937115251 ""
+128 0.0717919052 ""
+256 0.0690352994 ""
+EOD
+$s1 << EOD
+32 0.082769591 ""
+64 0.0409402137 ""
+128 0.0285020933 ""
+256 0.0272417177 ""
+EOD
+$s2 << EOD
+32 0.0393052272 ""
+64 0.0183029831 ""
+128 0.0111666129 ""
+256 0.00952130809 ""
+EOD
+plot $s0 using 1:2 with linespoints lw 2 pt 7 ps 1.2 lc 1 title "hemicube_samples=1", \
+     $s1 using 1:2 with linespoints lw 2 pt 7 ps 1.2 lc 2 title "hemicube_samples=4", \
+     $s2 using 1:2 with linespoints lw 2 pt 7 ps 1.2 lc 3 title "hemicube_samples=16"

@@ -1,0 +1,20 @@
+# solve_vs_vertices.png from results.json of bench/experiments/thesis_complexity.json (radiosity bench); redraw: gnuplot solve_vs_vertices.gp
+if (!exists("outfile")) outfile = "solve_vs_vertices.png"
+set terminal pngcairo size 800,500 font "DejaVu Sans,10" noenhanced
+set output outfile
+set title "Cornell box: solve time against model complexity (R = 128)"
+set xlabel "display vertices"
+set ylabel "solve time (s)"
+set grid
+set key outside right top
+set logscale x 10
+set logscale y 10
+$s0 << EOD
+288 0.007547315 "120"
+910 0.011061482 "60"
+2898 0.025577035 "30"
+10807 0.077464706 "15"
+37269 0.290343056 "7.5"
+EOD
+plot $s0 using 1:2 with linespoints lw 2 pt 7 ps 1.2 lc 1 notitle, \
+     $s0 using 1:2:3 with labels offset char 0.6,0.7 font ",9" tc lt 1 notitle
