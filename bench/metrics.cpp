@@ -128,7 +128,7 @@ OJson measure(const BakeResult& r, uint64_t peakRss, double processCpu) {
   m["process_cpu_s"] = processCpu;
   double vertices = num(run["counts"], "vertices");
   m["time_per_vertex_s"] = vertices > 0 ? OJson(solve / vertices) : OJson(nullptr);
-  for (const char* s : {"raster_gpu_s", "accumulate_gpu_s", "compact_gpu_s", "readback_gpu_s", "device_wait_s",
+  for (const char* s : {"cull_gpu_s", "raster_gpu_s", "accumulate_gpu_s", "compact_gpu_s", "readback_gpu_s", "device_wait_s",
                         "readback_cpu_s", "accumulate_cpu_s"})
     m[s] = num(stages, s);
   m["shooting_s"] = num(t, "shooting_s");
@@ -136,14 +136,17 @@ OJson measure(const BakeResult& r, uint64_t peakRss, double processCpu) {
   // GPU: what the device's timestamps measured. CPU: the rest of the solve, everything the
   // host did while not waiting on the device (shooting, CPU accumulation, readback unpacking,
   // shooter selection, row averaging, ray casting).
-  double gpu = num(stages, "raster_gpu_s") + num(stages, "accumulate_gpu_s") + num(stages, "compact_gpu_s") +
-               num(stages, "readback_gpu_s");
+  double gpu = num(stages, "cull_gpu_s") + num(stages, "raster_gpu_s") + num(stages, "accumulate_gpu_s") +
+               num(stages, "compact_gpu_s") + num(stages, "readback_gpu_s");
   double cpu = std::max(0.0, solve - num(stages, "device_wait_s"));
   m["gpu_s"] = gpu;
   m["cpu_s"] = cpu;
   m["gpu_cpu_ratio"] = cpu > 0 ? OJson(gpu / cpu) : OJson(nullptr);
   const nlohmann::json& res = run["result"];
   m["hemicubes"] = res["hemicubes"];
+  // Of the triangles every face would draw, the fraction the culled faces drew (1 unculled).
+  double unculled = num(res, "triangles_unculled");
+  m["triangles_drawn_fraction"] = unculled > 0 ? OJson(num(res, "triangles_drawn") / unculled) : OJson(nullptr);
   m["hemicubes_per_s"] = res["hemicubes_per_second"];
   m["shots"] = res["shots"];
   m["unshot_fraction"] = res["unshot_fraction"];

@@ -122,6 +122,7 @@ struct Probe {
   uint32_t queueFamily = 0;
   bool timestamps = false;
   bool floatAtomics = false;
+  bool indirectCulling = false;
 };
 
 bool formatHas(VkPhysicalDevice pd, VkFormat f, VkFormatFeatureFlags need) {
@@ -162,6 +163,7 @@ Probe probe(VkPhysicalDevice pd) {
   if (!f12.shaderOutputLayer) miss.push_back("no shaderOutputLayer");
   if (!f12.shaderOutputViewportIndex) miss.push_back("no shaderOutputViewportIndex");
   if (!f13.dynamicRendering) miss.push_back("no dynamicRendering");
+  p.indirectCulling = f.features.multiDrawIndirect && f.features.drawIndirectFirstInstance && f12.drawIndirectCount;
   if (!formatHas(pd, VK_FORMAT_R32_UINT,
                  VK_FORMAT_FEATURE_COLOR_ATTACHMENT_BIT | VK_FORMAT_FEATURE_STORAGE_IMAGE_BIT))
     miss.push_back("R32_UINT not usable as colour attachment and storage image");
@@ -280,9 +282,13 @@ std::unique_ptr<Context> createContext(const std::string& request) {
   f12.shaderOutputLayer = VK_TRUE;
   f12.shaderOutputViewportIndex = VK_TRUE;
   f12.hostQueryReset = VK_TRUE;
+  f12.drawIndirectCount = p.indirectCulling;
   VkPhysicalDeviceFeatures2 f{VK_STRUCTURE_TYPE_PHYSICAL_DEVICE_FEATURES_2, &f12};
   f.features.shaderInt64 = VK_TRUE;
   f.features.multiViewport = VK_TRUE;
+  f.features.multiDrawIndirect = p.indirectCulling;
+  f.features.drawIndirectFirstInstance = p.indirectCulling;
+  ctx->indirectCulling = p.indirectCulling;
   std::vector<const char*> extensions;
   if (p.floatAtomics) {
     extensions.push_back(VK_EXT_SHADER_ATOMIC_FLOAT_EXTENSION_NAME);

@@ -37,6 +37,9 @@ struct Context {
   uint32_t deviceIndex = 0;
   bool timestamps = false;  // the queue supports timestamp queries
   bool floatAtomics = false;  // VK_EXT_shader_atomic_float enabled (shaderBufferFloat32AtomicAdd)
+  // multiDrawIndirect, drawIndirectFirstInstance and drawIndirectCount enabled: hemicube faces
+  // can draw only the triangle clusters a compute pass found in their frustum.
+  bool indirectCulling = false;
 
   Context() = default;
   Context(const Context&) = delete;

@@ -217,6 +217,28 @@ HemicubeSource::HemicubeSource(const vk::Context& ctx, const Geometry& geometry,
                                       VK_BUFFER_USAGE_VERTEX_BUFFER_BIT);
   faces_ = vk::createBuffer(ctx, sizeof(gpu::FaceProjection) * 5 * batch_, VK_BUFFER_USAGE_STORAGE_BUFFER_BIT,
                             vk::Memory::Upload);
+  static_assert(sizeof(gpu::FaceProjection) == sizeof(gpu::CullView), "face projections double as cull views");
+  if (opt_.cull && ctx.indirectCulling) {
+    // Clusters cut at surface boundaries: a cluster spanning a floor and a wall would have a
+    // box that most faces see.
+    std::vector<glm::vec3> pos;
+    std::vector<uint32_t> group;
+    pos.reserve(verts.size());
+    for (const Vertex& v : verts) pos.push_back({v.x, v.y, v.z});
+    for (size_t t = 0; t < geo_.triangleCount(); ++t) group.push_back(geo_.elements[geo_.triangleElement[t]].surface);
+    if (!group.empty())
+      culler_ = std::make_unique<vk::ClusterCuller>(ctx, vk::makeClusters(pos, group, opt_.clusterTriangles),
+                                                    5 * batch_, faces_);
+    pos.clear();
+    group.clear();
+    for (size_t i = 0; i < skirtVerts.size(); ++i) {
+      pos.push_back({skirtVerts[i].x, skirtVerts[i].y, skirtVerts[i].z});
+      if (i % 3 == 0) group.push_back(geo_.elements[skirtVerts[i].element].surface);
+    }
+    if (!group.empty())
+      skirtCuller_ = std::make_unique<vk::ClusterCuller>(ctx, vk::makeClusters(pos, group, opt_.clusterTriangles),
+                                                         5 * batch_, faces_);
+  }
   const uint32_t layers = 5 * batch_;
   items_img_ = vk::createImage(ctx, VK_FORMAT_R32_UINT, R_, R_, layers,
                                VK_IMAGE_USAGE_COLOR_ATTACHMENT_BIT | VK_IMAGE_USAGE_STORAGE_BIT |
@@ -251,7 +273,7 @@ HemicubeSource::HemicubeSource(const vk::Context& ctx, const Geometry& geometry,
   skirtPipeline_ = vk::createGraphicsPipeline(ctx, layout_, d);
 
   submission_ = vk::createSubmission(ctx);
-  timestamps_ = vk::createTimestamps(ctx, 4);
+  timestamps_ = vk::createTimestamps(ctx, 5);
   kernels_ = std::make_unique<vk::FormFactorKernels>(
       ctx, R_, numElements, batch_, items_img_.view, weights_,
       opt_.floatAccumulate ? vk::Accumulation::Float : vk::Accumulation::FixedPoint);
@@ -265,6 +287,8 @@ HemicubeSource::HemicubeSource(const vk::Context& ctx, const Geometry& geometry,
 HemicubeSource::~HemicubeSource() {
   vkDeviceWaitIdle(ctx_.device);
   kernels_.reset();
+  culler_.reset();
+  skirtCuller_.reset();
   vk::destroy(ctx_, timestamps_);
   vk::destroy(ctx_, submission_);
   vkDestroyPipeline(ctx_.device, pipeline_, nullptr);
@@ -280,8 +304,13 @@ HemicubeSource::~HemicubeSource() {
 }
 
 size_t HemicubeSource::deviceBytes() const {
-  return vertices_.size + skirtVertices_.size + faces_.size + itemReadback_.size + 2 * vk::imageBytes(VK_FORMAT_R32_UINT, R_, R_, 5 * batch_) +
-         kernels_->deviceBytes();
+  return vertices_.size + skirtVertices_.size + faces_.size + itemReadback_.size +
+         2 * vk::imageBytes(VK_FORMAT_R32_UINT, R_, R_, 5 * batch_) + kernels_->deviceBytes() +
+         (culler_ ? culler_->deviceBytes() : 0) + (skirtCuller_ ? skirtCuller_->deviceBytes() : 0);
+}
+
+Counters HemicubeSource::counters() const {
+  return {{"triangles_drawn", trianglesDrawn_}, {"triangles_unculled", trianglesUnculled_}};
 }
 
 HemicubeFrame HemicubeSource::frameFor(const ShooterRequest& r, uint32_t sample) const {
@@ -366,6 +395,9 @@ void HemicubeSource::renderBatch(std::span<const HemicubeFrame> frames, std::spa
               VK_ACCESS_DEPTH_STENCIL_ATTACHMENT_READ_BIT | VK_ACCESS_DEPTH_STENCIL_ATTACHMENT_WRITE_BIT |
                   VK_ACCESS_COLOR_ATTACHMENT_WRITE_BIT);
   vk::write(cmd, timestamps_, 0, VK_PIPELINE_STAGE_TOP_OF_PIPE_BIT);
+  if (skirtCuller_) skirtCuller_->record(cmd, 5 * n);
+  if (culler_) culler_->record(cmd, 5 * n);
+  vk::write(cmd, timestamps_, 1, VK_PIPELINE_STAGE_COMPUTE_SHADER_BIT);
 
   VkRenderingAttachmentInfo color{VK_STRUCTURE_TYPE_RENDERING_ATTACHMENT_INFO};
   color.imageView = items_img_.view;
@@ -392,26 +424,35 @@ void HemicubeSource::renderBatch(std::span<const HemicubeFrame> frames, std::spa
   vkCmdSetScissor(cmd, 0, 2, sc);
   vkCmdBindDescriptorSets(cmd, VK_PIPELINE_BIND_POINT_GRAPHICS, layout_, 0, 1, &set_.set, 0, nullptr);
   VkDeviceSize offset = 0;
+  // Instance i draws face i % 5 of hemicube i / 5 into layer i: all of them in one instanced
+  // draw, or with culling one indirect draw per face of the clusters it may see. Either way a
+  // layer receives its triangles in vertex-buffer order.
   if (skirtVertexCount_) {  // first: the first drawn of two coincident triangles wins
     vkCmdBindPipeline(cmd, VK_PIPELINE_BIND_POINT_GRAPHICS, skirtPipeline_);
     vkCmdBindVertexBuffers(cmd, 0, 1, &skirtVertices_.buffer, &offset);
-    vkCmdDraw(cmd, skirtVertexCount_, 5 * n, 0, 0);
+    if (skirtCuller_)
+      for (uint32_t v = 0; v < 5 * n; ++v) skirtCuller_->draw(cmd, v);
+    else
+      vkCmdDraw(cmd, skirtVertexCount_, 5 * n, 0, 0);
   }
   vkCmdBindPipeline(cmd, VK_PIPELINE_BIND_POINT_GRAPHICS, pipeline_);
   vkCmdBindVertexBuffers(cmd, 0, 1, &vertices_.buffer, &offset);
-  vkCmdDraw(cmd, vertexCount_, 5 * n, 0, 0);
+  if (culler_)
+    for (uint32_t v = 0; v < 5 * n; ++v) culler_->draw(cmd, v);
+  else
+    vkCmdDraw(cmd, vertexCount_, 5 * n, 0, 0);
   vkCmdEndRendering(cmd);
-  vk::write(cmd, timestamps_, 1, VK_PIPELINE_STAGE_COLOR_ATTACHMENT_OUTPUT_BIT);
+  vk::write(cmd, timestamps_, 2, VK_PIPELINE_STAGE_COLOR_ATTACHMENT_OUTPUT_BIT);
 
   const bool readItems = opt_.cpuAccumulate || opt_.keepItems;
-  if (!opt_.cpuAccumulate) kernels_->record(cmd, n, &timestamps_, 2);
+  if (!opt_.cpuAccumulate) kernels_->record(cmd, n, &timestamps_, 3);
   if (readItems) {
     vk::barrier(cmd, VK_PIPELINE_STAGE_COLOR_ATTACHMENT_OUTPUT_BIT, VK_ACCESS_COLOR_ATTACHMENT_WRITE_BIT,
                 VK_PIPELINE_STAGE_TRANSFER_BIT, VK_ACCESS_TRANSFER_READ_BIT);
     vk::copyImageToBuffer(cmd, items_img_, 5 * n, itemReadback_);
     if (opt_.cpuAccumulate) {
-      vk::write(cmd, timestamps_, 2, VK_PIPELINE_STAGE_TRANSFER_BIT);
       vk::write(cmd, timestamps_, 3, VK_PIPELINE_STAGE_TRANSFER_BIT);
+      vk::write(cmd, timestamps_, 4, VK_PIPELINE_STAGE_TRANSFER_BIT);
     }
   }
   if (fault_.afterSubmissions >= 0 && submissions_ >= uint64_t(fault_.afterSubmissions)) {
@@ -430,13 +471,21 @@ void HemicubeSource::renderBatch(std::span<const HemicubeFrame> frames, std::spa
   const double perHemicube = (t1 - t0) / n;
   secondsPerHemicube_ = secondsPerHemicube_ > 0.0 ? 0.5 * (secondsPerHemicube_ + perHemicube) : perHemicube;
   std::vector<double> iv = vk::intervals(ctx_, timestamps_);
-  times_["raster_gpu"] += iv[0];
+  if (culler_ || skirtCuller_) times_["cull_gpu"] += iv[0];
+  times_["raster_gpu"] += iv[1];
   if (opt_.cpuAccumulate) {
-    times_["readback_gpu"] += iv[1];
+    times_["readback_gpu"] += iv[2];
   } else {
-    times_["accumulate_gpu"] += iv[1];
-    times_["compact_gpu"] += iv[2];
+    times_["accumulate_gpu"] += iv[2];
+    times_["compact_gpu"] += iv[3];
   }
+  const uint64_t all = uint64_t(5) * n * (geo_.triangleCount() + skirtVertexCount_ / 3);
+  trianglesUnculled_ += all;
+  if (culler_ || skirtCuller_)
+    trianglesDrawn_ += (culler_ ? culler_->trianglesKept() : uint64_t(5) * n * geo_.triangleCount()) +
+                       (skirtCuller_ ? skirtCuller_->trianglesKept() : uint64_t(5) * n * (skirtVertexCount_ / 3));
+  else
+    trianglesDrawn_ += all;
 
   if (readItems) {
     vk::invalidate(ctx_, itemReadback_);

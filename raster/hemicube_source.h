@@ -10,6 +10,7 @@
 #include <vector>
 
 #include "context.h"
+#include "cull_kernel.h"
 #include "ff_kernels.h"
 #include "form_factors.h"
 #include "geometry.h"
@@ -60,6 +61,13 @@ struct HemicubeOptions {
   // seconds each, sized from the measured time per hemicube of the submissions before.
   double submissionSeconds = 0.25;
   double skirtDepth = kSkirtDepth;  // x the scene diagonal; 0: no skirts (see hemicubeSkirts)
+  // Each face draws only the clusters of up to clusterTriangles triangles (cut at surface
+  // boundaries) whose boxes reach into its frustum, found by a compute pass (compute/'s
+  // ClusterCuller). The item buffers are those of drawing everything: same triangles in the
+  // same order, less the ones that cannot cover a pixel. Off, or on a device without indirect
+  // draw counts, every face draws every triangle.
+  bool cull = true;
+  uint32_t clusterTriangles = 64;
 };
 
 // How many hemicubes the next submission may hold: about targetSeconds of device time at
@@ -89,6 +97,10 @@ class HemicubeSource final : public FormFactorSource {
   void computeRows(std::span<const ShooterRequest> shooters, std::span<SparseRow> rows) override;
   StageTimes stageTimes() const override { return times_; }
   uint64_t rowsComputed() const override { return hemicubes_; }
+  // "triangles_drawn": triangles the faces drew; "triangles_unculled": what drawing every
+  // triangle in every face would have been (skirts included in both).
+  Counters counters() const override;
+  bool culling() const { return culler_ != nullptr; }
 
   // The frame of hemicube `sample` of a request: a point of the patch (its centroid for one
   // sample), pushed off along the normal, rotated by an angle drawn from the request's seed.
@@ -124,6 +136,8 @@ class HemicubeSource final : public FormFactorSource {
   vk::Submission submission_;
   vk::Timestamps timestamps_;
   std::unique_ptr<vk::FormFactorKernels> kernels_;
+  std::unique_ptr<vk::ClusterCuller> culler_, skirtCuller_;  // null: no culling
+  uint64_t trianglesDrawn_ = 0, trianglesUnculled_ = 0;
   StageTimes times_;
   uint64_t hemicubes_ = 0;
   uint64_t submissions_ = 0;

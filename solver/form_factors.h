@@ -30,6 +30,8 @@ struct ShooterRequest {
 // Seconds spent per stage, summed over all calls, e.g. "raster_gpu", "accumulate_gpu",
 // "readback", "submit_wait". Device stages come from timestamp queries.
 using StageTimes = std::map<std::string, double>;
+// Counts a source keeps, summed over all calls (e.g. the hemicube's triangles drawn).
+using Counters = std::map<std::string, uint64_t>;
 
 class FormFactorSource {
  public:
@@ -40,6 +42,7 @@ class FormFactorSource {
   // rows.size() == shooters.size(); rows[i] is overwritten.
   virtual void computeRows(std::span<const ShooterRequest> shooters, std::span<SparseRow> rows) = 0;
   virtual StageTimes stageTimes() const { return {}; }
+  virtual Counters counters() const { return {}; }
   // Hemicubes (or ray-cast rows) computed so far.
   virtual uint64_t rowsComputed() const = 0;
   // Device memory held (buffers and images), 0 for CPU sources.

@@ -50,6 +50,7 @@ class HybridSource final : public FormFactorSource {
   size_t preferredBatch() const override { return hemicube_.preferredBatch(); }
   void computeRows(std::span<const ShooterRequest> shooters, std::span<SparseRow> rows) override;
   StageTimes stageTimes() const override;
+  Counters counters() const override { return hemicube_.counters(); }
   uint64_t rowsComputed() const override { return hemicube_.rowsComputed(); }
   size_t deviceBytes() const override { return hemicube_.deviceBytes(); }
 

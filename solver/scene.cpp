@@ -313,13 +313,18 @@ Camera parseCamera(const Node& n) {
 }
 
 void parseSolver(const Node& n, Scene& scene) {
-  expectKeys(n, {"form_factors", "hemicube_resolution", "hemicube_samples", "accumulation", "raycast", "hybrid",
+  expectKeys(n, {"form_factors", "hemicube_resolution", "hemicube_samples", "hemicube_culling", "accumulation",
+                 "raycast", "hybrid",
                  "patch_size", "element_size", "tolerance", "max_shots", "matrix_budget_mb", "seed", "batch",
                  "crease_angle_deg"});
   SolverSettings& s = scene.solver;
   if (auto v = n.find("form_factors")) s.form_factors = oneOf(*v, kFormFactorMethods);
   if (auto v = n.find("accumulation")) s.accumulation = oneOf(*v, kAccumulations);
   if (auto v = n.find("hemicube_samples")) s.hemicube_samples = int(integer(*v, 1, 1024));
+  if (auto v = n.find("hemicube_culling")) {
+    if (!v->value.is_boolean()) v->fail("expected true or false, got " + kind(v->value));
+    s.hemicube_culling = v->value.get<bool>();
+  }
   if (auto v = n.find("raycast")) {
     expectKeys(*v, {"shadow_rays"});
     if (auto r = v->find("shadow_rays")) s.raycast.shadow_rays = int(integer(*r, 1, 65536));
@@ -446,6 +451,7 @@ nlohmann::json settingsJson(const Scene& scene) {
       {"form_factors", s.form_factors},
       {"hemicube_resolution", s.hemicube_resolution},
       {"hemicube_samples", s.hemicube_samples},
+      {"hemicube_culling", s.hemicube_culling},
       {"accumulation", s.accumulation},
       {"raycast", {{"shadow_rays", s.raycast.shadow_rays}}},
       {"hybrid", {{"near_field", s.hybrid.near_field}}},

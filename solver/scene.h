@@ -62,6 +62,7 @@ struct SolverSettings {
   std::string form_factors = "hemicube";  // "hemicube", "raycast" (Embree) or "hybrid"
   int hemicube_resolution = 128;          // R: the top face is R x R, sides R x R/2; even
   int hemicube_samples = 1;   // hemicubes per shooter, at stratified points on it, averaged
+  bool hemicube_culling = true;  // faces draw only the triangle clusters in their frustum
   std::string accumulation = "device";  // "device" (compute shader) or "cpu" (read item buffers back)
   RaycastSettings raycast;
   HybridSettings hybrid;

@@ -47,6 +47,7 @@ std::unique_ptr<FormFactorSource> makeFormFactorSource(const vk::Context& ctx, c
     ho.resolution = uint32_t(s.hemicube_resolution);
     ho.batch = uint32_t(s.batch);
     ho.samples = uint32_t(s.hemicube_samples);
+    ho.cull = s.hemicube_culling;
     ho.cpuAccumulate = s.accumulation == "cpu";
     ho.floatAccumulate = s.accumulation == "device_float";
     if (ho.floatAccumulate && !ctx.floatAtomics)
@@ -276,6 +277,7 @@ BakeResult runBake(const BakeOptions& o) {
   timings["rows_s"] = sol.rowSeconds;
   timings["shooting_s"] = sol.shootSeconds;
   for (const auto& [stage, seconds] : source.stageTimes()) timings["stages"][stage + "_s"] = seconds;
+  for (const auto& [name, count] : source.counters()) run["result"][name] = count;
   double solveWall = timings["solve_s"].get<double>();
   run["result"]["hemicubes_per_second"] = solveWall > 0 ? double(sol.rowsComputed) / solveWall : 0.0;
   run["timings"] = timings;

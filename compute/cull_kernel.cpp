@@ -1,0 +1,115 @@
+#include "cull_kernel.h"
+
+#include <algorithm>
+
+#include <glm/common.hpp>
+
+#include "cull_clusters_comp.spv.h"
+#include "error.h"
+
+namespace rad::vk {
+
+std::vector<gpu::CullCluster> makeClusters(std::span<const glm::vec3> positions, std::span<const uint32_t> group,
+                                           uint32_t maxTriangles) {
+  if (positions.size() != 3 * group.size()) throw RuntimeError("makeClusters: 3 positions per triangle expected");
+  maxTriangles = std::max(maxTriangles, 1u);
+  std::vector<gpu::CullCluster> out;
+  for (size_t t = 0; t < group.size();) {
+    size_t end = t + 1;
+    while (end < group.size() && end - t < maxTriangles && group[end] == group[t]) ++end;
+    glm::vec3 lo = positions[3 * t], hi = lo;
+    for (size_t v = 3 * t; v < 3 * end; ++v) {
+      lo = glm::min(lo, positions[v]);
+      hi = glm::max(hi, positions[v]);
+    }
+    gpu::CullCluster c{};
+    c.boxMin = glm::vec4(lo, 0.0f);
+    c.boxMax = glm::vec4(hi, 0.0f);
+    c.firstVertex = uint32_t(3 * t);
+    c.vertexCount = uint32_t(3 * (end - t));
+    out.push_back(c);
+    t = end;
+  }
+  return out;
+}
+
+ClusterCuller::ClusterCuller(const Context& ctx, std::vector<gpu::CullCluster> clusters, uint32_t maxViews,
+                             const Buffer& views)
+    : ctx_(ctx), clusterCount_(uint32_t(clusters.size())), maxViews_(maxViews) {
+  if (!ctx.indirectCulling)
+    throw RuntimeError("cluster culling needs multiDrawIndirect, drawIndirectFirstInstance and drawIndirectCount, "
+                       "which " + ctx.deviceName + " does not offer");
+  if (clusters.empty() || maxViews == 0) throw RuntimeError("cluster culling: no clusters or no views");
+  if (clusterCount_ > ctx.props.limits.maxDrawIndirectCount)
+    throw RuntimeError("cluster culling: " + std::to_string(clusterCount_) + " clusters exceed the device's " +
+                       std::to_string(ctx.props.limits.maxDrawIndirectCount) + " draws per indirect call");
+  for (const auto& c : clusters) trianglesPerView_ += c.vertexCount / 3;
+  clusters_ = uploadBuffer(ctx, clusters.data(), clusters.size() * sizeof(gpu::CullCluster),
+                           VK_BUFFER_USAGE_STORAGE_BUFFER_BIT);
+  commands_ = createBuffer(ctx, uint64_t(maxViews) * clusterCount_ * sizeof(gpu::DrawCommand),
+                           VK_BUFFER_USAGE_STORAGE_BUFFER_BIT | VK_BUFFER_USAGE_INDIRECT_BUFFER_BIT, Memory::Device);
+  // Per view its number of commands, then the triangle total, copied to `stats_` for the host.
+  counts_ = createBuffer(ctx, (uint64_t(maxViews) + 1) * sizeof(uint32_t),
+                         VK_BUFFER_USAGE_STORAGE_BUFFER_BIT | VK_BUFFER_USAGE_INDIRECT_BUFFER_BIT |
+                             VK_BUFFER_USAGE_TRANSFER_DST_BIT | VK_BUFFER_USAGE_TRANSFER_SRC_BIT,
+                         Memory::Device);
+  stats_ = createBuffer(ctx, sizeof(uint32_t), VK_BUFFER_USAGE_TRANSFER_DST_BIT, Memory::Readback);
+  set_ = createDescriptorSet(ctx,
+                             {VK_DESCRIPTOR_TYPE_STORAGE_BUFFER, VK_DESCRIPTOR_TYPE_STORAGE_BUFFER,
+                              VK_DESCRIPTOR_TYPE_STORAGE_BUFFER, VK_DESCRIPTOR_TYPE_STORAGE_BUFFER},
+                             VK_SHADER_STAGE_COMPUTE_BIT);
+  writeBuffer(ctx, set_, 0, VK_DESCRIPTOR_TYPE_STORAGE_BUFFER, views);
+  writeBuffer(ctx, set_, 1, VK_DESCRIPTOR_TYPE_STORAGE_BUFFER, clusters_);
+  writeBuffer(ctx, set_, 2, VK_DESCRIPTOR_TYPE_STORAGE_BUFFER, commands_);
+  writeBuffer(ctx, set_, 3, VK_DESCRIPTOR_TYPE_STORAGE_BUFFER, counts_);
+  layout_ = createPipelineLayout(ctx, set_.layout, sizeof(gpu::CullPush), VK_SHADER_STAGE_COMPUTE_BIT);
+  pipeline_ = createComputePipeline(ctx, layout_, k_cull_clusters_comp, sizeof(k_cull_clusters_comp));
+}
+
+ClusterCuller::~ClusterCuller() {
+  vkDeviceWaitIdle(ctx_.device);
+  vkDestroyPipeline(ctx_.device, pipeline_, nullptr);
+  vkDestroyPipelineLayout(ctx_.device, layout_, nullptr);
+  destroy(ctx_, set_);
+  destroy(ctx_, clusters_);
+  destroy(ctx_, commands_);
+  destroy(ctx_, counts_);
+  destroy(ctx_, stats_);
+}
+
+void ClusterCuller::record(VkCommandBuffer cmd, uint32_t views) {
+  if (views == 0 || views > maxViews_) throw RuntimeError("cluster culling: view count out of range");
+  // The previous submission's draws read the commands and counts.
+  barrier(cmd, VK_PIPELINE_STAGE_DRAW_INDIRECT_BIT | VK_PIPELINE_STAGE_TRANSFER_BIT,
+          VK_ACCESS_INDIRECT_COMMAND_READ_BIT | VK_ACCESS_TRANSFER_READ_BIT, VK_PIPELINE_STAGE_TRANSFER_BIT,
+          VK_ACCESS_TRANSFER_WRITE_BIT);
+  vkCmdFillBuffer(cmd, counts_.buffer, 0, VK_WHOLE_SIZE, 0);
+  barrier(cmd, VK_PIPELINE_STAGE_TRANSFER_BIT | VK_PIPELINE_STAGE_DRAW_INDIRECT_BIT,
+          VK_ACCESS_TRANSFER_WRITE_BIT | VK_ACCESS_INDIRECT_COMMAND_READ_BIT, VK_PIPELINE_STAGE_COMPUTE_SHADER_BIT,
+          VK_ACCESS_SHADER_READ_BIT | VK_ACCESS_SHADER_WRITE_BIT);
+  gpu::CullPush p{clusterCount_, 0, maxViews_, 0};
+  vkCmdBindPipeline(cmd, VK_PIPELINE_BIND_POINT_COMPUTE, pipeline_);
+  vkCmdBindDescriptorSets(cmd, VK_PIPELINE_BIND_POINT_COMPUTE, layout_, 0, 1, &set_.set, 0, nullptr);
+  vkCmdPushConstants(cmd, layout_, VK_SHADER_STAGE_COMPUTE_BIT, 0, sizeof(p), &p);
+  vkCmdDispatch(cmd, views, 1, 1);
+  barrier(cmd, VK_PIPELINE_STAGE_COMPUTE_SHADER_BIT, VK_ACCESS_SHADER_WRITE_BIT,
+          VK_PIPELINE_STAGE_DRAW_INDIRECT_BIT | VK_PIPELINE_STAGE_TRANSFER_BIT,
+          VK_ACCESS_INDIRECT_COMMAND_READ_BIT | VK_ACCESS_TRANSFER_READ_BIT);
+  VkBufferCopy copy{uint64_t(maxViews_) * sizeof(uint32_t), 0, sizeof(uint32_t)};
+  vkCmdCopyBuffer(cmd, counts_.buffer, stats_.buffer, 1, &copy);
+  barrier(cmd, VK_PIPELINE_STAGE_TRANSFER_BIT, VK_ACCESS_TRANSFER_WRITE_BIT, VK_PIPELINE_STAGE_HOST_BIT,
+          VK_ACCESS_HOST_READ_BIT);
+}
+
+void ClusterCuller::draw(VkCommandBuffer cmd, uint32_t view) const {
+  vkCmdDrawIndirectCount(cmd, commands_.buffer, uint64_t(view) * clusterCount_ * sizeof(gpu::DrawCommand),
+                         counts_.buffer, uint64_t(view) * sizeof(uint32_t), clusterCount_,
+                         sizeof(gpu::DrawCommand));
+}
+
+uint64_t ClusterCuller::trianglesKept() const {
+  invalidate(ctx_, stats_);
+  return *static_cast<const uint32_t*>(stats_.mapped);
+}
+
+}  // namespace rad::vk

@@ -1,0 +1,53 @@
+// Per-view culling of triangle clusters: a compute pass tests each cluster's bounding box
+// against each hemicube face's frustum and writes, per face, the draw commands of the clusters
+// it may see, in cluster order; the faces then draw through vkCmdDrawIndirectCount. Geometry is
+// what a hemicube costs (every face used to draw every triangle), and a face sees a fraction of
+// the scene. Knows boxes, views and draw commands, not scenes.
+#pragma once
+#include <cstdint>
+#include <span>
+#include <vector>
+
+#include <glm/vec3.hpp>
+
+#include "resources.h"
+#include "shaders/cull_layout.h"
+
+namespace rad::vk {
+
+// Clusters over a non-indexed triangle list (positions: 3 per triangle): runs of at most
+// maxTriangles consecutive triangles, cut where `group` (one per triangle, e.g. the surface)
+// changes, so a cluster's box stays tight. Boxes are the exact float bounds of the vertices.
+std::vector<gpu::CullCluster> makeClusters(std::span<const glm::vec3> positions, std::span<const uint32_t> group,
+                                           uint32_t maxTriangles);
+
+class ClusterCuller {
+ public:
+  // views: a buffer of maxViews gpu::CullView that the host fills before each submission.
+  ClusterCuller(const Context& ctx, std::vector<gpu::CullCluster> clusters, uint32_t maxViews, const Buffer& views);
+  ~ClusterCuller();
+  ClusterCuller(const ClusterCuller&) = delete;
+  ClusterCuller& operator=(const ClusterCuller&) = delete;
+
+  // Records the culling of views [0, views), then a barrier to the indirect-draw stage.
+  void record(VkCommandBuffer cmd, uint32_t views);
+  // Records view v's draws as instance v (the graphics pipeline and vertex buffer bound).
+  void draw(VkCommandBuffer cmd, uint32_t view) const;
+  // After the submission: the triangles drawn over all views of the last record, and what
+  // drawing everything would have been.
+  uint64_t trianglesKept() const;
+  uint64_t trianglesPerView() const { return trianglesPerView_; }
+  uint32_t clusterCount() const { return clusterCount_; }
+  size_t deviceBytes() const { return clusters_.size + commands_.size + counts_.size + stats_.size; }
+
+ private:
+  const Context& ctx_;
+  uint32_t clusterCount_ = 0, maxViews_ = 0;
+  uint64_t trianglesPerView_ = 0;
+  Buffer clusters_, commands_, counts_, stats_;
+  DescriptorSet set_;
+  VkPipelineLayout layout_ = VK_NULL_HANDLE;
+  VkPipeline pipeline_ = VK_NULL_HANDLE;
+};
+
+}  // namespace rad::vk

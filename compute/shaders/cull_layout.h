@@ -1,0 +1,53 @@
+// Layouts shared by the C++ host code and the cluster-culling kernel (cull_clusters.comp).
+#ifndef RAD_CULL_LAYOUT_H
+#define RAD_CULL_LAYOUT_H
+
+#ifdef __cplusplus
+#include <cstdint>
+#include <glm/vec4.hpp>
+namespace rad::gpu {
+using uint = uint32_t;
+using vec4 = glm::vec4;
+#endif
+
+// One workgroup per view scans that view's clusters in order, CULL_GROUP at a time.
+#define CULL_GROUP 128
+
+// A view: clip = (q.x, q.y, near, q.w) for q = p - eye, each a dot product (raster/'s
+// FaceProjection has the same layout). Inside: -w <= x <= w, -w <= y <= w, w >= near.
+struct CullView {
+  vec4 eyeNear;  // xyz eye, w near plane
+  vec4 x;
+  vec4 y;
+  vec4 w;
+};
+
+// A run of consecutive triangles of a non-indexed vertex buffer and its bounding box.
+struct CullCluster {
+  vec4 boxMin;  // xyz; w unused
+  vec4 boxMax;
+  uint firstVertex;
+  uint vertexCount;
+  uint pad0;
+  uint pad1;
+};
+
+// VkDrawIndirectCommand.
+struct DrawCommand {
+  uint vertexCount;
+  uint instanceCount;
+  uint firstVertex;
+  uint firstInstance;
+};
+
+struct CullPush {
+  uint clusterCount;  // commands per view: view v's list starts at v * clusterCount
+  uint firstView;     // workgroup v culls views[firstView + v], drawn as instance firstView + v
+  uint statsIndex;    // counts[statsIndex] += triangles kept, over all views
+  uint pad;
+};
+
+#ifdef __cplusplus
+}  // namespace rad::gpu
+#endif
+#endif

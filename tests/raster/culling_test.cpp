@@ -1,0 +1,120 @@
+// Per-face cluster culling (compute/cull_kernel.h, HemicubeSource's `cull`): each hemicube face
+// draws only the triangle clusters whose boxes reach into its frustum. It must change nothing
+// but the work: the item buffers are bitwise those of drawing every triangle in every face,
+// on scenes where the eye sits inside cluster boxes (a shooter's own surface, curved meshes),
+// at shared walls and contacts (skirts are culled too), and at small and large R.
+#include <gtest/gtest.h>
+
+#include <cstdio>
+#include <string>
+#include <vector>
+
+#include "cull_kernel.h"
+#include "error.h"
+#include "geometry.h"
+#include "hemicube_source.h"
+#include "scene.h"
+
+#include "test_support.h"
+#include "raster/raster_device.h"
+
+using namespace rad;
+using testing_support::scenePath;
+
+TEST(Clusters, CoverEveryTriangleOnceInOrderCutAtGroupsWithBoxesHoldingTheirVertices) {
+  // 10 triangles in groups 0 0 0 1 1 1 1 1 2 2, at most 3 per cluster:
+  // [0,3) [3,6) [6,8) [8,10).
+  std::vector<glm::vec3> pos;
+  for (int t = 0; t < 10; ++t)
+    for (int k = 0; k < 3; ++k) pos.push_back({float(t), float(k * t), -float(k)});
+  std::vector<uint32_t> group = {0, 0, 0, 1, 1, 1, 1, 1, 2, 2};
+  auto c = vk::makeClusters(pos, group, 3);
+  ASSERT_EQ(c.size(), 4u);
+  const uint32_t first[] = {0, 3, 6, 8}, count[] = {3, 3, 2, 2};
+  for (size_t i = 0; i < c.size(); ++i) {
+    EXPECT_EQ(c[i].firstVertex, 3 * first[i]) << i;
+    EXPECT_EQ(c[i].vertexCount, 3 * count[i]) << i;
+    for (uint32_t v = c[i].firstVertex; v < c[i].firstVertex + c[i].vertexCount; ++v)
+      for (int a = 0; a < 3; ++a) {
+        EXPECT_LE(c[i].boxMin[a], pos[v][a]);
+        EXPECT_GE(c[i].boxMax[a], pos[v][a]);
+      }
+  }
+  EXPECT_EQ(c[1].boxMin.x, 3.0f);
+  EXPECT_EQ(c[1].boxMax.y, 10.0f);  // triangle 5, vertex 2: y = 2 * 5
+  EXPECT_THROW(vk::makeClusters(pos, std::vector<uint32_t>(9, 0), 3), RuntimeError);
+}
+
+namespace {
+
+struct Items {
+  std::vector<uint32_t> items;
+  std::vector<SparseRow> rows;
+  Counters counters;
+  bool culled = false;
+};
+
+Items render(const Geometry& geo, uint32_t R, bool cull, const std::vector<ShooterRequest>& req) {
+  HemicubeOptions ho;
+  ho.resolution = R;
+  ho.cull = cull;
+  ho.keepItems = true;
+  ho.batch = uint32_t(req.size());  // one computeRows call, one batch: lastItems() holds all
+  HemicubeSource source(device(), geo, ho);
+  Items out;
+  out.rows.resize(req.size());
+  source.computeRows(req, out.rows);
+  out.items = source.lastItems();
+  out.counters = source.counters();
+  out.culled = source.culling();
+  return out;
+}
+
+}  // namespace
+
+TEST(Culling, FacesDrawFewerTrianglesAndTheItemBuffersAreBitwiseThoseOfDrawingEverything) {
+  ASSERT_TRUE(device().indirectCulling) << device().deviceName << " lacks indirect draw counts: culling untested";
+  struct Case {
+    const char* file;
+    std::vector<Override> overrides;
+    uint32_t R;
+    double maxDrawn;  // triangles drawn / triangles in every face, at most
+  };
+  // Measured on lavapipe: 30.5%, 30.5%, 38.5%, 39.0%, 47.2%, 29.6% drawn (22% on the shipped
+  // Cornell mesh); the limits leave about a quarter of margin. Cornell box, rooms sharing a zero-thickness wall
+  // and boxes in contact (skirts in play), the sphere and torus (curved meshes, eyes inside
+  // cluster boxes), a tiny lamp over a huge floor.
+  const std::vector<Case> cases = {
+      {"cornell_box.json", {{"solver.patch_size", 120}, {"solver.element_size", 30}}, 64, 0.4},
+      {"cornell_box.json", {{"solver.patch_size", 120}, {"solver.element_size", 30}}, 256, 0.4},
+      {"hard/two_rooms_shared_wall.json", {}, 64, 0.5},
+      {"hard/contact.json", {}, 64, 0.5},
+      {"thesis_sphere_torus.json", {{"solver.patch_size", 100}, {"solver.element_size", 50}}, 32, 0.6},
+      {"hard/tiny_lamp_huge_floor.json", {}, 64, 0.4},
+  };
+  for (const Case& c : cases) {
+    Scene scene = loadScene(scenePath(c.file), c.overrides);
+    Geometry geo = buildGeometry(scene);
+    std::vector<ShooterRequest> req;
+    const uint32_t step = std::max<uint32_t>(1, uint32_t(geo.patches.size() / 24));
+    for (uint32_t p = 0; p < geo.patches.size(); p += step) req.push_back({p, 1000 + p});
+    Items all = render(geo, c.R, false, req), culled = render(geo, c.R, true, req);
+    ASSERT_FALSE(all.culled);
+    ASSERT_TRUE(culled.culled) << c.file;
+    ASSERT_EQ(all.items.size(), size_t(5) * req.size() * c.R * c.R);
+    size_t differ = 0;
+    for (size_t i = 0; i < all.items.size(); ++i) differ += all.items[i] != culled.items[i];
+    const double drawn = double(culled.counters["triangles_drawn"]) / double(culled.counters["triangles_unculled"]);
+    std::printf("%-32s R %4u: %zu hemicubes, %zu triangles, %.1f%% of them drawn per face, %zu pixels differ\n",
+                c.file, c.R, req.size(), geo.triangleCount(), 100 * drawn, differ);
+    EXPECT_EQ(differ, 0u) << c.file << " R " << c.R;
+    EXPECT_EQ(all.counters["triangles_drawn"], all.counters["triangles_unculled"]);
+    EXPECT_EQ(culled.counters["triangles_unculled"], all.counters["triangles_unculled"]);
+    EXPECT_LE(drawn, c.maxDrawn) << c.file;
+    EXPECT_GT(culled.counters["triangles_drawn"], 0u);
+    for (size_t k = 0; k < req.size(); ++k) {
+      EXPECT_EQ(all.rows[k].element, culled.rows[k].element) << c.file << " row " << k;
+      EXPECT_EQ(all.rows[k].factor, culled.rows[k].factor) << c.file << " row " << k;
+    }
+  }
+}
