@@ -289,9 +289,9 @@ void parsePlots(const Node& n, Experiment& e) {
 
 const std::vector<std::string>& metricNames() {
   static const std::vector<std::string> names = {
-      "wall_s", "solve_s", "process_cpu_s", "time_per_vertex_s", "raster_gpu_s", "accumulate_gpu_s", "compact_gpu_s",
+      "wall_s", "solve_s", "process_cpu_s", "time_per_vertex_s", "cull_gpu_s", "raster_gpu_s", "accumulate_gpu_s", "compact_gpu_s",
       "readback_gpu_s", "device_wait_s", "readback_cpu_s", "accumulate_cpu_s", "shooting_s", "rows_s",
-      "gpu_s", "cpu_s", "gpu_cpu_ratio", "hemicubes", "hemicubes_per_s", "shots", "unshot_fraction",
+      "gpu_s", "cpu_s", "gpu_cpu_ratio", "hemicubes", "hemicubes_per_s", "triangles_drawn_fraction", "shots", "unshot_fraction",
       "patches", "elements", "vertices", "triangles", "matrix_bytes", "matrix_peak_bytes", "device_bytes",
       "peak_rss_bytes", "error_max_surface", "error_mean_surface", "error_rms"};
   return names;

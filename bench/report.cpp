@@ -154,6 +154,7 @@ std::string summaryMarkdown(const Experiment& e, const OJson& results) {
                       {"process_cpu_s", "CPU s", 1, nullptr},
                       {"time_per_vertex_s", "µs/vertex", 1e6, nullptr},
                       {"hemicubes_per_s", "hemicubes/s", 1, nullptr},
+                      {"triangles_drawn_fraction", "drawn", 1, "%.2f"},
                       {"gpu_cpu_ratio", "GPU/CPU", 1, nullptr},
                       {"shots", "shots", 1, "%.0f"},
                       {"error_max_surface", "error max surf.", 1, "%.2e"},

@@ -30,7 +30,7 @@ cd "$here/.."
 case "$out" in "$PWD"/*) out=${out#"$PWD"/} ;; esac
 # Cheapest first, so a cut-off session still leaves whole experiments behind.
 order=(error_vs_time_analytic error_vs_time_perpendicular samples_analytic thesis_resolution thesis_workload
-       thesis_complexity samples_cornell error_vs_time_cornell)
+       thesis_complexity culling samples_cornell error_vs_time_cornell)
 [ ${#only[@]} -gt 0 ] && order=("${only[@]}")
 status=0
 if [ $replot = 0 ]; then
