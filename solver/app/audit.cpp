@@ -210,6 +210,9 @@ AuditResult runAudit(const AuditOptions& o) {
   }
   result.pixelMismatch = pixels ? double(mismatched) / pixels : 0.0;
   result.weightMismatch = hemicubes ? weight / hemicubes : 0.0;
+  result.harmfulMismatch =
+      hemicubes ? std::max(0.0, weight - kindWeight[size_t(MismatchKind::Neighbour)]) / hemicubes : 0.0;
+  result.passed = !(o.failAbove >= 0.0) || result.harmfulMismatch <= o.failAbove;
 
   std::vector<size_t> order(N);
   for (size_t k = 0; k < N; ++k) order[k] = k;
@@ -241,6 +244,9 @@ AuditResult runAudit(const AuditOptions& o) {
   rep["pixel_mismatch"] = result.pixelMismatch;
   rep["weight_mismatch"] = result.weightMismatch;
   rep["kinds"] = kindsJson(kindPixels, kindWeight, pixels, double(hemicubes));
+  rep["weight_mismatch_not_neighbour"] = result.harmfulMismatch;
+  rep["fail_above"] = o.failAbove >= 0.0 ? nlohmann::json(o.failAbove) : nlohmann::json(nullptr);
+  rep["passed"] = result.passed;
   rep["worst"] = nlohmann::json::array();
   for (size_t k = 0; k < std::min<size_t>(N, size_t(std::max(0, o.worst))); ++k)
     rep["worst"].push_back(shooterJson(result.shooters[order[k]]));

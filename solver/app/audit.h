@@ -24,6 +24,10 @@ struct AuditOptions {
   int worst = 10;      // shooters listed in the summary
   bool progress = true;
   bool writeOutputs = true;
+  // The pass mark: the audit fails when more than this fraction of the form-factor weight is
+  // mismatched other than between neighbours (the kinds that move light where it does not
+  // belong: other, raster_only, ray_only, near_plane). Negative: no pass mark.
+  double failAbove = -1.0;
 };
 
 // Where raster and ray disagree:
@@ -53,6 +57,8 @@ struct AuditResult {
   std::vector<std::string> files;
   double pixelMismatch = 0.0;   // mismatched pixels / pixels
   double weightMismatch = 0.0;  // mismatched form-factor weight / total weight
+  double harmfulMismatch = 0.0;  // the same, less the neighbour kind
+  bool passed = true;            // harmfulMismatch <= failAbove (always, without a pass mark)
   std::vector<AuditShooter> shooters;
 };
 

@@ -187,10 +187,14 @@ flags:
   --element-size X         receiver element edge, solver.element_size (scene units)
   --seed S                 seed of the random hemicube rotations, solver.seed
   --set KEY=JSON           set any scene key by dotted path, e.g. --set solver.hemicube_samples=4
+  --fail-above F           fail (exit 1) when more than the fraction F in [0, 1] of the
+                           form-factor weight is mismatched other than between neighbours
+                           (e.g. 0.001); audit.json is written either way, with "passed"
   --quiet                  no progress output
   --help                   this text
 
-Exit codes: 0 audited (whatever the mismatch); 1 runtime failure; 2 bad input or usage.
+Exit codes: 0 audited (and passed --fail-above, if given); 1 runtime failure or --fail-above
+exceeded; 2 bad input or usage.
 )";
 
 int audit(const std::vector<std::string>& args) {
@@ -219,6 +223,13 @@ int audit(const std::vector<std::string>& args) {
       o.shooters = count(i);
     } else if (a == "--worst") {
       o.worst = count(i);
+    } else if (a == "--fail-above") {
+      const std::string& v = value(i);
+      char* end = nullptr;
+      double f = std::strtod(v.c_str(), &end);
+      if (v.empty() || *end || !(f >= 0.0 && f <= 1.0))
+        throw UsageError("--fail-above: expected a fraction in [0, 1], got '" + v + "'");
+      o.failAbove = f;
     } else if (a == "--device") {
       o.device = value(i);
     } else if (a == "--out") {
@@ -251,6 +262,16 @@ int audit(const std::vector<std::string>& args) {
                 w["surface"].get<std::string>().c_str(), 100 * w["weight_mismatch"].get<double>(),
                 (unsigned long long)w["mismatched_pixels"].get<uint64_t>());
   for (const std::string& f : r.files) std::printf("wrote %s\n", f.c_str());
+  if (o.failAbove >= 0.0) {
+    std::printf("%s: %.4f%% of form-factor weight mismatched other than between neighbours (limit %.4f%%)\n",
+                r.passed ? "passed" : "FAILED", 100 * r.harmfulMismatch, 100 * o.failAbove);
+    if (!r.passed) {
+      std::fprintf(stderr, "radiosity: audit failed: %.4f%% of the form-factor weight mismatched other than between "
+                   "neighbours, above --fail-above %.4f%% (per-shooter detail in audit.json)\n",
+                   100 * r.harmfulMismatch, 100 * o.failAbove);
+      return 1;
+    }
+  }
   return 0;
 }
 

@@ -30,11 +30,12 @@ TEST(Audit, CornellBoxRasterAgreesWithEmbreeAtR128) {
   // of one surface, which moves weight between neighbours and loses none.
   fs::path out = tempDir("cornell");
   std::string log;
-  ASSERT_EQ(run("audit " + std::string(RADIOSITY_SCENES_DIR) + "/cornell_box.json --hemicube 128 --quiet --out " +
-                    out.string(),
+  ASSERT_EQ(run("audit " + std::string(RADIOSITY_SCENES_DIR) + "/cornell_box.json --hemicube 128 --quiet " +
+                    "--fail-above 0.001 --out " + out.string(),
                 &log),
             0)
       << log;
+  EXPECT_NE(log.find("passed: "), std::string::npos) << log;
   nlohmann::json a = nlohmann::json::parse(std::ifstream(out / "audit.json"));
   const auto& c = a["counts"];
   EXPECT_EQ(c["shooters"].get<int>(), 64);
@@ -89,6 +90,19 @@ TEST(Audit, CatchesAPolygonInsideTheNearPlane) {
   EXPECT_GT(floor["weight_mismatch"].get<double>(), 0.5);
   EXPECT_GT(floor["kinds"]["near_plane"]["weight_fraction"].get<double>(), 0.5);
   EXPECT_GT(a["weight_mismatch"].get<double>(), 0.005);
+  EXPECT_EQ(a["passed"], true) << "no pass mark given";
+  // With a pass mark of 0.1% the same audit fails: exit 1, audit.json still written.
+  fs::remove(dir / "audit.json");
+  EXPECT_EQ(run("audit " + (dir / "near.json").string() + " --shooters 10 --quiet --fail-above 0.001 --out " +
+                    dir.string(),
+                &log),
+            1)
+      << log;
+  EXPECT_NE(log.find("audit failed"), std::string::npos) << log;
+  nlohmann::json failed = nlohmann::json::parse(std::ifstream(dir / "audit.json"));
+  EXPECT_EQ(failed["passed"], false);
+  EXPECT_GT(failed["weight_mismatch_not_neighbour"].get<double>(), 0.001);
+  EXPECT_EQ(failed["fail_above"].get<double>(), 0.001);
   fs::remove_all(dir);
 }
 
@@ -96,12 +110,17 @@ TEST(Audit, UsageAndHelp) {
   std::string log;
   EXPECT_EQ(run("audit --help", &log), 0);
   for (const char* flag : {"--shooters", "--worst", "--device", "--out", "--hemicube", "--patch-size",
-                           "--element-size", "--seed", "--set", "--quiet", "--help"})
+                           "--element-size", "--seed", "--set", "--fail-above", "--quiet", "--help"})
     EXPECT_NE(log.find(flag), std::string::npos) << flag;
   EXPECT_EQ(run("audit", &log), 2);
   EXPECT_EQ(run("audit --no-such-flag x.json", &log), 2);
   EXPECT_EQ(run("audit " + std::string(RADIOSITY_SCENES_DIR) + "/cornell_box.json --shooters 0", &log), 2);
   EXPECT_NE(log.find("--shooters"), std::string::npos) << log;
+  for (const char* bad : {"2", "-0.1", "x", "nan"}) {
+    EXPECT_EQ(run("audit " + std::string(RADIOSITY_SCENES_DIR) + "/cornell_box.json --fail-above " + bad, &log), 2)
+        << bad;
+    EXPECT_NE(log.find("--fail-above"), std::string::npos) << log;
+  }
   EXPECT_EQ(run("audit /no/such/scene.json", &log), 2);
   EXPECT_EQ(run("--help", &log), 0);
   EXPECT_NE(log.find("radiosity audit"), std::string::npos) << log;
