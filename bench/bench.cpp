@@ -118,6 +118,8 @@ flags:
   --replot                 run nothing: redraw summary.md and the plots from DIR/results.json
                            (after editing the experiment's "plots", or when the runs were made
                            where gnuplot is not installed)
+  --dry-run                run nothing: check the experiment (every point's scene loads with its
+                           values), list the runs it would make on stdout, open no device
   --quiet                  no progress lines
   --help                   this text
 
@@ -129,6 +131,19 @@ made); 2 a bad experiment file or flag, e.g.
 int runBench(const BenchOptions& o) {
   Experiment e = loadExperiment(o.experimentPath);
   if (o.repeat) e.repeat = *o.repeat;
+  if (o.dryRun) {
+    const std::vector<Point> points = expand(e);
+    for (const Point& p : points) {  // each combination, not only each value, must load
+      std::vector<Override> all = e.base;
+      all.insert(all.end(), p.values.begin(), p.values.end());
+      loadScene(e.scenePath, all);
+    }
+    std::printf("%s: %zu points x %d repeats = %zu runs of %s%s%s\n", e.file.c_str(), points.size(), e.repeat,
+                points.size() * size_t(e.repeat), e.scenePath.c_str(), e.warmup ? ", after one warm-up run" : "",
+                e.reference.kind == Reference::Kind::Run ? ", plus one reference run" : "");
+    for (size_t i = 0; i < points.size(); ++i) std::printf("  %zu: %s\n", i + 1, points[i].label().c_str());
+    return 0;
+  }
   const std::string outDir = o.outDir.empty() ? (fs::path("out") / "bench" / e.name).string() : o.outDir;
   try {
     ensureWritableDirectory(outDir);
@@ -353,6 +368,8 @@ int command(const std::vector<std::string>& args) {
       o.repeat = n;
     } else if (a == "--replot") {
       o.replot = true;
+    } else if (a == "--dry-run") {
+      o.dryRun = true;
     } else if (a == "--quiet" || a == "-q") {
       o.quiet = true;
     } else if (!a.empty() && a[0] == '-') {

@@ -16,6 +16,7 @@ struct BenchOptions {
   std::optional<int> repeat;      // overrides the experiment's "repeat"
   bool quiet = false;             // no progress lines on stderr
   bool replot = false;            // only redraw summary.md and the plots from outDir/results.json
+  bool dryRun = false;            // only check the experiment and list its runs on stdout
   std::string command;            // the command line, recorded in results.json
 };
 

@@ -1,6 +1,7 @@
 #include "ff_kernels.h"
 
 #include <algorithm>
+#include <cmath>
 #include <cstring>
 
 #include "ff_accumulate_comp.spv.h"
@@ -126,10 +127,31 @@ void FormFactorKernels::readRows(uint32_t shooters, std::span<SparseRow> rows) c
   invalidate(ctx_, pairs_);
   const uint32_t* counts = static_cast<const uint32_t*>(counts_.mapped);
   const uint32_t* pairs = static_cast<const uint32_t*>(pairs_.mapped);
+  // Pairs arrive in any order, each element at most once. A row that covers a good part of the
+  // elements is put in order by scattering into a dense array and sweeping it (linear in the
+  // element count); a sparse one by sorting its pairs.
   std::vector<std::pair<uint32_t, float>> tmp;
   for (uint32_t s = 0; s < shooters; ++s) {
     uint32_t n = std::min(counts[s], numElements_);
     const uint32_t* p = pairs + 2 * uint64_t(s) * numElements_;
+    SparseRow& row = rows[s];
+    row.element.resize(n);
+    row.factor.resize(n);
+    const double sortCost = n > 1 ? double(n) * std::log2(double(n)) : 0.0;
+    if (sortCost > 2.0 * numElements_) {
+      // bits + 1 per element, 0 for "absent" (factor bits are never all ones: that is a NaN).
+      scatter_.assign(numElements_, 0u);
+      for (uint32_t i = 0; i < n; ++i) scatter_[p[2 * i]] = p[2 * i + 1] + 1u;
+      uint32_t k = 0;
+      for (uint32_t e = 0; e < numElements_ && k < n; ++e)
+        if (scatter_[e]) {
+          row.element[k] = e;
+          const uint32_t bits = scatter_[e] - 1u;
+          std::memcpy(&row.factor[k], &bits, sizeof(float));
+          ++k;
+        }
+      continue;
+    }
     tmp.resize(n);
     for (uint32_t i = 0; i < n; ++i) {
       float f;
@@ -137,9 +159,6 @@ void FormFactorKernels::readRows(uint32_t shooters, std::span<SparseRow> rows) c
       tmp[i] = {p[2 * i], f};
     }
     std::sort(tmp.begin(), tmp.end(), [](auto& a, auto& b) { return a.first < b.first; });
-    SparseRow& row = rows[s];
-    row.element.resize(n);
-    row.factor.resize(n);
     for (uint32_t i = 0; i < n; ++i) {
       row.element[i] = tmp[i].first;
       row.factor[i] = tmp[i].second;

@@ -46,6 +46,7 @@ class FormFactorKernels {
   uint32_t R_, numElements_, maxShooters_;
   Accumulation accumulation_;
   Buffer weights_, rows_, counts_, pairs_;
+  mutable std::vector<uint32_t> scatter_;  // readRows' scratch: factor bits + 1 per element
   DescriptorSet accSet_, compactSet_;
   VkPipelineLayout accLayout_ = VK_NULL_HANDLE, compactLayout_ = VK_NULL_HANDLE;
   VkPipeline accPipeline_ = VK_NULL_HANDLE, compactPipeline_ = VK_NULL_HANDLE;

@@ -62,6 +62,8 @@ void ProgressiveSolver::begin() {
   B_.assign(N, glm::dvec3(0.0));
   unshot_.assign(N, glm::dvec3(0.0));
   rho_.resize(N);
+  area_.resize(N);
+  patchOf_.resize(N);
   patchUnshotPower_.assign(geo_.patches.size(), 0.0);
   emitted_ = 0.0;
   double rhoArea = 0.0;
@@ -69,6 +71,8 @@ void ProgressiveSolver::begin() {
     const Element& e = geo_.elements[i];
     const Material& m = scene_.materials[e.material];
     rho_[i] = m.reflectance;
+    area_[i] = e.area;
+    patchOf_[i] = e.patch;
     B_[i] = unshot_[i] = m.emission;
     emitted_ += sum3(m.emission) * e.area;
     patchUnshotPower_[e.patch] += sum3(m.emission) * e.area;
@@ -140,12 +144,12 @@ void ProgressiveSolver::shoot(uint32_t patchId, const SparseRow& row) {
   // Element j receives rho_j * dB_i * F_ij * A_i / A_j.
   for (size_t k = 0; k < row.element.size(); ++k) {
     uint32_t j = row.element[k];
-    const Element& e = geo_.elements[j];
-    if (!(e.area > 0.0)) continue;
-    glm::dvec3 dB = rho_[j] * power * (double(row.factor[k]) / e.area);
+    const double area = area_[j];
+    if (!(area > 0.0)) continue;
+    glm::dvec3 dB = rho_[j] * power * (double(row.factor[k]) / area);
     B_[j] += dB;
     unshot_[j] += dB;
-    patchUnshotPower_[e.patch] += sum3(dB) * e.area;
+    patchUnshotPower_[patchOf_[j]] += sum3(dB) * area;
   }
   ++shots_;
 }

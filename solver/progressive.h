@@ -109,6 +109,10 @@ class ProgressiveSolver {
   SolveOptions opt_;
   RowCache cache_;
   std::vector<glm::dvec3> B_, unshot_, rho_;
+  // Per element, packed for the shooting loop (which touches every entry of a row at random):
+  // its area and its patch, so a shot does not pull whole Element records through the cache.
+  std::vector<double> area_;
+  std::vector<uint32_t> patchOf_;
   std::vector<double> patchUnshotPower_;  // sum over channels of unshot B * A, per patch
   double emitted_ = 0.0;
   double meanReflectance_ = 0.0;  // area-weighted, averaged over channels

@@ -176,3 +176,22 @@ TEST(Bench, BadExperimentExitsWithCode2AndNamesThePath) {
     EXPECT_NE(log.find(flag), std::string::npos) << flag;
   fs::remove_all(dir);
 }
+
+TEST(Bench, EveryShippedExperimentPassesADryRun) {
+  // bench/experiments/*.json as shipped: each loads, every point's scene loads with its values,
+  // and --dry-run lists the runs without opening a device or writing anything.
+  const fs::path dir = fs::path(RADIOSITY_SCENES_DIR).parent_path() / "bench" / "experiments";
+  size_t checked = 0;
+  for (const auto& entry : fs::directory_iterator(dir)) {
+    if (entry.path().extension() != ".json") continue;
+    fs::path out = tempDir("dry_" + entry.path().stem().string());
+    fs::remove_all(out);
+    std::string log;
+    EXPECT_EQ(run("bench " + entry.path().string() + " --dry-run --out " + out.string(), &log), 0) << log;
+    EXPECT_NE(log.find(" points x "), std::string::npos) << log;
+    EXPECT_NE(log.find("  1: "), std::string::npos) << log;
+    EXPECT_FALSE(fs::exists(out)) << "a dry run writes nothing";
+    ++checked;
+  }
+  EXPECT_GE(checked, 9u) << "the shipped experiments are in " << dir;
+}
