@@ -218,6 +218,18 @@ HemicubeSource::HemicubeSource(const vk::Context& ctx, const Geometry& geometry,
   faces_ = vk::createBuffer(ctx, sizeof(gpu::FaceProjection) * 5 * batch_, VK_BUFFER_USAGE_STORAGE_BUFFER_BIT,
                             vk::Memory::Upload);
   static_assert(sizeof(gpu::FaceProjection) == sizeof(gpu::CullView), "face projections double as cull views");
+  // Clusters grow past clusterTriangles where the draw commands of a batch (16 bytes per face
+  // and cluster) would pass 64 MiB or the device's indirect draw count: millions of triangles.
+  auto makeCuller = [&](std::span<const glm::vec3> pos, std::span<const uint32_t> group) {
+    const uint64_t fit = std::min<uint64_t>(ctx.props.limits.maxDrawIndirectCount,
+                                            (uint64_t(64) << 20) / (uint64_t(5) * batch_ * sizeof(gpu::DrawCommand)));
+    for (uint64_t per = opt_.clusterTriangles; per <= 2 * group.size() + opt_.clusterTriangles; per *= 2) {
+      std::vector<gpu::CullCluster> clusters = vk::makeClusters(pos, group, uint32_t(std::min<uint64_t>(per, 1u << 30)));
+      if (clusters.size() <= fit)
+        return std::make_unique<vk::ClusterCuller>(ctx, std::move(clusters), 5 * batch_, faces_);
+    }
+    return std::unique_ptr<vk::ClusterCuller>();  // more surfaces than draws fit: draw everything
+  };
   if (opt_.cull && ctx.indirectCulling) {
     // Clusters cut at surface boundaries: a cluster spanning a floor and a wall would have a
     // box that most faces see.
@@ -226,18 +238,14 @@ HemicubeSource::HemicubeSource(const vk::Context& ctx, const Geometry& geometry,
     pos.reserve(verts.size());
     for (const Vertex& v : verts) pos.push_back({v.x, v.y, v.z});
     for (size_t t = 0; t < geo_.triangleCount(); ++t) group.push_back(geo_.elements[geo_.triangleElement[t]].surface);
-    if (!group.empty())
-      culler_ = std::make_unique<vk::ClusterCuller>(ctx, vk::makeClusters(pos, group, opt_.clusterTriangles),
-                                                    5 * batch_, faces_);
+    if (!group.empty()) culler_ = makeCuller(pos, group);
     pos.clear();
     group.clear();
     for (size_t i = 0; i < skirtVerts.size(); ++i) {
       pos.push_back({skirtVerts[i].x, skirtVerts[i].y, skirtVerts[i].z});
       if (i % 3 == 0) group.push_back(geo_.elements[skirtVerts[i].element].surface);
     }
-    if (!group.empty())
-      skirtCuller_ = std::make_unique<vk::ClusterCuller>(ctx, vk::makeClusters(pos, group, opt_.clusterTriangles),
-                                                         5 * batch_, faces_);
+    if (!group.empty()) skirtCuller_ = makeCuller(pos, group);
   }
   const uint32_t layers = 5 * batch_;
   items_img_ = vk::createImage(ctx, VK_FORMAT_R32_UINT, R_, R_, layers,
