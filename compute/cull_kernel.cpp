@@ -33,27 +33,40 @@ std::vector<gpu::CullCluster> makeClusters(std::span<const glm::vec3> positions,
   return out;
 }
 
-ClusterCuller::ClusterCuller(const Context& ctx, std::vector<gpu::CullCluster> clusters, uint32_t maxViews,
-                             const Buffer& views)
-    : ctx_(ctx), clusterCount_(uint32_t(clusters.size())), maxViews_(maxViews) {
+ClusterCuller::ClusterCuller(const Context& ctx, const std::vector<std::vector<gpu::CullCluster>>& lists,
+                             uint32_t maxViews, const Buffer& views)
+    : ctx_(ctx), maxViews_(maxViews) {
   if (!ctx.indirectCulling)
     throw RuntimeError("cluster culling needs multiDrawIndirect, drawIndirectFirstInstance and drawIndirectCount, "
                        "which " + ctx.deviceName + " does not offer");
-  if (clusters.empty() || maxViews == 0) throw RuntimeError("cluster culling: no clusters or no views");
-  if (clusterCount_ > ctx.props.limits.maxDrawIndirectCount)
-    throw RuntimeError("cluster culling: " + std::to_string(clusterCount_) + " clusters exceed the device's " +
-                       std::to_string(ctx.props.limits.maxDrawIndirectCount) + " draws per indirect call");
-  for (const auto& c : clusters) trianglesPerView_ += c.vertexCount / 3;
-  clusters_ = uploadBuffer(ctx, clusters.data(), clusters.size() * sizeof(gpu::CullCluster),
-                           VK_BUFFER_USAGE_STORAGE_BUFFER_BIT);
-  commands_ = createBuffer(ctx, uint64_t(maxViews) * clusterCount_ * sizeof(gpu::DrawCommand),
+  if (lists.empty() || maxViews == 0) throw RuntimeError("cluster culling: no cluster lists or no views");
+  std::vector<gpu::CullCluster> all;
+  uint64_t commands = 0;
+  for (const auto& l : lists) {
+    if (l.size() > ctx.props.limits.maxDrawIndirectCount)
+      throw RuntimeError("cluster culling: " + std::to_string(l.size()) + " clusters exceed the device's " +
+                         std::to_string(ctx.props.limits.maxDrawIndirectCount) + " draws per indirect call");
+    List d;
+    d.first = uint32_t(all.size());
+    d.count = uint32_t(l.size());
+    d.commandBase = commands;
+    for (const auto& c : l) d.triangles += c.vertexCount / 3;
+    lists_.push_back(d);
+    all.insert(all.end(), l.begin(), l.end());
+    commands += uint64_t(maxViews) * l.size();
+  }
+  if (all.empty()) all.push_back(gpu::CullCluster{});  // buffers may not be empty; never read
+  clusters_ = uploadBuffer(ctx, all.data(), all.size() * sizeof(gpu::CullCluster), VK_BUFFER_USAGE_STORAGE_BUFFER_BIT);
+  commands_ = createBuffer(ctx, std::max<uint64_t>(commands, 1) * sizeof(gpu::DrawCommand),
                            VK_BUFFER_USAGE_STORAGE_BUFFER_BIT | VK_BUFFER_USAGE_INDIRECT_BUFFER_BIT, Memory::Device);
-  // Per view its number of commands, then the triangle total, copied to `stats_` for the host.
-  counts_ = createBuffer(ctx, (uint64_t(maxViews) + 1) * sizeof(uint32_t),
+  // Per list and view its number of commands, then per list the triangle total, copied to
+  // `stats_` for the host.
+  const uint64_t L = lists_.size();
+  counts_ = createBuffer(ctx, (L * maxViews + L) * sizeof(uint32_t),
                          VK_BUFFER_USAGE_STORAGE_BUFFER_BIT | VK_BUFFER_USAGE_INDIRECT_BUFFER_BIT |
                              VK_BUFFER_USAGE_TRANSFER_DST_BIT | VK_BUFFER_USAGE_TRANSFER_SRC_BIT,
                          Memory::Device);
-  stats_ = createBuffer(ctx, sizeof(uint32_t), VK_BUFFER_USAGE_TRANSFER_DST_BIT, Memory::Readback);
+  stats_ = createBuffer(ctx, L * sizeof(uint32_t), VK_BUFFER_USAGE_TRANSFER_DST_BIT, Memory::Readback);
   set_ = createDescriptorSet(ctx,
                              {VK_DESCRIPTOR_TYPE_STORAGE_BUFFER, VK_DESCRIPTOR_TYPE_STORAGE_BUFFER,
                               VK_DESCRIPTOR_TYPE_STORAGE_BUFFER, VK_DESCRIPTOR_TYPE_STORAGE_BUFFER},
@@ -79,7 +92,7 @@ ClusterCuller::~ClusterCuller() {
 
 void ClusterCuller::record(VkCommandBuffer cmd, uint32_t views) {
   if (views == 0 || views > maxViews_) throw RuntimeError("cluster culling: view count out of range");
-  // The previous submission's draws read the commands and counts.
+  // The previous submission's draws and copy read the commands and counts.
   barrier(cmd, VK_PIPELINE_STAGE_DRAW_INDIRECT_BIT | VK_PIPELINE_STAGE_TRANSFER_BIT,
           VK_ACCESS_INDIRECT_COMMAND_READ_BIT | VK_ACCESS_TRANSFER_READ_BIT, VK_PIPELINE_STAGE_TRANSFER_BIT,
           VK_ACCESS_TRANSFER_WRITE_BIT);
@@ -87,29 +100,36 @@ void ClusterCuller::record(VkCommandBuffer cmd, uint32_t views) {
   barrier(cmd, VK_PIPELINE_STAGE_TRANSFER_BIT | VK_PIPELINE_STAGE_DRAW_INDIRECT_BIT,
           VK_ACCESS_TRANSFER_WRITE_BIT | VK_ACCESS_INDIRECT_COMMAND_READ_BIT, VK_PIPELINE_STAGE_COMPUTE_SHADER_BIT,
           VK_ACCESS_SHADER_READ_BIT | VK_ACCESS_SHADER_WRITE_BIT);
-  gpu::CullPush p{clusterCount_, 0, maxViews_, 0};
   vkCmdBindPipeline(cmd, VK_PIPELINE_BIND_POINT_COMPUTE, pipeline_);
   vkCmdBindDescriptorSets(cmd, VK_PIPELINE_BIND_POINT_COMPUTE, layout_, 0, 1, &set_.set, 0, nullptr);
-  vkCmdPushConstants(cmd, layout_, VK_SHADER_STAGE_COMPUTE_BIT, 0, sizeof(p), &p);
-  vkCmdDispatch(cmd, views, 1, 1);
+  const uint32_t L = uint32_t(lists_.size());
+  for (uint32_t l = 0; l < L; ++l) {
+    const List& d = lists_[l];
+    if (d.count == 0) continue;  // its counts stay 0: draws nothing
+    gpu::CullPush p{d.first, d.count, uint32_t(d.commandBase), l * maxViews_, L * maxViews_ + l, 0, 0, 0};
+    vkCmdPushConstants(cmd, layout_, VK_SHADER_STAGE_COMPUTE_BIT, 0, sizeof(p), &p);
+    vkCmdDispatch(cmd, views, 1, 1);
+  }
   barrier(cmd, VK_PIPELINE_STAGE_COMPUTE_SHADER_BIT, VK_ACCESS_SHADER_WRITE_BIT,
           VK_PIPELINE_STAGE_DRAW_INDIRECT_BIT | VK_PIPELINE_STAGE_TRANSFER_BIT,
           VK_ACCESS_INDIRECT_COMMAND_READ_BIT | VK_ACCESS_TRANSFER_READ_BIT);
-  VkBufferCopy copy{uint64_t(maxViews_) * sizeof(uint32_t), 0, sizeof(uint32_t)};
+  VkBufferCopy copy{uint64_t(L) * maxViews_ * sizeof(uint32_t), 0, L * sizeof(uint32_t)};
   vkCmdCopyBuffer(cmd, counts_.buffer, stats_.buffer, 1, &copy);
   barrier(cmd, VK_PIPELINE_STAGE_TRANSFER_BIT, VK_ACCESS_TRANSFER_WRITE_BIT, VK_PIPELINE_STAGE_HOST_BIT,
           VK_ACCESS_HOST_READ_BIT);
 }
 
-void ClusterCuller::draw(VkCommandBuffer cmd, uint32_t view) const {
-  vkCmdDrawIndirectCount(cmd, commands_.buffer, uint64_t(view) * clusterCount_ * sizeof(gpu::DrawCommand),
-                         counts_.buffer, uint64_t(view) * sizeof(uint32_t), clusterCount_,
+void ClusterCuller::draw(VkCommandBuffer cmd, size_t list, uint32_t view) const {
+  const List& d = lists_[list];
+  if (d.count == 0) return;
+  vkCmdDrawIndirectCount(cmd, commands_.buffer, (d.commandBase + uint64_t(view) * d.count) * sizeof(gpu::DrawCommand),
+                         counts_.buffer, (uint64_t(list) * maxViews_ + view) * sizeof(uint32_t), d.count,
                          sizeof(gpu::DrawCommand));
 }
 
-uint64_t ClusterCuller::trianglesKept() const {
+uint64_t ClusterCuller::trianglesKept(size_t list) const {
   invalidate(ctx_, stats_);
-  return *static_cast<const uint32_t*>(stats_.mapped);
+  return static_cast<const uint32_t*>(stats_.mapped)[list];
 }
 
 }  // namespace rad::vk

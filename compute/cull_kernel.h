@@ -21,29 +21,38 @@ namespace rad::vk {
 std::vector<gpu::CullCluster> makeClusters(std::span<const glm::vec3> positions, std::span<const uint32_t> group,
                                            uint32_t maxTriangles);
 
+// Culls several cluster lists (each over its own vertex buffer, drawn with its own pipeline)
+// with one pipeline and one set of buffers.
 class ClusterCuller {
  public:
   // views: a buffer of maxViews gpu::CullView that the host fills before each submission.
-  ClusterCuller(const Context& ctx, std::vector<gpu::CullCluster> clusters, uint32_t maxViews, const Buffer& views);
+  // An empty list is allowed (it draws nothing).
+  ClusterCuller(const Context& ctx, const std::vector<std::vector<gpu::CullCluster>>& lists, uint32_t maxViews,
+                const Buffer& views);
   ~ClusterCuller();
   ClusterCuller(const ClusterCuller&) = delete;
   ClusterCuller& operator=(const ClusterCuller&) = delete;
 
-  // Records the culling of views [0, views), then a barrier to the indirect-draw stage.
+  // Records the culling of views [0, views) for every list, then a barrier to the
+  // indirect-draw stage.
   void record(VkCommandBuffer cmd, uint32_t views);
-  // Records view v's draws as instance v (the graphics pipeline and vertex buffer bound).
-  void draw(VkCommandBuffer cmd, uint32_t view) const;
-  // After the submission: the triangles drawn over all views of the last record, and what
-  // drawing everything would have been.
-  uint64_t trianglesKept() const;
-  uint64_t trianglesPerView() const { return trianglesPerView_; }
-  uint32_t clusterCount() const { return clusterCount_; }
+  // Records view v's draws of list l as instance v (its pipeline and vertex buffer bound).
+  void draw(VkCommandBuffer cmd, size_t list, uint32_t view) const;
+  // After the submission: the triangles of list l drawn over all views of the last record.
+  uint64_t trianglesKept(size_t list) const;
+  uint64_t trianglesPerView(size_t list) const { return lists_[list].triangles; }
+  uint32_t clusterCount(size_t list) const { return lists_[list].count; }
   size_t deviceBytes() const { return clusters_.size + commands_.size + counts_.size + stats_.size; }
 
  private:
+  struct List {
+    uint32_t first = 0, count = 0;  // in the cluster buffer
+    uint64_t commandBase = 0;       // in DrawCommands
+    uint64_t triangles = 0;         // per view, unculled
+  };
   const Context& ctx_;
-  uint32_t clusterCount_ = 0, maxViews_ = 0;
-  uint64_t trianglesPerView_ = 0;
+  uint32_t maxViews_ = 0;
+  std::vector<List> lists_;
   Buffer clusters_, commands_, counts_, stats_;
   DescriptorSet set_;
   VkPipelineLayout layout_ = VK_NULL_HANDLE;

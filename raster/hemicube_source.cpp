@@ -218,34 +218,38 @@ HemicubeSource::HemicubeSource(const vk::Context& ctx, const Geometry& geometry,
   faces_ = vk::createBuffer(ctx, sizeof(gpu::FaceProjection) * 5 * batch_, VK_BUFFER_USAGE_STORAGE_BUFFER_BIT,
                             vk::Memory::Upload);
   static_assert(sizeof(gpu::FaceProjection) == sizeof(gpu::CullView), "face projections double as cull views");
-  // Clusters grow past clusterTriangles where the draw commands of a batch (16 bytes per face
-  // and cluster) would pass 64 MiB or the device's indirect draw count: millions of triangles.
-  auto makeCuller = [&](std::span<const glm::vec3> pos, std::span<const uint32_t> group) {
-    const uint64_t fit = std::min<uint64_t>(ctx.props.limits.maxDrawIndirectCount,
-                                            (uint64_t(64) << 20) / (uint64_t(5) * batch_ * sizeof(gpu::DrawCommand)));
-    for (uint64_t per = opt_.clusterTriangles; per <= 2 * group.size() + opt_.clusterTriangles; per *= 2) {
-      std::vector<gpu::CullCluster> clusters = vk::makeClusters(pos, group, uint32_t(std::min<uint64_t>(per, 1u << 30)));
-      if (clusters.size() <= fit)
-        return std::make_unique<vk::ClusterCuller>(ctx, std::move(clusters), 5 * batch_, faces_);
-    }
-    return std::unique_ptr<vk::ClusterCuller>();  // more surfaces than draws fit: draw everything
-  };
   if (opt_.cull && ctx.indirectCulling) {
-    // Clusters cut at surface boundaries: a cluster spanning a floor and a wall would have a
-    // box that most faces see.
+    const double tCull = now();
+    // Two lists, the triangles and the skirts, each cut into clusters at surface boundaries (a
+    // cluster spanning a floor and a wall would have a box that most faces see). Clusters grow
+    // past clusterTriangles where a list's draw commands for a batch (16 bytes per face and
+    // cluster) would pass 32 MiB or the device's indirect draw count: millions of triangles.
+    const uint64_t fit = std::min<uint64_t>(ctx.props.limits.maxDrawIndirectCount,
+                                            (uint64_t(32) << 20) / (uint64_t(5) * batch_ * sizeof(gpu::DrawCommand)));
+    auto clustersFitting = [&](std::span<const glm::vec3> pos, std::span<const uint32_t> group,
+                               std::vector<gpu::CullCluster>& out) {
+      for (uint64_t per = opt_.clusterTriangles; per <= 2 * group.size() + opt_.clusterTriangles; per *= 2) {
+        out = vk::makeClusters(pos, group, uint32_t(std::min<uint64_t>(per, 1u << 30)));
+        if (out.size() <= fit) return true;
+      }
+      return false;  // more surfaces than draws fit
+    };
+    std::vector<std::vector<gpu::CullCluster>> lists(2);
     std::vector<glm::vec3> pos;
     std::vector<uint32_t> group;
     pos.reserve(verts.size());
     for (const Vertex& v : verts) pos.push_back({v.x, v.y, v.z});
     for (size_t t = 0; t < geo_.triangleCount(); ++t) group.push_back(geo_.elements[geo_.triangleElement[t]].surface);
-    if (!group.empty()) culler_ = makeCuller(pos, group);
+    bool fits = clustersFitting(pos, group, lists[kTriangleList]);
     pos.clear();
     group.clear();
     for (size_t i = 0; i < skirtVerts.size(); ++i) {
       pos.push_back({skirtVerts[i].x, skirtVerts[i].y, skirtVerts[i].z});
       if (i % 3 == 0) group.push_back(geo_.elements[skirtVerts[i].element].surface);
     }
-    if (!group.empty()) skirtCuller_ = makeCuller(pos, group);
+    fits = fits && clustersFitting(pos, group, lists[kSkirtList]);
+    if (fits) culler_ = std::make_unique<vk::ClusterCuller>(ctx, lists, 5 * batch_, faces_);
+    times_["cull_setup"] = now() - tCull;  // host: clusters, their upload, the pipeline
   }
   const uint32_t layers = 5 * batch_;
   items_img_ = vk::createImage(ctx, VK_FORMAT_R32_UINT, R_, R_, layers,
@@ -296,7 +300,6 @@ HemicubeSource::~HemicubeSource() {
   vkDeviceWaitIdle(ctx_.device);
   kernels_.reset();
   culler_.reset();
-  skirtCuller_.reset();
   vk::destroy(ctx_, timestamps_);
   vk::destroy(ctx_, submission_);
   vkDestroyPipeline(ctx_.device, pipeline_, nullptr);
@@ -314,7 +317,7 @@ HemicubeSource::~HemicubeSource() {
 size_t HemicubeSource::deviceBytes() const {
   return vertices_.size + skirtVertices_.size + faces_.size + itemReadback_.size +
          2 * vk::imageBytes(VK_FORMAT_R32_UINT, R_, R_, 5 * batch_) + kernels_->deviceBytes() +
-         (culler_ ? culler_->deviceBytes() : 0) + (skirtCuller_ ? skirtCuller_->deviceBytes() : 0);
+         (culler_ ? culler_->deviceBytes() : 0);
 }
 
 Counters HemicubeSource::counters() const {
@@ -403,7 +406,6 @@ void HemicubeSource::renderBatch(std::span<const HemicubeFrame> frames, std::spa
               VK_ACCESS_DEPTH_STENCIL_ATTACHMENT_READ_BIT | VK_ACCESS_DEPTH_STENCIL_ATTACHMENT_WRITE_BIT |
                   VK_ACCESS_COLOR_ATTACHMENT_WRITE_BIT);
   vk::write(cmd, timestamps_, 0, VK_PIPELINE_STAGE_TOP_OF_PIPE_BIT);
-  if (skirtCuller_) skirtCuller_->record(cmd, 5 * n);
   if (culler_) culler_->record(cmd, 5 * n);
   vk::write(cmd, timestamps_, 1, VK_PIPELINE_STAGE_COMPUTE_SHADER_BIT);
 
@@ -438,15 +440,15 @@ void HemicubeSource::renderBatch(std::span<const HemicubeFrame> frames, std::spa
   if (skirtVertexCount_) {  // first: the first drawn of two coincident triangles wins
     vkCmdBindPipeline(cmd, VK_PIPELINE_BIND_POINT_GRAPHICS, skirtPipeline_);
     vkCmdBindVertexBuffers(cmd, 0, 1, &skirtVertices_.buffer, &offset);
-    if (skirtCuller_)
-      for (uint32_t v = 0; v < 5 * n; ++v) skirtCuller_->draw(cmd, v);
+    if (culler_)
+      for (uint32_t v = 0; v < 5 * n; ++v) culler_->draw(cmd, kSkirtList, v);
     else
       vkCmdDraw(cmd, skirtVertexCount_, 5 * n, 0, 0);
   }
   vkCmdBindPipeline(cmd, VK_PIPELINE_BIND_POINT_GRAPHICS, pipeline_);
   vkCmdBindVertexBuffers(cmd, 0, 1, &vertices_.buffer, &offset);
   if (culler_)
-    for (uint32_t v = 0; v < 5 * n; ++v) culler_->draw(cmd, v);
+    for (uint32_t v = 0; v < 5 * n; ++v) culler_->draw(cmd, kTriangleList, v);
   else
     vkCmdDraw(cmd, vertexCount_, 5 * n, 0, 0);
   vkCmdEndRendering(cmd);
@@ -479,7 +481,7 @@ void HemicubeSource::renderBatch(std::span<const HemicubeFrame> frames, std::spa
   const double perHemicube = (t1 - t0) / n;
   secondsPerHemicube_ = secondsPerHemicube_ > 0.0 ? 0.5 * (secondsPerHemicube_ + perHemicube) : perHemicube;
   std::vector<double> iv = vk::intervals(ctx_, timestamps_);
-  if (culler_ || skirtCuller_) times_["cull_gpu"] += iv[0];
+  if (culler_) times_["cull_gpu"] += iv[0];
   times_["raster_gpu"] += iv[1];
   if (opt_.cpuAccumulate) {
     times_["readback_gpu"] += iv[2];
@@ -489,11 +491,7 @@ void HemicubeSource::renderBatch(std::span<const HemicubeFrame> frames, std::spa
   }
   const uint64_t all = uint64_t(5) * n * (geo_.triangleCount() + skirtVertexCount_ / 3);
   trianglesUnculled_ += all;
-  if (culler_ || skirtCuller_)
-    trianglesDrawn_ += (culler_ ? culler_->trianglesKept() : uint64_t(5) * n * geo_.triangleCount()) +
-                       (skirtCuller_ ? skirtCuller_->trianglesKept() : uint64_t(5) * n * (skirtVertexCount_ / 3));
-  else
-    trianglesDrawn_ += all;
+  trianglesDrawn_ += culler_ ? culler_->trianglesKept(kTriangleList) + culler_->trianglesKept(kSkirtList) : all;
 
   if (readItems) {
     vk::invalidate(ctx_, itemReadback_);

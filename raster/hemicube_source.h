@@ -136,7 +136,8 @@ class HemicubeSource final : public FormFactorSource {
   vk::Submission submission_;
   vk::Timestamps timestamps_;
   std::unique_ptr<vk::FormFactorKernels> kernels_;
-  std::unique_ptr<vk::ClusterCuller> culler_, skirtCuller_;  // null: no culling
+  static constexpr size_t kTriangleList = 0, kSkirtList = 1;  // culler_'s cluster lists
+  std::unique_ptr<vk::ClusterCuller> culler_;                 // null: no culling
   uint64_t trianglesDrawn_ = 0, trianglesUnculled_ = 0;
   StageTimes times_;
   uint64_t hemicubes_ = 0;

@@ -42,12 +42,12 @@ bool mayBeSeen(CullView v, CullCluster c) {
 void main() {
   uint view = gl_WorkGroupID.x;
   CullView v = views[pc.firstView + view];
-  uint base = view * pc.clusterCount;
+  uint base = pc.commandBase + view * pc.clusterCount;
   uint kept = 0u;       // commands written so far, the same in every invocation
   uint triangles = 0u;  // this invocation's kept triangles
   for (uint first = 0u; first < pc.clusterCount; first += CULL_GROUP) {
     uint i = first + gl_LocalInvocationID.x;
-    bool keep = i < pc.clusterCount && mayBeSeen(v, clusters[i]);
+    bool keep = i < pc.clusterCount && mayBeSeen(v, clusters[pc.clusterFirst + i]);
     // Inclusive prefix sum of the keep flags (Hillis-Steele in shared memory).
     scan[gl_LocalInvocationID.x] = keep ? 1u : 0u;
     barrier();
@@ -58,7 +58,7 @@ void main() {
       barrier();
     }
     if (keep) {
-      CullCluster c = clusters[i];
+      CullCluster c = clusters[pc.clusterFirst + i];
       commands[base + kept + scan[gl_LocalInvocationID.x] - 1u] =
           DrawCommand(c.vertexCount, 1u, c.firstVertex, pc.firstView + view);
       triangles += c.vertexCount / 3u;
@@ -66,6 +66,6 @@ void main() {
     kept += scan[CULL_GROUP - 1];
     barrier();  // everyone has read scan[] before the next chunk overwrites it
   }
-  if (gl_LocalInvocationID.x == 0u) counts[view] = kept;
+  if (gl_LocalInvocationID.x == 0u) counts[pc.countBase + view] = kept;
   if (triangles > 0u) atomicAdd(counts[pc.statsIndex], triangles);
 }

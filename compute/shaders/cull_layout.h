@@ -41,10 +41,14 @@ struct DrawCommand {
 };
 
 struct CullPush {
-  uint clusterCount;  // commands per view: view v's list starts at v * clusterCount
-  uint firstView;     // workgroup v culls views[firstView + v], drawn as instance firstView + v
+  uint clusterFirst;  // this list's clusters: clusters[clusterFirst, clusterFirst + clusterCount)
+  uint clusterCount;
+  uint commandBase;   // view v's commands start at commandBase + v * clusterCount
+  uint countBase;     // view v's command count goes to counts[countBase + v]
   uint statsIndex;    // counts[statsIndex] += triangles kept, over all views
-  uint pad;
+  uint firstView;     // workgroup v culls views[firstView + v], drawn as instance firstView + v
+  uint pad0;
+  uint pad1;
 };
 
 #ifdef __cplusplus
