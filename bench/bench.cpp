@@ -100,8 +100,9 @@ void writeResults(const OJson& results, const std::string& outDir) {
 
 const char* const kUsage = R"(usage: radiosity bench EXPERIMENT.json [flags]
 
-Runs an experiment (format: bench/README.md): every point of its sweep, "repeat" times, after
-one warm-up run that is not recorded, each run measured against the experiment's reference.
+Runs an experiment (format: bench/README.md): its reference run if it has one, one warm-up run
+that is not recorded, then every point of its sweep "repeat" times, each measured against the
+reference.
 Writes, each file atomically, into the output directory:
   results.csv    one row per run: the swept values, wall and per-stage times, GPU/CPU split,
                  hemicubes per second, shots, memory, error against the reference, device
@@ -238,17 +239,6 @@ int runBench(const BenchOptions& o) {
   const size_t total = points.size() * size_t(e.repeat);
   say("bench " + e.name + ": " + std::to_string(points.size()) + " points x " + std::to_string(e.repeat) +
       " repeats = " + std::to_string(total) + " runs of " + e.scenePath);
-  if (e.warmup) {
-    try {
-      BakeResult w = bake(points[0].values);
-      say("warm-up (not recorded): " + shortLabel(points[0]) + ", " +
-          seconds(w.run["timings"]["total_s"].get<double>()) + " on " + w.run["device"]["name"].get<std::string>());
-    } catch (...) {
-      rethrowWith("warm-up run (" + points[0].label() + "): ");
-    }
-    if (g_stop.load()) throw RuntimeError("interrupted during the warm-up run: nothing measured");
-  }
-
   ReferenceData ref = referenceFrom(e.reference);
   if (e.reference.kind == Reference::Kind::Run) {
     say("reference run: " + toJson(e.reference.overrides).dump());
@@ -276,6 +266,20 @@ int runBench(const BenchOptions& o) {
     OJson values = OJson::object();
     for (const auto& [name, B] : e.reference.analytic) values[name] = {B.x, B.y, B.z};
     results["reference"] = {{"kind", "analytic"}, {"values", values}};
+  }
+
+  // After the reference: a GPU left idle through a long ray-cast reference drops its clocks,
+  // and the first run after it would pay for their ramp (0.16 s instead of 0.03 s of
+  // rasterization on an H100 for the shipped Cornell box at R = 16).
+  if (e.warmup) {
+    try {
+      BakeResult w = bake(points[0].values);
+      say("warm-up (not recorded): " + shortLabel(points[0]) + ", " +
+          seconds(w.run["timings"]["total_s"].get<double>()) + " on " + w.run["device"]["name"].get<std::string>());
+    } catch (...) {
+      rethrowWith("warm-up run (" + points[0].label() + "): ");
+    }
+    if (g_stop.load()) throw RuntimeError("interrupted during the warm-up run: nothing measured");
   }
 
   size_t failed = 0, done = 0;
