@@ -286,8 +286,33 @@ int runBench(const BenchOptions& o) {
   bool interrupted = false;
   if (!resetPeakRss())
     std::fprintf(stderr, "warning: cannot reset the peak-memory counter: peak_rss_bytes is the process's peak\n");
+  // Whether a point's form factors come from the device (hemicube, hybrid) or the host alone
+  // (raycast). A GPU left idle through host-only runs drops its clocks within seconds, and the
+  // next device runs would pay for the ramp (measured on an H100: 0.15 s of rasterization
+  // instead of 0.03 s, still 0.08 s three runs later), so a device run that follows host-only
+  // runs gets an unrecorded warm-up run of its own point first.
+  auto usesDevice = [&](const std::vector<Override>& values) {
+    std::vector<Override> all = e.base;
+    all.insert(all.end(), values.begin(), values.end());
+    return loadScene(e.scenePath, all).solver.form_factors != "raycast";
+  };
+  bool deviceIdle = false;
   for (int rep = 0; rep < e.repeat && !interrupted; ++rep)
     for (size_t p = 0; p < points.size() && !interrupted; ++p) {
+      const bool device = usesDevice(points[p].values);
+      if (device && deviceIdle && e.warmup) {
+        try {
+          bake(points[p].values);
+          say("warm-up after host-only runs (not recorded): " + shortLabel(points[p]));
+        } catch (...) {
+          rethrowWith("warm-up run (" + points[p].label() + "): ");
+        }
+        if (g_stop.load()) {
+          interrupted = true;
+          break;
+        }
+      }
+      deviceIdle = !device;
       OJson rec;
       rec["run"] = done;
       rec["point"] = p;

@@ -195,3 +195,25 @@ TEST(Bench, EveryShippedExperimentPassesADryRun) {
   }
   EXPECT_GE(checked, 9u) << "the shipped experiments are in " << dir;
 }
+
+TEST(Bench, DeviceRunsAfterHostOnlyRunsAreWarmedUpFirst) {
+  // A ray-cast point (host only) then a hemicube point, twice: each hemicube run follows a
+  // host-only run, so each gets an unrecorded warm-up of its own point (a GPU idle for seconds
+  // has dropped its clocks); only the four measured runs are recorded.
+  fs::path dir = tempDir("rewarm");
+  std::ofstream(dir / "mixed.json") << experimentText(R"({
+    "scene": "SCENES/parallel_squares.json",
+    "base": {"solver.patch_size": 0.25, "solver.element_size": 0.25},
+    "sweep": [{"solver.form_factors": ["raycast"], "solver.raycast.shadow_rays": [1]},
+              {"solver.form_factors": ["hemicube"], "solver.hemicube_resolution": [8]}],
+    "repeat": 2})");
+  std::string log;
+  ASSERT_EQ(run("bench " + (dir / "mixed.json").string() + " --out " + (dir / "out").string(), &log), 0) << log;
+  size_t warmups = 0;
+  for (size_t at = log.find("warm-up after host-only runs"); at != std::string::npos;
+       at = log.find("warm-up after host-only runs", at + 1))
+    ++warmups;
+  EXPECT_EQ(warmups, 2u) << log;
+  auto rows = readCsv(dir / "out" / "results.csv");
+  EXPECT_EQ(rows.size(), 1u + 4u) << "a header and the four measured runs";
+}
