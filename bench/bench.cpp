@@ -100,9 +100,9 @@ void writeResults(const OJson& results, const std::string& outDir) {
 
 const char* const kUsage = R"(usage: radiosity bench EXPERIMENT.json [flags]
 
-Runs an experiment (format: bench/README.md): its reference run if it has one, one warm-up run
-that is not recorded, then every point of its sweep "repeat" times, each measured against the
-reference.
+Runs an experiment (format: bench/README.md): its reference run if it has one, warm-up runs
+that are not recorded (until the device time settles), then every point of its sweep "repeat"
+times, each measured against the reference.
 Writes, each file atomically, into the output directory:
   results.csv    one row per run: the swept values, wall and per-stage times, GPU/CPU split,
                  hemicubes per second, shots, memory, error against the reference, device
@@ -140,7 +140,7 @@ int runBench(const BenchOptions& o) {
       loadScene(e.scenePath, all);
     }
     std::printf("%s: %zu points x %d repeats = %zu runs of %s%s%s\n", e.file.c_str(), points.size(), e.repeat,
-                points.size() * size_t(e.repeat), e.scenePath.c_str(), e.warmup ? ", after one warm-up run" : "",
+                points.size() * size_t(e.repeat), e.scenePath.c_str(), e.warmup ? ", after warm-up runs" : "",
                 e.reference.kind == Reference::Kind::Run ? ", plus one reference run" : "");
     for (size_t i = 0; i < points.size(); ++i) std::printf("  %zu: %s\n", i + 1, points[i].label().c_str());
     return 0;
@@ -268,17 +268,43 @@ int runBench(const BenchOptions& o) {
     results["reference"] = {{"kind", "analytic"}, {"values", values}};
   }
 
-  // After the reference: a GPU left idle through a long ray-cast reference drops its clocks,
-  // and the first run after it would pay for their ramp (0.16 s instead of 0.03 s of
-  // rasterization on an H100 for the shipped Cornell box at R = 16).
-  if (e.warmup) {
+  // Whether a point's form factors come from the device (hemicube, hybrid) or the host alone
+  // (raycast).
+  auto usesDevice = [&](const std::vector<Override>& values) {
+    std::vector<Override> all = e.base;
+    all.insert(all.end(), values.begin(), values.end());
+    return loadScene(e.scenePath, all).solver.form_factors != "raycast";
+  };
+  // Unrecorded runs of a point until the device has settled: pipeline compilation, page faults
+  // and caches on any device, and a GPU's clocks, which drop while host-only runs (a ray-cast
+  // reference or point) leave it idle for seconds and take a second or more of load to come
+  // back (an H100's rasterization ran 2-5x longer for several runs after a 3 s ray-cast run).
+  // A device point repeats until two runs' device times agree within 10% (at most 8 runs).
+  auto warmUp = [&](const Point& point, const char* why) {
+    const bool device = usesDevice(point.values);
+    double previous = -1.0;
+    int runs = 0;
+    std::string times;
     try {
-      BakeResult w = bake(points[0].values);
-      say("warm-up (not recorded): " + shortLabel(points[0]) + ", " +
-          seconds(w.run["timings"]["total_s"].get<double>()) + " on " + w.run["device"]["name"].get<std::string>());
+      while (runs < (device ? 8 : 1)) {
+        BakeResult w = bake(point.values);
+        ++runs;
+        if (g_stop.load()) return;  // the caller sees g_stop
+        const auto& st = w.run["timings"].value("stages", nlohmann::json::object());
+        const double t = st.value("raster_gpu_s", 0.0) + st.value("cull_gpu_s", 0.0) + st.value("accumulate_gpu_s", 0.0) +
+                         st.value("compact_gpu_s", 0.0);
+        times += (times.empty() ? "" : ", ") + seconds(t);
+        if (previous > 0.0 && std::abs(t - previous) <= 0.1 * previous) break;
+        previous = t;
+      }
     } catch (...) {
-      rethrowWith("warm-up run (" + points[0].label() + "): ");
+      rethrowWith(std::string("warm-up run (") + point.label() + "): ");
     }
+    say(std::string("warm-up") + why + " (not recorded): " + shortLabel(point) + ", " + std::to_string(runs) +
+        (runs == 1 ? " run" : " runs") + (device ? ", device time " + times : ""));
+  };
+  if (e.warmup) {
+    warmUp(points[0], "");
     if (g_stop.load()) throw RuntimeError("interrupted during the warm-up run: nothing measured");
   }
 
@@ -286,27 +312,12 @@ int runBench(const BenchOptions& o) {
   bool interrupted = false;
   if (!resetPeakRss())
     std::fprintf(stderr, "warning: cannot reset the peak-memory counter: peak_rss_bytes is the process's peak\n");
-  // Whether a point's form factors come from the device (hemicube, hybrid) or the host alone
-  // (raycast). A GPU left idle through host-only runs drops its clocks within seconds, and the
-  // next device runs would pay for the ramp (measured on an H100: 0.15 s of rasterization
-  // instead of 0.03 s, still 0.08 s three runs later), so a device run that follows host-only
-  // runs gets an unrecorded warm-up run of its own point first.
-  auto usesDevice = [&](const std::vector<Override>& values) {
-    std::vector<Override> all = e.base;
-    all.insert(all.end(), values.begin(), values.end());
-    return loadScene(e.scenePath, all).solver.form_factors != "raycast";
-  };
   bool deviceIdle = false;
   for (int rep = 0; rep < e.repeat && !interrupted; ++rep)
     for (size_t p = 0; p < points.size() && !interrupted; ++p) {
       const bool device = usesDevice(points[p].values);
       if (device && deviceIdle && e.warmup) {
-        try {
-          bake(points[p].values);
-          say("warm-up after host-only runs (not recorded): " + shortLabel(points[p]));
-        } catch (...) {
-          rethrowWith("warm-up run (" + points[p].label() + "): ");
-        }
+        warmUp(points[p], " after host-only runs");
         if (g_stop.load()) {
           interrupted = true;
           break;
