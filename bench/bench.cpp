@@ -275,36 +275,44 @@ int runBench(const BenchOptions& o) {
     all.insert(all.end(), values.begin(), values.end());
     return loadScene(e.scenePath, all).solver.form_factors != "raycast";
   };
-  // Unrecorded runs of a point until the device has settled: pipeline compilation, page faults
-  // and caches on any device, and a GPU's clocks, which drop while host-only runs (a ray-cast
-  // reference or point) leave it idle for seconds and take a second or more of load to come
-  // back (an H100's rasterization ran 2-5x longer for several runs after a 3 s ray-cast run).
-  // A device point repeats until two runs' device times agree within 10% (at most 8 runs).
-  auto warmUp = [&](const Point& point, const char* why) {
+  // Device points (hemicube, hybrid) run first, all their repeats, then the host-only ones
+  // (raycast): a GPU left idle through host-only runs for a few seconds drops its clocks and
+  // needs seconds of load to come back (on an H100 the next hemicube runs' rasterization took
+  // 2-5x longer, for several runs). Within each group the repeats go round-robin.
+  std::vector<size_t> devicePoints, hostPoints;
+  for (size_t p = 0; p < points.size(); ++p) (usesDevice(points[p].values) ? devicePoints : hostPoints).push_back(p);
+  // Unrecorded runs of the first point before any is measured: pipeline compilation, page
+  // faults and caches, and the GPU's clocks after the ray-cast reference left it idle. A
+  // device point repeats until two runs' device times agree within 10% and the warm-up has
+  // kept the device busy for 3 s (at most 30 runs or 60 s).
+  auto warmUp = [&](const Point& point) {
     const bool device = usesDevice(point.values);
-    double previous = -1.0;
+    double previous = -1.0, spent = 0.0, first = 0.0;
     int runs = 0;
-    std::string times;
     try {
-      while (runs < (device ? 8 : 1)) {
+      while (true) {
         BakeResult w = bake(point.values);
         ++runs;
         if (g_stop.load()) return;  // the caller sees g_stop
-        const auto& st = w.run["timings"].value("stages", nlohmann::json::object());
-        const double t = st.value("raster_gpu_s", 0.0) + st.value("cull_gpu_s", 0.0) + st.value("accumulate_gpu_s", 0.0) +
-                         st.value("compact_gpu_s", 0.0);
-        times += (times.empty() ? "" : ", ") + seconds(t);
-        if (previous > 0.0 && std::abs(t - previous) <= 0.1 * previous) break;
-        previous = t;
+        const auto& t = w.run["timings"];
+        const auto& st = t.value("stages", nlohmann::json::object());
+        const double d = st.value("raster_gpu_s", 0.0) + st.value("cull_gpu_s", 0.0) +
+                         st.value("accumulate_gpu_s", 0.0) + st.value("compact_gpu_s", 0.0);
+        spent += t.value("total_s", 0.0);
+        if (runs == 1) first = d;
+        const bool settled = previous > 0.0 && std::abs(d - previous) <= 0.1 * previous && spent >= 3.0;
+        previous = d;
+        if (!device || settled || runs >= 30 || spent >= 60.0) break;
       }
     } catch (...) {
       rethrowWith(std::string("warm-up run (") + point.label() + "): ");
     }
-    say(std::string("warm-up") + why + " (not recorded): " + shortLabel(point) + ", " + std::to_string(runs) +
-        (runs == 1 ? " run" : " runs") + (device ? ", device time " + times : ""));
+    say("warm-up (not recorded): " + shortLabel(point) + ", " + std::to_string(runs) + (runs == 1 ? " run" : " runs") +
+        (device ? " in " + seconds(spent) + ", device time " + seconds(first) + " first, " + seconds(previous) + " last"
+                : ""));
   };
   if (e.warmup) {
-    warmUp(points[0], "");
+    warmUp(points[devicePoints.empty() ? 0 : devicePoints[0]]);
     if (g_stop.load()) throw RuntimeError("interrupted during the warm-up run: nothing measured");
   }
 
@@ -312,18 +320,13 @@ int runBench(const BenchOptions& o) {
   bool interrupted = false;
   if (!resetPeakRss())
     std::fprintf(stderr, "warning: cannot reset the peak-memory counter: peak_rss_bytes is the process's peak\n");
-  bool deviceIdle = false;
-  for (int rep = 0; rep < e.repeat && !interrupted; ++rep)
-    for (size_t p = 0; p < points.size() && !interrupted; ++p) {
-      const bool device = usesDevice(points[p].values);
-      if (device && deviceIdle && e.warmup) {
-        warmUp(points[p], " after host-only runs");
-        if (g_stop.load()) {
-          interrupted = true;
-          break;
-        }
-      }
-      deviceIdle = !device;
+  std::vector<std::pair<int, size_t>> schedule;  // (repeat, point), in the order they run
+  for (const std::vector<size_t>* group : {&devicePoints, &hostPoints})
+    for (int rep = 0; rep < e.repeat; ++rep)
+      for (size_t p : *group) schedule.push_back({rep, p});
+  for (const auto& [rep, p] : schedule) {
+    if (interrupted) break;
+    {
       OJson rec;
       rec["run"] = done;
       rec["point"] = p;
@@ -360,6 +363,7 @@ int runBench(const BenchOptions& o) {
       say(head + shortLabel(points[p]) + (e.repeat > 1 ? " #" + std::to_string(rep + 1) : "") + ": " + line);
       if (g_stop.load()) interrupted = true;
     }
+  }
   results["complete"] = !interrupted;
   writeResults(results, outDir);
   finish(results);

@@ -196,11 +196,11 @@ TEST(Bench, EveryShippedExperimentPassesADryRun) {
   EXPECT_GE(checked, 9u) << "the shipped experiments are in " << dir;
 }
 
-TEST(Bench, DeviceRunsAfterHostOnlyRunsAreWarmedUpFirst) {
-  // A ray-cast point (host only) then a hemicube point, twice: each hemicube run follows a
-  // host-only run, so each gets an unrecorded warm-up of its own point (a GPU idle for seconds
-  // has dropped its clocks); only the four measured runs are recorded.
-  fs::path dir = tempDir("rewarm");
+TEST(Bench, DevicePointsRunFirstThenHostOnlyPointsAfterOneWarmUp) {
+  // A ray-cast point (host only) listed before a hemicube point, twice each: the hemicube's
+  // repeats run first, after the one warm-up, then the ray caster's, so no device run follows
+  // seconds of an idle GPU (whose clocks drop); only the four measured runs are recorded.
+  fs::path dir = tempDir("order");
   std::ofstream(dir / "mixed.json") << experimentText(R"({
     "scene": "SCENES/parallel_squares.json",
     "base": {"solver.patch_size": 0.25, "solver.element_size": 0.25},
@@ -210,10 +210,17 @@ TEST(Bench, DeviceRunsAfterHostOnlyRunsAreWarmedUpFirst) {
   std::string log;
   ASSERT_EQ(run("bench " + (dir / "mixed.json").string() + " --out " + (dir / "out").string(), &log), 0) << log;
   size_t warmups = 0;
-  for (size_t at = log.find("warm-up after host-only runs"); at != std::string::npos;
-       at = log.find("warm-up after host-only runs", at + 1))
+  for (size_t at = log.find("warm-up (not recorded)"); at != std::string::npos; at = log.find("warm-up (not", at + 1))
     ++warmups;
-  EXPECT_EQ(warmups, 2u) << log;
+  EXPECT_EQ(warmups, 1u) << log;
+  EXPECT_NE(log.find("warm-up (not recorded): form_factors=hemicube"), std::string::npos) << log;
   auto rows = readCsv(dir / "out" / "results.csv");
-  EXPECT_EQ(rows.size(), 1u + 4u) << "a header and the four measured runs";
+  ASSERT_EQ(rows.size(), 1u + 4u) << "a header and the four measured runs";
+  const auto& head = rows[0];
+  const size_t ff = size_t(std::find(head.begin(), head.end(), "solver.form_factors") - head.begin());
+  ASSERT_LT(ff, head.size());
+  EXPECT_EQ(rows[1][ff], "hemicube");
+  EXPECT_EQ(rows[2][ff], "hemicube");
+  EXPECT_EQ(rows[3][ff], "raycast");
+  EXPECT_EQ(rows[4][ff], "raycast");
 }
