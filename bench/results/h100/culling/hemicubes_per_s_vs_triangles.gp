@@ -10,16 +10,16 @@ set key outside right top
 set logscale x 10
 set logscale y 10
 $s0 << EOD
-1400 14294.3364 ""
-5056 7874.90546 ""
-20172 3196.52172 ""
-71834 901.292691 ""
+1400 15331.358 ""
+5056 9594.20094 ""
+20172 4614.70545 ""
+71834 1568.9435 ""
 EOD
 $s1 << EOD
-1400 14537.7659 ""
-5056 6436.38389 ""
-20172 2253.11563 ""
-71834 636.3361 ""
+1400 15843.9119 ""
+5056 7790.37221 ""
+20172 2829.74428 ""
+71834 888.696172 ""
 EOD
 plot $s0 using 1:2 with linespoints lw 2 pt 7 ps 1.2 lc 1 title "hemicube_culling=true", \
      $s1 using 1:2 with linespoints lw 2 pt 7 ps 1.2 lc 2 title "hemicube_culling=false"

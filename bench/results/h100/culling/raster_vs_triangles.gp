@@ -10,16 +10,16 @@ set key outside right top
 set logscale x 10
 set logscale y 10
 $s0 << EOD
-1400 0.006127616 ""
-5056 0.008673216 ""
-20172 0.012310656 ""
-71834 0.025527968 ""
+1400 0.006116672 ""
+5056 0.008652544 ""
+20172 0.012279104 ""
+71834 0.025509056 ""
 EOD
 $s1 << EOD
-1400 0.0062664 ""
-5056 0.013481664 ""
-20172 0.035813056 ""
-71834 0.109915904 ""
+1400 0.006260352 ""
+5056 0.013474592 ""
+20172 0.035789408 ""
+71834 0.109887392 ""
 EOD
 plot $s0 using 1:2 with linespoints lw 2 pt 7 ps 1.2 lc 1 title "hemicube_culling=true", \
      $s1 using 1:2 with linespoints lw 2 pt 7 ps 1.2 lc 2 title "hemicube_culling=false"

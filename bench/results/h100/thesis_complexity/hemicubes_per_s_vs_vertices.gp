@@ -9,11 +9,11 @@ set grid
 set key outside right top
 set logscale x 10
 $s0 << EOD
-288 18700.2513 "120"
-910 13736.805 "60"
-2898 7606.85016 "30"
-10807 3060.62441 "15"
-37269 871.750094 "7.5"
+288 21568.5912 "120"
+910 15934.1539 "60"
+2898 9673.91071 "30"
+10807 4434.15428 "15"
+37269 1513.21732 "7.5"
 EOD
 plot $s0 using 1:2 with linespoints lw 2 pt 7 ps 1.2 lc 1 notitle, \
      $s0 using 1:2:3 with labels offset char 0.6,0.7 font ",9" tc lt 1 notitle

@@ -10,11 +10,11 @@ set key outside right top
 set logscale x 10
 set logscale y 10
 $s0 << EOD
-288 0.009358163 "120"
-910 0.012739498 "60"
-2898 0.02300558 "30"
-10807 0.057177875 "15"
-37269 0.200745605 "7.5"
+288 0.00811365 "120"
+910 0.010982698 "60"
+2898 0.018089892 "30"
+10807 0.039466376 "15"
+37269 0.115647632 "7.5"
 EOD
 plot $s0 using 1:2 with linespoints lw 2 pt 7 ps 1.2 lc 1 notitle, \
      $s0 using 1:2:3 with labels offset char 0.6,0.7 font ",9" tc lt 1 notitle

@@ -10,11 +10,11 @@ set key outside right top
 set logscale x 10
 set logscale y 10
 $s0 << EOD
-288 3.24936215e-05 "120"
-910 1.39994484e-05 "60"
-2898 7.9384334e-06 "30"
-10807 5.29081845e-06 "15"
-37269 5.38639633e-06 "7.5"
+288 2.81723958e-05 "120"
+910 1.20688989e-05 "60"
+2898 6.24219876e-06 "30"
+10807 3.65192708e-06 "15"
+37269 3.10305165e-06 "7.5"
 EOD
 plot $s0 using 1:2 with linespoints lw 2 pt 7 ps 1.2 lc 1 notitle, \
      $s0 using 1:2:3 with labels offset char 0.6,0.7 font ",9" tc lt 1 notitle
