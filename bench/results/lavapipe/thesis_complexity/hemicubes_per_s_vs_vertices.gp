@@ -9,11 +9,11 @@ set grid
 set key outside right top
 set logscale x 10
 $s0 << EOD
-288 529.477668 "120"
-910 293.494811 "60"
-2898 136.38654 "30"
-10807 46.1933517 "15"
-37269 15.0968178 "7.5"
+288 789.455975 "120"
+910 564.193463 "60"
+2898 305.223982 "30"
+10807 159.054986 "15"
+37269 58.0515226 "7.5"
 EOD
 plot $s0 using 1:2 with linespoints lw 2 pt 7 ps 1.2 lc 1 notitle, \
      $s0 using 1:2:3 with labels offset char 0.6,0.7 font ",9" tc lt 1 notitle

@@ -10,11 +10,11 @@ set key outside right top
 set logscale x 10
 set logscale y 10
 $s0 << EOD
-288 0.330514412 "120"
-910 0.596262672 "60"
-2898 1.28311782 "30"
-10807 3.78842396 "15"
-37269 11.5918469 "7.5"
+288 0.221671639 "120"
+910 0.310177291 "60"
+2898 0.573349442 "30"
+10807 1.10024844 "15"
+37269 3.01456348 "7.5"
 EOD
 plot $s0 using 1:2 with linespoints lw 2 pt 7 ps 1.2 lc 1 notitle, \
      $s0 using 1:2:3 with labels offset char 0.6,0.7 font ",9" tc lt 1 notitle

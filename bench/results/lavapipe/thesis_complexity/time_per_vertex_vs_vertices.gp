@@ -10,11 +10,11 @@ set key outside right top
 set logscale x 10
 set logscale y 10
 $s0 << EOD
-288 0.00114761949 "120"
-910 0.000655233705 "60"
-2898 0.000442759774 "30"
-10807 0.000350552786 "15"
-37269 0.000311031872 "7.5"
+288 0.000769693191 "120"
+910 0.000340854166 "60"
+2898 0.000197843148 "30"
+10807 0.000101808868 "15"
+37269 8.08866211e-05 "7.5"
 EOD
 plot $s0 using 1:2 with linespoints lw 2 pt 7 ps 1.2 lc 1 notitle, \
      $s0 using 1:2:3 with labels offset char 0.6,0.7 font ",9" tc lt 1 notitle
