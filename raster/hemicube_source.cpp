@@ -223,9 +223,9 @@ HemicubeSource::HemicubeSource(const vk::Context& ctx, const Geometry& geometry,
     // Two lists, the triangles and the skirts, each cut into clusters at surface boundaries (a
     // cluster spanning a floor and a wall would have a box that most faces see). Clusters grow
     // past clusterTriangles where a list's draw commands for a batch (16 bytes per face and
-    // cluster) would pass 32 MiB or the device's indirect draw count: millions of triangles.
+    // cluster) would pass cullCommandBytes or the device's indirect draw count.
     const uint64_t fit = std::min<uint64_t>(ctx.props.limits.maxDrawIndirectCount,
-                                            (uint64_t(32) << 20) / (uint64_t(5) * batch_ * sizeof(gpu::DrawCommand)));
+                                            opt_.cullCommandBytes / (uint64_t(5) * batch_ * sizeof(gpu::DrawCommand)));
     auto clustersFitting = [&](std::span<const glm::vec3> pos, std::span<const uint32_t> group,
                                std::vector<gpu::CullCluster>& out) {
       for (uint64_t per = opt_.clusterTriangles; per <= 2 * group.size() + opt_.clusterTriangles; per *= 2) {

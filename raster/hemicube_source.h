@@ -68,6 +68,9 @@ struct HemicubeOptions {
   // draw counts, every face draws every triangle.
   bool cull = true;
   uint32_t clusterTriangles = 64;
+  // Per cluster list (triangles, skirts), the draw commands of a batch may take this much
+  // device memory; clusters grow past clusterTriangles to fit (meshes of millions of triangles).
+  uint64_t cullCommandBytes = uint64_t(32) << 20;
 };
 
 // How many hemicubes the next submission may hold: about targetSeconds of device time at
@@ -101,6 +104,8 @@ class HemicubeSource final : public FormFactorSource {
   // triangle in every face would have been (skirts included in both).
   Counters counters() const override;
   bool culling() const { return culler_ != nullptr; }
+  // Clusters in the triangle list (0 without culling).
+  uint32_t triangleClusters() const { return culler_ ? culler_->clusterCount(kTriangleList) : 0; }
 
   // The frame of hemicube `sample` of a request: a point of the patch (its centroid for one
   // sample), pushed off along the normal, rotated by an angle drawn from the request's seed.

@@ -54,10 +54,12 @@ struct Items {
   bool culled = false;
 };
 
-Items render(const Geometry& geo, uint32_t R, bool cull, const std::vector<ShooterRequest>& req) {
+Items render(const Geometry& geo, uint32_t R, bool cull, const std::vector<ShooterRequest>& req,
+             uint64_t cullCommandBytes = HemicubeOptions{}.cullCommandBytes, uint32_t* clusters = nullptr) {
   HemicubeOptions ho;
   ho.resolution = R;
   ho.cull = cull;
+  ho.cullCommandBytes = cullCommandBytes;
   ho.keepItems = true;
   ho.batch = uint32_t(req.size());  // one computeRows call, one batch: lastItems() holds all
   HemicubeSource source(device(), geo, ho);
@@ -67,6 +69,7 @@ Items render(const Geometry& geo, uint32_t R, bool cull, const std::vector<Shoot
   out.items = source.lastItems();
   out.counters = source.counters();
   out.culled = source.culling();
+  if (clusters) *clusters = source.triangleClusters();
   return out;
 }
 
@@ -117,4 +120,40 @@ TEST(Culling, FacesDrawFewerTrianglesAndTheItemBuffersAreBitwiseThoseOfDrawingEv
       EXPECT_EQ(all.rows[k].factor, culled.rows[k].factor) << c.file << " row " << k;
     }
   }
+}
+
+TEST(Culling, ClustersGrowToFitTheCommandBudgetAndTooSmallABudgetDrawsEverything) {
+  // Meshes of millions of triangles would need more draw commands per batch than the budget
+  // (cullCommandBytes) allows; the clusters then grow (64, 128, 256 ... triangles) until they
+  // fit, and where not even one cluster per surface fits, every face draws everything. Here
+  // the budget is cut to a third of the clusters the Cornell box needs, then to less than its
+  // surfaces: item buffers bitwise those of drawing everything in both cases.
+  Scene scene = loadScene(scenePath("cornell_box.json"), {{"solver.patch_size", 120}, {"solver.element_size", 30}});
+  Geometry geo = buildGeometry(scene);
+  std::vector<ShooterRequest> req;
+  for (uint32_t p = 0; p < geo.patches.size(); p += 8) req.push_back({p, 500 + p});
+  const uint64_t perCluster = uint64_t(5) * req.size() * sizeof(gpu::DrawCommand);
+  uint32_t full = 0, grown = 0, none = 0;
+  Items all = render(geo, 64, false, req);
+  Items fine = render(geo, 64, true, req, HemicubeOptions{}.cullCommandBytes, &full);
+  ASSERT_GT(full, 30u);
+  const uint64_t fit = full / 3;
+  Items coarse = render(geo, 64, true, req, fit * perCluster, &grown);
+  Items off = render(geo, 64, true, req, 2 * perCluster, &none);  // 2 clusters: fewer than the surfaces
+  auto drawn = [](const Items& i) {
+    return double(i.counters.at("triangles_drawn")) / double(i.counters.at("triangles_unculled"));
+  };
+  std::printf("cornell 5056 triangles: %u clusters draw %.1f%%; budget for %llu: %u clusters draw %.1f%%; "
+              "budget for 2: culling %s\n",
+              full, 100 * drawn(fine), (unsigned long long)fit, grown, 100 * drawn(coarse), off.culled ? "on" : "off");
+  ASSERT_TRUE(coarse.culled);
+  EXPECT_LE(grown, fit);
+  EXPECT_GT(grown, 0u);
+  EXPECT_GT(drawn(coarse), drawn(fine)) << "larger clusters cull less";
+  EXPECT_LT(drawn(coarse), 1.0);
+  EXPECT_FALSE(off.culled);
+  EXPECT_EQ(none, 0u);
+  EXPECT_EQ(coarse.items, all.items);
+  EXPECT_EQ(off.items, all.items);
+  EXPECT_EQ(fine.items, all.items);
 }
