@@ -451,7 +451,9 @@ TEST(Invariants, RowSumsAndReciprocityOnEveryTestScene) {
                 isClosed ? (", closed: worst |sum - 1| " + std::to_string(worstClosed)).c_str() : "", 100 * aggregate,
                 100 * worstFar);
     EXPECT_LE(maxSum, 1.0 + 1e-4) << name;
-    if (isClosed) EXPECT_LT(worstClosed, 1e-4) << name;
+    if (isClosed) {
+      EXPECT_LT(worstClosed, 1e-4) << name;
+    }
     EXPECT_LT(aggregate, 0.10) << name;
     if (unoccluded.count(name)) {
       EXPECT_LT(worstFar, 0.25) << name;
