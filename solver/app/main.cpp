@@ -34,7 +34,8 @@ usage:
   radiosity --version                 the version
   radiosity COMMAND --help            a command's flags
 
-Exit codes: 0 ok; 1 runtime failure (device, I/O, interrupted); 2 bad input or usage.
+Exit codes: 0 ok; 1 runtime failure (device, I/O, interrupted, an audit over --fail-above); 2 bad
+input or usage.
 )";
 
 const char* kBakeUsage = R"(usage: radiosity bake SCENE.json [flags]
