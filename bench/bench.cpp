@@ -133,12 +133,8 @@ int runBench(const BenchOptions& o) {
   Experiment e = loadExperiment(o.experimentPath);
   if (o.repeat) e.repeat = *o.repeat;
   if (o.dryRun) {
+    // loadExperiment has loaded the scene with every point's values already.
     const std::vector<Point> points = expand(e);
-    for (const Point& p : points) {  // each combination, not only each value, must load
-      std::vector<Override> all = e.base;
-      all.insert(all.end(), p.values.begin(), p.values.end());
-      loadScene(e.scenePath, all);
-    }
     std::printf("%s: %zu points x %d repeats = %zu runs of %s%s%s\n", e.file.c_str(), points.size(), e.repeat,
                 points.size() * size_t(e.repeat), e.scenePath.c_str(), e.warmup ? ", after warm-up runs" : "",
                 e.reference.kind == Reference::Kind::Run ? ", plus one reference run" : "");

@@ -50,7 +50,6 @@ ClusterCuller::ClusterCuller(const Context& ctx, const std::vector<std::vector<g
     d.first = uint32_t(all.size());
     d.count = uint32_t(l.size());
     d.commandBase = commands;
-    for (const auto& c : l) d.triangles += c.vertexCount / 3;
     lists_.push_back(d);
     all.insert(all.end(), l.begin(), l.end());
     commands += uint64_t(maxViews) * l.size();

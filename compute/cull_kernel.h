@@ -40,7 +40,6 @@ class ClusterCuller {
   void draw(VkCommandBuffer cmd, size_t list, uint32_t view) const;
   // After the submission: the triangles of list l drawn over all views of the last record.
   uint64_t trianglesKept(size_t list) const;
-  uint64_t trianglesPerView(size_t list) const { return lists_[list].triangles; }
   uint32_t clusterCount(size_t list) const { return lists_[list].count; }
   size_t deviceBytes() const { return clusters_.size + commands_.size + counts_.size + stats_.size; }
 
@@ -48,7 +47,6 @@ class ClusterCuller {
   struct List {
     uint32_t first = 0, count = 0;  // in the cluster buffer
     uint64_t commandBase = 0;       // in DrawCommands
-    uint64_t triangles = 0;         // per view, unculled
   };
   const Context& ctx_;
   uint32_t maxViews_ = 0;

@@ -437,20 +437,17 @@ void HemicubeSource::renderBatch(std::span<const HemicubeFrame> frames, std::spa
   // Instance i draws face i % 5 of hemicube i / 5 into layer i: all of them in one instanced
   // draw, or with culling one indirect draw per face of the clusters it may see. Either way a
   // layer receives its triangles in vertex-buffer order.
-  if (skirtVertexCount_) {  // first: the first drawn of two coincident triangles wins
-    vkCmdBindPipeline(cmd, VK_PIPELINE_BIND_POINT_GRAPHICS, skirtPipeline_);
-    vkCmdBindVertexBuffers(cmd, 0, 1, &skirtVertices_.buffer, &offset);
+  auto drawAll = [&](VkPipeline pipeline, const vk::Buffer& vertices, uint32_t vertexCount, size_t list) {
+    vkCmdBindPipeline(cmd, VK_PIPELINE_BIND_POINT_GRAPHICS, pipeline);
+    vkCmdBindVertexBuffers(cmd, 0, 1, &vertices.buffer, &offset);
     if (culler_)
-      for (uint32_t v = 0; v < 5 * n; ++v) culler_->draw(cmd, kSkirtList, v);
+      for (uint32_t v = 0; v < 5 * n; ++v) culler_->draw(cmd, list, v);
     else
-      vkCmdDraw(cmd, skirtVertexCount_, 5 * n, 0, 0);
-  }
-  vkCmdBindPipeline(cmd, VK_PIPELINE_BIND_POINT_GRAPHICS, pipeline_);
-  vkCmdBindVertexBuffers(cmd, 0, 1, &vertices_.buffer, &offset);
-  if (culler_)
-    for (uint32_t v = 0; v < 5 * n; ++v) culler_->draw(cmd, kTriangleList, v);
-  else
-    vkCmdDraw(cmd, vertexCount_, 5 * n, 0, 0);
+      vkCmdDraw(cmd, vertexCount, 5 * n, 0, 0);
+  };
+  // Skirts first: the first drawn of two coincident triangles wins.
+  if (skirtVertexCount_) drawAll(skirtPipeline_, skirtVertices_, skirtVertexCount_, kSkirtList);
+  drawAll(pipeline_, vertices_, vertexCount_, kTriangleList);
   vkCmdEndRendering(cmd);
   vk::write(cmd, timestamps_, 2, VK_PIPELINE_STAGE_COLOR_ATTACHMENT_OUTPUT_BIT);
 
