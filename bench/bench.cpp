@@ -11,10 +11,10 @@
 
 #include "bake.h"
 #include "context.h"
-#include "error.h"
+#include "base/error.h"
 #include "experiment.h"
 #include "metrics.h"
-#include "output.h"
+#include "output/output.h"
 #include "report.h"
 
 namespace rad::bench {

@@ -13,8 +13,8 @@
 #include <set>
 #include <sstream>
 
-#include "error.h"
-#include "scene.h"
+#include "base/error.h"
+#include "scene/scene.h"
 
 namespace rad::bench {
 namespace {

@@ -9,7 +9,7 @@
 #include <glm/vec3.hpp>
 #include <nlohmann/json.hpp>
 
-#include "scene.h"
+#include "scene/scene.h"
 
 namespace rad::bench {
 

@@ -7,8 +7,8 @@
 #include <filesystem>
 #include <sstream>
 
-#include "error.h"
-#include "output.h"
+#include "base/error.h"
+#include "output/output.h"
 
 namespace rad::bench {
 namespace {

@@ -5,7 +5,7 @@
 #include <glm/common.hpp>
 
 #include "cull_clusters_comp.spv.h"
-#include "error.h"
+#include "base/error.h"
 
 namespace rad::vk {
 

@@ -8,7 +8,7 @@
 #include "ff_accumulate_float_comp.spv.h"
 #include "ff_compact_comp.spv.h"
 #include "ff_compact_float_comp.spv.h"
-#include "hemicube.h"
+#include "formfactor/hemicube.h"
 #include "shaders/ff_layout.h"
 #include "vk_check.h"
 

@@ -6,7 +6,7 @@
 #include <span>
 #include <vector>
 
-#include "form_factors.h"
+#include "formfactor/form_factors.h"
 #include "resources.h"
 
 namespace rad::vk {

@@ -6,7 +6,7 @@
 
 #include <vulkan/vulkan.h>
 
-#include "error.h"
+#include "base/error.h"
 
 namespace rad::vk {
 

@@ -6,9 +6,9 @@
 #include <glm/vec3.hpp>
 
 #include "context.h"
-#include "geometry.h"
-#include "output.h"
-#include "scene.h"
+#include "mesh/geometry.h"
+#include "output/output.h"
+#include "scene/scene.h"
 
 namespace rad {
 

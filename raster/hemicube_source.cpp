@@ -9,7 +9,7 @@
 
 #include <glm/geometric.hpp>
 
-#include "hemicube.h"
+#include "formfactor/hemicube.h"
 #include "hemicube_frag.spv.h"
 #include "hemicube_skirt_vert.spv.h"
 #include "hemicube_vert.spv.h"

@@ -12,9 +12,9 @@
 #include "context.h"
 #include "cull_kernel.h"
 #include "ff_kernels.h"
-#include "form_factors.h"
-#include "geometry.h"
-#include "hemicube.h"
+#include "formfactor/form_factors.h"
+#include "mesh/geometry.h"
+#include "formfactor/hemicube.h"
 #include "resources.h"
 
 namespace rad {

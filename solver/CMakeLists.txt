@@ -1,8 +1,35 @@
-# Floor 1: the scene model, meshing, sparse rows, progressive shooting, Embree, writers.
-# No Vulkan header is included here.
-file(GLOB RAD_SOLVER_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*.cpp)
-add_library(rad_solver STATIC ${RAD_SOLVER_SOURCES})
-target_include_directories(rad_solver PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
-target_link_libraries(rad_solver
-  PUBLIC nlohmann_json::nlohmann_json Threads::Threads
-  PRIVATE OpenEXR::OpenEXR PNG::PNG embree tinyobjloader::tinyobjloader TinyGLTF::TinyGLTF)
+# Floor 1: the solver core, one static library per sub-folder, in the order the data flows:
+#   base/ -> scene/ -> mesh/ -> formfactor/ -> solve/, and output/ beside solve/.
+# Includes are folder-qualified ("scene/scene.h") from this directory. No Vulkan header is
+# included anywhere here; tests/floors_check.py (CTest `floors`) checks which folder includes
+# which, and each library links only the ones below it, so a wrong dependency also fails to link.
+function(rad_solver_library name dir)
+  file(GLOB srcs CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/${dir}/*.cpp)
+  add_library(${name} STATIC ${srcs})
+  target_include_directories(${name} PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
+endfunction()
+
+add_library(rad_base INTERFACE)
+target_include_directories(rad_base INTERFACE ${CMAKE_CURRENT_SOURCE_DIR})
+target_link_libraries(rad_base INTERFACE Threads::Threads)
+
+rad_solver_library(rad_scene scene)
+target_link_libraries(rad_scene PUBLIC rad_base nlohmann_json::nlohmann_json
+  PRIVATE tinyobjloader::tinyobjloader)
+
+rad_solver_library(rad_mesh mesh)
+target_link_libraries(rad_mesh PUBLIC rad_scene)
+
+rad_solver_library(rad_formfactor formfactor)
+target_link_libraries(rad_formfactor PUBLIC rad_mesh PRIVATE embree)
+
+rad_solver_library(rad_solve solve)
+target_link_libraries(rad_solve PUBLIC rad_formfactor)
+
+rad_solver_library(rad_output output)
+target_link_libraries(rad_output PUBLIC rad_mesh
+  PRIVATE OpenEXR::OpenEXR PNG::PNG TinyGLTF::TinyGLTF)
+
+# Everything of floor 1, for the floors above and the tests.
+add_library(rad_solver INTERFACE)
+target_link_libraries(rad_solver INTERFACE rad_scene rad_mesh rad_formfactor rad_solve rad_output)

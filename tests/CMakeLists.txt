@@ -20,3 +20,10 @@ radiosity_test_binary(compute_tests compute rad_compute rad_solver)
 radiosity_test_binary(raster_tests raster rad_raster rad_compute rad_solver)
 radiosity_test_binary(app_tests app rad_solver)
 add_dependencies(app_tests radiosity)
+
+# The floors of ../shared/DESIGN.md: which folder may include which (cmake/FloorsCheck.cmake),
+# and a fixture tree with three violations that the check must refuse.
+add_test(NAME floors COMMAND ${CMAKE_COMMAND} -DROOT=${PROJECT_SOURCE_DIR} -P ${PROJECT_SOURCE_DIR}/cmake/FloorsCheck.cmake)
+add_test(NAME floors_detects_violations
+  COMMAND ${CMAKE_COMMAND} -DROOT=${CMAKE_CURRENT_SOURCE_DIR}/floors/violation -P ${PROJECT_SOURCE_DIR}/cmake/FloorsCheck.cmake)
+set_tests_properties(floors_detects_violations PROPERTIES WILL_FAIL TRUE)

@@ -5,9 +5,9 @@
 
 #include <glm/vec3.hpp>
 
-#include "geometry.h"
-#include "progressive.h"
-#include "scene.h"
+#include "mesh/geometry.h"
+#include "solve/progressive.h"
+#include "scene/scene.h"
 
 namespace testing_support {
 

@@ -17,12 +17,12 @@
 #include <glm/geometric.hpp>
 
 #include "context.h"
-#include "embree_scene.h"
-#include "error.h"
-#include "geometry.h"
-#include "hemicube.h"
+#include "formfactor/embree_scene.h"
+#include "base/error.h"
+#include "mesh/geometry.h"
+#include "formfactor/hemicube.h"
 #include "hemicube_source.h"
-#include "output.h"
+#include "output/output.h"
 #include "vk_check.h"
 
 namespace rad {
@@ -55,7 +55,7 @@ struct FaceCounts {
 };
 
 // One face of one hemicube: a ray from the eye through each pixel centre, along the direction
-// the vertex shader's projection maps to that centre (solver/hemicube.h): top face
+// the vertex shader's projection maps to that centre (solver/formfactor/hemicube.h): top face
 // n + x t + y b; side face F + x X + z n, X = cross(-n, F), z = 1 - (2 row + 1)/R. The
 // direction's component along the face's forward axis is 1, so the hit's t is its depth.
 FaceCounts auditFace(const EmbreeScene& embree, const Geometry& geo, const HemicubeFrame& f, int face, int R,

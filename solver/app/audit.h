@@ -11,7 +11,7 @@
 
 #include <nlohmann/json.hpp>
 
-#include "scene.h"
+#include "scene/scene.h"
 
 namespace rad {
 

@@ -13,15 +13,15 @@
 
 #include "camera_view.h"
 #include "context.h"
-#include "diagnostics.h"
-#include "error.h"
-#include "geometry.h"
+#include "mesh/diagnostics.h"
+#include "base/error.h"
+#include "mesh/geometry.h"
 #include "hemicube_source.h"
-#include "hybrid_source.h"
-#include "mesh_export.h"
-#include "output.h"
-#include "progressive.h"
-#include "raycast_source.h"
+#include "formfactor/hybrid_source.h"
+#include "output/mesh_export.h"
+#include "output/output.h"
+#include "solve/progressive.h"
+#include "formfactor/raycast_source.h"
 #include "vk_check.h"
 
 #include "git_revision.h"  // generated at build time: cmake/GitRevision.cmake
@@ -176,7 +176,7 @@ BakeResult runBake(const BakeOptions& o) {
   lap("load_s");
 
   // A mesh too large for host or device memory is refused from the counts before anything is
-  // allocated (solver/diagnostics.h): host memory first, device memory once the device is known.
+  // allocated (solver/mesh/diagnostics.h): host memory first, device memory once the device is known.
   checkRepresentable(scene);
   MemoryLimits memory{availableHostMemory()};
   const double estimatedElements = estimateElementCount(scene);
@@ -300,7 +300,7 @@ BakeResult runBake(const BakeOptions& o) {
       files.push_back(std::make_unique<AtomicFile>(path("preview.png")));
       writePng(*files.back(), image.width, image.height, toneMapSrgb8(image));
     }
-    // Meshes for viewers (solver/mesh_export.h), coloured as preview.png when there is one.
+    // Meshes for viewers (solver/output/mesh_export.h), coloured as preview.png when there is one.
     const ToneMap meshToneMap = scene.camera ? chooseToneMap(image) : toneMapForVertices(vertexL);
     files.push_back(std::make_unique<AtomicFile>(path("baked.glb")));
     writeGlb(*files.back(), scene, geo, vertexL, meshToneMap);

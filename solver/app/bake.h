@@ -10,9 +10,9 @@
 #include <glm/vec3.hpp>
 #include <nlohmann/json.hpp>
 
-#include "form_factors.h"
-#include "geometry.h"
-#include "scene.h"
+#include "formfactor/form_factors.h"
+#include "mesh/geometry.h"
+#include "scene/scene.h"
 
 namespace rad::vk {
 struct Context;

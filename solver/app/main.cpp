@@ -12,7 +12,7 @@
 #include "audit.h"
 #include "bake.h"
 #include "bench.h"
-#include "error.h"
+#include "base/error.h"
 #include "vk_check.h"
 
 namespace {

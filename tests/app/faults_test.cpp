@@ -22,7 +22,7 @@
 
 #include <nlohmann/json.hpp>
 
-#include "output.h"
+#include "output/output.h"
 
 #include "app/run_radiosity.h"
 

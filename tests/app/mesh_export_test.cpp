@@ -14,7 +14,7 @@
 #include <nlohmann/json.hpp>
 #include <tiny_gltf.h>
 
-#include "output.h"
+#include "output/output.h"
 
 #include "app/run_radiosity.h"
 

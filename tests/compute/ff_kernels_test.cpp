@@ -7,7 +7,7 @@
 
 #include "context.h"
 #include "ff_kernels.h"
-#include "hemicube.h"
+#include "formfactor/hemicube.h"
 #include "resources.h"
 #include "vk_check.h"
 

@@ -20,8 +20,8 @@ set(SOLVER ${CMAKE_CURRENT_SOURCE_DIR}/../../solver)
 # Scene loading and what it needs: OBJ import and primitives (scene.cpp), meshing and the
 # pre-bake diagnostics (called on every valid scene).
 add_executable(scene_fuzz scene_fuzz.cpp
-  ${SOLVER}/scene.cpp ${SOLVER}/obj_import.cpp ${SOLVER}/shapes.cpp ${SOLVER}/geometry.cpp
-  ${SOLVER}/diagnostics.cpp)
+  ${SOLVER}/scene/scene.cpp ${SOLVER}/scene/obj_import.cpp ${SOLVER}/scene/shapes.cpp ${SOLVER}/mesh/geometry.cpp
+  ${SOLVER}/mesh/diagnostics.cpp)
 target_include_directories(scene_fuzz PRIVATE ${SOLVER})
 # scene.h declares `const std::vector<Override>& overrides = {}` with nlohmann/json_fwd.hpp
 # only; clang (unlike gcc) instantiates the vector there and needs the complete json type.

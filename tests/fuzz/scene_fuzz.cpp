@@ -1,7 +1,7 @@
 // libFuzzer target: any text through the scene parser and validator must either give a scene
 // that keeps the validator's promises or throw InputError; nothing else (no crash, no other
 // exception, no sanitizer report). Valid scenes also go through the pre-bake checks
-// (solver/diagnostics.h) and, when small, meshing, as the bake does them.
+// (solver/mesh/diagnostics.h) and, when small, meshing, as the bake does them.
 #include <cmath>
 #include <cstdint>
 #include <cstdlib>
@@ -9,10 +9,10 @@
 
 #include <nlohmann/json.hpp>
 
-#include "diagnostics.h"
-#include "error.h"
-#include "geometry.h"
-#include "scene.h"
+#include "mesh/diagnostics.h"
+#include "base/error.h"
+#include "mesh/geometry.h"
+#include "scene/scene.h"
 
 namespace {
 

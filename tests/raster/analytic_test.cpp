@@ -6,11 +6,11 @@
 #include <memory>
 
 #include "context.h"
-#include "geometry.h"
-#include "hemicube.h"
+#include "mesh/geometry.h"
+#include "formfactor/hemicube.h"
 #include "hemicube_source.h"
-#include "progressive.h"
-#include "scene.h"
+#include "solve/progressive.h"
+#include "scene/scene.h"
 
 #include <nlohmann/json.hpp>
 

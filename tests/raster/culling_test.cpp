@@ -10,10 +10,10 @@
 #include <vector>
 
 #include "cull_kernel.h"
-#include "error.h"
-#include "geometry.h"
+#include "base/error.h"
+#include "mesh/geometry.h"
 #include "hemicube_source.h"
-#include "scene.h"
+#include "scene/scene.h"
 
 #include "test_support.h"
 #include "raster/raster_device.h"

@@ -10,12 +10,12 @@
 #include <nlohmann/json.hpp>
 
 #include "context.h"
-#include "geometry.h"
+#include "mesh/geometry.h"
 #include "hemicube_source.h"
-#include "hybrid_source.h"
-#include "progressive.h"
-#include "raycast_source.h"
-#include "scene.h"
+#include "formfactor/hybrid_source.h"
+#include "solve/progressive.h"
+#include "formfactor/raycast_source.h"
+#include "scene/scene.h"
 
 #include "test_support.h"
 #include "raster/raster_device.h"

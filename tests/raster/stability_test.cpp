@@ -19,13 +19,13 @@
 #include <nlohmann/json.hpp>
 
 #include "context.h"
-#include "diagnostics.h"
-#include "error.h"
-#include "geometry.h"
-#include "hemicube.h"
+#include "mesh/diagnostics.h"
+#include "base/error.h"
+#include "mesh/geometry.h"
+#include "formfactor/hemicube.h"
 #include "hemicube_source.h"
-#include "progressive.h"
-#include "scene.h"
+#include "solve/progressive.h"
+#include "scene/scene.h"
 
 #include "test_support.h"
 #include "raster/raster_device.h"

@@ -11,11 +11,11 @@
 #include <glm/geometric.hpp>
 #include <nlohmann/json.hpp>
 
-#include "diagnostics.h"
-#include "error.h"
-#include "geometry.h"
-#include "progressive.h"
-#include "scene.h"
+#include "mesh/diagnostics.h"
+#include "base/error.h"
+#include "mesh/geometry.h"
+#include "solve/progressive.h"
+#include "scene/scene.h"
 
 using namespace rad;
 

@@ -13,10 +13,10 @@
 #include <gtest/gtest.h>
 #include <nlohmann/json.hpp>
 
-#include "error.h"
-#include "geometry.h"
-#include "obj_import.h"
-#include "scene.h"
+#include "base/error.h"
+#include "mesh/geometry.h"
+#include "scene/obj_import.h"
+#include "scene/scene.h"
 
 namespace rad {
 namespace {

@@ -1,5 +1,5 @@
 // Writers: exact round trips, atomic replacement, directory checks and the tone mapper.
-#include "output.h"
+#include "output/output.h"
 
 #include <gtest/gtest.h>
 #include <unistd.h>
@@ -10,7 +10,7 @@
 #include <limits>
 #include <sstream>
 
-#include "error.h"
+#include "base/error.h"
 
 namespace fs = std::filesystem;
 

@@ -11,13 +11,13 @@
 #include <glm/geometric.hpp>
 #include <nlohmann/json.hpp>
 
-#include "embree_scene.h"
-#include "geometry.h"
-#include "hemicube.h"
-#include "hybrid_source.h"
-#include "progressive.h"
-#include "raycast_source.h"
-#include "scene.h"
+#include "formfactor/embree_scene.h"
+#include "mesh/geometry.h"
+#include "formfactor/hemicube.h"
+#include "formfactor/hybrid_source.h"
+#include "solve/progressive.h"
+#include "formfactor/raycast_source.h"
+#include "scene/scene.h"
 
 #include "test_support.h"
 

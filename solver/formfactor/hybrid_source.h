@@ -28,9 +28,9 @@
 
 #include <glm/vec3.hpp>
 
-#include "form_factors.h"
-#include "geometry.h"
-#include "raycast_source.h"
+#include "formfactor/form_factors.h"
+#include "mesh/geometry.h"
+#include "formfactor/raycast_source.h"
 
 namespace rad {
 

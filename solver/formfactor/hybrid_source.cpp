@@ -1,4 +1,4 @@
-#include "hybrid_source.h"
+#include "formfactor/hybrid_source.h"
 
 #include <algorithm>
 #include <chrono>

@@ -1,7 +1,7 @@
 // Scene loading: parse the JSON (keeping where a syntax error is), apply overrides, then check
 // every key through a small helper layer that carries the JSON pointer of the value at hand,
 // so that each message names the file, the path, what was expected and what was found.
-#include "scene.h"
+#include "scene/scene.h"
 
 #include <algorithm>
 #include <cerrno>
@@ -20,10 +20,10 @@
 #include <glm/geometric.hpp>
 #include <nlohmann/json.hpp>
 
-#include "error.h"
-#include "obj_import.h"
-#include "scene_json.h"
-#include "shapes.h"
+#include "base/error.h"
+#include "scene/obj_import.h"
+#include "scene/scene_json.h"
+#include "scene/shapes.h"
 
 namespace rad {
 namespace {

@@ -9,7 +9,7 @@
 
 #include <glm/mat4x4.hpp>
 
-#include "scene.h"
+#include "scene/scene.h"
 
 namespace rad {
 

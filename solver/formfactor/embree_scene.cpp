@@ -1,4 +1,4 @@
-#include "embree_scene.h"
+#include "formfactor/embree_scene.h"
 
 #include <algorithm>
 #include <cmath>
@@ -10,8 +10,8 @@
 #include <embree3/rtcore.h>
 #include <glm/geometric.hpp>
 
-#include "error.h"
-#include "hemicube.h"
+#include "base/error.h"
+#include "formfactor/hemicube.h"
 
 namespace rad {
 

@@ -20,7 +20,7 @@
 
 #include <glm/vec3.hpp>
 
-#include "scene.h"
+#include "scene/scene.h"
 
 namespace rad {
 

@@ -1,4 +1,4 @@
-#include "hemicube.h"
+#include "formfactor/hemicube.h"
 
 #include <algorithm>
 #include <cmath>

@@ -1,7 +1,7 @@
 // OBJ import: a first pass over the text checks what tinyobjloader would accept silently (a
 // vertex "nan" reads as 0 there, an index past the end is kept) and notes line numbers;
 // tinyobjloader then parses faces, groups and usemtl names; faces are cleaned into facets.
-#include "obj_import.h"
+#include "scene/obj_import.h"
 
 #include <algorithm>
 #include <cctype>
@@ -17,8 +17,8 @@
 #include <glm/geometric.hpp>
 #include <tiny_obj_loader.h>
 
-#include "error.h"
-#include "shapes.h"
+#include "base/error.h"
+#include "scene/shapes.h"
 
 namespace rad {
 namespace {

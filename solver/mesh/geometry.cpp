@@ -1,4 +1,4 @@
-#include "geometry.h"
+#include "mesh/geometry.h"
 
 #include <algorithm>
 #include <array>
@@ -7,8 +7,8 @@
 
 #include <glm/geometric.hpp>
 
-#include "error.h"
-#include "shapes.h"
+#include "base/error.h"
+#include "scene/shapes.h"
 
 namespace rad {
 

@@ -11,7 +11,7 @@
 
 #include <glm/vec3.hpp>
 
-#include "geometry.h"
+#include "mesh/geometry.h"
 
 namespace rad {
 

@@ -1,4 +1,4 @@
-#include "raycast_source.h"
+#include "formfactor/raycast_source.h"
 
 #include <algorithm>
 #include <chrono>
@@ -7,7 +7,7 @@
 
 #include <glm/geometric.hpp>
 
-#include "hemicube.h"
+#include "formfactor/hemicube.h"
 
 namespace rad {
 

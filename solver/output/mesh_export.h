@@ -19,9 +19,9 @@
 
 #include <glm/vec3.hpp>
 
-#include "geometry.h"
-#include "output.h"
-#include "scene.h"
+#include "mesh/geometry.h"
+#include "output/output.h"
+#include "scene/scene.h"
 
 namespace rad {
 

@@ -1,4 +1,4 @@
-#include "output.h"
+#include "output/output.h"
 
 #include <fcntl.h>
 #include <png.h>
@@ -24,7 +24,7 @@
 #include <system_error>
 #include <thread>
 
-#include "error.h"
+#include "base/error.h"
 
 namespace fs = std::filesystem;
 

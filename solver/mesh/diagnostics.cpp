@@ -1,4 +1,4 @@
-#include "diagnostics.h"
+#include "mesh/diagnostics.h"
 
 #include <algorithm>
 #include <array>
@@ -12,8 +12,8 @@
 
 #include <glm/geometric.hpp>
 
-#include "error.h"
-#include "geometry.h"
+#include "base/error.h"
+#include "mesh/geometry.h"
 
 namespace rad {
 

@@ -1,4 +1,4 @@
-#include "mesh_export.h"
+#include "output/mesh_export.h"
 
 #include <bit>
 #include <cmath>
@@ -8,7 +8,7 @@
 
 #include <tiny_gltf.h>
 
-#include "error.h"
+#include "base/error.h"
 
 namespace rad {
 namespace {

@@ -1,4 +1,4 @@
-#include "progressive.h"
+#include "solve/progressive.h"
 
 #include <algorithm>
 #include <chrono>

@@ -16,9 +16,9 @@
 
 #include <glm/vec3.hpp>
 
-#include "embree_scene.h"
-#include "form_factors.h"
-#include "geometry.h"
+#include "formfactor/embree_scene.h"
+#include "formfactor/form_factors.h"
+#include "mesh/geometry.h"
 
 namespace rad {
 
