@@ -269,7 +269,7 @@ int runBench(const BenchOptions& o) {
   auto usesDevice = [&](const std::vector<Override>& values) {
     std::vector<Override> all = e.base;
     all.insert(all.end(), values.begin(), values.end());
-    return loadScene(e.scenePath, all).solver.form_factors != "raycast";
+    return methodInfo(loadScene(e.scenePath, all).solver.form_factors).needsDevice;
   };
   // Device points (hemicube, hybrid) run first, all their repeats, then the host-only ones
   // (raycast): a GPU left idle through host-only runs for a few seconds drops its clocks and

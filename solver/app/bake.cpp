@@ -31,18 +31,20 @@ namespace rad {
 std::unique_ptr<FormFactorSource> makeFormFactorSource(const vk::Context& ctx, const Scene& scene,
                                                       const Geometry& geo) {
   const SolverSettings& s = scene.solver;
-  if (s.form_factors == "raycast" || s.form_factors == "hybrid") {
+  switch (s.form_factors) {
+    case FormFactorMethod::Raycast:
+    case FormFactorMethod::Hybrid: {
     // The ray caster runs on the CPU (Embree); the device still draws the camera view.
     RaycastOptions ro;
     ro.shadowRays = s.raycast.shadow_rays;
     auto raycast = std::make_unique<RaycastSource>(geo, ro);
-    if (s.form_factors == "raycast") return raycast;
+    if (s.form_factors == FormFactorMethod::Raycast) return raycast;
     Scene hemicube = scene;  // the hybrid's hemicube rows, built by the branch below
-    hemicube.solver.form_factors = "hemicube";
+    hemicube.solver.form_factors = FormFactorMethod::Hemicube;
     return std::make_unique<HybridSource>(makeFormFactorSource(ctx, hemicube, geo), std::move(raycast), geo,
                                           s.hybrid.near_field);
-  }
-  if (s.form_factors == "hemicube") {
+    }
+    case FormFactorMethod::Hemicube: {
     HemicubeOptions ho;
     ho.resolution = uint32_t(s.hemicube_resolution);
     ho.batch = uint32_t(s.batch);
@@ -55,8 +57,9 @@ std::unique_ptr<FormFactorSource> makeFormFactorSource(const vk::Context& ctx, c
                               "'device_float' needs shaderBufferFloat32AtomicAdd, which " + ctx.deviceName +
                                   " does not offer; use 'device'"));
     return std::make_unique<HemicubeSource>(ctx, geo, ho);
+    }
   }
-  throw InputError(locate(scene.file, "/solver/form_factors", "'" + s.form_factors + "' is not built yet"));
+  throw InputError(locate(scene.file, "/solver/form_factors", "unknown form-factor method"));
 }
 
 namespace {

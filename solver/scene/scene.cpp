@@ -30,8 +30,7 @@ namespace {
 
 using namespace scene_json;
 
-// The values "solver.form_factors" and "solver.accumulation" accept.
-constexpr std::string_view kFormFactorMethods[] = {"hemicube", "raycast", "hybrid"};
+// The values "solver.accumulation" accepts (solver.form_factors: scene/methods.h).
 constexpr std::string_view kAccumulations[] = {"device", "cpu", "device_float"};
 
 constexpr int kSceneVersion = 1;
@@ -318,7 +317,11 @@ void parseSolver(const Node& n, Scene& scene) {
                  "patch_size", "element_size", "tolerance", "max_shots", "matrix_budget_mb", "seed", "batch",
                  "crease_angle_deg"});
   SolverSettings& s = scene.solver;
-  if (auto v = n.find("form_factors")) s.form_factors = oneOf(*v, kFormFactorMethods);
+  if (auto v = n.find("form_factors")) {
+    std::vector<std::string_view> names;
+    for (const auto& info : kFormFactorMethods) names.push_back(info.name);
+    s.form_factors = *parseFormFactorMethod(oneOf(*v, names));
+  }
   if (auto v = n.find("accumulation")) s.accumulation = oneOf(*v, kAccumulations);
   if (auto v = n.find("hemicube_samples")) s.hemicube_samples = int(integer(*v, 1, 1024));
   if (auto v = n.find("hemicube_culling")) {
@@ -448,7 +451,7 @@ Scene loadScene(const std::string& path, const std::vector<Override>& overrides)
 nlohmann::json settingsJson(const Scene& scene) {
   const SolverSettings& s = scene.solver;
   nlohmann::json solver = {
-      {"form_factors", s.form_factors},
+      {"form_factors", methodInfo(s.form_factors).name},
       {"hemicube_resolution", s.hemicube_resolution},
       {"hemicube_samples", s.hemicube_samples},
       {"hemicube_culling", s.hemicube_culling},

@@ -10,6 +10,8 @@
 #include <glm/vec3.hpp>
 #include <nlohmann/json.hpp>  // complete type: Override's default arguments need it (clang)
 
+#include "scene/methods.h"
+
 namespace rad {
 
 struct Material {
@@ -59,7 +61,7 @@ struct HybridSettings {
 };
 
 struct SolverSettings {
-  std::string form_factors = "hemicube";  // "hemicube", "raycast" (Embree) or "hybrid"
+  FormFactorMethod form_factors = FormFactorMethod::Hemicube;  // scene/methods.h
   int hemicube_resolution = 128;          // R: the top face is R x R, sides R x R/2; even
   int hemicube_samples = 1;   // hemicubes per shooter, at stratified points on it, averaged
   bool hemicube_culling = true;  // faces draw only the triangle clusters in their frustum

@@ -86,7 +86,7 @@ TEST(Scene, FullSceneParsesWithItsValues) {
   EXPECT_DOUBLE_EQ(s.camera->fov_y_deg, 39.3077);
   EXPECT_EQ(s.camera->width, 512);
   EXPECT_EQ(s.camera->height, 256);
-  EXPECT_EQ(s.solver.form_factors, "hemicube");
+  EXPECT_EQ(s.solver.form_factors, rad::FormFactorMethod::Hemicube);
   EXPECT_EQ(s.solver.hemicube_resolution, 256);
   EXPECT_EQ(s.solver.patch_size, 60.0);
   EXPECT_EQ(s.solver.element_size, 15.0);
