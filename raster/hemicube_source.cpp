@@ -1,4 +1,5 @@
 #include "hemicube_source.h"
+#include "base/clock.h"
 
 #include <algorithm>
 #include <chrono>
@@ -30,10 +31,6 @@ struct SkirtVertex {
   uint32_t element;
   glm::vec4 front, side;
 };
-
-double now() {
-  return std::chrono::duration<double>(std::chrono::steady_clock::now().time_since_epoch()).count();
-}
 
 // splitmix64: a well-mixed angle from each request's seed, independent of batch boundaries.
 double angleFromSeed(uint64_t seed) {

@@ -10,7 +10,8 @@ function(rad_solver_library name dir)
 endfunction()
 
 add_library(rad_base INTERFACE)
-target_include_directories(rad_base INTERFACE ${CMAKE_CURRENT_SOURCE_DIR})
+configure_file(base/version.h.in ${CMAKE_CURRENT_BINARY_DIR}/generated/base/version.h @ONLY)
+target_include_directories(rad_base INTERFACE ${CMAKE_CURRENT_SOURCE_DIR} ${CMAKE_CURRENT_BINARY_DIR}/generated)
 target_link_libraries(rad_base INTERFACE Threads::Threads)
 
 rad_solver_library(rad_scene scene)

@@ -1,4 +1,6 @@
 #include "audit.h"
+#include "base/clock.h"
+#include "base/parallel.h"
 
 #include "bake.h"
 
@@ -42,10 +44,6 @@ const char* toString(MismatchKind k) {
 namespace {
 
 constexpr size_t kKinds = size_t(MismatchKind::Count);
-
-double now() {
-  return std::chrono::duration<double>(std::chrono::steady_clock::now().time_since_epoch()).count();
-}
 
 struct FaceCounts {
   uint64_t pixels = 0, mismatched = 0;
@@ -95,18 +93,6 @@ FaceCounts auditFace(const EmbreeScene& embree, const Geometry& geo, const Hemic
     }
   }
   return out;
-}
-
-void parallelFor(size_t count, const std::function<void(size_t)>& fn) {
-  const unsigned workers = unsigned(std::min<size_t>(std::max(1u, std::thread::hardware_concurrency()), count));
-  std::atomic<size_t> next{0};
-  auto loop = [&] {
-    for (size_t t; (t = next.fetch_add(1)) < count;) fn(t);
-  };
-  std::vector<std::thread> pool;
-  for (unsigned k = 1; k < workers; ++k) pool.emplace_back(loop);
-  loop();
-  for (auto& th : pool) th.join();
 }
 
 nlohmann::json kindsJson(const uint64_t* pixels, const double* weight, uint64_t totalPixels, double totalWeight) {

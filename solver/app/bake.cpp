@@ -1,4 +1,6 @@
 #include "bake.h"
+#include "base/clock.h"
+#include "base/version.h"
 
 #include <chrono>
 #include <cmath>
@@ -63,10 +65,6 @@ std::unique_ptr<FormFactorSource> makeFormFactorSource(const vk::Context& ctx, c
 }
 
 namespace {
-
-double now() {
-  return std::chrono::duration<double>(std::chrono::steady_clock::now().time_since_epoch()).count();
-}
 
 // Live convergence on stderr: redrawn in place on a terminal, one line a second otherwise.
 class ProgressPrinter {
@@ -249,7 +247,7 @@ BakeResult runBake(const BakeOptions& o) {
   lap("render_view_s");
 
   nlohmann::json& run = result.run;
-  run["radiosity_version"] = "0.1.0";
+  run["radiosity_version"] = RADIOSITY_VERSION;
   run["git_revision"] = RADIOSITY_GIT_REVISION;
   run["scene"] = o.scenePath;
   run["settings"] = settingsJson(scene);

@@ -10,6 +10,7 @@
 #include <nlohmann/json.hpp>
 
 #include "audit.h"
+#include "base/version.h"
 #include "bake.h"
 #include "bench.h"
 #include "base/error.h"
@@ -290,7 +291,7 @@ int main(int argc, char** argv) {
       return 0;
     }
     if (args[0] == "--version") {
-      std::puts("radiosity 0.1.0");
+      std::puts("radiosity " RADIOSITY_VERSION);
       return 0;
     }
     if (args[0] == "bake") return bake({args.begin() + 1, args.end()});

@@ -1,4 +1,5 @@
 #include "formfactor/hybrid_source.h"
+#include "base/clock.h"
 
 #include <algorithm>
 #include <chrono>
@@ -11,10 +12,6 @@ namespace rad {
 namespace {
 
 using glm::dvec3;
-
-double now() {
-  return std::chrono::duration<double>(std::chrono::steady_clock::now().time_since_epoch()).count();
-}
 
 double distanceToSegment(const dvec3& x, const dvec3& a, const dvec3& b) {
   dvec3 ab = b - a;

@@ -1,4 +1,6 @@
 #include "formfactor/raycast_source.h"
+#include "base/clock.h"
+#include "base/parallel.h"
 
 #include <algorithm>
 #include <chrono>
@@ -14,10 +16,6 @@ namespace rad {
 namespace {
 
 using glm::dvec3;
-
-double now() {
-  return std::chrono::duration<double>(std::chrono::steady_clock::now().time_since_epoch()).count();
-}
 
 uint64_t mix(uint64_t z) {  // splitmix64's finalizer
   z += 0x9E3779B97F4A7C15ull;
@@ -133,7 +131,7 @@ RaycastSource::RaycastSource(const Geometry& geometry, const RaycastOptions& opt
       cells_.push_back({double(col) / cellsU, double(row) / rowsV, 1.0 / cellsU, 1.0 / rowsV,
                         1.0 / (double(cellsU) * rowsV)});
   }
-  threads_ = opt_.threads ? opt_.threads : std::max(1u, std::thread::hardware_concurrency());
+  threads_ = opt_.threads ? opt_.threads : hardwareThreads();
 }
 
 RaycastSource::~RaycastSource() = default;
@@ -225,19 +223,6 @@ double RaycastSource::factor(const Shooter& s, uint32_t j, std::vector<WorldRay>
   return F0 * (visible / total) * e.area / s.area;
 }
 
-void RaycastSource::parallelFor(size_t count, const std::function<void(size_t)>& fn) const {
-  const unsigned workers = unsigned(std::min<size_t>(threads_, count));
-  std::atomic<size_t> next{0};
-  auto loop = [&] {
-    for (size_t t; (t = next.fetch_add(1)) < count;) fn(t);
-  };
-  if (workers <= 1) return loop();
-  std::vector<std::thread> pool;
-  for (unsigned k = 1; k < workers; ++k) pool.emplace_back(loop);
-  loop();
-  for (auto& th : pool) th.join();
-}
-
 namespace {
 constexpr size_t kChunk = 256;  // receivers per task
 }
@@ -254,7 +239,7 @@ void RaycastSource::computeRows(std::span<const ShooterRequest> shooters, std::s
     std::vector<double> weight;
     std::vector<uint8_t> blocked;
     for (size_t j = begin; j < end; ++j) dense[s][j] = float(factor(prepared[s], uint32_t(j), rays, weight, blocked));
-  });
+  }, threads_);
   for (size_t s = 0; s < shooters.size(); ++s) {
     SparseRow& row = rows[s];
     row.element.clear();
@@ -286,7 +271,7 @@ void RaycastSource::factors(std::span<const ShooterRequest> shooters, std::span<
     std::vector<double> weight;
     std::vector<uint8_t> blocked;
     for (size_t k = begin; k < end; ++k) out[s][k] = float(factor(prepared[s], receivers[s][k], rays, weight, blocked));
-  });
+  }, threads_);
   seconds_ += now() - t0;
 }
 

@@ -65,8 +65,6 @@ class RaycastSource final : public FormFactorSource {
   // F(i -> j) for one receiver, shadow rays included.
   double factor(const Shooter& s, uint32_t j, std::vector<WorldRay>& rays, std::vector<double>& weight,
                 std::vector<uint8_t>& blocked) const;
-  // Runs fn(task) for tasks [0, count) over the worker threads.
-  void parallelFor(size_t count, const std::function<void(size_t)>& fn) const;
 
   const Geometry& geo_;
   RaycastOptions opt_;

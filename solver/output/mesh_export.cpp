@@ -1,5 +1,7 @@
 #include "output/mesh_export.h"
 
+#include "base/version.h"
+
 #include <bit>
 #include <cmath>
 #include <cstring>
@@ -97,7 +99,7 @@ void writeGlb(AtomicFile& file, const Scene& scene, const Geometry& g, const std
   const std::vector<glm::dvec3> normals = vertexNormals(g);
   tinygltf::Model m;
   m.asset.version = "2.0";
-  m.asset.generator = "radiosity 0.1.0";
+  m.asset.generator = "radiosity " RADIOSITY_VERSION;
   m.asset.extras = tinygltf::Value(tinygltf::Value::Object{
       {"colour", tinygltf::Value(std::string("COLOR_0: display colour, radiance tone-mapped (exposure, extended "
                                              "Reinhard to white), linear; _RADIANCE: linear radiance B/pi"))},

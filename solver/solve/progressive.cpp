@@ -1,4 +1,5 @@
 #include "solve/progressive.h"
+#include "base/clock.h"
 
 #include <algorithm>
 #include <chrono>
@@ -8,9 +9,6 @@
 namespace rad {
 
 namespace {
-double now() {
-  return std::chrono::duration<double>(std::chrono::steady_clock::now().time_since_epoch()).count();
-}
 double sum3(const glm::dvec3& v) { return v.x + v.y + v.z; }
 }  // namespace
 
