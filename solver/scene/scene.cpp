@@ -23,6 +23,7 @@
 #include "base/error.h"
 #include "scene/obj_import.h"
 #include "scene/scene_json.h"
+#include "scene/setting_table.h"
 #include "scene/shapes.h"
 
 namespace rad {
@@ -35,12 +36,18 @@ constexpr std::string_view kAccumulations[] = {"device", "cpu", "device_float"};
 
 constexpr int kSceneVersion = 1;
 
+constexpr double kInfinity = std::numeric_limits<double>::infinity();
+constexpr int64_t kMaxShots = int64_t(1) << 53;
+constexpr double kMaxBudgetMb = 0x1p40;
+static_assert(kMaxBudgetMb * 1024 * 1024 <= double(std::numeric_limits<size_t>::max()),
+              "the largest matrix budget must fit a size_t in bytes (bake.cpp)");
+
 // ---- The JSON document, as text -----------------------------------------------------------
 
 // Builds the document as nlohmann's own parser does, but keeps the byte offset of an error
 // (its number-overflow exception for 1e400 has none) and refuses duplicate keys, which it
 // would silently resolve to one of the two.
-class Builder : public nlohmann::detail::json_sax_dom_parser<Json> {
+class StrictJsonDomBuilder : public nlohmann::detail::json_sax_dom_parser<Json> {
   using Base = nlohmann::detail::json_sax_dom_parser<Json>;
   struct Level {
     explicit Level(bool isObject) : object(isObject) {}
@@ -100,7 +107,7 @@ class Builder : public nlohmann::detail::json_sax_dom_parser<Json> {
 
 Json parseJson(const std::string& text, const std::string& file) {
   Json doc;
-  Builder builder(doc);
+  StrictJsonDomBuilder builder(doc);
   if (Json::sax_parse(text, &builder)) return doc;
   if (!builder.duplicatePath.empty())
     throw InputError(locate(file, builder.duplicatePath, "duplicate key"));
@@ -208,13 +215,25 @@ void checkPolygon(const Node& n, const std::vector<glm::dvec3>& p) {
     n.fail("polygon is folded: the normal of vertices 0, 1, 2 points against the polygon's");
 }
 
+// Names reach surfaces.csv, glTF node names and messages. A control character (a NUL, a
+// newline, an escape sequence) would reach them raw or cut them short, so it is refused rather
+// than escaped: what the file says is then what every output shows.
+void checkName(const Node& at, const std::string& name, const std::string& what) {
+  if (auto i = controlCharacter(name)) {
+    char code[8];
+    std::snprintf(code, sizeof code, "U+%04X", unsigned(static_cast<unsigned char>(name[*i])));
+    at.fail(what + " " + quoteName(name) + " has a control character (" + code + " at byte " + std::to_string(*i) +
+            "); names must be printable");
+  }
+}
+
 uint32_t lookupMaterial(const Node& material, const std::map<std::string, uint32_t>& materials) {
   std::string name = string(material, false);
   auto it = materials.find(name);
   if (it == materials.end()) {
     std::string known;
     for (const auto& [k, v] : materials) known += (known.empty() ? "'" : ", '") + k + "'";
-    material.fail("unknown material '" + name + "' (the materials are " + known + ")");
+    material.fail("unknown material " + quoteName(name) + " (the materials are " + known + ")");
   }
   return it->second;
 }
@@ -240,6 +259,7 @@ Surface parseSurface(const Node& n, const std::map<std::string, uint32_t>& mater
   Surface s;
   s.jsonPath = n.path;
   s.name = string(n["name"]);
+  checkName(n["name"], s.name, "surface name");
   s.material = lookupMaterial(n["material"], materials);
   const char* shape = nullptr;
   for (const char* key : kShapeKeys) {
@@ -311,55 +331,79 @@ Camera parseCamera(const Node& n) {
   return c;
 }
 
+// The solver's settings: every key of "solver", once. Each range is checked in the setting's
+// own units before anything converts it (matrix_budget_mb times 2^20 must fit a size_t).
+const std::vector<Setting<SolverSettings>>& solverTable() {
+  using S = SolverSettings;
+  using R = Rows<S>;
+  static const std::vector<Setting<S>> table = [] {
+    std::vector<std::pair<std::string, FormFactorMethod>> methods;
+    for (const auto& info : kFormFactorMethods) methods.emplace_back(info.name, info.method);
+    std::vector<std::pair<std::string, std::string>> accumulations;
+    for (std::string_view a : kAccumulations) accumulations.emplace_back(a, a);
+    return std::vector<Setting<S>>{
+        R::choice("form_factors", member(&S::form_factors), methods,
+                  "how form factors are computed: hemicube item buffers on the device; Embree ray casting "
+                  "(point-to-polygon factor times shadow-ray visibility); or hemicube rows with the shooter's "
+                  "near field ray-cast"),
+        R::integer("hemicube_resolution", member(&S::hemicube_resolution), Integers<int>{2, 8192, "pixels", "the side faces are R x R/2"},
+                   "R: the top face is R × R pixels, the four sides R × R/2 (the device may limit it further)"),
+        R::integer("hemicube_samples", member(&S::hemicube_samples), Integers<int>{1, 1024, ""},
+                   "hemicubes per shooter, at stratified points on the patch, rows averaged"),
+        R::boolean("hemicube_culling", member(&S::hemicube_culling),
+                   "each hemicube face draws only the clusters of up to 64 triangles (cut at surface "
+                   "boundaries; larger where a batch's draw commands would pass 32 MiB, at millions of "
+                   "triangles) whose bounding boxes reach into its frustum, found by a compute pass; the item "
+                   "buffers are bitwise those of drawing everything. Off, or on a device without "
+                   "`multiDrawIndirect`, `drawIndirectFirstInstance` and `drawIndirectCount`, every face "
+                   "draws every triangle"),
+        R::choice("accumulation", member(&S::accumulation), accumulations,
+                  "where delta form factors are summed: a compute shader with 64-bit fixed-point atomics "
+                  "(deterministic), the CPU after reading the item buffers back, or a compute shader with "
+                  "float atomics (order-dependent, for measuring what determinism costs)"),
+        R::integer("raycast.shadow_rays", member(&S::raycast, &RaycastSettings::shadow_rays),
+                   Integers<int>{1, 65536, "rays"},
+                   "shadow rays per receiver element, between stratified jittered points of the element and "
+                   "of the shooter, weighted by the form-factor kernel (`raycast`, `hybrid`)"),
+        R::real("hybrid.near_field", member(&S::hybrid, &HybridSettings::near_field),
+                Reals{0.0, kInfinity, false, false, "shooter diameters"},
+                "`hybrid`: receivers whose centroid is closer to the shooter polygon than this many shooter "
+                "diameters, or that touch it, take the ray-cast factor; the row's other entries are scaled to "
+                "keep the hemicube row's sum"),
+        R::real("patch_size", member(&S::patch_size), Reals{0.0, kInfinity, true, false, ""},
+                "edge length of a patch, the unit that shoots", "scene diagonal / 20"),
+        R::real("element_size", member(&S::element_size), Reals{0.0, kInfinity, true, false, ""},
+                "edge length of an element, the unit that receives and is displayed", "`patch_size` / 4",
+                ", ≤ `patch_size`"),
+        R::real("tolerance", member(&S::tolerance), Reals{0.0, 1.0, true, true, ""},
+                "stop when unshot power / emitted power falls below this"),
+        R::integer("max_shots", member(&S::max_shots), Integers<int64_t>{1, kMaxShots, "shots"},
+                   "stop after this many shots in any case; at most 2^53, the largest count every JSON "
+                   "reader of run.json holds exactly"),
+        R::real("matrix_budget_mb", member(&S::matrix_budget_mb), Reals{1.0, kMaxBudgetMb, false, false, "MiB"},
+                "memory for cached sparse form-factor rows; at least 1 MiB (less caches next to nothing, so a "
+                "smaller value is taken for a mistake of units), at most 2^40 MiB (1 EiB), so that the "
+                "budget in bytes fits 64 bits"),
+        R::integer("seed", member(&S::seed), Integers<uint64_t>{0, UINT64_MAX, ""},
+                   "seeds the random hemicube rotations and the shadow rays' jitter: same seed, same result"),
+        R::integer("batch", member(&S::batch), Integers<int>{0, 4096, "hemicubes"},
+                   "hemicubes rendered per device batch (a shooter takes `hemicube_samples` of them); 0: chosen "
+                   "from memory and device limits (at most 32)"),
+        R::real("crease_angle_deg", member(&S::crease_angle_deg), Reals{0.0, 180.0, false, false, "degrees"},
+                "facets of a mesh or primitive meeting at a larger angle get separate vertices (see Creases)"),
+    };
+  }();
+  return table;
+}
+
 void parseSolver(const Node& n, Scene& scene) {
-  expectKeys(n, {"form_factors", "hemicube_resolution", "hemicube_samples", "hemicube_culling", "accumulation",
-                 "raycast", "hybrid",
-                 "patch_size", "element_size", "tolerance", "max_shots", "matrix_budget_mb", "seed", "batch",
-                 "crease_angle_deg"});
   SolverSettings& s = scene.solver;
-  if (auto v = n.find("form_factors")) {
-    std::vector<std::string_view> names;
-    for (const auto& info : kFormFactorMethods) names.push_back(info.name);
-    s.form_factors = *parseFormFactorMethod(oneOf(*v, names));
-  }
-  if (auto v = n.find("accumulation")) s.accumulation = oneOf(*v, kAccumulations);
-  if (auto v = n.find("hemicube_samples")) s.hemicube_samples = int(integer(*v, 1, 1024));
-  if (auto v = n.find("hemicube_culling")) {
-    if (!v->value.is_boolean()) v->fail("expected true or false, got " + kind(v->value));
-    s.hemicube_culling = v->value.get<bool>();
-  }
-  if (auto v = n.find("raycast")) {
-    expectKeys(*v, {"shadow_rays"});
-    if (auto r = v->find("shadow_rays")) s.raycast.shadow_rays = int(integer(*r, 1, 65536));
-  }
-  if (auto v = n.find("hybrid")) {
-    expectKeys(*v, {"near_field"});
-    if (auto r = v->find("near_field"))
-      s.hybrid.near_field = number(*r, "a finite number >= 0", [](double x) { return x >= 0; });
-  }
-  if (auto v = n.find("hemicube_resolution")) {
-    s.hemicube_resolution = int(integer(*v, 2, 8192));
-    if (s.hemicube_resolution % 2 != 0)
-      v->fail("expected an even integer (the side faces are R x R/2), got " +
-              std::to_string(s.hemicube_resolution));
-  }
-  auto positive = [](double x) { return x > 0; };
-  if (auto v = n.find("patch_size")) s.patch_size = number(*v, "a finite number > 0", positive);
-  if (auto v = n.find("element_size")) s.element_size = number(*v, "a finite number > 0", positive);
+  parseSettings<SolverSettings>(n, solverTable(), s);
   scene.patchSizeGiven = n.value.contains("patch_size");
   scene.elementSizeGiven = n.value.contains("element_size");
   if (scene.patchSizeGiven && scene.elementSizeGiven && s.element_size > s.patch_size)
     n["element_size"].fail("element_size " + show(s.element_size) + " must not exceed patch_size " +
                            show(s.patch_size));
-  if (auto v = n.find("tolerance"))
-    s.tolerance = number(*v, "a number in (0, 1)", [](double x) { return x > 0 && x < 1; });
-  if (auto v = n.find("max_shots")) s.max_shots = integer(*v, 1);
-  if (auto v = n.find("matrix_budget_mb")) s.matrix_budget_mb = number(*v, "a finite number > 0", positive);
-  if (auto v = n.find("seed"))
-    s.seed = v->value.is_number_unsigned() ? v->value.get<uint64_t>() : uint64_t(integer(*v, 0));
-  if (auto v = n.find("batch")) s.batch = int(integer(*v, 0, 4096));
-  if (auto v = n.find("crease_angle_deg"))
-    s.crease_angle_deg = number(*v, "a number of degrees in [0, 180]", [](double x) { return x >= 0 && x <= 180; });
 }
 
 // Sizes not given come from the scene's size: patches a twentieth of its bounding-box
@@ -393,7 +437,7 @@ Scene parseDocument(const Node& root) {
   expectKeys(root, {"version", "materials", "surfaces", "camera", "solver"}, {"materials", "surfaces"});
   Scene scene;
   scene.file = root.file;
-  if (auto v = root.find("version"); v && integer(*v, 0) != kSceneVersion)
+  if (auto v = root.find("version"); v && integer<int64_t>(*v, 0, std::numeric_limits<int64_t>::max()) != kSceneVersion)
     v->fail("unsupported scene format version " + v->value.dump() + " (expected " +
             std::to_string(kSceneVersion) + ")");
 
@@ -402,6 +446,7 @@ Scene parseDocument(const Node& root) {
   if (materials.value.empty()) materials.fail("expected at least one material, got an empty object");
   std::map<std::string, uint32_t> materialIndex;
   for (const auto& [name, value] : materials.value.items()) {
+    checkName(materials, name, "material name");  // at /materials: the key's own path would hold it raw
     materialIndex[name] = uint32_t(scene.materials.size());
     scene.materials.push_back(parseMaterial(materials[name], name));
   }
@@ -449,31 +494,16 @@ Scene loadScene(const std::string& path, const std::vector<Override>& overrides)
 }
 
 nlohmann::json settingsJson(const Scene& scene) {
-  const SolverSettings& s = scene.solver;
-  nlohmann::json solver = {
-      {"form_factors", methodInfo(s.form_factors).name},
-      {"hemicube_resolution", s.hemicube_resolution},
-      {"hemicube_samples", s.hemicube_samples},
-      {"hemicube_culling", s.hemicube_culling},
-      {"accumulation", s.accumulation},
-      {"raycast", {{"shadow_rays", s.raycast.shadow_rays}}},
-      {"hybrid", {{"near_field", s.hybrid.near_field}}},
-      {"patch_size", s.patch_size},
-      {"element_size", s.element_size},
-      {"tolerance", s.tolerance},
-      {"max_shots", s.max_shots},
-      {"matrix_budget_mb", s.matrix_budget_mb},
-      {"seed", s.seed},
-      {"batch", s.batch},
-      {"crease_angle_deg", s.crease_angle_deg},
-      {"patch_size_derived", !scene.patchSizeGiven},
-      {"element_size_derived", !scene.elementSizeGiven},
-  };
+  nlohmann::json solver = writeSettings<SolverSettings>(solverTable(), scene.solver);
+  solver["patch_size_derived"] = !scene.patchSizeGiven;
+  solver["element_size_derived"] = !scene.elementSizeGiven;
   nlohmann::json camera = nullptr;
   if (const auto& c = scene.camera)
     camera = {{"position", toJson(c->position)}, {"look_at", toJson(c->look_at)}, {"up", toJson(c->up)},
               {"fov_y_deg", c->fov_y_deg}, {"width", c->width}, {"height", c->height}};
   return {{"solver", solver}, {"camera", camera}};
 }
+
+std::vector<SettingDoc> solverSettingDocs() { return describeSettings<SolverSettings>(solverTable()); }
 
 }  // namespace rad

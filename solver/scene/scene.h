@@ -109,4 +109,18 @@ nlohmann::ordered_json parseJsonText(const std::string& text, const std::string&
 // The settings after defaults, as written to run.json.
 nlohmann::json settingsJson(const Scene& scene);
 
+// One row of a settings table, as docs/scene-format.md and tests/fuzz/scene.dict show it
+// (tests/solver/scene_format_test.cpp checks that they do).
+struct SettingDoc {
+  std::string key;           // dotted, below its object: "raycast.shadow_rays", "box.size"
+  std::string type;          // "integer", "3 numbers"
+  std::string unit;          // "MiB", "degrees", "" for counts and ratios
+  std::string range;         // "even, in [2, 8192]"
+  std::string defaultValue;  // "`128`", or how it is derived
+  std::string meaning;
+  std::vector<std::string> values;  // a string setting's choices
+};
+std::vector<SettingDoc> solverSettingDocs();  // the keys of "solver"
+std::vector<SettingDoc> shapeSettingDocs();   // the keys of "box", "sphere" and "torus"
+
 }  // namespace rad

@@ -2,11 +2,14 @@
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
 #include <numbers>
 
 #include <glm/geometric.hpp>
 #include <glm/gtc/matrix_transform.hpp>
 #include <glm/matrix.hpp>
+
+#include "scene/setting_table.h"
 
 namespace rad {
 
@@ -60,23 +63,49 @@ int derived(double length, double facetSize, int minimum) {
   return std::clamp(n > double(kMaxDerivedSegments) ? kMaxDerivedSegments : int(n), minimum, kMaxDerivedSegments);
 }
 
-void segments(const Node& n, ShapeSpec& s, int minU, int minV) {
-  auto v = n.find("segments");
-  if (!v) return;
-  if (!v->value.is_array() || v->value.size() != 2)
-    v->fail("expected an array of 2 integers, got " +
-            (v->value.is_array() ? "an array of " + std::to_string(v->value.size()) : kind(v->value)));
-  s.segmentsU = int(integer((*v)[0], minU, kMaxSegments));
-  s.segmentsV = int(integer((*v)[1], minV, kMaxSegments));
+// "segments": [u, v], each in [minU or minV, kMaxSegments], u x v at most kMaxFacets.
+void parseSegments(const Node& v, ShapeSpec& s, int minU, int minV) {
+  if (!v.value.is_array() || v.value.size() != 2)
+    v.fail("expected an array of 2 integers, got " +
+           (v.value.is_array() ? "an array of " + std::to_string(v.value.size()) : kind(v.value)));
+  s.segmentsU = integer(v[0], minU, kMaxSegments);
+  s.segmentsV = integer(v[1], minV, kMaxSegments);
   // Refuse before building: facets are made while the scene is parsed.
   if (int64_t(s.segmentsU) * s.segmentsV > kMaxFacets)
-    v->fail("segments [" + std::to_string(s.segmentsU) + ", " + std::to_string(s.segmentsV) + "] would make " +
-            std::to_string(int64_t(s.segmentsU) * s.segmentsV) + " facets, more than the limit of " +
-            std::to_string(kMaxFacets));
+    v.fail("segments [" + std::to_string(s.segmentsU) + ", " + std::to_string(s.segmentsV) + "] would make " +
+           std::to_string(int64_t(s.segmentsU) * s.segmentsV) + " facets, more than the limit of " +
+           std::to_string(kMaxFacets));
 }
 
-double positive(const Node& n) {
-  return number(n, "a finite number > 0", [](double x) { return x > 0; });
+using Rows = scene_json::Rows<ShapeSpec>;
+
+Setting<ShapeSpec> segmentsRow(const std::string& shape, int minU, int minV, const std::string& doc) {
+  const std::string max = std::to_string(kMaxSegments);
+  const std::string range = minU == minV ? "each in [" + std::to_string(minU) + ", " + max + "]"
+                                         : "[" + std::to_string(minU) + ", " + max + "], [" + std::to_string(minV) +
+                                               ", " + max + "]";
+  return Rows::custom(
+      shape + ".segments", "2 integers", range + "; at most " + std::to_string(kMaxFacets) + " facets",
+      [minU, minV](const Node& n, ShapeSpec& s) { parseSegments(n, s, minU, minV); },
+      [](const ShapeSpec& s) { return nlohmann::json::array({s.segmentsU, s.segmentsV}); }, doc,
+      "derived (below)");
+}
+
+// The keys of "box", "sphere" and "torus", once: parsing, the unknown-key check, the docs
+// table and the fuzz dictionary come from here.
+const std::vector<Setting<ShapeSpec>>& shapeTable() {
+  using S = ShapeSpec;
+  const Reals positive{0.0, std::numeric_limits<double>::infinity(), true, false, ""};
+  static const std::vector<Setting<S>> table = {
+      Rows::reals3("box.size", member(&S::size), positive, "edge lengths along x, y, z"),
+      Rows::boolean("box.inward", member(&S::inward), "`true`: the faces point into the box (a room)"),
+      Rows::real("sphere.radius", member(&S::radius), positive, "centred on the origin"),
+      segmentsRow("sphere", 3, 2, "around the y axis, and pole to pole"),
+      Rows::real("torus.major_radius", member(&S::majorRadius), positive, "the tube's centre circle, in the xz-plane"),
+      Rows::real("torus.minor_radius", member(&S::minorRadius), positive, "the tube's", {}, ", < `major_radius`"),
+      segmentsRow("torus", 3, 3, "around the y axis, and around the tube"),
+  };
+  return table;
 }
 
 // Facets from a grid of local points: transform the points once (so a point shared by
@@ -146,28 +175,14 @@ ShapeSpec parseShape(const Node& n, const std::string& type, uint32_t material, 
   s.type = type;
   s.material = material;
   s.transform = transform;
-  if (type == "box") {
-    expectKeys(n, {"size", "inward"});
-    if (auto v = n.find("size")) s.size = vec3(*v, "a finite number > 0", [](double x) { return x > 0; });
-    if (auto v = n.find("inward")) {
-      if (!v->value.is_boolean()) v->fail("expected true or false, got " + kind(v->value));
-      s.inward = v->value.get<bool>();
-    }
-  } else if (type == "sphere") {
-    expectKeys(n, {"radius", "segments"});
-    if (auto v = n.find("radius")) s.radius = positive(*v);
-    segments(n, s, 3, 2);
-  } else {
-    expectKeys(n, {"major_radius", "minor_radius", "segments"});
-    if (auto v = n.find("major_radius")) s.majorRadius = positive(*v);
-    if (auto v = n.find("minor_radius")) s.minorRadius = positive(*v);
-    if (!(s.minorRadius < s.majorRadius))
-      n.fail("minor_radius " + show(s.minorRadius) + " must be below major_radius " + show(s.majorRadius) +
-             " (the tube would cross the axis)");
-    segments(n, s, 3, 3);
-  }
+  parseSettings<ShapeSpec>(n, shapeTable(), s, type + ".");
+  if (type == "torus" && !(s.minorRadius < s.majorRadius))
+    n.fail("minor_radius " + show(s.minorRadius) + " must be below major_radius " + show(s.majorRadius) +
+           " (the tube would cross the axis)");
   return s;
 }
+
+std::vector<SettingDoc> shapeSettingDocs() { return describeSettings<ShapeSpec>(shapeTable()); }
 
 std::vector<Facet> tessellate(const ShapeSpec& s, double facetSize) {
   FacetMaker m{s, {}};

@@ -390,15 +390,133 @@ TEST(Scene, SolverSettingsAreChecked) {
   EXPECT_INPUT_ERROR(with("hemicube_samples", 0), "/solver/hemicube_samples", "got 0");
   EXPECT_INPUT_ERROR(with("raycast", nlohmann::json{{"rays", 4}}), "/solver/raycast/rays", "unknown key 'rays'");
   EXPECT_INPUT_ERROR(with("tolerance", 1), "/solver/tolerance", "expected a number in (0, 1), got 1");
-  EXPECT_INPUT_ERROR(with("max_shots", 0), "/solver/max_shots", "expected an integer >= 1, got 0");
+  EXPECT_INPUT_ERROR(with("max_shots", 0), "/solver/max_shots",
+                     "expected an integer in [1, 9007199254740992], got 0 (below the minimum 1)");
   EXPECT_INPUT_ERROR(with("matrix_budget_mb", 0), "/solver/matrix_budget_mb", "got 0");
-  EXPECT_INPUT_ERROR(with("seed", -1), "/solver/seed", "expected an integer >= 0, got -1");
+  EXPECT_INPUT_ERROR(with("seed", -1), "/solver/seed",
+                     "expected an integer in [0, 18446744073709551615], got -1 (below the minimum 0)");
   EXPECT_INPUT_ERROR(with("batch", 4097), "/solver/batch", "expected an integer in [0, 4096], got 4097");
   EXPECT_EQ(parseScene(with("seed", UINT64_MAX), kFile).solver.seed, UINT64_MAX);
 
   nlohmann::json j = minimal();
   j["solver"] = {{"patch_size", 0.1}, {"element_size", 0.2}};
   EXPECT_INPUT_ERROR(j.dump(), "/solver/element_size", "element_size 0.2 must not exceed patch_size 0.1");
+}
+
+std::string withSolver(const std::string& key, const std::string& jsonValue) {
+  return R"({ "materials": { "white": { "reflectance": [0.5, 0.5, 0.5] } },
+              "surfaces": [ { "name": "s", "material": "white", "polygon": [[0,0,0],[1,0,0],[0,1,0]] } ],
+              "solver": { ")" + key + "\": " + jsonValue + " } }";
+}
+
+// Issue 12.3: each number is checked in its own units, before anything converts it, and a
+// value out of range names the bound it passes. JSON text (not nlohmann values) so that
+// numbers beyond 64 bits reach the parser as the user wrote them.
+TEST(Scene, IntegerSettingsNameTheBoundTheyPass) {
+  EXPECT_INPUT_ERROR(withSolver("max_shots", "1180591620717411303424"), "/solver/max_shots",  // 2^70
+                     "expected an integer in [1, 9007199254740992], got 1.1805916207174113e+21 "
+                     "(above the maximum 9007199254740992)");
+  EXPECT_INPUT_ERROR(withSolver("max_shots", "9007199254740993"), "/solver/max_shots",
+                     "got 9007199254740993 (above the maximum 9007199254740992)");
+  EXPECT_EQ(parseScene(withSolver("max_shots", "9007199254740992"), kFile).solver.max_shots, int64_t(1) << 53);
+  EXPECT_INPUT_ERROR(withSolver("seed", "18446744073709551616"), "/solver/seed",  // 2^64: a double
+                     "got 1.8446744073709552e+19 (above the maximum 18446744073709551615)");
+  EXPECT_INPUT_ERROR(withSolver("seed", "-1e300"), "/solver/seed", "got -1e+300 (below the minimum 0)");
+  EXPECT_EQ(parseScene(withSolver("seed", "1e19"), kFile).solver.seed, 10000000000000000000u);
+  EXPECT_INPUT_ERROR(withSolver("hemicube_resolution", "1e30"), "/solver/hemicube_resolution",
+                     "got 1e+30 (above the maximum 8192)");
+  EXPECT_INPUT_ERROR(withSolver("hemicube_samples", "1025"), "/solver/hemicube_samples",
+                     "expected an integer in [1, 1024], got 1025 (above the maximum 1024)");
+  EXPECT_INPUT_ERROR(withSolver("batch", "-1"), "/solver/batch",
+                     "expected an integer in [0, 4096], got -1 (below the minimum 0)");
+  EXPECT_INPUT_ERROR(withSolver("raycast", R"({"shadow_rays": 0})"), "/solver/raycast/shadow_rays",
+                     "expected an integer in [1, 65536], got 0 (below the minimum 1)");
+  EXPECT_INPUT_ERROR(withSolver("raycast", R"({"shadow_rays": 70000})"), "/solver/raycast/shadow_rays",
+                     "got 70000 (above the maximum 65536)");
+}
+
+TEST(Scene, RealSettingsNameTheBoundTheyPass) {
+  // 2e13 MiB is 2.1e19 bytes, past 2^64: it used to wrap to 0 bytes in bake.cpp.
+  EXPECT_INPUT_ERROR(withSolver("matrix_budget_mb", "2e13"), "/solver/matrix_budget_mb",
+                     "expected a number of MiB in [1, 1099511627776], got 20000000000000.0 "
+                     "(above the maximum 1099511627776)");
+  EXPECT_INPUT_ERROR(withSolver("matrix_budget_mb", "1e-9"), "/solver/matrix_budget_mb",
+                     "got 1e-09 (below the minimum 1)");
+  EXPECT_EQ(parseScene(withSolver("matrix_budget_mb", "1099511627776"), kFile).solver.matrix_budget_mb, 0x1p40);
+  EXPECT_EQ(parseScene(withSolver("matrix_budget_mb", "1"), kFile).solver.matrix_budget_mb, 1.0);
+  EXPECT_INPUT_ERROR(withSolver("tolerance", "0"), "/solver/tolerance",
+                     "expected a number in (0, 1), got 0 (not above 0)");
+  EXPECT_INPUT_ERROR(withSolver("tolerance", "1.5"), "/solver/tolerance", "got 1.5 (not below 1)");
+  EXPECT_INPUT_ERROR(withSolver("crease_angle_deg", "181"), "/solver/crease_angle_deg",
+                     "expected a number of degrees in [0, 180], got 181 (above the maximum 180)");
+  EXPECT_INPUT_ERROR(withSolver("hybrid", R"({"near_field": -1})"), "/solver/hybrid/near_field",
+                     "expected a finite number of shooter diameters >= 0, got -1 (below the minimum 0)");
+  EXPECT_INPUT_ERROR(withSolver("patch_size", "0"), "/solver/patch_size",
+                     "expected a finite number > 0, got 0 (not above 0)");
+  EXPECT_INPUT_ERROR(withSolver("element_size", "-1e-300"), "/solver/element_size", "got -1e-300 (not above 0)");
+}
+
+TEST(Scene, SolverKeysAreCheckedInTheFilesOrder) {
+  // Two errors: the first in the file is the one reported, whatever the table's order.
+  std::string text = withSolver("tolerance", R"(5, "max_shots": 0)");
+  EXPECT_INPUT_ERROR(text, "/solver/tolerance", "expected a number in (0, 1)");
+  text = withSolver("max_shots", R"(0, "tolerance": 5)");
+  EXPECT_INPUT_ERROR(text, "/solver/max_shots", "expected an integer in [1, ");
+  EXPECT_INPUT_ERROR(withSolver("hemicube_res", "64"), "/solver/hemicube_res",
+                     "unknown key 'hemicube_res' (expected one of: form_factors, hemicube_resolution, "
+                     "hemicube_samples, hemicube_culling, accumulation, raycast, hybrid, patch_size, element_size, "
+                     "tolerance, max_shots, matrix_budget_mb, seed, batch, crease_angle_deg)");
+  EXPECT_INPUT_ERROR(withSolver("hybrid", R"({"far_field": 1})"), "/solver/hybrid/far_field",
+                     "unknown key 'far_field' (expected one of: near_field)");
+  EXPECT_INPUT_ERROR(withSolver("raycast", "16"), "/solver/raycast", "expected an object, got a number");
+  EXPECT_INPUT_ERROR(withSolver("hemicube_culling", "1"), "/solver/hemicube_culling",
+                     "expected true or false, got a number");
+  Scene s = parseScene(withSolver("raycast", R"({"shadow_rays": 4}, "hybrid": {"near_field": 2.5},
+                                  "accumulation": "cpu", "form_factors": "hybrid", "hemicube_culling": false,
+                                  "crease_angle_deg": 45, "hemicube_samples": 3)"),
+                       kFile);
+  EXPECT_EQ(s.solver.raycast.shadow_rays, 4);
+  EXPECT_EQ(s.solver.hybrid.near_field, 2.5);
+  EXPECT_EQ(s.solver.accumulation, "cpu");
+  EXPECT_EQ(s.solver.form_factors, FormFactorMethod::Hybrid);
+  EXPECT_FALSE(s.solver.hemicube_culling);
+  EXPECT_EQ(s.solver.crease_angle_deg, 45.0);
+  EXPECT_EQ(s.solver.hemicube_samples, 3);
+}
+
+// Names reach surfaces.csv and glTF node names: a control character is refused at load, and
+// the message shows it escaped, never raw.
+TEST(Scene, ControlCharactersInNamesAreRefused) {
+  nlohmann::json j = minimal();
+  j["surfaces"][0]["name"] = std::string("a\0b", 3);
+  EXPECT_INPUT_ERROR(j.dump(), "/surfaces/0/name",
+                     "surface name 'a\\u0000b' has a control character (U+0000 at byte 1); names must be printable");
+  j["surfaces"][0]["name"] = "tab\there";
+  EXPECT_INPUT_ERROR(j.dump(), "/surfaces/0/name", "'tab\\u0009here' has a control character (U+0009 at byte 3)");
+  j["surfaces"][0]["name"] = "del\x7f";
+  EXPECT_INPUT_ERROR(j.dump(), "/surfaces/0/name", "(U+007F at byte 3)");
+  j["surfaces"][0]["name"] = "caf\xc3\xa9 \"north\", wall";  // UTF-8, quotes and commas are fine
+  EXPECT_EQ(parseScene(j.dump(), kFile).surfaces[0].name, "caf\xc3\xa9 \"north\", wall");
+
+  j = minimal();
+  j["materials"]["w\nx"] = {{"reflectance", {0.5, 0.5, 0.5}}};
+  EXPECT_INPUT_ERROR(j.dump(), "/materials", "material name 'w\\u000ax' has a control character (U+000A at byte 1)");
+  j = minimal();
+  j["surfaces"][0]["material"] = "whi\x1bte";
+  EXPECT_INPUT_ERROR(j.dump(), "/surfaces/0/material", "unknown material 'whi\\u001bte'");
+}
+
+// run.json's "settings" of the Cornell box, as the bake wrote it before the settings table
+// (sorted keys, the same types): the table must not change a key, a value or a type.
+TEST(Scene, SettingsJsonOfTheCornellBoxIsUnchanged) {
+  Scene s = loadScene(std::string(RADIOSITY_SCENES_DIR) + "/cornell_box.json");
+  EXPECT_EQ(settingsJson(s).dump(),
+            R"({"camera":{"fov_y_deg":39.3077,"height":512,"look_at":[278.0,273.0,0.0],"position":[278.0,273.0,)"
+            R"(-800.0],"up":[0.0,1.0,0.0],"width":512},"solver":{"accumulation":"device","batch":0,)"
+            R"("crease_angle_deg":30.0,"element_size":15.0,"element_size_derived":false,"form_factors":"hemicube",)"
+            R"("hemicube_culling":true,"hemicube_resolution":128,"hemicube_samples":1,"hybrid":{"near_field":1.0},)"
+            R"("matrix_budget_mb":512.0,"max_shots":200000,"patch_size":60.0,"patch_size_derived":false,)"
+            R"("raycast":{"shadow_rays":16},"seed":1,"tolerance":0.001}})");
 }
 
 TEST(Scene, OverridesApplyBeforeValidation) {
