@@ -309,16 +309,27 @@ Surface parseSurface(const Node& n, const std::map<std::string, uint32_t>& mater
   return s;
 }
 
+// The camera's keys, once: parsing, the unknown-key check, settingsJson and the docs table.
+const std::vector<Setting<Camera>>& cameraTable() {
+  using C = Camera;
+  using R = Rows<C>;
+  static const std::vector<Setting<C>> table = {
+      R::reals3("position", member(&C::position), Reals{}, "where the camera is"),
+      R::reals3("look_at", member(&C::look_at), Reals{}, "the point at the centre of the image", {},
+                ", different from `position`"),
+      R::reals3("up", member(&C::up), Reals{}, "the direction that maps to the top of the image", {},
+                ", not parallel to the view direction"),
+      R::real("fov_y_deg", member(&C::fov_y_deg), Reals{0.0, 180.0, true, true, "degrees"},
+              "vertical field of view"),
+      R::integer("width", member(&C::width), Integers<int>{1, 16384, "pixels"}, "image width"),
+      R::integer("height", member(&C::height), Integers<int>{1, 16384, "pixels"}, "image height"),
+  };
+  return table;
+}
+
 Camera parseCamera(const Node& n) {
-  expectKeys(n, {"position", "look_at", "up", "fov_y_deg", "width", "height"});
   Camera c;
-  if (auto v = n.find("position")) c.position = vec3(*v);
-  if (auto v = n.find("look_at")) c.look_at = vec3(*v);
-  if (auto v = n.find("up")) c.up = vec3(*v);
-  if (auto v = n.find("fov_y_deg"))
-    c.fov_y_deg = number(*v, "a number in (0, 180)", [](double x) { return x > 0 && x < 180; });
-  if (auto v = n.find("width")) c.width = int(integer(*v, 1, 16384));
-  if (auto v = n.find("height")) c.height = int(integer(*v, 1, 16384));
+  parseSettings<Camera>(n, cameraTable(), c);
 
   Node lookAt = n.find("look_at").value_or(n);
   if (c.look_at == c.position)
@@ -346,7 +357,8 @@ const std::vector<Setting<SolverSettings>>& solverTable() {
                   "how form factors are computed: hemicube item buffers on the device; Embree ray casting "
                   "(point-to-polygon factor times shadow-ray visibility); or hemicube rows with the shooter's "
                   "near field ray-cast"),
-        R::integer("hemicube_resolution", member(&S::hemicube_resolution), Integers<int>{2, 8192, "pixels", "the side faces are R x R/2"},
+        R::integer("hemicube_resolution", member(&S::hemicube_resolution),
+                   Integers<int>{2, 8192, "pixels", "the side faces are R x R/2"},
                    "R: the top face is R × R pixels, the four sides R × R/2 (the device may limit it further)"),
         R::integer("hemicube_samples", member(&S::hemicube_samples), Integers<int>{1, 1024, ""},
                    "hemicubes per shooter, at stratified points on the patch, rows averaged"),
@@ -464,8 +476,6 @@ Scene parseDocument(const Node& root) {
   return scene;
 }
 
-nlohmann::json toJson(const glm::dvec3& v) { return nlohmann::json::array({v.x, v.y, v.z}); }
-
 }  // namespace
 
 nlohmann::ordered_json parseJsonText(const std::string& text, const std::string& file) {
@@ -498,12 +508,11 @@ nlohmann::json settingsJson(const Scene& scene) {
   solver["patch_size_derived"] = !scene.patchSizeGiven;
   solver["element_size_derived"] = !scene.elementSizeGiven;
   nlohmann::json camera = nullptr;
-  if (const auto& c = scene.camera)
-    camera = {{"position", toJson(c->position)}, {"look_at", toJson(c->look_at)}, {"up", toJson(c->up)},
-              {"fov_y_deg", c->fov_y_deg}, {"width", c->width}, {"height", c->height}};
+  if (const auto& c = scene.camera) camera = writeSettings<Camera>(cameraTable(), *c);
   return {{"solver", solver}, {"camera", camera}};
 }
 
 std::vector<SettingDoc> solverSettingDocs() { return describeSettings<SolverSettings>(solverTable()); }
+std::vector<SettingDoc> cameraSettingDocs() { return describeSettings<Camera>(cameraTable()); }
 
 }  // namespace rad

@@ -121,6 +121,7 @@ struct SettingDoc {
   std::vector<std::string> values;  // a string setting's choices
 };
 std::vector<SettingDoc> solverSettingDocs();  // the keys of "solver"
+std::vector<SettingDoc> cameraSettingDocs();  // the keys of "camera"
 std::vector<SettingDoc> shapeSettingDocs();   // the keys of "box", "sphere" and "torus"
 
 }  // namespace rad

@@ -102,6 +102,10 @@ inline void expectObject(const Node& n) {
   if (!n.value.is_object()) n.fail("expected an object, got " + kind(n.value));
 }
 
+[[noreturn]] inline void unknownKey(const Node& object, const std::string& key, const std::string& allowed) {
+  object[key].fail("unknown key " + quoteName(key) + " (expected one of: " + allowed + ")");
+}
+
 // An object with only the allowed keys, of which the required ones are present.
 inline void expectKeys(const Node& n, std::initializer_list<const char*> allowed,
                 std::initializer_list<const char*> required = {}) {
@@ -110,7 +114,7 @@ inline void expectKeys(const Node& n, std::initializer_list<const char*> allowed
     if (std::find(allowed.begin(), allowed.end(), key) != allowed.end()) continue;
     std::string list;
     for (const char* a : allowed) list += (list.empty() ? "" : ", ") + std::string(a);
-    n[key].fail("unknown key " + quoteName(key) + " (expected one of: " + list + ")");
+    unknownKey(n, key, list);
   }
   for (const char* key : required)
     if (!n.value.contains(key)) n.fail(std::string("missing required key '") + key + "'");

@@ -83,6 +83,11 @@ template <class Owner>
 struct Rows {
   using Row = Setting<Owner>;
 
+  template <class At>
+  static std::function<nlohmann::json(const Owner&)> asJson(At at) {
+    return [at](const Owner& o) { return nlohmann::json(at(o)); };
+  }
+
   template <class At, class T>
   static Row integer(std::string key, At at, Integers<T> r, std::string doc, std::string defaultDoc = {}) {
     Row row{std::move(key), "integer", r.unit,
@@ -94,7 +99,7 @@ struct Rows {
         n.fail(std::string("expected an even integer (") + r.evenBecause + "), got " + std::to_string(x));
       at(o) = x;
     };
-    row.write = [at](const Owner& o) { return nlohmann::json(at(o)); };
+    row.write = asJson(at);
     return row;
   }
 
@@ -104,16 +109,17 @@ struct Rows {
     Row row{std::move(key), "number", r.unit, docRange(r) + rangeNote, std::move(defaultDoc), std::move(doc),
             {}, {}, {}};
     row.parse = [at, r](const Node& n, Owner& o) { at(o) = number(n, r); };
-    row.write = [at](const Owner& o) { return nlohmann::json(at(o)); };
+    row.write = asJson(at);
     return row;
   }
 
   template <class At>
-  static Row reals3(std::string key, At at, Reals r, std::string doc, std::string defaultDoc = {}) {
+  static Row reals3(std::string key, At at, Reals r, std::string doc, std::string defaultDoc = {},
+                    std::string rangeNote = {}) {
     std::string range = docRange(r);  // "finite, > 0" -> "each > 0"
     if (range.starts_with("finite, ")) range = "each " + range.substr(8);
-    Row row{std::move(key), "3 numbers", r.unit, range,
-            std::move(defaultDoc), std::move(doc), {}, {}, {}};
+    Row row{std::move(key), "3 numbers", r.unit, range + rangeNote, std::move(defaultDoc), std::move(doc),
+            {}, {}, {}};
     row.parse = [at, r](const Node& n, Owner& o) { at(o) = vec3(n, r); };
     row.write = [at](const Owner& o) { return nlohmann::json::array({at(o).x, at(o).y, at(o).z}); };
     return row;
@@ -126,7 +132,7 @@ struct Rows {
       if (!n.value.is_boolean()) n.fail("expected true or false, got " + kind(n.value));
       at(o) = n.value.get<bool>();
     };
-    row.write = [at](const Owner& o) { return nlohmann::json(at(o)); };
+    row.write = asJson(at);
     return row;
   }
 
@@ -154,8 +160,9 @@ struct Rows {
   }
 
   // A row whose check is its own (two integers with a product limit...).
-  static Row custom(std::string key, std::string type, std::string range, std::function<void(const Node&, Owner&)> parse,
-                    std::function<nlohmann::json(const Owner&)> write, std::string doc, std::string defaultDoc) {
+  static Row custom(std::string key, std::string type, std::string range,
+                    std::function<void(const Node&, Owner&)> parse, std::function<nlohmann::json(const Owner&)> write,
+                    std::string doc, std::string defaultDoc) {
     return {std::move(key), std::move(type), "", std::move(range), std::move(defaultDoc), std::move(doc),
             {}, std::move(parse), std::move(write)};
   }
@@ -185,7 +192,9 @@ void parseSettings(const Node& n, std::span<const Setting<Owner>> table, Owner& 
     const std::string dotted = prefix + item.key();
     bool object = false;
     const Setting<Owner>* row = nullptr;
+    // A key holding a dot ("raycast.shadow_rays" written flat) names no row: dots are ours.
     for (const auto& r : table) {
+      if (item.key().find('.') != std::string::npos) break;
       if (r.key == dotted) row = &r;
       object = object || r.key.starts_with(dotted + ".");
     }
@@ -194,7 +203,7 @@ void parseSettings(const Node& n, std::span<const Setting<Owner>> table, Owner& 
     } else if (object) {
       parseSettings(n[item.key()], table, out, dotted + ".");
     } else {
-      n[item.key()].fail("unknown key " + quoteName(item.key()) + " (expected one of: " + keysBelow(table, prefix) + ")");
+      unknownKey(n, item.key(), keysBelow(table, prefix));
     }
   }
 }

@@ -1,7 +1,7 @@
-// The settings tables (solver/scene/scene.cpp: "solver"; shapes.cpp: "box", "sphere", "torus")
-// are the one source of the docs' tables and the fuzz dictionary's keys: these tests fail when
-// docs/scene-format.md or tests/fuzz/scene.dict drift from them. To regenerate both after
-// changing a table:
+// The settings tables (solver/scene/scene.cpp: "solver", "camera"; shapes.cpp: "box",
+// "sphere", "torus") are the one source of the docs' tables and the fuzz dictionary's keys:
+// these tests fail when docs/scene-format.md or tests/fuzz/scene.dict drift from them. To
+// regenerate both after changing a table:
 //   RADIOSITY_UPDATE_FORMAT=1 ./build/tests/solver_tests --gtest_filter='SceneFormat.*'
 #include <algorithm>
 #include <cstdlib>
@@ -56,13 +56,21 @@ std::string cells(const std::vector<std::string>& columns) {
 
 std::string code(const std::string& key) { return "`" + key + "`"; }
 
-TEST(SceneFormat, DocsSolverTableIsTheSettingsTable) {
+std::string keyTable(const std::vector<SettingDoc>& docs) {
   std::string table = cells({"key", "type", "units", "range", "default", "meaning"}) +
                       "|-----|------|-------|-------|---------|---------|\n";
-  for (const SettingDoc& s : solverSettingDocs())
-    table += cells({code(s.key), s.type, s.unit, s.range, s.defaultValue, s.meaning});
+  for (const SettingDoc& s : docs) table += cells({code(s.key), s.type, s.unit, s.range, s.defaultValue, s.meaning});
+  return table;
+}
+
+TEST(SceneFormat, DocsSolverTableIsTheSettingsTable) {
   expectGenerated("docs/scene-format.md", "<!-- begin generated: solver settings (solver/scene/scene.cpp) -->",
-                  "<!-- end generated: solver settings -->", table);
+                  "<!-- end generated: solver settings -->", keyTable(solverSettingDocs()));
+}
+
+TEST(SceneFormat, DocsCameraTableIsTheSettingsTable) {
+  expectGenerated("docs/scene-format.md", "<!-- begin generated: camera settings (solver/scene/scene.cpp) -->",
+                  "<!-- end generated: camera settings -->", keyTable(cameraSettingDocs()));
 }
 
 TEST(SceneFormat, DocsShapeTableIsTheSettingsTable) {
@@ -84,7 +92,7 @@ TEST(SceneFormat, FuzzDictionaryHasEveryTableKeyAndChoice) {
   auto add = [&](const std::string& w) {
     if (std::find(words.begin(), words.end(), w) == words.end()) words.push_back(w);
   };
-  for (const auto& docs : {solverSettingDocs(), shapeSettingDocs()})
+  for (const auto& docs : {solverSettingDocs(), cameraSettingDocs(), shapeSettingDocs()})
     for (const SettingDoc& s : docs) {
       for (size_t start = 0; start <= s.key.size();) {
         size_t dot = std::min(s.key.find('.', start), s.key.size());

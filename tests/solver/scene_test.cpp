@@ -352,7 +352,8 @@ TEST(Scene, CameraIsChecked) {
   j["camera"]["up"] = {0, -2, 0};
   EXPECT_INPUT_ERROR(j.dump(), "/camera/up", "is parallel to the view direction");
   j["camera"] = {{"fov_y_deg", 180}};
-  EXPECT_INPUT_ERROR(j.dump(), "/camera/fov_y_deg", "expected a number in (0, 180), got 180");
+  EXPECT_INPUT_ERROR(j.dump(), "/camera/fov_y_deg",
+                     "expected a number of degrees in (0, 180), got 180 (not below 180)");
   j["camera"] = {{"width", 0}};
   EXPECT_INPUT_ERROR(j.dump(), "/camera/width", "expected an integer in [1, 16384], got 0");
   j["camera"] = {{"height", 1.5}};
@@ -469,6 +470,9 @@ TEST(Scene, SolverKeysAreCheckedInTheFilesOrder) {
   EXPECT_INPUT_ERROR(withSolver("hybrid", R"({"far_field": 1})"), "/solver/hybrid/far_field",
                      "unknown key 'far_field' (expected one of: near_field)");
   EXPECT_INPUT_ERROR(withSolver("raycast", "16"), "/solver/raycast", "expected an object, got a number");
+  // The table's dotted keys are nested objects in the file, never flat keys with a dot.
+  EXPECT_INPUT_ERROR(withSolver("raycast.shadow_rays", "4"), "/solver/raycast.shadow_rays",
+                     "unknown key 'raycast.shadow_rays'");
   EXPECT_INPUT_ERROR(withSolver("hemicube_culling", "1"), "/solver/hemicube_culling",
                      "expected true or false, got a number");
   Scene s = parseScene(withSolver("raycast", R"({"shadow_rays": 4}, "hybrid": {"near_field": 2.5},
