@@ -200,7 +200,6 @@ Probe probe(VkPhysicalDevice pd) {
 Context::~Context() {
   if (device) {
     vkDeviceWaitIdle(device);
-    if (commandPool) vkDestroyCommandPool(device, commandPool, nullptr);
     vkDestroyDevice(device, nullptr);
   }
   if (instance) vkDestroyInstance(instance, nullptr);
@@ -281,7 +280,6 @@ std::unique_ptr<Context> createContext(const std::string& request) {
   f12.shaderBufferInt64Atomics = VK_TRUE;
   f12.shaderOutputLayer = VK_TRUE;
   f12.shaderOutputViewportIndex = VK_TRUE;
-  f12.hostQueryReset = VK_TRUE;
   f12.drawIndirectCount = p.indirectCulling;
   VkPhysicalDeviceFeatures2 f{VK_STRUCTURE_TYPE_PHYSICAL_DEVICE_FEATURES_2, &f12};
   f.features.shaderInt64 = VK_TRUE;
@@ -302,11 +300,6 @@ std::unique_ptr<Context> createContext(const std::string& request) {
   dci.ppEnabledExtensionNames = extensions.data();
   VK_CHECK(vkCreateDevice(ctx->physical, &dci, nullptr, &ctx->device));
   vkGetDeviceQueue(ctx->device, ctx->queueFamily, 0, &ctx->queue);
-
-  VkCommandPoolCreateInfo pci{VK_STRUCTURE_TYPE_COMMAND_POOL_CREATE_INFO};
-  pci.flags = VK_COMMAND_POOL_CREATE_RESET_COMMAND_BUFFER_BIT;
-  pci.queueFamilyIndex = ctx->queueFamily;
-  VK_CHECK(vkCreateCommandPool(ctx->device, &pci, nullptr, &ctx->commandPool));
   return ctx;
 }
 

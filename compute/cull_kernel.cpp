@@ -6,6 +6,7 @@
 
 #include "cull_clusters_comp.spv.h"
 #include "base/error.h"
+#include "vk_check.h"
 
 namespace rad::vk {
 
@@ -78,19 +79,10 @@ ClusterCuller::ClusterCuller(const Context& ctx, const std::vector<std::vector<g
   pipeline_ = createComputePipeline(ctx, layout_, k_cull_clusters_comp, sizeof(k_cull_clusters_comp));
 }
 
-ClusterCuller::~ClusterCuller() {
-  vkDeviceWaitIdle(ctx_.device);
-  vkDestroyPipeline(ctx_.device, pipeline_, nullptr);
-  vkDestroyPipelineLayout(ctx_.device, layout_, nullptr);
-  destroy(ctx_, set_);
-  destroy(ctx_, clusters_);
-  destroy(ctx_, commands_);
-  destroy(ctx_, counts_);
-  destroy(ctx_, stats_);
-}
+ClusterCuller::~ClusterCuller() { vkDeviceWaitIdle(ctx_.device); }
 
 void ClusterCuller::record(VkCommandBuffer cmd, uint32_t views) {
-  if (views == 0 || views > maxViews_) throw RuntimeError("cluster culling: view count out of range");
+  RAD_DCHECK(views > 0 && views <= maxViews_);
   // The previous submission's draws and copy read the commands and counts.
   barrier(cmd, VK_PIPELINE_STAGE_DRAW_INDIRECT_BIT | VK_PIPELINE_STAGE_TRANSFER_BIT,
           VK_ACCESS_INDIRECT_COMMAND_READ_BIT | VK_ACCESS_TRANSFER_READ_BIT, VK_PIPELINE_STAGE_TRANSFER_BIT,

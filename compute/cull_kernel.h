@@ -25,11 +25,11 @@ std::vector<gpu::CullCluster> makeClusters(std::span<const glm::vec3> positions,
 // with one pipeline and one set of buffers.
 class ClusterCuller {
  public:
-  // views: a buffer of maxViews gpu::CullView that the host fills before each submission.
+  // views: a buffer of maxViews gpu::FaceProjection that the host fills before each submission.
   // An empty list is allowed (it draws nothing).
   ClusterCuller(const Context& ctx, const std::vector<std::vector<gpu::CullCluster>>& lists, uint32_t maxViews,
                 const Buffer& views);
-  ~ClusterCuller();
+  ~ClusterCuller();  // waits for the device: recorded commands may still use the buffers
   ClusterCuller(const ClusterCuller&) = delete;
   ClusterCuller& operator=(const ClusterCuller&) = delete;
 
@@ -53,8 +53,8 @@ class ClusterCuller {
   std::vector<List> lists_;
   Buffer clusters_, commands_, counts_, stats_;
   DescriptorSet set_;
-  VkPipelineLayout layout_ = VK_NULL_HANDLE;
-  VkPipeline pipeline_ = VK_NULL_HANDLE;
+  Unique<VkPipelineLayout> layout_;
+  Unique<VkPipeline> pipeline_;
 };
 
 }  // namespace rad::vk

@@ -8,13 +8,12 @@
 #include "ff_accumulate_float_comp.spv.h"
 #include "ff_compact_comp.spv.h"
 #include "ff_compact_float_comp.spv.h"
+#include "ff_compact_samples_comp.spv.h"
 #include "formfactor/hemicube.h"
 #include "shaders/ff_layout.h"
 #include "vk_check.h"
 
 namespace rad::vk {
-
-static_assert(FF_NO_ELEMENT == kNoElement, "item-buffer sentinel differs between C++ and GLSL");
 
 uint32_t FormFactorKernels::maxShootersFor(const Context& ctx, uint32_t numElements) {
   uint64_t range = ctx.props.limits.maxStorageBufferRange;
@@ -24,10 +23,11 @@ uint32_t FormFactorKernels::maxShootersFor(const Context& ctx, uint32_t numEleme
 
 FormFactorKernels::FormFactorKernels(const Context& ctx, uint32_t R, uint32_t numElements, uint32_t maxShooters,
                                      VkImageView items, const std::vector<uint64_t>& weights,
-                                     Accumulation accumulation)
+                                     Accumulation accumulation, uint32_t samples)
     : ctx_(ctx), R_(R), numElements_(std::max(numElements, 1u)), maxShooters_(maxShooters),
-      accumulation_(accumulation) {
+      samples_(std::max(samples, 1u)), accumulation_(accumulation) {
   const bool useFloat = accumulation_ == Accumulation::Float;
+  RAD_DCHECK(samples_ == 1 || !useFloat);
   if (useFloat && !ctx.floatAtomics)
     throw RuntimeError("float accumulation needs shaderBufferFloat32AtomicAdd (VK_EXT_shader_atomic_float), which " +
                        ctx.deviceName + " does not offer; use accumulation \"device\"");
@@ -67,7 +67,10 @@ FormFactorKernels::FormFactorKernels(const Context& ctx, uint32_t R, uint32_t nu
         createComputePipeline(ctx, compactLayout_, k_ff_compact_float_comp, sizeof(k_ff_compact_float_comp));
   } else {
     accPipeline_ = createComputePipeline(ctx, accLayout_, k_ff_accumulate_comp, sizeof(k_ff_accumulate_comp));
-    compactPipeline_ = createComputePipeline(ctx, compactLayout_, k_ff_compact_comp, sizeof(k_ff_compact_comp));
+    compactPipeline_ = samples_ > 1 ? createComputePipeline(ctx, compactLayout_, k_ff_compact_samples_comp,
+                                                            sizeof(k_ff_compact_samples_comp))
+                                    : createComputePipeline(ctx, compactLayout_, k_ff_compact_comp,
+                                                            sizeof(k_ff_compact_comp));
   }
 
   // Dense rows start at zero (0.0f is all zero bits too); compaction clears what it reads, so they stay zero between batches.
@@ -75,25 +78,12 @@ FormFactorKernels::FormFactorKernels(const Context& ctx, uint32_t R, uint32_t nu
   begin(ctx, s);
   vkCmdFillBuffer(s.cmd, rows_.buffer, 0, VK_WHOLE_SIZE, 0);
   submitAndWait(ctx, s);
-  destroy(ctx, s);
 }
 
-FormFactorKernels::~FormFactorKernels() {
-  vkDeviceWaitIdle(ctx_.device);
-  vkDestroyPipeline(ctx_.device, accPipeline_, nullptr);
-  vkDestroyPipeline(ctx_.device, compactPipeline_, nullptr);
-  vkDestroyPipelineLayout(ctx_.device, accLayout_, nullptr);
-  vkDestroyPipelineLayout(ctx_.device, compactLayout_, nullptr);
-  destroy(ctx_, accSet_);
-  destroy(ctx_, compactSet_);
-  destroy(ctx_, weights_);
-  destroy(ctx_, rows_);
-  destroy(ctx_, counts_);
-  destroy(ctx_, pairs_);
-}
+FormFactorKernels::~FormFactorKernels() { vkDeviceWaitIdle(ctx_.device); }
 
 void FormFactorKernels::record(VkCommandBuffer cmd, uint32_t shooters, const Timestamps* ts, uint32_t mark) {
-  if (shooters == 0 || shooters > maxShooters_) throw RuntimeError("form-factor batch size out of range");
+  RAD_DCHECK(shooters > 0 && shooters <= maxShooters_ && shooters % samples_ == 0);
   // Item buffers were written as colour attachments; rows were last touched by compaction.
   barrier(cmd, VK_PIPELINE_STAGE_COLOR_ATTACHMENT_OUTPUT_BIT | VK_PIPELINE_STAGE_COMPUTE_SHADER_BIT,
           VK_ACCESS_COLOR_ATTACHMENT_WRITE_BIT | VK_ACCESS_SHADER_WRITE_BIT, VK_PIPELINE_STAGE_COMPUTE_SHADER_BIT,
@@ -110,59 +100,69 @@ void FormFactorKernels::record(VkCommandBuffer cmd, uint32_t shooters, const Tim
   barrier(cmd, VK_PIPELINE_STAGE_COMPUTE_SHADER_BIT | VK_PIPELINE_STAGE_TRANSFER_BIT,
           VK_ACCESS_SHADER_WRITE_BIT | VK_ACCESS_TRANSFER_WRITE_BIT, VK_PIPELINE_STAGE_COMPUTE_SHADER_BIT,
           VK_ACCESS_SHADER_READ_BIT | VK_ACCESS_SHADER_WRITE_BIT);
-  gpu::CompactPush cp{numElements_, shooters, 0, 0};
+  const uint32_t rows = shooters / samples_;
+  gpu::CompactPush cp{numElements_, rows, samples_, 0};
   vkCmdBindPipeline(cmd, VK_PIPELINE_BIND_POINT_COMPUTE, compactPipeline_);
   vkCmdBindDescriptorSets(cmd, VK_PIPELINE_BIND_POINT_COMPUTE, compactLayout_, 0, 1, &compactSet_.set, 0,
                           nullptr);
   vkCmdPushConstants(cmd, compactLayout_, VK_SHADER_STAGE_COMPUTE_BIT, 0, sizeof(cp), &cp);
   uint32_t groups = std::min((numElements_ + FF_COMPACT_GROUP - 1) / FF_COMPACT_GROUP, 4096u);
-  vkCmdDispatch(cmd, groups, shooters, 1);
+  vkCmdDispatch(cmd, groups, rows, 1);
   barrier(cmd, VK_PIPELINE_STAGE_COMPUTE_SHADER_BIT, VK_ACCESS_SHADER_WRITE_BIT, VK_PIPELINE_STAGE_HOST_BIT,
           VK_ACCESS_HOST_READ_BIT);
   if (ts) write(cmd, *ts, mark + 1, VK_PIPELINE_STAGE_COMPUTE_SHADER_BIT);
 }
 
-void FormFactorKernels::readRows(uint32_t shooters, std::span<SparseRow> rows) const {
+void FormFactorKernels::readRows(std::span<SparseRow> rows) const {
   invalidate(ctx_, counts_);
   invalidate(ctx_, pairs_);
   const uint32_t* counts = static_cast<const uint32_t*>(counts_.mapped);
-  const uint32_t* pairs = static_cast<const uint32_t*>(pairs_.mapped);
-  // Pairs arrive in any order, each element at most once. A row that covers a good part of the
-  // elements is put in order by scattering into a dense array and sweeping it (linear in the
-  // element count); a sparse one by sorting its pairs.
-  std::vector<std::pair<uint32_t, float>> tmp;
-  for (uint32_t s = 0; s < shooters; ++s) {
-    uint32_t n = std::min(counts[s], numElements_);
-    const uint32_t* p = pairs + 2 * uint64_t(s) * numElements_;
-    SparseRow& row = rows[s];
-    row.element.resize(n);
-    row.factor.resize(n);
-    const double sortCost = n > 1 ? double(n) * std::log2(double(n)) : 0.0;
-    if (sortCost > 2.0 * numElements_) {
-      // bits + 1 per element, 0 for "absent" (factor bits are never all ones: that is a NaN).
-      scatter_.assign(numElements_, 0u);
-      for (uint32_t i = 0; i < n; ++i) scatter_[p[2 * i]] = p[2 * i + 1] + 1u;
-      uint32_t k = 0;
-      for (uint32_t e = 0; e < numElements_ && k < n; ++e)
-        if (scatter_[e]) {
-          row.element[k] = e;
-          const uint32_t bits = scatter_[e] - 1u;
-          std::memcpy(&row.factor[k], &bits, sizeof(float));
-          ++k;
-        }
-      continue;
+  const uint32_t* words = static_cast<const uint32_t*>(pairs_.mapped);
+  for (uint32_t s = 0; s < rows.size(); ++s) {
+    const uint32_t n = std::min(counts[s], numElements_);
+    entries_.resize(n);
+    if (samples_ == 1) {  // (element, factor bits)
+      const uint32_t* p = words + 2 * uint64_t(s) * numElements_;
+      for (uint32_t i = 0; i < n; ++i) {
+        float f;
+        std::memcpy(&f, &p[2 * i + 1], sizeof f);
+        entries_[i] = {p[2 * i], f};
+      }
+    } else {  // (element, fixed-point sum of the samples' rounded rows: low, high)
+      const uint32_t* p = words + 3 * uint64_t(s) * numElements_;
+      for (uint32_t i = 0; i < n; ++i) {
+        const uint64_t sum = p[3 * i + 1] | uint64_t(p[3 * i + 2]) << 32;
+        entries_[i] = {p[3 * i], float(double(sum) / kFixedPointOne / samples_)};
+      }
     }
-    tmp.resize(n);
-    for (uint32_t i = 0; i < n; ++i) {
-      float f;
-      std::memcpy(&f, &p[2 * i + 1], sizeof f);
-      tmp[i] = {p[2 * i], f};
-    }
-    std::sort(tmp.begin(), tmp.end(), [](auto& a, auto& b) { return a.first < b.first; });
-    for (uint32_t i = 0; i < n; ++i) {
-      row.element[i] = tmp[i].first;
-      row.factor[i] = tmp[i].second;
-    }
+    putInOrder(entries_, rows[s]);
+  }
+}
+
+void FormFactorKernels::putInOrder(std::vector<std::pair<uint32_t, float>>& entries, SparseRow& row) const {
+  // Entries arrive in any order, each element at most once. A row that covers a good part of
+  // the elements is put in order by scattering into a dense array and sweeping it (linear in
+  // the element count); a sparse one by sorting.
+  const size_t n = entries.size();
+  row.element.resize(n);
+  row.factor.resize(n);
+  const double sortCost = n > 1 ? double(n) * std::log2(double(n)) : 0.0;
+  if (sortCost > 2.0 * numElements_) {
+    scatter_.assign(numElements_, 0u);
+    for (uint32_t i = 0; i < n; ++i) scatter_[entries[i].first] = i + 1;
+    size_t k = 0;
+    for (uint32_t e = 0; e < numElements_ && k < n; ++e)
+      if (scatter_[e]) {
+        row.element[k] = e;
+        row.factor[k] = entries[scatter_[e] - 1].second;
+        ++k;
+      }
+    return;
+  }
+  std::sort(entries.begin(), entries.end(), [](auto& a, auto& b) { return a.first < b.first; });
+  for (size_t i = 0; i < n; ++i) {
+    row.element[i] = entries[i].first;
+    row.factor[i] = entries[i].second;
   }
 }
 

@@ -4,6 +4,7 @@
 #pragma once
 #include <cstdint>
 #include <span>
+#include <utility>
 #include <vector>
 
 #include "formfactor/form_factors.h"
@@ -20,36 +21,43 @@ enum class Accumulation {
 
 class FormFactorKernels {
  public:
-  // items: an R32_UINT array image of 5 * maxShooters layers of R x R, in GENERAL layout when
-  // the recorded commands run. weights: fixedPointWeights(R). Accumulation::Float needs
-  // ctx.floatAtomics (RuntimeError otherwise).
+  // items: an R32_UINT array image of 5 * maxShooters layers of R x R (one hemicube per
+  // "shooter" here), in GENERAL layout when the recorded commands run. weights:
+  // fixedPointWeights(R). Accumulation::Float needs ctx.floatAtomics (RuntimeError otherwise).
+  // samples > 1 (fixed point only): each row read back is the average of `samples`
+  // consecutive hemicubes, summed on the device before compaction.
   FormFactorKernels(const Context& ctx, uint32_t R, uint32_t numElements, uint32_t maxShooters,
                     VkImageView items, const std::vector<uint64_t>& weights,
-                    Accumulation accumulation = Accumulation::FixedPoint);
-  ~FormFactorKernels();
+                    Accumulation accumulation = Accumulation::FixedPoint, uint32_t samples = 1);
+  ~FormFactorKernels();  // waits for the device: recorded commands may still use the buffers
   FormFactorKernels(const FormFactorKernels&) = delete;
   FormFactorKernels& operator=(const FormFactorKernels&) = delete;
 
   // The largest batch whose dense rows and pairs fit the device's buffer limits.
   static uint32_t maxShootersFor(const Context& ctx, uint32_t numElements);
 
-  // Records accumulation, then compaction, for the first `shooters` hemicubes of `items`.
-  // Timestamp marks: `mark` after accumulation, `mark + 1` after compaction.
+  // Records accumulation, then compaction, for the first `shooters` hemicubes of `items` (a
+  // multiple of samples), into shooters / samples rows. Timestamp marks: `mark` after
+  // accumulation, `mark + 1` after compaction.
   void record(VkCommandBuffer cmd, uint32_t shooters, const Timestamps* ts = nullptr, uint32_t mark = 0);
-  // After the submission completes: the compact rows, sorted by element.
-  void readRows(uint32_t shooters, std::span<SparseRow> rows) const;
+  // After the submission completes: the first rows.size() compact rows, sorted by element.
+  void readRows(std::span<SparseRow> rows) const;
+  uint32_t samples() const { return samples_; }
 
   size_t deviceBytes() const { return rows_.size + counts_.size + pairs_.size + weights_.size; }
 
  private:
+  void putInOrder(std::vector<std::pair<uint32_t, float>>& entries, SparseRow& row) const;
+
   const Context& ctx_;
-  uint32_t R_, numElements_, maxShooters_;
+  uint32_t R_, numElements_, maxShooters_, samples_;
   Accumulation accumulation_;
   Buffer weights_, rows_, counts_, pairs_;
-  mutable std::vector<uint32_t> scatter_;  // readRows' scratch: factor bits + 1 per element
+  mutable std::vector<uint32_t> scatter_;  // readRows' scratch: entry index + 1 per element
+  mutable std::vector<std::pair<uint32_t, float>> entries_;  // readRows' scratch: one row
   DescriptorSet accSet_, compactSet_;
-  VkPipelineLayout accLayout_ = VK_NULL_HANDLE, compactLayout_ = VK_NULL_HANDLE;
-  VkPipeline accPipeline_ = VK_NULL_HANDLE, compactPipeline_ = VK_NULL_HANDLE;
+  Unique<VkPipelineLayout> accLayout_, compactLayout_;
+  Unique<VkPipeline> accPipeline_, compactPipeline_;
 };
 
 }  // namespace rad::vk

@@ -1,6 +1,7 @@
 #include "resources.h"
 
 #include <algorithm>
+#include <cstdlib>
 #include <cstring>
 #include <string>
 
@@ -21,7 +22,8 @@ static uint32_t findMemoryType(const Context& ctx, uint32_t bits, VkMemoryProper
   return UINT32_MAX;
 }
 
-static VkDeviceMemory allocate(const Context& ctx, const VkMemoryRequirements& req, Memory kind, bool& coherent) {
+static Unique<VkDeviceMemory> allocate(const Context& ctx, const VkMemoryRequirements& req, Memory kind,
+                                       bool& coherent) {
   uint32_t type = UINT32_MAX;
   coherent = true;
   switch (kind) {
@@ -47,8 +49,8 @@ static VkDeviceMemory allocate(const Context& ctx, const VkMemoryRequirements& r
   ai.allocationSize = req.size;
   ai.memoryTypeIndex = type;
   VkDeviceMemory mem = VK_NULL_HANDLE;
-  VK_CHECK(vkAllocateMemory(ctx.device, &ai, nullptr, &mem));
-  return mem;
+  VK_CREATE(vkAllocateMemory(ctx.device, &ai, nullptr, &mem));
+  return {ctx.device, mem};
 }
 
 Buffer createBuffer(const Context& ctx, VkDeviceSize size, VkBufferUsageFlags usage, Memory memory) {
@@ -58,24 +60,15 @@ Buffer createBuffer(const Context& ctx, VkDeviceSize size, VkBufferUsageFlags us
   bi.size = size;
   bi.usage = usage;
   bi.sharingMode = VK_SHARING_MODE_EXCLUSIVE;
-  VK_CHECK(vkCreateBuffer(ctx.device, &bi, nullptr, &b.buffer));
+  VkBuffer buffer = VK_NULL_HANDLE;
+  VK_CREATE(vkCreateBuffer(ctx.device, &bi, nullptr, &buffer));
+  b.buffer = {ctx.device, buffer};
   VkMemoryRequirements req;
   vkGetBufferMemoryRequirements(ctx.device, b.buffer, &req);
-  try {
-    b.memory = allocate(ctx, req, memory, b.coherent);
-  } catch (...) {
-    vkDestroyBuffer(ctx.device, b.buffer, nullptr);
-    throw;
-  }
+  b.memory = allocate(ctx, req, memory, b.coherent);
   VK_CHECK(vkBindBufferMemory(ctx.device, b.buffer, b.memory, 0));
   if (memory != Memory::Device) VK_CHECK(vkMapMemory(ctx.device, b.memory, 0, VK_WHOLE_SIZE, 0, &b.mapped));
   return b;
-}
-
-void destroy(const Context& ctx, Buffer& b) {
-  if (b.buffer) vkDestroyBuffer(ctx.device, b.buffer, nullptr);
-  if (b.memory) vkFreeMemory(ctx.device, b.memory, nullptr);
-  b = Buffer{};
 }
 
 void invalidate(const Context& ctx, const Buffer& b) {
@@ -103,31 +96,23 @@ Image createImage(const Context& ctx, VkFormat format, uint32_t width, uint32_t 
   ii.tiling = VK_IMAGE_TILING_OPTIMAL;
   ii.usage = usage;
   ii.initialLayout = VK_IMAGE_LAYOUT_UNDEFINED;
-  VK_CHECK(vkCreateImage(ctx.device, &ii, nullptr, &img.image));
+  VkImage image = VK_NULL_HANDLE;
+  VK_CREATE(vkCreateImage(ctx.device, &ii, nullptr, &image));
+  img.image = {ctx.device, image};
   VkMemoryRequirements req;
   vkGetImageMemoryRequirements(ctx.device, img.image, &req);
   bool coherent;
-  try {
-    img.memory = allocate(ctx, req, Memory::Device, coherent);
-  } catch (...) {
-    vkDestroyImage(ctx.device, img.image, nullptr);
-    throw;
-  }
+  img.memory = allocate(ctx, req, Memory::Device, coherent);
   VK_CHECK(vkBindImageMemory(ctx.device, img.image, img.memory, 0));
   VkImageViewCreateInfo vi{VK_STRUCTURE_TYPE_IMAGE_VIEW_CREATE_INFO};
   vi.image = img.image;
   vi.viewType = VK_IMAGE_VIEW_TYPE_2D_ARRAY;
   vi.format = format;
   vi.subresourceRange = {aspect, 0, 1, 0, layers};
-  VK_CHECK(vkCreateImageView(ctx.device, &vi, nullptr, &img.view));
+  VkImageView view = VK_NULL_HANDLE;
+  VK_CREATE(vkCreateImageView(ctx.device, &vi, nullptr, &view));
+  img.view = {ctx.device, view};
   return img;
-}
-
-void destroy(const Context& ctx, Image& img) {
-  if (img.view) vkDestroyImageView(ctx.device, img.view, nullptr);
-  if (img.image) vkDestroyImage(ctx.device, img.image, nullptr);
-  if (img.memory) vkFreeMemory(ctx.device, img.memory, nullptr);
-  img = Image{};
 }
 
 VkDeviceSize imageBytes(VkFormat format, uint32_t width, uint32_t height, uint32_t layers) {
@@ -135,13 +120,13 @@ VkDeviceSize imageBytes(VkFormat format, uint32_t width, uint32_t height, uint32
   return texel * width * height * layers;
 }
 
-VkShaderModule createShaderModule(const Context& ctx, const uint32_t* code, size_t bytes) {
+Unique<VkShaderModule> createShaderModule(const Context& ctx, const uint32_t* code, size_t bytes) {
   VkShaderModuleCreateInfo ci{VK_STRUCTURE_TYPE_SHADER_MODULE_CREATE_INFO};
   ci.codeSize = bytes;
   ci.pCode = code;
   VkShaderModule m = VK_NULL_HANDLE;
-  VK_CHECK(vkCreateShaderModule(ctx.device, &ci, nullptr, &m));
-  return m;
+  VK_CREATE(vkCreateShaderModule(ctx.device, &ci, nullptr, &m));
+  return {ctx.device, m};
 }
 
 DescriptorSet createDescriptorSet(const Context& ctx, const std::vector<VkDescriptorType>& types,
@@ -156,24 +141,22 @@ DescriptorSet createDescriptorSet(const Context& ctx, const std::vector<VkDescri
   VkDescriptorSetLayoutCreateInfo li{VK_STRUCTURE_TYPE_DESCRIPTOR_SET_LAYOUT_CREATE_INFO};
   li.bindingCount = uint32_t(bindings.size());
   li.pBindings = bindings.data();
-  VK_CHECK(vkCreateDescriptorSetLayout(ctx.device, &li, nullptr, &d.layout));
+  VkDescriptorSetLayout layout = VK_NULL_HANDLE;
+  VK_CREATE(vkCreateDescriptorSetLayout(ctx.device, &li, nullptr, &layout));
+  d.layout = {ctx.device, layout};
   VkDescriptorPoolCreateInfo pi{VK_STRUCTURE_TYPE_DESCRIPTOR_POOL_CREATE_INFO};
   pi.maxSets = 1;
   pi.poolSizeCount = uint32_t(sizes.size());
   pi.pPoolSizes = sizes.data();
-  VK_CHECK(vkCreateDescriptorPool(ctx.device, &pi, nullptr, &d.pool));
+  VkDescriptorPool pool = VK_NULL_HANDLE;
+  VK_CREATE(vkCreateDescriptorPool(ctx.device, &pi, nullptr, &pool));
+  d.pool = {ctx.device, pool};
   VkDescriptorSetAllocateInfo ai{VK_STRUCTURE_TYPE_DESCRIPTOR_SET_ALLOCATE_INFO};
   ai.descriptorPool = d.pool;
   ai.descriptorSetCount = 1;
-  ai.pSetLayouts = &d.layout;
+  ai.pSetLayouts = d.layout.ptr();
   VK_CHECK(vkAllocateDescriptorSets(ctx.device, &ai, &d.set));
   return d;
-}
-
-void destroy(const Context& ctx, DescriptorSet& d) {
-  if (d.pool) vkDestroyDescriptorPool(ctx.device, d.pool, nullptr);
-  if (d.layout) vkDestroyDescriptorSetLayout(ctx.device, d.layout, nullptr);
-  d = DescriptorSet{};
 }
 
 void writeBuffer(const Context& ctx, const DescriptorSet& d, uint32_t binding, VkDescriptorType type,
@@ -199,8 +182,8 @@ void writeStorageImage(const Context& ctx, const DescriptorSet& d, uint32_t bind
   vkUpdateDescriptorSets(ctx.device, 1, &w, 0, nullptr);
 }
 
-VkPipelineLayout createPipelineLayout(const Context& ctx, VkDescriptorSetLayout setLayout, uint32_t pushBytes,
-                                      VkShaderStageFlags pushStages) {
+Unique<VkPipelineLayout> createPipelineLayout(const Context& ctx, VkDescriptorSetLayout setLayout, uint32_t pushBytes,
+                                              VkShaderStageFlags pushStages) {
   VkPushConstantRange range{pushStages, 0, pushBytes};
   VkPipelineLayoutCreateInfo ci{VK_STRUCTURE_TYPE_PIPELINE_LAYOUT_CREATE_INFO};
   ci.setLayoutCount = setLayout ? 1 : 0;
@@ -208,12 +191,13 @@ VkPipelineLayout createPipelineLayout(const Context& ctx, VkDescriptorSetLayout 
   ci.pushConstantRangeCount = pushBytes ? 1 : 0;
   ci.pPushConstantRanges = &range;
   VkPipelineLayout layout = VK_NULL_HANDLE;
-  VK_CHECK(vkCreatePipelineLayout(ctx.device, &ci, nullptr, &layout));
-  return layout;
+  VK_CREATE(vkCreatePipelineLayout(ctx.device, &ci, nullptr, &layout));
+  return {ctx.device, layout};
 }
 
-VkPipeline createComputePipeline(const Context& ctx, VkPipelineLayout layout, const uint32_t* code, size_t bytes) {
-  VkShaderModule module = createShaderModule(ctx, code, bytes);
+Unique<VkPipeline> createComputePipeline(const Context& ctx, VkPipelineLayout layout, const uint32_t* code,
+                                         size_t bytes) {
+  Unique<VkShaderModule> module = createShaderModule(ctx, code, bytes);
   VkComputePipelineCreateInfo ci{VK_STRUCTURE_TYPE_COMPUTE_PIPELINE_CREATE_INFO};
   ci.stage = {VK_STRUCTURE_TYPE_PIPELINE_SHADER_STAGE_CREATE_INFO};
   ci.stage.stage = VK_SHADER_STAGE_COMPUTE_BIT;
@@ -221,28 +205,57 @@ VkPipeline createComputePipeline(const Context& ctx, VkPipelineLayout layout, co
   ci.stage.pName = "main";
   ci.layout = layout;
   VkPipeline p = VK_NULL_HANDLE;
-  VkResult r = vkCreateComputePipelines(ctx.device, VK_NULL_HANDLE, 1, &ci, nullptr, &p);
-  vkDestroyShaderModule(ctx.device, module, nullptr);
-  VK_CHECK(r);
-  return p;
+  VK_CREATE(vkCreateComputePipelines(ctx.device, VK_NULL_HANDLE, 1, &ci, nullptr, &p));
+  return {ctx.device, p};
 }
+
+FaultInjection parseFaultInjection(const char* spec) {
+  FaultInjection f;
+  if (!spec || !*spec) return f;
+  f.spec = spec;
+  const std::string text = spec;
+  // It counts submissions; "_after_batches" is the older, misleading name, still accepted.
+  const struct {
+    const char* key;
+    VkResult result;
+  } kinds[] = {{"device_lost_after_submissions=", VK_ERROR_DEVICE_LOST},
+               {"out_of_device_memory_after_submissions=", VK_ERROR_OUT_OF_DEVICE_MEMORY},
+               {"device_lost_after_batches=", VK_ERROR_DEVICE_LOST},
+               {"out_of_device_memory_after_batches=", VK_ERROR_OUT_OF_DEVICE_MEMORY}};
+  for (const auto& k : kinds) {
+    const std::string key = k.key;
+    if (text.rfind(key, 0) != 0) continue;
+    const std::string number = text.substr(key.size());
+    if (!number.empty() && number.size() < 18 && number.find_first_not_of("0123456789") == std::string::npos) {
+      f.afterSubmissions = std::stoll(number);
+      f.result = k.result;
+      return f;
+    }
+  }
+  throw RuntimeError("RADIOSITY_FAULT_INJECT: expected device_lost_after_submissions=N or "
+                     "out_of_device_memory_after_submissions=N, got '" + text + "'");
+}
+
+FaultInjection faultInjectionFromEnvironment() { return parseFaultInjection(std::getenv("RADIOSITY_FAULT_INJECT")); }
 
 Submission createSubmission(const Context& ctx) {
   Submission s;
+  VkCommandPoolCreateInfo pci{VK_STRUCTURE_TYPE_COMMAND_POOL_CREATE_INFO};
+  pci.flags = VK_COMMAND_POOL_CREATE_RESET_COMMAND_BUFFER_BIT;
+  pci.queueFamilyIndex = ctx.queueFamily;
+  VkCommandPool pool = VK_NULL_HANDLE;
+  VK_CREATE(vkCreateCommandPool(ctx.device, &pci, nullptr, &pool));
+  s.pool = {ctx.device, pool};
   VkCommandBufferAllocateInfo ai{VK_STRUCTURE_TYPE_COMMAND_BUFFER_ALLOCATE_INFO};
-  ai.commandPool = ctx.commandPool;
+  ai.commandPool = s.pool;
   ai.level = VK_COMMAND_BUFFER_LEVEL_PRIMARY;
   ai.commandBufferCount = 1;
   VK_CHECK(vkAllocateCommandBuffers(ctx.device, &ai, &s.cmd));
   VkFenceCreateInfo fi{VK_STRUCTURE_TYPE_FENCE_CREATE_INFO};
-  VK_CHECK(vkCreateFence(ctx.device, &fi, nullptr, &s.fence));
+  VkFence fence = VK_NULL_HANDLE;
+  VK_CREATE(vkCreateFence(ctx.device, &fi, nullptr, &fence));
+  s.fence = {ctx.device, fence};
   return s;
-}
-
-void destroy(const Context& ctx, Submission& s) {
-  if (s.fence) vkDestroyFence(ctx.device, s.fence, nullptr);
-  if (s.cmd) vkFreeCommandBuffers(ctx.device, ctx.commandPool, 1, &s.cmd);
-  s = Submission{};
 }
 
 void begin(const Context&, Submission& s) {
@@ -254,12 +267,19 @@ void begin(const Context&, Submission& s) {
 
 void submitAndWait(const Context& ctx, Submission& s) {
   VK_CHECK(vkEndCommandBuffer(s.cmd));
+  const FaultInjection& f = s.fault;
+  if (f.afterSubmissions >= 0 && s.submitted >= uint64_t(f.afterSubmissions))  // recorded, never submitted
+    throw DeviceError(std::string("vkQueueSubmit failed with ") + resultName(f.result) + ": " +
+                          (f.result == VK_ERROR_DEVICE_LOST ? "device lost" : "out of device memory") +
+                          " (injected by RADIOSITY_FAULT_INJECT=" + f.spec + ")",
+                      f.result);
   VkSubmitInfo si{VK_STRUCTURE_TYPE_SUBMIT_INFO};
   si.commandBufferCount = 1;
   si.pCommandBuffers = &s.cmd;
-  VK_CHECK(vkResetFences(ctx.device, 1, &s.fence));
+  VK_CHECK(vkResetFences(ctx.device, 1, s.fence.ptr()));
   VK_CHECK(vkQueueSubmit(ctx.queue, 1, &si, s.fence));
-  VK_CHECK(vkWaitForFences(ctx.device, 1, &s.fence, VK_TRUE, UINT64_MAX));
+  ++s.submitted;
+  VK_CHECK(vkWaitForFences(ctx.device, 1, s.fence.ptr(), VK_TRUE, UINT64_MAX));
 }
 
 Timestamps createTimestamps(const Context& ctx, uint32_t count) {
@@ -271,13 +291,10 @@ Timestamps createTimestamps(const Context& ctx, uint32_t count) {
   VkQueryPoolCreateInfo qi{VK_STRUCTURE_TYPE_QUERY_POOL_CREATE_INFO};
   qi.queryType = VK_QUERY_TYPE_TIMESTAMP;
   qi.queryCount = count;
-  VK_CHECK(vkCreateQueryPool(ctx.device, &qi, nullptr, &t.pool));
+  VkQueryPool pool = VK_NULL_HANDLE;
+  VK_CREATE(vkCreateQueryPool(ctx.device, &qi, nullptr, &pool));
+  t.pool = {ctx.device, pool};
   return t;
-}
-
-void destroy(const Context& ctx, Timestamps& t) {
-  if (t.pool) vkDestroyQueryPool(ctx.device, t.pool, nullptr);
-  t = Timestamps{};
 }
 
 void reset(VkCommandBuffer cmd, const Timestamps& t) {
@@ -314,23 +331,14 @@ Buffer uploadBuffer(const Context& ctx, const void* data, VkDeviceSize bytes, Vk
   bytes = std::max<VkDeviceSize>(bytes, 16);
   Buffer staging = createBuffer(ctx, bytes, VK_BUFFER_USAGE_TRANSFER_SRC_BIT, Memory::Upload);
   std::memcpy(staging.mapped, data, bytes);
-  Buffer dst;
-  try {
-    dst = createBuffer(ctx, bytes, usage | VK_BUFFER_USAGE_TRANSFER_DST_BIT, Memory::Device);
-    Submission s = createSubmission(ctx);
-    begin(ctx, s);
-    VkBufferCopy region{0, 0, bytes};
-    vkCmdCopyBuffer(s.cmd, staging.buffer, dst.buffer, 1, &region);
-    barrier(s.cmd, VK_PIPELINE_STAGE_TRANSFER_BIT, VK_ACCESS_TRANSFER_WRITE_BIT, VK_PIPELINE_STAGE_ALL_COMMANDS_BIT,
-            VK_ACCESS_MEMORY_READ_BIT);
-    submitAndWait(ctx, s);
-    destroy(ctx, s);
-  } catch (...) {
-    destroy(ctx, staging);
-    destroy(ctx, dst);
-    throw;
-  }
-  destroy(ctx, staging);
+  Buffer dst = createBuffer(ctx, bytes, usage | VK_BUFFER_USAGE_TRANSFER_DST_BIT, Memory::Device);
+  Submission s = createSubmission(ctx);
+  begin(ctx, s);
+  VkBufferCopy region{0, 0, bytes};
+  vkCmdCopyBuffer(s.cmd, staging.buffer, dst.buffer, 1, &region);
+  barrier(s.cmd, VK_PIPELINE_STAGE_TRANSFER_BIT, VK_ACCESS_TRANSFER_WRITE_BIT, VK_PIPELINE_STAGE_ALL_COMMANDS_BIT,
+          VK_ACCESS_MEMORY_READ_BIT);
+  submitAndWait(ctx, s);
   return dst;
 }
 
@@ -360,15 +368,9 @@ void copyImageToBuffer(VkCommandBuffer cmd, const Image& img, uint32_t layers, c
 
 namespace rad::vk {
 
-VkPipeline createGraphicsPipeline(const Context& ctx, VkPipelineLayout layout, const GraphicsPipelineDesc& d) {
-  VkShaderModule vert = createShaderModule(ctx, d.vertCode, d.vertBytes);
-  VkShaderModule frag = VK_NULL_HANDLE;
-  try {
-    frag = createShaderModule(ctx, d.fragCode, d.fragBytes);
-  } catch (...) {
-    vkDestroyShaderModule(ctx.device, vert, nullptr);
-    throw;
-  }
+Unique<VkPipeline> createGraphicsPipeline(const Context& ctx, VkPipelineLayout layout, const GraphicsPipelineDesc& d) {
+  Unique<VkShaderModule> vert = createShaderModule(ctx, d.vertCode, d.vertBytes);
+  Unique<VkShaderModule> frag = createShaderModule(ctx, d.fragCode, d.fragBytes);
   VkPipelineShaderStageCreateInfo stages[2] = {{VK_STRUCTURE_TYPE_PIPELINE_SHADER_STAGE_CREATE_INFO},
                                                {VK_STRUCTURE_TYPE_PIPELINE_SHADER_STAGE_CREATE_INFO}};
   stages[0].stage = VK_SHADER_STAGE_VERTEX_BIT;
@@ -426,11 +428,8 @@ VkPipeline createGraphicsPipeline(const Context& ctx, VkPipelineLayout layout, c
   ci.pDynamicState = &dy;
   ci.layout = layout;
   VkPipeline p = VK_NULL_HANDLE;
-  VkResult r = vkCreateGraphicsPipelines(ctx.device, VK_NULL_HANDLE, 1, &ci, nullptr, &p);
-  vkDestroyShaderModule(ctx.device, vert, nullptr);
-  vkDestroyShaderModule(ctx.device, frag, nullptr);
-  VK_CHECK(r);
-  return p;
+  VK_CREATE(vkCreateGraphicsPipelines(ctx.device, VK_NULL_HANDLE, 1, &ci, nullptr, &p));
+  return {ctx.device, p};
 }
 
 }  // namespace rad::vk

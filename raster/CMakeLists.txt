@@ -1,11 +1,14 @@
 # Floor 3: graphics pipelines on compute/'s device: hemicube item buffers and camera views.
 add_library(rad_raster STATIC
   hemicube_source.cpp
+  hemicube_mesh.cpp
+  batch_plan.cpp
+  skirts.cpp
   camera_view.cpp
 )
 target_include_directories(rad_raster PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(rad_raster PUBLIC rad_compute)
 radiosity_embed_shaders(TARGET rad_raster
   SOURCES shaders/hemicube.vert shaders/hemicube_skirt.vert shaders/hemicube.frag shaders/view.vert shaders/view.frag
-  DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/shaders/raster_layout.h ${PROJECT_SOURCE_DIR}/compute/shaders/ff_layout.h
-  INCLUDE_DIRS ${CMAKE_CURRENT_SOURCE_DIR}/shaders)
+  DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/shaders/raster_layout.h ${PROJECT_SOURCE_DIR}/solver/formfactor/hemicube_layout.h
+  INCLUDE_DIRS ${CMAKE_CURRENT_SOURCE_DIR}/shaders ${PROJECT_SOURCE_DIR}/solver)

@@ -10,7 +10,7 @@
 
 layout(local_size_x = CULL_GROUP) in;
 
-layout(set = 0, binding = 0, std430) readonly buffer Views { CullView views[]; };
+layout(set = 0, binding = 0, std430) readonly buffer Views { FaceProjection views[]; };
 layout(set = 0, binding = 1, std430) readonly buffer Clusters { CullCluster clusters[]; };
 layout(set = 0, binding = 2, std430) writeonly buffer Commands { DrawCommand commands[]; };
 layout(set = 0, binding = 3, std430) buffer Counts { uint counts[]; };
@@ -22,7 +22,7 @@ shared uint scan[CULL_GROUP];
 // products (~2^-23 relative) can never drop a cluster that reaches into the view.
 const float kSlack = 1.0 / 65536.0;
 
-bool mayBeSeen(CullView v, CullCluster c) {
+bool mayBeSeen(FaceProjection v, CullCluster c) {
   uint inside = 0u;  // bit k: some corner is not outside plane k
   for (int k = 0; k < 8; ++k) {
     vec3 p = vec3((k & 1) != 0 ? c.boxMax.x : c.boxMin.x, (k & 2) != 0 ? c.boxMax.y : c.boxMin.y,
@@ -41,7 +41,7 @@ bool mayBeSeen(CullView v, CullCluster c) {
 
 void main() {
   uint view = gl_WorkGroupID.x;
-  CullView v = views[pc.firstView + view];
+  FaceProjection v = views[pc.firstView + view];
   uint base = pc.commandBase + view * pc.clusterCount;
   uint kept = 0u;       // commands written so far, the same in every invocation
   uint triangles = 0u;  // this invocation's kept triangles

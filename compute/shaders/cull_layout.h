@@ -2,6 +2,8 @@
 #ifndef RAD_CULL_LAYOUT_H
 #define RAD_CULL_LAYOUT_H
 
+#include "formfactor/hemicube_layout.h"  // a view is a FaceProjection
+
 #ifdef __cplusplus
 #include <cstdint>
 #include <glm/vec4.hpp>
@@ -12,15 +14,6 @@ using vec4 = glm::vec4;
 
 // One workgroup per view scans that view's clusters in order, CULL_GROUP at a time.
 #define CULL_GROUP 128
-
-// A view: clip = (q.x, q.y, near, q.w) for q = p - eye, each a dot product (raster/'s
-// FaceProjection has the same layout). Inside: -w <= x <= w, -w <= y <= w, w >= near.
-struct CullView {
-  vec4 eyeNear;  // xyz eye, w near plane
-  vec4 x;
-  vec4 y;
-  vec4 w;
-};
 
 // A run of consecutive triangles of a non-indexed vertex buffer and its bounding box.
 struct CullCluster {

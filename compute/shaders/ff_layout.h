@@ -9,13 +9,10 @@ namespace rad::gpu {
 using uint = uint32_t;
 #endif
 
-// Item-buffer value for "no element here" (sky, or the back of a one-sided polygon).
-#define FF_NO_ELEMENT 0xFFFFFFFFu
 // Accumulation runs in FF_TILE x FF_TILE workgroups over each hemicube layer.
 #define FF_TILE 16
 // Compaction: one invocation per element, FF_COMPACT_GROUP per workgroup.
 #define FF_COMPACT_GROUP 256
-#define FF_MAX_GROUPS_X 65535u
 
 struct AccumulatePush {
   uint R;            // hemicube resolution
@@ -26,9 +23,9 @@ struct AccumulatePush {
 
 struct CompactPush {
   uint numElements;
-  uint shooters;
-  uint pad0;
-  uint pad1;
+  uint shooters;  // rows to compact
+  uint samples;   // dense rows summed into each (ff_compact_samples.comp; 1 elsewhere)
+  uint pad;
 };
 
 #ifdef __cplusplus

@@ -14,6 +14,6 @@ layout(location = 0) out uint outId;
 layout(depth_less) out float gl_FragDepth;
 
 void main() {
-  outId = gl_FrontFacing ? vElement : RASTER_NO_ELEMENT;
+  outId = gl_FrontFacing ? vElement : RAD_NO_ELEMENT;
   gl_FragDepth = gl_FrontFacing ? gl_FragCoord.z : gl_FragCoord.z * float(1.0 - RASTER_BACK_FACE_PUSH);
 }

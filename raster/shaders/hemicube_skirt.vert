@@ -23,5 +23,5 @@ void main() {
   gl_ViewportIndex = (gl_InstanceIndex % 5 == 0) ? 0 : 1;
   vec3 e = f.eyeNear.xyz;
   bool seen = dot(plane0.xyz, e) + plane0.w > 0.0 && dot(plane1.xyz, e) + plane1.w > 0.0;
-  vElement = seen ? element : RASTER_NO_ELEMENT;
+  vElement = seen ? element : RAD_NO_ELEMENT;
 }

@@ -2,27 +2,19 @@
 #ifndef RAD_RASTER_LAYOUT_H
 #define RAD_RASTER_LAYOUT_H
 
+#include "formfactor/hemicube_layout.h"  // FaceProjection, RAD_NO_ELEMENT
+
 #ifdef __cplusplus
 #include <glm/vec4.hpp>
 namespace rad::gpu {
 using vec4 = glm::vec4;
 #endif
 
-#define RASTER_NO_ELEMENT 0xFFFFFFFFu
 // Back faces are pushed this fraction of their distance farther, so a back face coincident
 // with a front face (a wall modelled as two back-to-back polygons) never wins: more than the
-// depth difference of two triangulations of one plane (2^-20 was not, on an NVIDIA H100), less
+// depth difference of two triangulations of one plane (docs/hemicube-notes.md), less
 // than kTwoSidedOffset and any wall thickness worth modelling at hemicube distances (1e-4).
 #define RASTER_BACK_FACE_PUSH (1.0 / 65536.0)
-
-// A projection applied to q = p - eye: clip = (q.x, q.y, near, q.w) with each a dot product.
-// Reverse-Z with an infinite far plane: depth = near / distance.
-struct FaceProjection {
-  vec4 eyeNear;  // xyz eye, w near plane
-  vec4 x;
-  vec4 y;
-  vec4 w;
-};
 
 struct ViewPush {
   vec4 eye;  // xyz camera position, w near plane

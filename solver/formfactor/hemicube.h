@@ -13,9 +13,11 @@
 #include <glm/vec3.hpp>
 #include <glm/vec4.hpp>
 
+#include "formfactor/hemicube_layout.h"  // FaceProjection, RAD_NO_ELEMENT: shared with GLSL
+
 namespace rad {
 
-constexpr uint32_t kNoElement = 0xFFFFFFFFu;
+constexpr uint32_t kNoElement = RAD_NO_ELEMENT;
 constexpr int kHemicubeFaces = 5;
 // Form factors accumulate as integers in units of 2^-40 of the hemisphere: integer addition is
 // associative, so the device's atomics give the same sum in any order (bitwise-deterministic
@@ -31,13 +33,7 @@ struct HemicubeFrame {
 // about the normal.
 HemicubeFrame makeFrame(const glm::dvec3& centre, const glm::dvec3& normal, double offset, double angle);
 
-// One face's projection as the vertex shader applies it to q = p - eye:
-// clip = (dot(q, x.xyz), dot(q, y.xyz), near, dot(q, w.xyz)). Reverse-Z with an infinite far
-// plane (depth = near / distance), so depth precision is relative to the scene.
-struct FaceProjection {
-  glm::vec4 eyeNear;  // xyz: eye, w: near plane distance
-  glm::vec4 x, y, w;
-};
+// The five faces' projections (FaceProjection: formfactor/hemicube_layout.h).
 std::array<FaceProjection, kHemicubeFaces> faceProjections(const HemicubeFrame& f, double nearPlane);
 
 // Delta form factor of one pixel (row-major, row 0 first in the image) before normalisation.

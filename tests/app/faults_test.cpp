@@ -169,16 +169,18 @@ TEST(Faults, NoVulkanDriverIsAClearRuntimeError) {
 }
 
 TEST(Faults, DeviceLostOrOutOfMemoryMidBakeExitsOneAndKeepsTheLastCompleteOutputs) {
-  // RADIOSITY_FAULT_INJECT=device_lost_after_batches=1: the second device submission fails as
-  // a lost device would (VK_ERROR_DEVICE_LOST), after the bake has begun shooting.
+  // RADIOSITY_FAULT_INJECT=device_lost_after_submissions=1: the second device submission fails
+  // as a lost device would (VK_ERROR_DEVICE_LOST), after the bake has begun shooting. The older
+  // spelling (_after_batches) is an alias and must keep working.
   fs::path dir = tempDir("lost");
   fs::path out = dir / "out";
   std::ofstream(dir / "s.json") << smallScene().dump();
   std::string log;
   ASSERT_EQ(run("bake " + (dir / "s.json").string() + " --quiet --out " + out.string(), &log), 0) << log;
   const auto good = snapshot(out);
-  for (auto [spec, words] : {std::pair<const char*, const char*>{"device_lost_after_batches=1", "device lost"},
-                             {"out_of_device_memory_after_batches=1", "out of device memory"}}) {
+  for (auto [spec, words] : {std::pair<const char*, const char*>{"device_lost_after_submissions=1", "device lost"},
+                             {"out_of_device_memory_after_submissions=1", "out of device memory"},
+                             {"device_lost_after_batches=1", "device lost"}}) {
     int rc = run("bake " + (dir / "s.json").string() + " --quiet --out " + out.string(), &log,
                  std::string("RADIOSITY_FAULT_INJECT=") + spec + " ");
     EXPECT_EQ(rc, 1) << spec << ": " << log;

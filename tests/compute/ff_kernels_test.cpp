@@ -95,12 +95,9 @@ static std::vector<SparseRow> runKernels(const Context& ctx, uint32_t R, uint32_
               VK_PIPELINE_STAGE_COMPUTE_SHADER_BIT, VK_ACCESS_SHADER_READ_BIT);
       k.record(s.cmd, shooters);
       submitAndWait(ctx, s);
-      k.readRows(shooters, rows);
+      k.readRows(rows);
     }
-    destroy(ctx, s);
   }
-  destroy(ctx, staging);
-  destroy(ctx, img);
   return rows;
 }
 

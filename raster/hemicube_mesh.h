@@ -1,0 +1,73 @@
+// What the hemicube faces draw, on the device: the scene's triangles and the skirts
+// (skirts.h), each a non-indexed vertex buffer tagged with element ids, and with culling the
+// clusters compute/'s ClusterCuller tests against each face. Owns those buffers; knows how to
+// draw them into the faces of a batch, not what the faces are.
+#pragma once
+#include <cstdint>
+#include <memory>
+
+#include <glm/vec4.hpp>
+#include <vulkan/vulkan.h>
+
+#include "context.h"
+#include "cull_kernel.h"
+#include "mesh/geometry.h"
+#include "resources.h"
+
+namespace rad {
+
+struct HemicubeMeshOptions {
+  double skirtWidth = 0.0;  // absolute; 0: no skirts
+  // Culling: clusters of up to clusterTriangles triangles, grown where a list's draw commands
+  // for maxViews views would pass cullCommandBytes or the device's indirect draw count.
+  bool cull = false;
+  uint32_t clusterTriangles = 64;
+  uint64_t cullCommandBytes = uint64_t(32) << 20;
+};
+
+class HemicubeMesh {
+ public:
+  // views: maxViews FaceProjection (the culler reads them); with culling off, or on a device
+  // without indirect draw counts, or where clusters cannot fit, every view draws everything.
+  HemicubeMesh(const vk::Context& ctx, const Geometry& geometry, const HemicubeMeshOptions& options,
+               uint32_t maxViews, const vk::Buffer& views);
+
+  // Vertex layouts of the two pipelines (hemicube.vert, hemicube_skirt.vert).
+  struct Vertex {
+    float x, y, z;
+    uint32_t element;
+  };
+  struct SkirtVertex {
+    float x, y, z;
+    uint32_t element;
+    glm::vec4 front, side;
+  };
+
+  // With culling: records the culling of views [0, views) (before the render pass).
+  void cull(VkCommandBuffer cmd, uint32_t views) const;
+  // Draws views [0, views) as instances, skirts first (the first drawn of two coincident
+  // triangles wins), each list with its pipeline; every view receives its triangles in
+  // vertex-buffer order whether culled or not.
+  void draw(VkCommandBuffer cmd, VkPipeline triangles, VkPipeline skirts, uint32_t views) const;
+  // Triangles (skirts included) one view draws without culling; after a submission, those all
+  // its views drew.
+  uint64_t trianglesPerView() const { return vertexCount_ / 3 + skirtVertexCount_ / 3; }
+  uint64_t trianglesDrawn(uint32_t views) const;
+
+  bool culling() const { return culler_ != nullptr; }
+  uint32_t triangleClusters() const { return culler_ ? culler_->clusterCount(kTriangleList) : 0; }
+  double cullSetupSeconds() const { return cullSetup_; }
+  size_t deviceBytes() const;
+
+ private:
+  static constexpr size_t kTriangleList = 0, kSkirtList = 1;  // culler_'s cluster lists
+  void drawList(VkCommandBuffer cmd, VkPipeline pipeline, const vk::Buffer& vertices, uint32_t vertexCount,
+                size_t list, uint32_t views) const;
+
+  vk::Buffer vertices_, skirtVertices_;
+  uint32_t vertexCount_ = 0, skirtVertexCount_ = 0;
+  std::unique_ptr<vk::ClusterCuller> culler_;  // null: no culling
+  double cullSetup_ = 0.0;
+};
+
+}  // namespace rad
