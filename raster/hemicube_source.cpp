@@ -71,28 +71,7 @@ HemicubeSource::HemicubeSource(const vk::Context& ctx, const Geometry& geometry,
     itemReadback_ = vk::createBuffer(ctx, vk::imageBytes(VK_FORMAT_R32_UINT, R_, R_, layers),
                                      VK_BUFFER_USAGE_TRANSFER_DST_BIT, vk::Memory::Readback);
 
-  set_ = vk::createDescriptorSet(ctx, {VK_DESCRIPTOR_TYPE_STORAGE_BUFFER}, VK_SHADER_STAGE_VERTEX_BIT);
-  vk::writeBuffer(ctx, set_, 0, VK_DESCRIPTOR_TYPE_STORAGE_BUFFER, faces_);
-  layout_ = vk::createPipelineLayout(ctx, set_.layout, 0, 0);
-  vk::GraphicsPipelineDesc d;
-  d.vertCode = k_hemicube_vert;
-  d.vertBytes = sizeof(k_hemicube_vert);
-  d.fragCode = k_hemicube_frag;
-  d.fragBytes = sizeof(k_hemicube_frag);
-  d.attributes = {{0, 0, VK_FORMAT_R32G32B32_SFLOAT, 0}, {1, 0, VK_FORMAT_R32_UINT, 12}};
-  d.stride = sizeof(HemicubeMesh::Vertex);
-  d.viewports = 2;
-  d.colorFormat = VK_FORMAT_R32_UINT;
-  pipeline_ = vk::createGraphicsPipeline(ctx, layout_, d);
-  d.vertCode = k_hemicube_skirt_vert;
-  d.vertBytes = sizeof(k_hemicube_skirt_vert);
-  d.attributes = {{0, 0, VK_FORMAT_R32G32B32_SFLOAT, 0},
-                  {1, 0, VK_FORMAT_R32_UINT, 12},
-                  {2, 0, VK_FORMAT_R32G32B32A32_SFLOAT, 16},
-                  {3, 0, VK_FORMAT_R32G32B32A32_SFLOAT, 32}};
-  d.stride = sizeof(HemicubeMesh::SkirtVertex);
-  skirtPipeline_ = vk::createGraphicsPipeline(ctx, layout_, d);
-
+  createPipelines();
   submission_ = vk::createSubmission(ctx);
   timestamps_ = vk::createTimestamps(ctx, kMarks);
   // The device sums a shooter's samples where they share a submission and the fixed-point
@@ -107,6 +86,30 @@ HemicubeSource::HemicubeSource(const vk::Context& ctx, const Geometry& geometry,
   vk::initLayout(submission_.cmd, depth_, VK_IMAGE_ASPECT_DEPTH_BIT, VK_IMAGE_LAYOUT_DEPTH_ATTACHMENT_OPTIMAL);
   vk::submitAndWait(ctx, submission_);
   submission_.fault = std::move(fault);  // armed now: it counts the batches' submissions
+}
+
+void HemicubeSource::createPipelines() {
+  set_ = vk::createDescriptorSet(ctx_, {VK_DESCRIPTOR_TYPE_STORAGE_BUFFER}, VK_SHADER_STAGE_VERTEX_BIT);
+  vk::writeBuffer(ctx_, set_, 0, VK_DESCRIPTOR_TYPE_STORAGE_BUFFER, faces_);
+  layout_ = vk::createPipelineLayout(ctx_, set_.layout, 0, 0);
+  vk::GraphicsPipelineDesc d;
+  d.vertCode = k_hemicube_vert;
+  d.vertBytes = sizeof(k_hemicube_vert);
+  d.fragCode = k_hemicube_frag;
+  d.fragBytes = sizeof(k_hemicube_frag);
+  d.attributes = {{0, 0, VK_FORMAT_R32G32B32_SFLOAT, 0}, {1, 0, VK_FORMAT_R32_UINT, 12}};
+  d.stride = sizeof(HemicubeMesh::Vertex);
+  d.viewports = 2;
+  d.colorFormat = VK_FORMAT_R32_UINT;
+  pipeline_ = vk::createGraphicsPipeline(ctx_, layout_, d);
+  d.vertCode = k_hemicube_skirt_vert;
+  d.vertBytes = sizeof(k_hemicube_skirt_vert);
+  d.attributes = {{0, 0, VK_FORMAT_R32G32B32_SFLOAT, 0},
+                  {1, 0, VK_FORMAT_R32_UINT, 12},
+                  {2, 0, VK_FORMAT_R32G32B32A32_SFLOAT, 16},
+                  {3, 0, VK_FORMAT_R32G32B32A32_SFLOAT, 32}};
+  d.stride = sizeof(HemicubeMesh::SkirtVertex);
+  skirtPipeline_ = vk::createGraphicsPipeline(ctx_, layout_, d);
 }
 
 // Submissions wait for their fence, but a throw between submit and wait can leave one running.

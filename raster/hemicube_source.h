@@ -97,6 +97,7 @@ class HemicubeSource final : public FormFactorSource {
   // `frames` hemicubes in one submission, into rows (one per shooter where the device sums
   // the samples, else one per hemicube).
   void renderBatch(std::span<const HemicubeFrame> frames, std::span<SparseRow> rows);
+  void createPipelines();  // the triangle and skirt pipelines, their layout and set (faces_)
   void writeFaces(std::span<const HemicubeFrame> frames);
   void recordRaster(VkCommandBuffer cmd, uint32_t hemicubes);
   void submit(uint32_t hemicubes);
