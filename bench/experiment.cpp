@@ -14,6 +14,7 @@
 #include <sstream>
 
 #include "base/error.h"
+#include "base/input_file.h"
 #include "scene/scene.h"
 
 namespace rad::bench {
@@ -382,12 +383,7 @@ Experiment parseExperiment(const std::string& text, const std::string& file) {
 }
 
 Experiment loadExperiment(const std::string& path) {
-  std::ifstream f(path, std::ios::binary);
-  if (!f) throw InputError(path + ": cannot read file: " + std::strerror(errno));
-  std::stringstream s;
-  s << f.rdbuf();
-  if (f.bad()) throw InputError(path + ": cannot read file: " + std::strerror(errno));
-  return parseExperiment(s.str(), path);
+  return parseExperiment(readInputFile(path), path);
 }
 
 }  // namespace rad::bench

@@ -9,10 +9,10 @@ function(rad_solver_library name dir)
   target_include_directories(${name} PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 endfunction()
 
-add_library(rad_base INTERFACE)
+rad_solver_library(rad_base base)
 configure_file(base/version.h.in ${CMAKE_CURRENT_BINARY_DIR}/generated/base/version.h @ONLY)
-target_include_directories(rad_base INTERFACE ${CMAKE_CURRENT_SOURCE_DIR} ${CMAKE_CURRENT_BINARY_DIR}/generated)
-target_link_libraries(rad_base INTERFACE Threads::Threads)
+target_include_directories(rad_base PUBLIC ${CMAKE_CURRENT_BINARY_DIR}/generated)
+target_link_libraries(rad_base PUBLIC Threads::Threads)
 
 rad_solver_library(rad_scene scene)
 target_link_libraries(rad_scene PUBLIC rad_base nlohmann_json::nlohmann_json

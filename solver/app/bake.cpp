@@ -3,11 +3,14 @@
 #include "base/version.h"
 
 #include <chrono>
+#include <cerrno>
 #include <cmath>
+#include <cstring>
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
 #include <map>
+#include <optional>
 #include <sstream>
 #include <unistd.h>
 
@@ -22,6 +25,7 @@
 #include "formfactor/hybrid_source.h"
 #include "output/mesh_export.h"
 #include "output/output.h"
+#include "output/output_set.h"
 #include "solve/progressive.h"
 #include "formfactor/raycast_source.h"
 #include "vk_check.h"
@@ -65,6 +69,10 @@ std::unique_ptr<FormFactorSource> makeFormFactorSource(const vk::Context& ctx, c
 }
 
 namespace {
+
+// Every file a bake writes (none of them may be an input).
+const std::vector<std::string> kBakeOutputNames = {"radiance.exr", "preview.png", "baked.glb", "baked.ply",
+                                                   "surfaces.csv", "convergence.csv", "run.json"};
 
 // Live convergence on stderr: redrawn in place on a terminal, one line a second otherwise.
 class ProgressPrinter {
@@ -164,7 +172,12 @@ BakeResult runBake(const BakeOptions& o) {
     t = n;
   };
 
+  // The output directory is locked before any work and replaced as a set (output/output_set.h).
+  result.outDir = resolveOutDir(o.scenePath, o.outDir, false);
+  std::optional<OutputSet> outputs;
+  if (o.writeOutputs) outputs.emplace(result.outDir);
   Scene scene = loadScene(o.scenePath, o.overrides);
+  if (outputs) outputs->checkInputs(scene.inputFiles, kBakeOutputNames);
   double emitted = 0.0;
   for (const Surface& s : scene.surfaces) {
     emitted += glm::length(scene.materials[s.material].emission);
@@ -173,7 +186,6 @@ BakeResult runBake(const BakeOptions& o) {
   if (!(emitted > 0.0))
     throw InputError(locate(scene.file, "/surfaces",
                             "no surface has a material with emission > 0: there is no light to bake"));
-  result.outDir = resolveOutDir(o.scenePath, o.outDir, o.writeOutputs);
   lap("load_s");
 
   // A mesh too large for host or device memory is refused from the counts before anything is
@@ -229,6 +241,14 @@ BakeResult runBake(const BakeOptions& o) {
   lap("solve_s");
   result.converged = sol.reason == StopReason::Converged;
   result.interrupted = sol.reason == StopReason::Interrupted;
+  std::vector<std::string> solveWarnings = sol.warnings;
+  if (sol.reason == StopReason::MaxShots)
+    solveWarnings.push_back(locate(scene.file, "/solver/max_shots",
+                                   "stopped at max_shots " + std::to_string(sol.shots) + " before the tolerance " +
+                                       fmt(scene.solver.tolerance) + " (unshot fraction " + fmt(sol.unshotFraction) +
+                                       "): not converged"));
+  for (const std::string& w : solveWarnings) std::fprintf(stderr, "warning: %s\n", w.c_str());
+  warnings.insert(warnings.end(), solveWarnings.begin(), solveWarnings.end());
 
   // Images show radiance L = B / pi, per vertex, optionally with the ambient estimate of the
   // light not yet shot.
@@ -285,7 +305,7 @@ BakeResult runBake(const BakeOptions& o) {
 
   if (o.writeOutputs) {
     namespace fs = std::filesystem;
-    auto path = [&](const char* name) { return (fs::path(result.outDir) / name).string(); };
+    auto path = [&](const char* name) { return outputs->stagePath(name); };
     // Everything is written to temporary files first and renamed only when all are complete.
     std::vector<std::unique_ptr<AtomicFile>> files;
     auto text = [&](const char* name, const std::string& body) {
@@ -293,7 +313,7 @@ BakeResult runBake(const BakeOptions& o) {
       std::ofstream f(files.back()->tmpPath(), std::ios::binary);
       f << body;
       f.close();
-      if (!f) throw RuntimeError(path(name) + ": cannot write");
+      if (!f) throw RuntimeError(path(name) + ": cannot write: " + std::strerror(errno ? errno : EIO));
     };
     if (scene.camera) {
       files.push_back(std::make_unique<AtomicFile>(path("radiance.exr")));
@@ -315,8 +335,9 @@ BakeResult runBake(const BakeOptions& o) {
     text("run.json", run.dump(2) + "\n");
     for (auto& f : files) {
       f->commit();
-      result.files.push_back(f->path());
+      result.files.push_back(outputs->finalPath(fs::path(f->path()).filename().string()));
     }
+    outputs->commit();
   }
   timings["total_s"] = now() - tStart;
   run["timings"] = timings;

@@ -14,11 +14,13 @@
 #include "bake.h"
 #include "bench.h"
 #include "base/error.h"
+#include "base/stop.h"
 #include "vk_check.h"
 
 namespace {
 
-std::atomic<int> g_stop{0};
+// The process's stop request (base/stop.h): loading and meshing poll it too, not only shooting.
+std::atomic<int>& g_stop = rad::stopRequest();
 
 void onSignal(int sig) {
   g_stop.store(sig);
@@ -35,8 +37,9 @@ usage:
   radiosity --version                 the version
   radiosity COMMAND --help            a command's flags
 
-Exit codes: 0 ok; 1 runtime failure (device, I/O, interrupted, an audit over --fail-above); 2 bad
-input or usage.
+Exit codes: 0 ok; 1 runtime failure (device, I/O, interrupted, non-finite radiosity, an audit
+over --fail-above); 2 bad input or usage (also: another bake holds the output directory); 3 a
+bake stopped at max_shots with --require-converged.
 )";
 
 const char* kBakeUsage = R"(usage: radiosity bake SCENE.json [flags]
@@ -68,8 +71,13 @@ flags:
                            them on the CPU (cpu), or with float atomics (device_float: order-
                            dependent, to measure what determinism costs)
   --ambient                add the ambient term (Cohen et al. 1988) to the images
+  --require-converged      exit 3 when the bake stops at max_shots before the tolerance (the
+                           outputs are written either way; run.json says "converged": false)
   --quiet                  no progress output
   --help                   this text
+
+Exit codes: 0 ok; 1 runtime failure (device, I/O, interrupted, non-finite radiosity); 2 bad
+input or usage (also: another bake holds --out); 3 not converged with --require-converged.
 )";
 
 struct UsageError : std::runtime_error {
@@ -113,6 +121,7 @@ bool takeSceneFlag(const std::vector<std::string>& args, size_t& i,
 
 int bake(const std::vector<std::string>& args) {
   rad::BakeOptions o;
+  bool requireConverged = false;
   auto value = [&](size_t& i) -> const std::string& { return flagValue(args, i); };
   const std::pair<const char*, const char*> keyed[] = {
       {"--hemicube", "solver.hemicube_resolution"}, {"--patch-size", "solver.patch_size"},
@@ -136,6 +145,8 @@ int bake(const std::vector<std::string>& args) {
       o.overrides.emplace_back("solver.accumulation", v);
     } else if (a == "--ambient") {
       o.ambient = true;
+    } else if (a == "--require-converged") {
+      requireConverged = true;
     } else if (a == "--quiet" || a == "-q") {
       o.progress = false;
     } else if (!a.empty() && a[0] == '-') {
@@ -163,6 +174,10 @@ int bake(const std::vector<std::string>& args) {
     std::fprintf(stderr, "radiosity: interrupted by signal %d; outputs hold the state reached (not converged)\n",
                  g_stop.load());
     return 1;
+  }
+  if (requireConverged && !r.converged) {
+    std::fprintf(stderr, "radiosity: not converged (stopped at max_shots) and --require-converged was given\n");
+    return 3;
   }
   return 0;
 }

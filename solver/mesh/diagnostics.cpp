@@ -6,6 +6,7 @@
 #include <cstdio>
 #include <fstream>
 #include <limits>
+#include <map>
 #include <numeric>
 #include <string>
 #include <unistd.h>
@@ -249,12 +250,15 @@ std::vector<std::string> sceneWarnings(const Scene& scene, size_t limit) {
     begin = end;
   }
   std::sort(pairs.begin(), pairs.end());
+  std::vector<bool> duplicated(n, false);  // each piece is reported as a duplicate once
   for (auto [a, b] : pairs) {
+    if (duplicated[b]) continue;
     const auto &pa = *pieces[a].polygon, &pb = *pieces[b].polygon;
     bool coplanar = true;
     for (const dvec3& v : pb) coplanar = coplanar && std::abs(glm::dot(s[a].normal, v - s[a].center)) <= planeTol;
     if (!coplanar) continue;
     if (sameVertices(pa, pb, planeTol)) {
+      duplicated[b] = true;
       duplicates.add(locate(scene.file, path(b),
                             what(b) + " duplicates " + where(a) +
                                 ": the same polygon facing the same way. Where they coincide each hemicube pixel "
@@ -274,6 +278,33 @@ std::vector<std::string> sceneWarnings(const Scene& scene, size_t limit) {
   duplicates.finish(scene.file);
   overlaps.finish(scene.file);
 
+  // Names: surfaces.csv has one row per name. Consecutive surfaces of one name are one object
+  // on purpose (the Cornell box's blocks: five faces, one row); a name that comes back after
+  // other surfaces is most likely a copy-paste slip, merged silently into the earlier row.
+  Reporter names{out, limit, 0, "more surfaces that reuse a name"};
+  std::map<std::string, size_t> lastOfName;
+  for (size_t i = 0; i < scene.surfaces.size(); ++i) {
+    auto [it, fresh] = lastOfName.try_emplace(scene.surfaces[i].name, i);
+    if (!fresh && it->second + 1 != i)
+      names.add(locate(scene.file, scene.surfaces[i].jsonPath + "/name",
+                       "surface name '" + scene.surfaces[i].name + "' is also the name of " +
+                           scene.surfaces[it->second].jsonPath +
+                           ", not next to it: surfaces.csv and baked.glb merge them into one row and node (list "
+                           "the surfaces of one object together, or give each its own name)"));
+    it->second = i;
+  }
+  names.finish(scene.file);
+  std::vector<bool> used(scene.materials.size(), false);
+  for (const Surface& surface : scene.surfaces) {
+    if (surface.material < used.size()) used[surface.material] = true;
+    for (const Facet& f : surface.facets)
+      if (f.material < used.size()) used[f.material] = true;
+  }
+  for (size_t m = 0; m < used.size(); ++m)
+    if (!used[m])
+      out.push_back(locate(scene.file, "/materials/" + scene.materials[m].name,
+                           "material '" + scene.materials[m].name + "' is used by no surface"));
+
   // Float vertices: the device sees coordinates as 32-bit floats (about 7 digits). A scene far
   // from the origin compared with its size loses its shape.
   double maxAbs = 0.0;
@@ -287,6 +318,16 @@ std::vector<std::string> sceneWarnings(const Scene& scene, size_t limit) {
 }
 
 void checkRepresentable(const Scene& scene) {
+  for (const Material& m : scene.materials)
+    for (int c = 0; c < 3; ++c)
+      if (!(m.emission[c] <= kMaxEmission)) {
+        std::string key;
+        for (char ch : m.name) key += ch == '~' ? std::string("~0") : ch == '/' ? std::string("~1") : std::string(1, ch);
+        throw InputError(locate(scene.file, "/materials/" + key + "/emission/" + std::to_string(c),
+                                "expected an emission of at most " + g4(kMaxEmission) +
+                                    " W/m^2: the outputs hold radiance as 32-bit floats (at most 3.4e38) and "
+                                    "interreflection and area sums multiply it; got " + g4(m.emission[c])));
+      }
   dvec3 lo(std::numeric_limits<double>::max()), hi(-std::numeric_limits<double>::max());
   for (const Piece& piece : piecesOf(scene))
     for (size_t k = 0; k < piece.polygon->size(); ++k) {
@@ -326,7 +367,67 @@ double estimateElementCount(const Scene& scene) {
   return total;
 }
 
+double estimatePatches(const Surface& surface, double ps) {
+  auto cellsOf = [](double length, double size) {
+    double c = std::ceil(length / size - 1e-9);
+    return std::isnan(c) ? double(INFINITY) : std::max(1.0, c);
+  };
+  auto facet = [&](const std::vector<dvec3>& p, double planLength) {
+    if (p.size() < 3) return 0.0;
+    if (planLength > 0 || p.size() != 4) {
+      double longest = planLength;
+      for (size_t i = 1; planLength <= 0 && i + 1 < p.size(); ++i)
+        longest = std::max({longest, glm::length(p[i] - p[0]), glm::length(p[i + 1] - p[i]), glm::length(p[i + 1] - p[0])});
+      double n = cellsOf(longest, ps);
+      return double(p.size() == 4 ? 1 : p.size() - 2) * n * n;
+    }
+    double lu = std::max(glm::length(p[1] - p[0]), glm::length(p[2] - p[3]));
+    double lv = std::max(glm::length(p[3] - p[0]), glm::length(p[2] - p[1]));
+    return cellsOf(lu, ps) * cellsOf(lv, ps);
+  };
+  double total = surface.type == "polygon" ? facet(surface.polygon, 0.0) : 0.0;
+  for (const Facet& f : surface.facets) total += facet(f.polygon, f.planLength);
+  return (surface.twoSided ? 2.0 : 1.0) * total;
+}
+
+namespace {
+
+std::string countText(double c) {
+  return c < 1e15 ? std::to_string(uint64_t(c)) : std::isfinite(c) ? g4(c) : "more than 1e308";
+}
+
+// "; the most: surface 'x' /surfaces/3 with 123": where to look first.
+template <class Count>
+std::string largestSurface(const Scene& scene, Count count) {
+  double best = -1.0;
+  size_t at = 0;
+  for (size_t i = 0; i < scene.surfaces.size(); ++i)
+    if (double c = count(scene.surfaces[i]); c > best) best = c, at = i;
+  if (scene.surfaces.size() < 2) return "";
+  return " (the most: surface '" + scene.surfaces[at].name + "' " + scene.surfaces[at].jsonPath + " with " +
+         countText(best) + ")";
+}
+
+}  // namespace
+
+void checkPatchBudget(const Scene& scene) {
+  double total = 0.0;
+  for (const Surface& surface : scene.surfaces) total += estimatePatches(surface, scene.solver.patch_size);
+  if (total <= double(kMaxPatches)) return;
+  const char* knob = scene.patchSizeGiven ? "/solver/patch_size" : "/solver";
+  throw InputError(locate(scene.file, knob,
+                          "patch size " + g4(scene.solver.patch_size) + " would make " + countText(total) +
+                              " patches" +
+                              largestSurface(scene, [&](const Surface& s) {
+                                return estimatePatches(s, scene.solver.patch_size);
+                              }) +
+                              ", more than the " + std::to_string(kMaxPatches) +
+                              " a bake allows (each shot searches every patch); use a larger patch_size or "
+                              "fewer, larger faces"));
+}
+
 void checkElementBudget(const Scene& scene, double elements, const MemoryLimits& l) {
+  checkPatchBudget(scene);
   const uint64_t limit = maxElements(l);
   if (elements <= double(limit)) return;
   std::string count = elements < 1e15 ? std::to_string(uint64_t(elements))
@@ -347,8 +448,11 @@ void checkElementBudget(const Scene& scene, double elements, const MemoryLimits&
           " heap";
   const char* knob = scene.elementSizeGiven ? "/solver/element_size" : "/solver";
   throw InputError(locate(scene.file, knob,
-                          "element size " + g4(scene.solver.element_size) + " would make " + count + " elements, " +
-                              why + "; use a larger element_size"));
+                          "element size " + g4(scene.solver.element_size) + " would make " + count + " elements" +
+                              largestSurface(scene, [&](const Surface& s) {
+                                return estimateElements(s, scene.solver.patch_size, scene.solver.element_size);
+                              }) +
+                              ", " + why + "; use a larger element_size"));
 }
 
 uint64_t availableHostMemory() {

@@ -18,8 +18,14 @@ namespace rad {
 // the rest are counted in one more line.
 std::vector<std::string> sceneWarnings(const Scene& scene, size_t limit = 20);
 
-// Throws InputError when a coordinate is beyond what the device's float vertices hold
-// (|x| > 1e30) or the scene is too small for float depth (diagonal < 1e-15).
+// The largest emission a material may have, per channel (W/m^2): radiance is written as
+// 32-bit floats (at most 3.4e38), and interreflection (up to 1/(1 - reflectance)) and power
+// sums (emission x area) multiply it; 1e30 leaves eight orders of magnitude for those.
+constexpr double kMaxEmission = 1e30;
+
+// Throws InputError when a material's emission exceeds kMaxEmission, a coordinate is beyond
+// what the device's float vertices hold (|x| > 1e30) or the scene is too small for float
+// depth (diagonal < 1e-15).
 void checkRepresentable(const Scene& scene);
 
 // What the bake may use, for refusing a mesh before making it.
@@ -47,6 +53,15 @@ uint64_t maxElements(const MemoryLimits& limits);
 // How many elements buildGeometry would make (geometry.h's estimateElements summed), in double
 // so that absurd sizes cannot overflow: infinity for an element size that underflows.
 double estimateElementCount(const Scene& scene);
+
+// Patches in a bake, in total (docs/scene-format.md): each shot picks the shooter among all
+// of them, so a bake's time grows with patches x shots.
+constexpr uint64_t kMaxPatches = 1'000'000;
+// The patches one surface would make (as estimateElements, in double).
+double estimatePatches(const Surface& surface, double patchSize);
+// Throws InputError at /solver/patch_size (or /solver) when the patches would exceed
+// kMaxPatches, with the count and the surface with the most. checkElementBudget calls it.
+void checkPatchBudget(const Scene& scene);
 
 // Throws InputError at /solver/element_size (or /solver when the size was derived) when
 // `elements` exceeds maxElements(limits), saying how many elements it would have been and

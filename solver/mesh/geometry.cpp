@@ -8,6 +8,7 @@
 #include <glm/geometric.hpp>
 
 #include "base/error.h"
+#include "base/stop.h"
 #include "scene/shapes.h"
 
 namespace rad {
@@ -472,6 +473,7 @@ Geometry buildGeometry(const Scene& scene, uint64_t maxElements) {
   const double cosCrease = std::cos(scene.solver.crease_angle_deg * M_PI / 180.0) - 1e-12;
   const double backOffset = kTwoSidedOffset * sceneDiagonal(scene);
   for (uint32_t s = 0; s < scene.surfaces.size(); ++s) {
+    throwIfStopped("meshing");
     const Surface& surf = scene.surfaces[s];
     Builder b{g, s, surf.material, {}, {}};
     const uint32_t v0 = uint32_t(g.vertices.size()), p0 = uint32_t(g.patches.size());

@@ -1,5 +1,7 @@
 #include "output/mesh_export.h"
 
+#include <cerrno>
+
 #include "base/version.h"
 
 #include <bit>
@@ -167,7 +169,7 @@ void writeGlb(AtomicFile& file, const Scene& scene, const Geometry& g, const std
   std::ofstream out(file.tmpPath(), std::ios::binary);
   tinygltf::TinyGLTF writer;
   if (!writer.WriteGltfSceneToStream(&m, out, false, true) || !(out.flush()))
-    throw RuntimeError(file.path() + ": cannot write");
+    throw RuntimeError(file.path() + ": cannot write: " + std::strerror(errno ? errno : EIO));
 }
 
 void writePly(AtomicFile& file, const Geometry& g, const std::vector<glm::dvec3>& radiance) {
@@ -198,7 +200,7 @@ void writePly(AtomicFile& file, const Geometry& g, const std::vector<glm::dvec3>
     }
     out.write(face, sizeof face);
   }
-  if (!out.flush()) throw RuntimeError(file.path() + ": cannot write");
+  if (!out.flush()) throw RuntimeError(file.path() + ": cannot write: " + std::strerror(errno ? errno : EIO));
 }
 
 }  // namespace rad

@@ -11,6 +11,7 @@
 #include <cstring>
 #include <filesystem>
 #include <fstream>
+#include <map>
 #include <set>
 #include <sstream>
 
@@ -18,6 +19,8 @@
 #include <tiny_obj_loader.h>
 
 #include "base/error.h"
+#include "base/input_file.h"
+#include "base/stop.h"
 #include "scene/shapes.h"
 
 namespace rad {
@@ -69,6 +72,7 @@ struct Reader {
       std::string line = text.substr(start, end - start);
       start = end + 1;
       ++lineNo;
+      if ((lineNo & 0xffff) == 0) throwIfStopped("reading an OBJ mesh");
       if (!line.empty() && line.back() == '\r') line.pop_back();
       size_t at = line.find_first_not_of(" \t");
       if (at == std::string::npos) continue;
@@ -224,6 +228,7 @@ ObjMesh importObjText(const std::string& text, const ObjImport& o) {
 
   size_t faceNo = 0, degenerate = 0, split = 0, unsplittable = 0, firstDegenerate = 0, faceTotal = 0;
   std::set<std::string> usedNames;
+  std::map<std::string, size_t> unmapped;  // usemtl name without a mesh.materials entry -> faces
   for (const tinyobj::shape_t& shape : parser.GetShapes()) faceTotal += shape.mesh.num_face_vertices.size();
   const bool linesKnown = faceTotal == scan.faceLines.size();  // then face k is on scan.faceLines[k]
   auto faceName = [&](size_t k) {
@@ -248,7 +253,9 @@ ObjMesh importObjText(const std::string& text, const ObjImport& o) {
       if (id >= 0 && size_t(id) < materials.size()) {
         auto it = o.byName.find(materials[size_t(id)].name);
         if (it != o.byName.end()) material = it->second, usedNames.insert(it->first);
+        else if (!materials[size_t(id)].name.empty()) ++unmapped[materials[size_t(id)].name];
       }
+      if ((faceNo & 0xffff) == 0) throwIfStopped("loading an OBJ mesh");
       if (mirror) std::reverse(p.begin() + (p.empty() ? 0 : 1), p.end());
       p.erase(std::unique(p.begin(), p.end()), p.end());
       while (p.size() > 1 && p.back() == p.front()) p.pop_back();
@@ -286,6 +293,9 @@ ObjMesh importObjText(const std::string& text, const ObjImport& o) {
   if (unsplittable) warn(std::to_string(unsplittable) + " self-crossing faces skipped");
   for (const auto& [name, index] : o.byName)
     if (!usedNames.count(name)) warn("no face uses the OBJ material '" + name + "' that mesh.materials maps");
+  for (const auto& [name, faces] : unmapped)
+    warn(std::to_string(faces) + " faces use the OBJ material '" + name +
+         "' (usemtl), which mesh.materials does not map: they take the surface's material");
 
   std::vector<double> longest;
   for (const Facet& f : mesh.facets) {
@@ -309,15 +319,7 @@ ObjMesh importObjText(const std::string& text, const ObjImport& o) {
 }
 
 ObjMesh importObj(const std::string& path, const ObjImport& o) {
-  std::error_code ec;
-  if (std::filesystem::is_directory(path, ec))
-    throw InputError(locate(o.sceneFile, o.jsonPath, "cannot read '" + o.shownName + "': it is a directory"));
-  std::ifstream f(path, std::ios::binary);
-  if (!f) throw InputError(locate(o.sceneFile, o.jsonPath, "cannot read '" + o.shownName + "': " + std::strerror(errno)));
-  std::stringstream s;
-  s << f.rdbuf();
-  if (f.bad()) throw InputError(locate(o.sceneFile, o.jsonPath, "cannot read '" + o.shownName + "': " + std::strerror(errno)));
-  return importObjText(s.str(), o);
+  return importObjText(readInputFile(path, locate(o.sceneFile, o.jsonPath, ""), o.shownName), o);
 }
 
 }  // namespace rad

@@ -21,6 +21,8 @@
 #include <nlohmann/json.hpp>
 
 #include "base/error.h"
+#include "base/input_file.h"
+#include "base/stop.h"
 #include "scene/obj_import.h"
 #include "scene/scene_json.h"
 #include "scene/shapes.h"
@@ -34,6 +36,9 @@ using namespace scene_json;
 constexpr std::string_view kAccumulations[] = {"device", "cpu", "device_float"};
 
 constexpr int kSceneVersion = 1;
+
+// Vertices per polygon (docs/scene-format.md): validation is quadratic in them.
+constexpr size_t kMaxPolygonVertices = 10000;
 
 // ---- The JSON document, as text -----------------------------------------------------------
 
@@ -160,6 +165,10 @@ Material parseMaterial(const Node& n, const std::string& name) {
 // normal, and the normal taken from its first three vertices agrees with that.
 void checkPolygon(const Node& n, const std::vector<glm::dvec3>& p) {
   const size_t count = p.size();
+  // The checks below are quadratic in the vertex count (the diameter); bounded first.
+  if (count > kMaxPolygonVertices)
+    n.fail("a polygon may have at most " + std::to_string(kMaxPolygonVertices) + " vertices, this one has " +
+           std::to_string(count) + " (use a \"mesh\" or a primitive for a finely curved outline)");
   auto at = [&](size_t i) { return n[i]; };
   double size = 0.0;  // diameter
   for (size_t i = 0; i < count; ++i)
@@ -191,7 +200,9 @@ void checkPolygon(const Node& n, const std::vector<glm::dvec3>& p) {
     glm::dvec3 in = p[i] - p[(i + count - 1) % count], out = p[(i + 1) % count] - p[i];
     double sine = glm::dot(glm::cross(in, out), normal) / (glm::length(in) * glm::length(out));
     double cosine = glm::dot(in, out) / (glm::length(in) * glm::length(out));
-    if (sine < -1e-6 || (sine < 1e-6 && cosine < 0))
+    // A turn of nearly 180 degrees is a fold only when the angle is below what the zero-area
+    // rule (1e-12 of the size squared) allows: a sliver triangle with a 1e-6 rad corner is valid.
+    if (sine < -1e-6 || (sine < 1e-12 && cosine < 0))
       at(i).fail("polygon is not convex or is folded: it turns against the polygon's direction at vertex " +
                  std::to_string(i) + " (polygons must be convex, counter-clockwise seen from the front)");
     turning += std::atan2(std::max(sine, 0.0), cosine);
@@ -201,7 +212,7 @@ void checkPolygon(const Node& n, const std::vector<glm::dvec3>& p) {
 
   glm::dvec3 e1 = p[1] - p[0], e2 = p[2] - p[0];
   glm::dvec3 first = glm::cross(e1, e2);
-  if (glm::length(first) <= 1e-6 * glm::length(e1) * glm::length(e2))
+  if (glm::length(first) <= 1e-12 * glm::length(e1) * glm::length(e2))
     at(1).fail("vertices 0, 1 and 2 are collinear, but the surface normal is taken from them: "
                "start the polygon at a corner");
   if (glm::dot(first, normal) <= 0)
@@ -281,6 +292,7 @@ Surface parseSurface(const Node& n, const std::map<std::string, uint32_t>& mater
     std::filesystem::path file(o.shownName);
     if (file.is_relative()) file = std::filesystem::path(directoryOf(scene.file)) / file;
     ObjMesh imported = importObj(file.string(), o);
+    scene.inputFiles.push_back(file.string());
     s.facets = std::move(imported.facets);
     scene.warnings.insert(scene.warnings.end(), imported.warnings.begin(), imported.warnings.end());
   } else {
@@ -410,8 +422,10 @@ Scene parseDocument(const Node& root) {
   if (!surfaces.value.is_array()) surfaces.fail("expected an array of surfaces, got " + kind(surfaces.value));
   if (surfaces.value.empty()) surfaces.fail("expected at least one surface, got an empty array");
   std::vector<PendingShape> pending;
-  for (size_t i = 0; i < surfaces.value.size(); ++i)
+  for (size_t i = 0; i < surfaces.value.size(); ++i) {
+    throwIfStopped("loading the scene");
     scene.surfaces.push_back(parseSurface(surfaces[i], materialIndex, scene, pending));
+  }
 
   if (auto camera = root.find("camera")) scene.camera = parseCamera(*camera);
   if (auto solver = root.find("solver")) parseSolver(*solver, scene);
@@ -436,16 +450,9 @@ Scene parseScene(const std::string& text, const std::string& file, const std::ve
 }
 
 Scene loadScene(const std::string& path, const std::vector<Override>& overrides) {
-  std::FILE* f = std::fopen(path.c_str(), "rb");
-  if (!f) throw InputError(path + ": cannot read file: " + std::strerror(errno));
-  std::string text;
-  char buffer[65536];
-  size_t n;
-  while ((n = std::fread(buffer, 1, sizeof buffer, f)) > 0) text.append(buffer, n);
-  int error = std::ferror(f) ? errno : 0;
-  std::fclose(f);
-  if (error) throw InputError(path + ": cannot read file: " + std::strerror(error));
-  return parseScene(text, path, overrides);
+  Scene scene = parseScene(readInputFile(path), path, overrides);
+  scene.inputFiles.insert(scene.inputFiles.begin(), path);
+  return scene;
 }
 
 nlohmann::json settingsJson(const Scene& scene) {

@@ -89,6 +89,7 @@ struct Scene {
   bool patchSizeGiven = false;    // false: patch_size was derived from the scene's size
   bool elementSizeGiven = false;  // false: element_size was derived from patch_size
   std::vector<std::string> warnings;  // "/surfaces/2/mesh/file: 3 degenerate faces skipped"
+  std::vector<std::string> inputFiles;  // the scene file and each OBJ file read, as opened
 };
 
 // One override of a scene key by dotted path ("solver.hemicube_resolution"), applied to the

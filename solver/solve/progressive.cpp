@@ -2,14 +2,35 @@
 #include "base/clock.h"
 
 #include <algorithm>
+#include <cfloat>
 #include <chrono>
 #include <cmath>
+#include <cstdio>
 #include <numeric>
+
+#include "base/error.h"
 
 namespace rad {
 
 namespace {
 double sum3(const glm::dvec3& v) { return v.x + v.y + v.z; }
+
+// Finite and within what the float outputs hold (NaN fails too).
+bool representable(const glm::dvec3& v) {
+  return std::abs(v.x) <= FLT_MAX && std::abs(v.y) <= FLT_MAX && std::abs(v.z) <= FLT_MAX;
+}
+
+std::string g3(double x) {
+  char b[32];
+  std::snprintf(b, sizeof b, "%.3g", x);
+  return b;
+}
+
+// A row's factors sum to the share of the shooter's power that reaches an element; below this
+// the row reaches nothing (a hemicube pixel of a 1024 x 1024 face carries about 1e-6).
+constexpr double kNoReceiver = 1e-9;
+// More of the emitted power than this escaping through openings is worth a warning.
+constexpr double kEscapeWarning = 0.5;
 }  // namespace
 
 const char* toString(StopReason r) {
@@ -79,6 +100,12 @@ void ProgressiveSolver::begin() {
   meanReflectance_ = geo_.totalArea > 0 ? rhoArea / geo_.totalArea : 0.0;
   shots_ = 0;
   history_.clear();
+  escaped_ = 0.0;
+  emitterShot_.assign(scene_.surfaces.size(), false);
+  emitterReaches_.assign(scene_.surfaces.size(), false);
+  if (!(std::abs(emitted_) <= DBL_MAX))
+    throw RuntimeError(scene_.file + ": /surfaces: the emitted power (emission x area summed) is " + g3(emitted_) +
+                       ", beyond what the solver can hold; scale the emission or the scene down");
   t0_ = now();
 }
 
@@ -134,22 +161,51 @@ void ProgressiveSolver::shoot(uint32_t patchId, const SparseRow& row) {
   const Patch& p = geo_.patches[patchId];
   // The patch shoots its area-weighted unshot radiosity.
   glm::dvec3 power(0.0);
+  bool emits = false;
   for (uint32_t e = p.firstElement; e < p.firstElement + p.elementCount; ++e) {
     power += unshot_[e] * geo_.elements[e].area;
     unshot_[e] = glm::dvec3(0.0);
+    emits = emits || sum3(scene_.materials[geo_.elements[e].material].emission) > 0.0;
   }
   patchUnshotPower_[patchId] = 0.0;
   // Element j receives rho_j * dB_i * F_ij * A_i / A_j.
+  double rowSum = 0.0;
+  size_t bad = SIZE_MAX;
   for (size_t k = 0; k < row.element.size(); ++k) {
     uint32_t j = row.element[k];
+    rowSum += double(row.factor[k]);
     const double area = area_[j];
     if (!(area > 0.0)) continue;
     glm::dvec3 dB = rho_[j] * power * (double(row.factor[k]) / area);
     B_[j] += dB;
     unshot_[j] += dB;
     patchUnshotPower_[patchOf_[j]] += sum3(dB) * area;
+    if (!representable(B_[j]) && bad == SIZE_MAX) bad = k;
   }
   ++shots_;
+  if (bad != SIZE_MAX || !representable(power) || !std::isfinite(rowSum)) {
+    const Surface& from = scene_.surfaces[p.surface];
+    std::string what = "shot " + std::to_string(shots_) + " (patch " + std::to_string(patchId) + " of surface '" +
+                       from.name + "' " + from.jsonPath + ")";
+    if (bad != SIZE_MAX) {
+      const uint32_t j = row.element[bad];
+      const Surface& to = scene_.surfaces[geo_.elements[j].surface];
+      const glm::dvec3& b = B_[j];
+      what += " made the radiosity of element " + std::to_string(j) + " of surface '" + to.name + "' " +
+              to.jsonPath + " (" + g3(b.x) + ", " + g3(b.y) + ", " + g3(b.z) + ")";
+    } else {
+      what += " shot power (" + g3(power.x) + ", " + g3(power.y) + ", " + g3(power.z) + ") with a row summing to " +
+              g3(rowSum);
+    }
+    throw RuntimeError(scene_.file + ": " + what +
+                       ": not finite or beyond the 3.4e38 that float outputs hold; the result would be "
+                       "nonsense, so nothing was written (scale the emission down)");
+  }
+  escaped_ += sum3(power) * std::max(0.0, 1.0 - rowSum);
+  if (emits) {
+    emitterShot_[p.surface] = true;
+    if (rowSum > kNoReceiver) emitterReaches_[p.surface] = true;
+  }
 }
 
 bool ProgressiveSolver::step() {
@@ -182,6 +238,19 @@ Solution ProgressiveSolver::finish(StopReason reason) {
   s.matrixPeakBytes = cache_.peakBytes();
   s.rowEvictions = cache_.evictions();
   s.history = history_;
+  s.escapedPower = escaped_;
+  for (size_t i = 0; i < scene_.surfaces.size(); ++i)
+    if (emitterShot_[i] && !emitterReaches_[i])
+      s.warnings.push_back(scene_.file + ": " + scene_.surfaces[i].jsonPath + ": emitter surface '" +
+                           scene_.surfaces[i].name +
+                           "' reaches no receiver: its form factors sum to about 0 (it faces away from the scene "
+                           "or lies outside it), so its light is lost");
+  if (emitted_ > 0.0 && escaped_ > kEscapeWarning * emitted_) {
+    const double absorbed = emitted_ - escaped_ - std::accumulate(patchUnshotPower_.begin(), patchUnshotPower_.end(), 0.0);
+    s.warnings.push_back(scene_.file + ": /surfaces: " + g3(100.0 * escaped_ / emitted_) +
+                         "% of the emitted power leaves the scene through openings (1 - absorbed/emitted = " +
+                         g3(1.0 - absorbed / emitted_) + "); is the room closed?");
+  }
   if (opt_.onShot) opt_.onShot(Progress{shots_, s.rowsComputed, s.unshotFraction, now() - t0_, true});
   return s;
 }

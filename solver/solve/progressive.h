@@ -8,6 +8,7 @@
 #include <functional>
 #include <list>
 #include <optional>
+#include <string>
 #include <unordered_map>
 #include <vector>
 
@@ -78,8 +79,15 @@ struct Solution {
   size_t matrixBytes = 0, matrixPeakBytes = 0;
   uint64_t rowEvictions = 0;
   std::vector<Progress> history;  // one entry per shot
+  // Power that left the scene: shot at no element (sum over the row's factors short of 1).
+  double escapedPower = 0.0;
+  // "FILE: /surfaces/i: ..." for what the solve found suspicious (an emitter that reaches no
+  // receiver, light mostly lost through openings); bake prints them with the scene's.
+  std::vector<std::string> warnings;
 };
 
+// A radiosity that is not finite or beyond what float outputs hold (3.4e38) is a RuntimeError
+// (exit 1) naming the shot, the shooting surface and the receiving one: never "converged".
 class ProgressiveSolver {
  public:
   ProgressiveSolver(const Scene& scene, const Geometry& geometry, FormFactorSource& source,
@@ -121,6 +129,9 @@ class ProgressiveSolver {
   double shootSeconds_ = 0.0, rowSeconds_ = 0.0;
   double t0_ = 0.0;
   std::vector<Progress> history_;
+  double escaped_ = 0.0;
+  std::vector<bool> emitterShot_;     // per surface: an emitting patch of it has shot
+  std::vector<bool> emitterReaches_;  // per surface: one of its emitting patches' rows sums > 0
 };
 
 }  // namespace rad

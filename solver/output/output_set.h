@@ -1,0 +1,59 @@
+// The output directory of a bake, replaced as a set: a reader sees the complete old set of
+// files or the complete new one, never a mix, and two bakes never write into one directory.
+//
+//   - Locked: flock on ".NAME.lock" beside DIR (beside, not inside, so the lock survives the
+//     swap). A second bake into DIR fails at once (InputError, exit 2) naming the first's pid.
+//   - Staged: every output is written into a fresh ".NAME.tmp-XXXXXX" beside DIR (same
+//     filesystem, so renames are atomic). commit() links the files of DIR that the bake does
+//     not write (an audit.json, the user's own files) into the stage, then swaps stage and DIR
+//     in one renameat2(RENAME_EXCHANGE) and removes the old set. Where the filesystem cannot
+//     exchange, DIR is renamed aside and the stage renamed in: a reader may then briefly find
+//     no DIR, still never a mix. Any failure before the swap leaves DIR as it was.
+//   - No output may be an input: an input file (scene, OBJ) at an output's path is refused
+//     before any work.
+// Nothing here is left behind by a failure: the destructor removes the stage; a stage left by
+// a killed bake is removed by the next bake that takes the lock.
+#pragma once
+#include <string>
+#include <vector>
+
+namespace rad {
+
+class OutputSet {
+ public:
+  // Creates DIR's parent if needed and takes the lock. Throws InputError (exit 2) when DIR
+  // cannot be an output directory (not a directory, a mount point, a directory in a virtual
+  // filesystem, or the current directory or one above it) or another bake holds it.
+  explicit OutputSet(std::string dir);
+  ~OutputSet();
+  OutputSet(const OutputSet&) = delete;
+  OutputSet& operator=(const OutputSet&) = delete;
+
+  // Throws InputError when an input file is at the final path of one of `names` (compared by
+  // file identity and by path, so "./x" and a hard link count too).
+  void checkInputs(const std::vector<std::string>& inputs, const std::vector<std::string>& names) const;
+
+  // Creates the stage (once); returns the stage path of output `name`. Throws RuntimeError.
+  std::string stagePath(const std::string& name);
+  // The final path of output `name`: DIR/name.
+  std::string finalPath(const std::string& name) const;
+
+  // Swaps the staged set in. Throws RuntimeError (DIR unchanged) when it cannot.
+  // RADIOSITY_FAULT_OUTPUT=swap (a test hook) makes the swap fail as a rename would.
+  void commit();
+
+  const std::string& dir() const { return dir_; }
+
+ private:
+  std::string dir_;      // as given
+  std::string parent_;   // DIR's parent directory
+  std::string name_;     // DIR's last component
+  std::string stage_;    // the stage, once created
+  int lockFd_ = -1;
+  bool committed_ = false;
+};
+
+// The pid recorded in a lock file, 0 if none (for messages and tests).
+long lockOwner(const std::string& lockPath);
+
+}  // namespace rad
