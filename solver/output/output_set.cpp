@@ -174,14 +174,16 @@ void OutputSet::commit() {
     for (const auto& entry : fs::directory_iterator(full, ec)) {
       const std::string leaf = entry.path().filename().string();
       const fs::path target = fs::path(stage_) / leaf;
-      if (fs::symlink_status(target, ec).type() != fs::file_type::not_found) continue;  // written anew
+      struct stat written {};
+      if (::lstat(target.c_str(), &written) == 0) continue;  // written anew
+      ec.clear();
       const fs::file_status status = entry.symlink_status(ec);
       if (status.type() == fs::file_type::directory) {
         movedBack.push_back(leaf);
       } else if (status.type() == fs::file_type::symlink) {
         fs::copy_symlink(entry.path(), target, ec);
-      } else if (::link(entry.path().c_str(), target.c_str()) != 0) {
-        fs::copy_file(entry.path(), target, ec);
+      } else if (!ec && ::link(entry.path().c_str(), target.c_str()) != 0) {
+        fs::copy_file(entry.path(), target, ec);  // hard links refused (protected_hardlinks): a copy
       }
       if (ec)
         throw RuntimeError(dir_ + ": cannot keep " + entry.path().string() + " in the new set of outputs: " +

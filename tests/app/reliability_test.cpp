@@ -6,8 +6,13 @@
 // its expectation; each runs in about a second or less on lavapipe.
 #include <gtest/gtest.h>
 
+#include <fcntl.h>
 #include <sys/stat.h>
+#include <sys/wait.h>
 #include <unistd.h>
+
+#include <csignal>
+#include <thread>
 
 #include <chrono>
 #include <cmath>
@@ -281,5 +286,45 @@ TEST(Warnings, SuspiciousScenesWarnOnceEachWithTheirJsonPath) {
   t = bake(scene.string() + " --quiet --out " + (dir / "out").string() + " --max-shots 3 --require-converged");
   EXPECT_EQ(t.code, 3) << t.log;
   EXPECT_TRUE(contains(t.log, "--require-converged")) << t.log;
+  fs::remove_all(dir);
+}
+
+TEST(Signals, SigintDuringLoadingStopsTheBakeAtOnceWritingNothing) {
+  // 90,000 triangles take seconds to load and mesh; SIGINT 0.3 s in. Expected: exit 1 within
+  // 5 s of the signal, "interrupted by signal 2 while loading the scene" (or "while meshing"
+  // on a fast machine), no output directory made. Loading ignored SIGINT before.
+  fs::path dir = apptest::freshDir("rel_sigint", true);
+  json s = json::parse(R"({"materials": {"w": {"reflectance": [0.5, 0.5, 0.5]},
+                                          "l": {"reflectance": [0, 0, 0], "emission": [1, 1, 1]}},
+                           "surfaces": [], "solver": {"patch_size": 10, "element_size": 10}})");
+  for (int j = 0; j < 300; ++j)
+    for (int i = 0; i < 300; ++i)
+      s["surfaces"].push_back({{"name", "t"}, {"material", "w"}, {"polygon", {{i, j, 0}, {i + 1, j, 0}, {i + 1, j + 1, 0}}}});
+  s["surfaces"].push_back({{"name", "lamp"}, {"material", "l"}, {"polygon", {{0, 0, 5}, {0, 300, 5}, {300, 300, 5}, {300, 0, 5}}}});
+  fs::path scene = writeScene(dir, "s.json", s), out = dir / "out", log = dir / "log.txt";
+  pid_t pid = fork();
+  ASSERT_GE(pid, 0);
+  if (pid == 0) {
+    int fd = ::open(log.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
+    dup2(fd, 1);
+    dup2(fd, 2);
+    execl(RADIOSITY_BINARY, RADIOSITY_BINARY, "bake", scene.c_str(), "--quiet", "--out", out.c_str(), (char*)nullptr);
+    _exit(127);
+  }
+  std::this_thread::sleep_for(std::chrono::milliseconds(300));
+  ::kill(pid, SIGINT);
+  auto t0 = std::chrono::steady_clock::now();
+  int status = 0;
+  ASSERT_EQ(waitpid(pid, &status, 0), pid);
+  double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  std::string err = readFile(log);
+  ASSERT_TRUE(WIFEXITED(status)) << err;
+  EXPECT_EQ(WEXITSTATUS(status), 1) << err;
+  EXPECT_LT(seconds, 5.0);
+  EXPECT_TRUE(contains(err, "interrupted by signal 2 while loading the scene") ||
+              contains(err, "interrupted by signal 2 while meshing"))
+      << err;
+  EXPECT_FALSE(fs::exists(out));
+  std::printf("SIGINT 0.3 s into loading: exit %d, %.2f s after the signal\n", WEXITSTATUS(status), seconds);
   fs::remove_all(dir);
 }

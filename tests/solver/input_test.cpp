@@ -14,6 +14,7 @@
 
 #include "base/error.h"
 #include "base/input_file.h"
+#include "base/stop.h"
 #include "formfactor/form_factors.h"
 #include "mesh/diagnostics.h"
 #include "mesh/geometry.h"
@@ -259,4 +260,18 @@ TEST(Slivers, ATriangleWithAMicroradianCornerIsASliverNotAFold) {
   bool sliver = false;
   for (const std::string& line : sceneWarnings(scene)) sliver = sliver || line.find("is a sliver") != std::string::npos;
   EXPECT_TRUE(sliver);
+}
+
+TEST(StopRequest, LoadingAndMeshingPollIt) {
+  // A signal handler sets stopRequest(); the per-surface loops of loading and meshing throw
+  // Interrupted (exit 1, nothing written) instead of running to the end.
+  Scene scene = parseScene(kRoom, "room.json");
+  stopRequest().store(2);
+  std::string loading = errorOf([] { parseScene(kRoom, "room.json"); });
+  std::string meshing = errorOf([&] { buildGeometry(scene); });
+  stopRequest().store(0);
+  EXPECT_EQ(loading, "interrupted by signal 2 while loading the scene; no outputs were written (earlier ones are as "
+                     "they were)");
+  EXPECT_EQ(meshing.rfind("interrupted by signal 2 while meshing", 0), 0u) << meshing;
+  EXPECT_EQ(errorOf([&] { buildGeometry(scene); }), "");
 }
