@@ -106,7 +106,12 @@ OutputSet::OutputSet(std::string dirArg) : dir_(dirArg.empty() ? std::string("."
     ::close(lockFd_);
     lockFd_ = -1;
     if (err != EWOULDBLOCK) fail("cannot lock " + lockPath + ": " + errnoText(err));
-    const long pid = lockOwner(lockPath);
+    // The holder writes its pid just after taking the lock: give it a moment to.
+    long pid = lockOwner(lockPath);
+    for (int tries = 0; pid == 0 && tries < 50; ++tries) {
+      ::usleep(2000);
+      pid = lockOwner(lockPath);
+    }
     throw InputError("--out: " + dir_ + ": another bake" + (pid ? " (pid " + std::to_string(pid) + ")" : "") +
                      " is writing into this output directory (it holds " + lockPath +
                      "); wait for it to finish or give another --out");
