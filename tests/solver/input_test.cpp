@@ -18,6 +18,7 @@
 #include "formfactor/form_factors.h"
 #include "mesh/diagnostics.h"
 #include "mesh/geometry.h"
+#include "output/mesh_export.h"
 #include "output/output_set.h"
 #include "scene/scene.h"
 #include "solve/progressive.h"
@@ -274,4 +275,23 @@ TEST(StopRequest, LoadingAndMeshingPollIt) {
                      "they were)");
   EXPECT_EQ(meshing.rfind("interrupted by signal 2 while meshing", 0), 0u) << meshing;
   EXPECT_EQ(errorOf([&] { buildGeometry(scene); }), "");
+}
+
+TEST(OutputErrors, AFullDiskAtThePlyNamesTheFileAndTheErrno) {
+  // The temporary file is a link to /dev/full, which fails every write with ENOSPC, as a full
+  // disk does. It said only "cannot write".
+  fs::path d = freshDir("full");
+  Scene scene = parseScene(kRoom, "room.json");
+  Geometry g = buildGeometry(scene);
+  std::vector<glm::dvec3> radiance(g.vertices.size(), glm::dvec3(1.0));
+  for (const char* name : {"baked.ply", "baked.glb"}) {
+    AtomicFile file((d / name).string());
+    fs::create_symlink("/dev/full", file.tmpPath());
+    std::string e = errorOf([&] {
+      if (std::string(name) == "baked.ply") writePly(file, g, radiance);
+      else writeGlb(file, scene, g, radiance, ToneMap{});
+    });
+    EXPECT_EQ(e, file.path() + ": cannot write: No space left on device") << name;
+  }
+  fs::remove_all(d);
 }
