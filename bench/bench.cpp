@@ -290,11 +290,10 @@ int runBench(const BenchOptions& o) {
         BakeResult w = bake(point.values);
         ++runs;
         if (g_stop.load()) return;  // the caller sees g_stop
-        const auto& t = w.run["timings"];
-        const auto& st = t.value("stages", nlohmann::json::object());
-        const double d = st.value("raster_gpu_s", 0.0) + st.value("cull_gpu_s", 0.0) +
-                         st.value("accumulate_gpu_s", 0.0) + st.value("compact_gpu_s", 0.0);
-        spent += t.value("total_s", 0.0);
+        const auto& st = w.report.timings.source;
+        const double d = st[SourceStage::RasterGpu] + st[SourceStage::CullGpu] + st[SourceStage::AccumulateGpu] +
+                         st[SourceStage::CompactGpu];
+        spent += w.report.timings.total;
         if (runs == 1) first = d;
         const bool settled = previous > 0.0 && std::abs(d - previous) <= 0.1 * previous && spent >= 3.0;
         previous = d;

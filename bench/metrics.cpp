@@ -112,53 +112,56 @@ void addErrors(OJson& rec, const BakeResult& run, const ReferenceData& ref) {
   rec["error_note"] = note;
 }
 
+double deviceSeconds(const BakeReport& report) {
+  const auto& st = report.timings.source;
+  return st[SourceStage::CullGpu] + st[SourceStage::RasterGpu] + st[SourceStage::AccumulateGpu] +
+         st[SourceStage::CompactGpu] + st[SourceStage::ReadbackGpu];
+}
+
 OJson measure(const BakeResult& r, uint64_t peakRss, double processCpu) {
-  const nlohmann::json& run = r.run;
-  const nlohmann::json& t = run["timings"];
-  auto num = [](const nlohmann::json& j, const char* key) {
-    return j.contains(key) && j[key].is_number() ? j[key].get<double>() : 0.0;
-  };
-  const nlohmann::json stages = t.contains("stages") ? t["stages"] : nlohmann::json::object();
+  const BakeReport& rep = r.report;
+  const BakeTimings& t = rep.timings;
+  const BakeOutcome& res = rep.result;
   OJson m;
   m["converged"] = r.converged;
-  m["stop_reason"] = run["result"]["stop_reason"];
-  double solve = num(t, "solve_s");
-  m["wall_s"] = num(t, "total_s");
+  m["stop_reason"] = toString(res.stopReason);
+  const double solve = t.stages[BakeStage::Solve];
+  m["wall_s"] = t.total;
   m["solve_s"] = solve;
   m["process_cpu_s"] = processCpu;
-  double vertices = num(run["counts"], "vertices");
+  const double vertices = double(rep.counts.vertices);
   m["time_per_vertex_s"] = vertices > 0 ? OJson(solve / vertices) : OJson(nullptr);
-  for (const char* s : {"cull_gpu_s", "raster_gpu_s", "accumulate_gpu_s", "compact_gpu_s", "readback_gpu_s", "device_wait_s",
-                        "readback_cpu_s", "accumulate_cpu_s"})
-    m[s] = num(stages, s);
-  m["shooting_s"] = num(t, "shooting_s");
-  m["rows_s"] = num(t, "rows_s");
+  // Absent stages (a ray-cast run has no raster) are 0 here, as results.csv has always had them.
+  for (SourceStage s : kStageColumns) m[std::string(name(s)) + "_s"] = t.source[s];
+  m["shooting_s"] = t.shooting;
+  m["rows_s"] = t.rows;
   // GPU: what the device's timestamps measured. CPU: the rest of the solve, everything the
   // host did while not waiting on the device (shooting, CPU accumulation, readback unpacking,
   // shooter selection, row averaging, ray casting).
-  double gpu = num(stages, "cull_gpu_s") + num(stages, "raster_gpu_s") + num(stages, "accumulate_gpu_s") +
-               num(stages, "compact_gpu_s") + num(stages, "readback_gpu_s");
-  double cpu = std::max(0.0, solve - num(stages, "device_wait_s"));
+  const double gpu = deviceSeconds(rep);
+  const double cpu = std::max(0.0, solve - t.source[SourceStage::DeviceWait]);
   m["gpu_s"] = gpu;
   m["cpu_s"] = cpu;
   m["gpu_cpu_ratio"] = cpu > 0 ? OJson(gpu / cpu) : OJson(nullptr);
-  const nlohmann::json& res = run["result"];
-  m["hemicubes"] = res["hemicubes"];
+  m["hemicubes"] = res.rows;
   // Of the triangles every face would draw, the fraction the culled faces drew (1 unculled).
-  double unculled = num(res, "triangles_unculled");
-  m["triangles_drawn_fraction"] = unculled > 0 ? OJson(num(res, "triangles_drawn") / unculled) : OJson(nullptr);
-  m["hemicubes_per_s"] = res["hemicubes_per_second"];
-  m["shots"] = res["shots"];
-  m["unshot_fraction"] = res["unshot_fraction"];
-  for (const char* c : {"patches", "elements", "vertices", "triangles"})
-    m[c] = run["counts"].contains(c) ? OJson(run["counts"][c]) : OJson(nullptr);
-  m["matrix_bytes"] = res["matrix_bytes"];
-  m["matrix_peak_bytes"] = res["matrix_peak_bytes"];
-  m["device_bytes"] = res["device_bytes"];
+  const double unculled = double(res.counters[SourceCounter::TrianglesUnculled]);
+  m["triangles_drawn_fraction"] =
+      unculled > 0 ? OJson(double(res.counters[SourceCounter::TrianglesDrawn]) / unculled) : OJson(nullptr);
+  m["hemicubes_per_s"] = res.rowsPerSecond;
+  m["shots"] = res.shots;
+  m["unshot_fraction"] = res.unshotFraction;
+  m["patches"] = rep.counts.patches;
+  m["elements"] = rep.counts.elements;
+  m["vertices"] = rep.counts.vertices;
+  m["triangles"] = rep.counts.triangles;
+  m["matrix_bytes"] = res.matrixBytes;
+  m["matrix_peak_bytes"] = res.matrixPeakBytes;
+  m["device_bytes"] = res.deviceBytes;
   m["peak_rss_bytes"] = peakRss > 0 ? OJson(peakRss) : OJson(nullptr);
-  m["device"] = run["device"]["name"];
-  m["driver"] = run["device"]["driver"].get<std::string>() + " " + run["device"]["driver_info"].get<std::string>();
-  m["git_revision"] = run["git_revision"];
+  m["device"] = rep.device.name;
+  m["driver"] = rep.device.driver + " " + rep.device.driverInfo;
+  m["git_revision"] = rep.gitRevision;
   OJson surfaces = OJson::array();
   for (const SurfaceSummary& s : r.surfaces)
     surfaces.push_back({{"name", s.name}, {"area", s.area}, {"B", {s.B[0], s.B[1], s.B[2]}}, {"elements", s.elements}});

@@ -36,8 +36,17 @@ ReferenceData referenceFrom(const Reference& analytic);
 // error_max_surface, error_mean_surface, error_rms (null when not defined) and error_note.
 void addErrors(OJson& record, const BakeResult& run, const ReferenceData& ref);
 
-// Every metric of metricNames() except the errors, from run.json and what was measured around
-// the run; plus converged, stop_reason, device, driver, git_revision and the surface means.
+// The source stages results.csv has a column for (NAME_s), in its order.
+inline constexpr SourceStage kStageColumns[] = {
+    SourceStage::CullGpu,     SourceStage::RasterGpu,  SourceStage::AccumulateGpu, SourceStage::CompactGpu,
+    SourceStage::ReadbackGpu, SourceStage::DeviceWait, SourceStage::ReadbackCpu,   SourceStage::AccumulateCpu};
+
+// What the device's timestamps measured: cull, raster, accumulate, compact and readback.
+double deviceSeconds(const BakeReport& report);
+
+// Every metric of metricNames() except the errors, from the bake's report and what was
+// measured around the run; plus converged, stop_reason, device, driver, git_revision and the
+// surface means.
 OJson measure(const BakeResult& run, uint64_t peakRss, double processCpu);
 
 }  // namespace rad::bench

@@ -1,5 +1,6 @@
 #include "context.h"
 
+#include <algorithm>
 #include <cstdlib>
 #include <cstring>
 #include <sstream>
@@ -204,6 +205,14 @@ Context::~Context() {
     vkDestroyDevice(device, nullptr);
   }
   if (instance) vkDestroyInstance(instance, nullptr);
+}
+
+uint64_t largestDeviceLocalHeap(const Context& ctx) {
+  uint64_t largest = 0;
+  for (uint32_t h = 0; h < ctx.memory.memoryHeapCount; ++h)
+    if (ctx.memory.memoryHeaps[h].flags & VK_MEMORY_HEAP_DEVICE_LOCAL_BIT)
+      largest = std::max<uint64_t>(largest, ctx.memory.memoryHeaps[h].size);
+  return largest;
 }
 
 std::string Context::description() const {

@@ -49,6 +49,10 @@ struct Context {
   std::string description() const;  // "NAME (TYPE), driver DRIVER INFO"
 };
 
+// The size of the largest device-local memory heap, in bytes (0 when none is device-local): what
+// the bake checks a mesh against and the hemicube source sizes its batch by.
+uint64_t largestDeviceLocalHeap(const Context& ctx);
+
 // Throws rad::InputError for a bad request string, rad::RuntimeError when no device fits.
 std::unique_ptr<Context> createContext(const std::string& request);
 

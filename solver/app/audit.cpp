@@ -104,51 +104,26 @@ nlohmann::json kindsJson(const uint64_t* pixels, const double* weight, uint64_t 
   return j;
 }
 
-}  // namespace
-
-AuditResult runAudit(const AuditOptions& o) {
-  AuditResult result;
-  const double tStart = now();
-  Scene scene = loadScene(o.scenePath, o.overrides);
-  if (o.shooters < 1) throw InputError("--shooters: expected at least 1, got " + std::to_string(o.shooters));
-  result.outDir = resolveOutDir(o.scenePath, o.outDir, o.writeOutputs);
-  Geometry geo = buildGeometry(scene);
-  for (const std::string& w : geo.warnings) std::fprintf(stderr, "warning: %s: %s\n", scene.file.c_str(), w.c_str());
-  if (geo.patches.empty()) throw InputError(locate(scene.file, "/surfaces", "no patches to audit"));
-
-  std::unique_ptr<vk::Context> ctx = vk::createContext(o.device);
-  if (o.progress) std::fprintf(stderr, "device: %s\n", ctx->description().c_str());
-  const uint32_t R = uint32_t(scene.solver.hemicube_resolution);
-  if (R > HemicubeSource::maxResolution(*ctx))
-    throw InputError(locate(scene.file, "/solver/hemicube_resolution",
-                            "expected at most " + std::to_string(HemicubeSource::maxResolution(*ctx)) +
-                                " (the device's image limit), got " + std::to_string(R)));
-  HemicubeOptions ho;
-  ho.resolution = R;
-  ho.batch = uint32_t(scene.solver.batch);
-  ho.samples = uint32_t(scene.solver.hemicube_samples);
-  ho.keepItems = true;
-  HemicubeSource source(*ctx, geo, ho);
-  const double tSetup = now();
-  EmbreeScene embree(geo);
-  const double tEmbree = now();
-
-  // Shooters spread evenly over the patch list (which runs surface by surface).
-  const size_t P = geo.patches.size(), N = std::min<size_t>(P, size_t(o.shooters));
-  std::vector<ShooterRequest> requests;
-  for (size_t k = 0; k < N; ++k)
-    requests.push_back({uint32_t((k * P + P / 2) / N), scene.solver.seed * 0x100000001B3ull + k});
-  result.shooters.resize(N);
+// The item buffers of each batch of shooters against Embree rays, face by face in parallel,
+// summed per shooter into `shooters` (indexed as `requests`).
+struct Sampled {
+  double rasterSeconds = 0.0, raySeconds = 0.0;
+};
+Sampled auditShooters(HemicubeSource& source, const EmbreeScene& embree, const Geometry& geo,
+                      const HemicubeOptions& ho, const std::vector<ShooterRequest>& requests,
+                      std::vector<AuditShooter>& shooters) {
+  const size_t N = requests.size();
+  const int R = int(ho.resolution);
   const double nearPlane = ho.nearPlane * geo.diagonal;
   const size_t layer = size_t(R) * R;
-  double rasterSeconds = 0.0, raySeconds = 0.0;
+  Sampled time;
   const size_t chunk = std::max<size_t>(1, source.preferredBatch());
   for (size_t first = 0; first < N; first += chunk) {
     std::span<const ShooterRequest> batch(requests.data() + first, std::min(chunk, N - first));
     std::vector<SparseRow> rows(batch.size());
     double t = now();
     source.computeRows(batch, rows);
-    rasterSeconds += now() - t;
+    time.rasterSeconds += now() - t;
     t = now();
     // The item buffers kept are those of the call's hemicubes, shooter by shooter, sample by
     // sample; if the call needed several submissions, only the last ones' are audited.
@@ -159,12 +134,12 @@ AuditResult runAudit(const AuditOptions& o) {
       const size_t h = task / kHemicubeFaces, frame = frames - kept + h;
       const int face = int(task % kHemicubeFaces);
       HemicubeFrame f = source.frameFor(batch[frame / ho.samples], uint32_t(frame % ho.samples));
-      counts[task] = auditFace(embree, geo, f, face, int(R), items.data() + (h * kHemicubeFaces + face) * layer,
+      counts[task] = auditFace(embree, geo, f, face, R, items.data() + (h * kHemicubeFaces + face) * layer,
                                source.weights(), nearPlane);
     });
     for (size_t task = 0; task < counts.size(); ++task) {
       const size_t frame = frames - kept + task / kHemicubeFaces;
-      AuditShooter& s = result.shooters[first + frame / ho.samples];
+      AuditShooter& s = shooters[first + frame / ho.samples];
       const FaceCounts& c = counts[task];
       if (task % kHemicubeFaces == 0) ++s.hemicubes;
       s.pixels += c.pixels;
@@ -175,61 +150,68 @@ AuditResult runAudit(const AuditOptions& o) {
         s.mismatchedWeight += c.kindWeight[k];
       }
     }
-    raySeconds += now() - t;
+    time.raySeconds += now() - t;
   }
+  return time;
+}
 
-  // Totals: every hemicube's weight sums to 1.
+// Every shooter's counts summed (each hemicube's weight sums to 1).
+struct AuditTotals {
   uint64_t pixels = 0, mismatched = 0, hemicubes = 0, kindPixels[kKinds] = {};
   double weight = 0.0, kindWeight[kKinds] = {};
-  for (size_t k = 0; k < N; ++k) {
-    AuditShooter& s = result.shooters[k];
-    s.patch = requests[k].patch;
-    s.surface = scene.surfaces[geo.patches[s.patch].surface].name;
-    pixels += s.pixels;
-    mismatched += s.mismatchedPixels;
-    hemicubes += s.hemicubes;
-    weight += s.mismatchedWeight;
+};
+AuditTotals sumShooters(const std::vector<AuditShooter>& shooters) {
+  AuditTotals t;
+  for (const AuditShooter& s : shooters) {
+    t.pixels += s.pixels;
+    t.mismatched += s.mismatchedPixels;
+    t.hemicubes += s.hemicubes;
+    t.weight += s.mismatchedWeight;
     for (size_t m = 0; m < kKinds; ++m) {
-      kindPixels[m] += s.kindPixels[m];
-      kindWeight[m] += s.kindWeight[m];
+      t.kindPixels[m] += s.kindPixels[m];
+      t.kindWeight[m] += s.kindWeight[m];
     }
   }
-  result.pixelMismatch = pixels ? double(mismatched) / pixels : 0.0;
-  result.weightMismatch = hemicubes ? weight / hemicubes : 0.0;
-  result.harmfulMismatch =
-      hemicubes ? std::max(0.0, weight - kindWeight[size_t(MismatchKind::Neighbour)]) / hemicubes : 0.0;
-  result.passed = !(o.failAbove >= 0.0) || result.harmfulMismatch <= o.failAbove;
+  return t;
+}
 
+double shooterMismatch(const AuditShooter& s) { return s.hemicubes ? s.mismatchedWeight / s.hemicubes : 0.0; }
+
+nlohmann::json shooterJson(const AuditShooter& s) {
+  return nlohmann::json{{"patch", s.patch},
+                        {"surface", s.surface},
+                        {"hemicubes", s.hemicubes},
+                        {"pixels", s.pixels},
+                        {"mismatched_pixels", s.mismatchedPixels},
+                        {"pixel_mismatch", s.pixels ? double(s.mismatchedPixels) / s.pixels : 0.0},
+                        {"weight_mismatch", shooterMismatch(s)},
+                        {"kinds", kindsJson(s.kindPixels, s.kindWeight, s.pixels, double(s.hemicubes))}};
+}
+
+// What audit.json holds, but its timings.
+nlohmann::json auditJson(const AuditOptions& o, const Prepared& p, const HemicubeOptions& ho, const AuditTotals& t,
+                         const AuditResult& result) {
+  const size_t N = result.shooters.size();
   std::vector<size_t> order(N);
   for (size_t k = 0; k < N; ++k) order[k] = k;
-  auto frac = [&](const AuditShooter& s) { return s.hemicubes ? s.mismatchedWeight / s.hemicubes : 0.0; };
-  std::stable_sort(order.begin(), order.end(),
-                   [&](size_t a, size_t b) { return frac(result.shooters[a]) > frac(result.shooters[b]); });
-  auto shooterJson = [&](const AuditShooter& s) {
-    return nlohmann::json{{"patch", s.patch},
-                          {"surface", s.surface},
-                          {"hemicubes", s.hemicubes},
-                          {"pixels", s.pixels},
-                          {"mismatched_pixels", s.mismatchedPixels},
-                          {"pixel_mismatch", s.pixels ? double(s.mismatchedPixels) / s.pixels : 0.0},
-                          {"weight_mismatch", frac(s)},
-                          {"kinds", kindsJson(s.kindPixels, s.kindWeight, s.pixels, double(s.hemicubes))}};
-  };
-  nlohmann::json& rep = result.report;
+  std::stable_sort(order.begin(), order.end(), [&](size_t a, size_t b) {
+    return shooterMismatch(result.shooters[a]) > shooterMismatch(result.shooters[b]);
+  });
+  nlohmann::json rep;
   rep["scene"] = o.scenePath;
-  rep["settings"] = settingsJson(scene);
-  rep["device"] = {{"name", ctx->deviceName}, {"driver", ctx->driverName}, {"driver_info", ctx->driverInfo}};
-  rep["hemicube"] = {{"resolution", R},
+  rep["settings"] = settingsJson(p.scene);
+  rep["device"] = {{"name", p.ctx->deviceName}, {"driver", p.ctx->driverName}, {"driver_info", p.ctx->driverInfo}};
+  rep["hemicube"] = {{"resolution", ho.resolution},
                      {"samples", ho.samples},
                      {"offset_relative", ho.offset},
                      {"near_plane_relative", ho.nearPlane},
-                     {"scene_diagonal", geo.diagonal}};
-  rep["counts"] = {{"patches", P}, {"elements", geo.elements.size()}, {"triangles", geo.triangleCount()},
-                   {"shooters", N}, {"hemicubes", hemicubes}, {"pixels", pixels},
-                   {"mismatched_pixels", mismatched}};
+                     {"scene_diagonal", p.geo.diagonal}};
+  rep["counts"] = {{"patches", p.geo.patches.size()}, {"elements", p.geo.elements.size()},
+                   {"triangles", p.geo.triangleCount()}, {"shooters", N}, {"hemicubes", t.hemicubes},
+                   {"pixels", t.pixels}, {"mismatched_pixels", t.mismatched}};
   rep["pixel_mismatch"] = result.pixelMismatch;
   rep["weight_mismatch"] = result.weightMismatch;
-  rep["kinds"] = kindsJson(kindPixels, kindWeight, pixels, double(hemicubes));
+  rep["kinds"] = kindsJson(t.kindPixels, t.kindWeight, t.pixels, double(t.hemicubes));
   rep["weight_mismatch_not_neighbour"] = result.harmfulMismatch;
   rep["fail_above"] = o.failAbove >= 0.0 ? nlohmann::json(o.failAbove) : nlohmann::json(nullptr);
   rep["passed"] = result.passed;
@@ -238,12 +220,59 @@ AuditResult runAudit(const AuditOptions& o) {
     rep["worst"].push_back(shooterJson(result.shooters[order[k]]));
   rep["shooters"] = nlohmann::json::array();
   for (const AuditShooter& s : result.shooters) rep["shooters"].push_back(shooterJson(s));
-  rep["timings"] = {{"setup_s", tSetup - tStart}, {"embree_build_s", tEmbree - tSetup},
-                    {"raster_s", rasterSeconds}, {"rays_s", raySeconds}, {"total_s", now() - tStart}};
+  return rep;
+}
+
+}  // namespace
+
+AuditResult runAudit(const AuditOptions& o) {
+  AuditResult result;
+  if (o.shooters < 1) throw InputError("--shooters: expected at least 1, got " + std::to_string(o.shooters));
+  // The same checks and mesh as a bake (prepare): the audit accepts exactly the scenes bake does.
+  BakeTimings unused;
+  StageClock clock(unused.stages);
+  const Prepared p = prepare({o.scenePath, o.overrides, o.device, nullptr, o.outDir, o.writeOutputs, o.progress},
+                             clock);
+  result.outDir = p.outDir;
+  const Geometry& geo = p.geo;
+  if (geo.patches.empty()) throw InputError(locate(p.scene.file, "/surfaces", "no patches to audit"));
+  HemicubeOptions ho;
+  ho.resolution = uint32_t(p.scene.solver.hemicube_resolution);
+  ho.batch = uint32_t(p.scene.solver.batch);
+  ho.samples = uint32_t(p.scene.solver.hemicube_samples);
+  ho.keepItems = true;
+  HemicubeSource source(*p.ctx, geo, ho);
+  const double tSetup = clock.sinceStart();
+  EmbreeScene embree(geo);
+  const double tEmbree = clock.sinceStart();
+
+  // Shooters spread evenly over the patch list (which runs surface by surface).
+  const size_t P = geo.patches.size(), N = std::min<size_t>(P, size_t(o.shooters));
+  std::vector<ShooterRequest> requests;
+  for (size_t k = 0; k < N; ++k)
+    requests.push_back({uint32_t((k * P + P / 2) / N), p.scene.solver.seed * 0x100000001B3ull + k});
+  result.shooters.resize(N);
+  const Sampled time = auditShooters(source, embree, geo, ho, requests, result.shooters);
+  for (size_t k = 0; k < N; ++k) {
+    AuditShooter& s = result.shooters[k];
+    s.patch = requests[k].patch;
+    s.surface = p.scene.surfaces[geo.patches[s.patch].surface].name;
+  }
+
+  const AuditTotals t = sumShooters(result.shooters);
+  result.pixelMismatch = t.pixels ? double(t.mismatched) / t.pixels : 0.0;
+  result.weightMismatch = t.hemicubes ? t.weight / t.hemicubes : 0.0;
+  result.harmfulMismatch =
+      t.hemicubes ? std::max(0.0, t.weight - t.kindWeight[size_t(MismatchKind::Neighbour)]) / t.hemicubes : 0.0;
+  result.passed = !(o.failAbove >= 0.0) || result.harmfulMismatch <= o.failAbove;
+  result.report = auditJson(o, p, ho, t, result);
+  result.report["timings"] = {{"setup_s", tSetup}, {"embree_build_s", tEmbree - tSetup},
+                              {"raster_s", time.rasterSeconds}, {"rays_s", time.raySeconds},
+                              {"total_s", clock.sinceStart()}};
 
   if (o.writeOutputs) {
     std::string path = (std::filesystem::path(result.outDir) / "audit.json").string();
-    writeTextAtomic(path, rep.dump(2) + "\n");
+    writeTextAtomic(path, result.report.dump(2) + "\n");
     result.files.push_back(path);
   }
   return result;

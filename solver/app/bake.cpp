@@ -2,13 +2,14 @@
 #include "base/clock.h"
 #include "base/version.h"
 
-#include <chrono>
 #include <cmath>
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
 #include <map>
+#include <iterator>
 #include <sstream>
+#include <string_view>
 #include <unistd.h>
 
 #include <glm/geometric.hpp>
@@ -22,6 +23,7 @@
 #include "formfactor/hybrid_source.h"
 #include "output/mesh_export.h"
 #include "output/output.h"
+#include "scene/methods.h"
 #include "solve/progressive.h"
 #include "formfactor/raycast_source.h"
 #include "vk_check.h"
@@ -30,37 +32,64 @@
 
 namespace rad {
 
+namespace {
+
+std::unique_ptr<FormFactorSource> makeHemicube(const vk::Context& ctx, const Scene& scene, const Geometry& geo) {
+  const SolverSettings& s = scene.solver;
+  HemicubeOptions ho;
+  ho.resolution = uint32_t(s.hemicube_resolution);
+  ho.batch = uint32_t(s.batch);
+  ho.samples = uint32_t(s.hemicube_samples);
+  ho.cull = s.hemicube_culling;
+  ho.cpuAccumulate = s.accumulation == "cpu";
+  ho.floatAccumulate = s.accumulation == "device_float";
+  if (ho.floatAccumulate && !ctx.floatAtomics)
+    throw InputError(locate(scene.file, "/solver/accumulation",
+                            "'device_float' needs shaderBufferFloat32AtomicAdd, which " + ctx.deviceName +
+                                " does not offer; use 'device'"));
+  return std::make_unique<HemicubeSource>(ctx, geo, ho);
+}
+
+// The ray caster runs on the CPU (Embree); the device still draws the camera view.
+std::unique_ptr<RaycastSource> makeRaycastSource(const Scene& scene, const Geometry& geo) {
+  RaycastOptions ro;
+  ro.shadowRays = scene.solver.raycast.shadow_rays;
+  return std::make_unique<RaycastSource>(geo, ro);
+}
+
+std::unique_ptr<FormFactorSource> makeRaycast(const vk::Context&, const Scene& scene, const Geometry& geo) {
+  return makeRaycastSource(scene, geo);
+}
+
+std::unique_ptr<FormFactorSource> makeHybrid(const vk::Context& ctx, const Scene& scene, const Geometry& geo) {
+  return std::make_unique<HybridSource>(makeHemicube(ctx, scene, geo), makeRaycastSource(scene, geo), geo,
+                                        scene.solver.hybrid.near_field);
+}
+
+// One row per method of scene/methods.h, in its order.
+struct SourceFactory {
+  FormFactorMethod method;
+  std::unique_ptr<FormFactorSource> (*make)(const vk::Context&, const Scene&, const Geometry&);
+};
+constexpr SourceFactory kSourceFactories[] = {
+    {FormFactorMethod::Hemicube, makeHemicube},
+    {FormFactorMethod::Raycast, makeRaycast},
+    {FormFactorMethod::Hybrid, makeHybrid},
+};
+constexpr bool factoriesMatchMethods() {
+  if (std::size(kSourceFactories) != std::size(kFormFactorMethods)) return false;
+  for (size_t i = 0; i < std::size(kSourceFactories); ++i)
+    if (kSourceFactories[i].method != kFormFactorMethods[i].method) return false;
+  return true;
+}
+static_assert(factoriesMatchMethods(), "one factory row per form-factor method, in scene/methods.h's order");
+
+}  // namespace
+
 std::unique_ptr<FormFactorSource> makeFormFactorSource(const vk::Context& ctx, const Scene& scene,
                                                       const Geometry& geo) {
-  const SolverSettings& s = scene.solver;
-  switch (s.form_factors) {
-    case FormFactorMethod::Raycast:
-    case FormFactorMethod::Hybrid: {
-    // The ray caster runs on the CPU (Embree); the device still draws the camera view.
-    RaycastOptions ro;
-    ro.shadowRays = s.raycast.shadow_rays;
-    auto raycast = std::make_unique<RaycastSource>(geo, ro);
-    if (s.form_factors == FormFactorMethod::Raycast) return raycast;
-    Scene hemicube = scene;  // the hybrid's hemicube rows, built by the branch below
-    hemicube.solver.form_factors = FormFactorMethod::Hemicube;
-    return std::make_unique<HybridSource>(makeFormFactorSource(ctx, hemicube, geo), std::move(raycast), geo,
-                                          s.hybrid.near_field);
-    }
-    case FormFactorMethod::Hemicube: {
-    HemicubeOptions ho;
-    ho.resolution = uint32_t(s.hemicube_resolution);
-    ho.batch = uint32_t(s.batch);
-    ho.samples = uint32_t(s.hemicube_samples);
-    ho.cull = s.hemicube_culling;
-    ho.cpuAccumulate = s.accumulation == "cpu";
-    ho.floatAccumulate = s.accumulation == "device_float";
-    if (ho.floatAccumulate && !ctx.floatAtomics)
-      throw InputError(locate(scene.file, "/solver/accumulation",
-                              "'device_float' needs shaderBufferFloat32AtomicAdd, which " + ctx.deviceName +
-                                  " does not offer; use 'device'"));
-    return std::make_unique<HemicubeSource>(ctx, geo, ho);
-    }
-  }
+  for (const SourceFactory& f : kSourceFactories)
+    if (f.method == scene.solver.form_factors) return f.make(ctx, scene, geo);
   throw InputError(locate(scene.file, "/solver/form_factors", "unknown form-factor method"));
 }
 
@@ -69,8 +98,9 @@ namespace {
 // Live convergence on stderr: redrawn in place on a terminal, one line a second otherwise.
 class ProgressPrinter {
  public:
-  // rows: what the source computes, "hemicubes" or ray-cast "rows".
-  ProgressPrinter(bool enabled, const char* rows) : enabled_(enabled), tty_(isatty(fileno(stderr))), rows_(rows) {}
+  // rows: what the source computes (methodInfo's rowName).
+  ProgressPrinter(bool enabled, std::string_view rows)
+      : enabled_(enabled), tty_(isatty(fileno(stderr))), rows_(rows) {}
   void operator()(const Progress& p) {
     if (!enabled_) return;
     double t = now();
@@ -79,14 +109,14 @@ class ProgressPrinter {
     last_ = t;
     double rate = p.seconds > 0 ? double(p.rowsComputed) / p.seconds : 0.0;
     std::fprintf(stderr, "%sshot %lld  unshot %.3e  %s %llu (%.0f/s)  %.1f s%s", tty_ ? "\r\033[K" : "",
-                 (long long)p.shots, p.unshotFraction, rows_, (unsigned long long)p.rowsComputed, rate, p.seconds,
+                 (long long)p.shots, p.unshotFraction, rows_.c_str(), (unsigned long long)p.rowsComputed, rate, p.seconds,
                  tty_ && !p.final ? "" : "\n");
     std::fflush(stderr);
   }
 
  private:
   bool enabled_, tty_;
-  const char* rows_;
+  std::string rows_;
   double last_ = -1e30;
 };
 
@@ -153,18 +183,24 @@ std::string resolveOutDir(const std::string& scenePath, const std::string& outDi
   return dir;
 }
 
-BakeResult runBake(const BakeOptions& o) {
-  BakeResult result;
-  nlohmann::json timings;
-  const double tStart = now();
-  double t = tStart;
-  auto lap = [&](const char* stage) {
-    double n = now();
-    timings[stage] = n - t;
-    t = n;
-  };
+StageClock::StageClock(ByKey<BakeStage, double>& stages) : stages_(stages), start_(now()), last_(start_) {}
 
-  Scene scene = loadScene(o.scenePath, o.overrides);
+void StageClock::lap(BakeStage stage) {
+  const double n = now();
+  stages_.set(stage, n - last_);
+  last_ = n;
+}
+
+double StageClock::sinceLap() const { return now() - last_; }
+double StageClock::sinceStart() const { return now() - start_; }
+
+Prepared::Prepared() = default;
+Prepared::Prepared(Prepared&&) noexcept = default;
+Prepared::~Prepared() = default;
+
+namespace {
+
+void requireLight(const Scene& scene) {
   double emitted = 0.0;
   for (const Surface& s : scene.surfaces) {
     emitted += glm::length(scene.materials[s.material].emission);
@@ -173,8 +209,25 @@ BakeResult runBake(const BakeOptions& o) {
   if (!(emitted > 0.0))
     throw InputError(locate(scene.file, "/surfaces",
                             "no surface has a material with emission > 0: there is no light to bake"));
-  result.outDir = resolveOutDir(o.scenePath, o.outDir, o.writeOutputs);
-  lap("load_s");
+}
+
+void requireDrawableHemicube(const Scene& scene, const vk::Context& ctx) {
+  const uint32_t R = uint32_t(scene.solver.hemicube_resolution), limit = HemicubeSource::maxResolution(ctx);
+  if (R > limit)
+    throw InputError(locate(scene.file, "/solver/hemicube_resolution",
+                            "expected at most " + std::to_string(limit) + " (the device's image limit), got " +
+                                std::to_string(R)));
+}
+
+}  // namespace
+
+Prepared prepare(const PrepareOptions& o, StageClock& clock) {
+  Prepared p;
+  p.scene = loadScene(o.scenePath, o.overrides);
+  const Scene& scene = p.scene;
+  requireLight(scene);
+  p.outDir = resolveOutDir(o.scenePath, o.outDir, o.checkOutDir);
+  clock.lap(BakeStage::Load);
 
   // A mesh too large for host or device memory is refused from the counts before anything is
   // allocated (solver/mesh/diagnostics.h): host memory first, device memory once the device is known.
@@ -182,144 +235,178 @@ BakeResult runBake(const BakeOptions& o) {
   MemoryLimits memory{availableHostMemory()};
   const double estimatedElements = estimateElementCount(scene);
   checkElementBudget(scene, estimatedElements, memory);
-
-  std::unique_ptr<vk::Context> owned;
-  vk::Context* ctx = o.context;
-  if (!ctx) {
-    owned = vk::createContext(o.device);
-    ctx = owned.get();
+  p.ctx = o.context;
+  if (!p.ctx) {
+    p.ownedContext = vk::createContext(o.device);
+    p.ctx = p.ownedContext.get();
   }
-  if (o.progress) std::fprintf(stderr, "device: %s\n", ctx->description().c_str());
-  memory.deviceBufferRange = ctx->props.limits.maxStorageBufferRange;
-  for (uint32_t h = 0; h < ctx->memory.memoryHeapCount; ++h)
-    if (ctx->memory.memoryHeaps[h].flags & VK_MEMORY_HEAP_DEVICE_LOCAL_BIT)
-      memory.deviceBytes = std::max<uint64_t>(memory.deviceBytes, ctx->memory.memoryHeaps[h].size);
+  if (o.progress) std::fprintf(stderr, "device: %s\n", p.ctx->description().c_str());
+  memory.deviceBufferRange = p.ctx->props.limits.maxStorageBufferRange;
+  memory.deviceBytes = vk::largestDeviceLocalHeap(*p.ctx);
   checkElementBudget(scene, estimatedElements, memory);
-  const uint32_t R = uint32_t(scene.solver.hemicube_resolution);
-  if (R > HemicubeSource::maxResolution(*ctx))
-    throw InputError(locate(scene.file, "/solver/hemicube_resolution",
-                            "expected at most " + std::to_string(HemicubeSource::maxResolution(*ctx)) +
-                                " (the device's image limit), got " + std::to_string(R)));
-  lap("device_s");
+  requireDrawableHemicube(scene, *p.ctx);
+  clock.lap(BakeStage::Device);
 
-  Geometry geo = buildGeometry(scene, maxElements(memory));
-  std::vector<std::string> warnings = sceneWarnings(scene);
-  for (const std::string& w : geo.warnings) warnings.push_back(scene.file + ": " + w);
-  for (const std::string& w : warnings) std::fprintf(stderr, "warning: %s\n", w.c_str());
-  lap("mesh_s");
+  p.geo = buildGeometry(scene, maxElements(memory));
+  p.warnings = sceneWarnings(scene);
+  for (const std::string& w : p.geo.warnings) p.warnings.push_back(scene.file + ": " + w);
+  for (const std::string& w : p.warnings) std::fprintf(stderr, "warning: %s\n", w.c_str());
+  clock.lap(BakeStage::Mesh);
+  return p;
+}
 
-  std::unique_ptr<FormFactorSource> sourcePtr = makeFormFactorSource(*ctx, scene, geo);
-  FormFactorSource& source = *sourcePtr;
-  lap("source_setup_s");
+namespace {
+
+struct Solved {
+  std::unique_ptr<FormFactorSource> source;
+  Solution solution;
+  glm::dvec3 ambient{0.0};  // the ambient term at the end (Cohen et al. 1988), with --ambient
+};
+
+// Laps SourceSetup and Solve.
+Solved solve(const Prepared& p, const BakeOptions& o, StageClock& clock) {
+  const Scene& scene = p.scene;
+  Solved s;
+  s.source = makeFormFactorSource(*p.ctx, scene, p.geo);
+  clock.lap(BakeStage::SourceSetup);
   if (o.progress)
-    std::fprintf(stderr, "scene: %zu surfaces, %zu patches, %zu elements, %zu triangles; hemicube %u, batch %zu\n",
-                 scene.surfaces.size(), geo.patches.size(), geo.elements.size(), geo.triangleCount(), R,
-                 source.preferredBatch());
+    std::fprintf(stderr, "scene: %zu surfaces, %zu patches, %zu elements, %zu triangles; hemicube %d, batch %zu\n",
+                 scene.surfaces.size(), p.geo.patches.size(), p.geo.elements.size(), p.geo.triangleCount(),
+                 scene.solver.hemicube_resolution, s.source->preferredBatch());
 
-  ProgressPrinter printer(o.progress, source.name() == "raycast" ? "rows" : "hemicubes");
+  ProgressPrinter printer(o.progress, methodInfo(scene.solver.form_factors).rowName);
   SolveOptions so;
   so.tolerance = scene.solver.tolerance;
   so.maxShots = scene.solver.max_shots;
   so.budgetBytes = size_t(scene.solver.matrix_budget_mb * 1024.0 * 1024.0);
   so.seed = scene.solver.seed;
-  so.onShot = [&](const Progress& p) { printer(p); };
+  so.onShot = [&](const Progress& pr) { printer(pr); };
   so.stop = o.stopSignal;
-  ProgressiveSolver solver(scene, geo, source, so);
-  Solution sol = solver.solve();
-  lap("solve_s");
-  result.converged = sol.reason == StopReason::Converged;
-  result.interrupted = sol.reason == StopReason::Interrupted;
+  ProgressiveSolver solver(scene, p.geo, *s.source, so);
+  s.solution = solver.solve();
+  if (o.ambient) s.ambient = solver.ambient();
+  clock.lap(BakeStage::Solve);
+  return s;
+}
 
-  // Images show radiance L = B / pi, per vertex, optionally with the ambient estimate of the
-  // light not yet shot.
-  result.surfaces = summarize(scene, geo, sol.B);
-  result.elementB = sol.B;
-  for (const Element& e : geo.elements) result.elementArea.push_back(e.area);
-  std::vector<glm::dvec3> shown = sol.B;
-  if (o.ambient) {
-    glm::dvec3 amb = solver.ambient();
-    for (size_t i = 0; i < shown.size(); ++i) shown[i] += scene.materials[geo.elements[i].material].reflectance * amb;
+struct Presented {
+  std::vector<glm::dvec3> vertexL;  // radiance L = B / pi per vertex
+  ImageRGB image;                   // the camera view; empty without a camera or outputs
+};
+
+// Images show radiance L = B / pi, per vertex, optionally with the ambient estimate of the
+// light not yet shot. Laps RenderView.
+Presented present(const Prepared& p, const BakeOptions& o, const Solved& s, StageClock& clock) {
+  std::vector<glm::dvec3> shown = s.solution.B;
+  if (o.ambient)
+    for (size_t i = 0; i < shown.size(); ++i)
+      shown[i] += p.scene.materials[p.geo.elements[i].material].reflectance * s.ambient;
+  Presented out;
+  out.vertexL = vertexAverage(p.geo, shown);
+  for (auto& v : out.vertexL) v /= M_PI;
+  if (p.scene.camera && o.writeOutputs) out.image = renderCameraView(*p.ctx, p.geo, out.vertexL, *p.scene.camera);
+  clock.lap(BakeStage::RenderView);
+  return out;
+}
+
+// Everything but the timings the clock keeps.
+void fillReport(BakeReport& r, const Prepared& p, const BakeOptions& o, const Solved& s) {
+  const Scene& scene = p.scene;
+  const vk::Context& ctx = *p.ctx;
+  const Solution& sol = s.solution;
+  const FormFactorSource& source = *s.source;
+  r.version = RADIOSITY_VERSION;
+  r.gitRevision = RADIOSITY_GIT_REVISION;
+  r.scenePath = o.scenePath;
+  r.settings = settingsJson(scene);
+  r.settings["ambient_in_images"] = o.ambient;
+  r.device = {ctx.deviceName, vk::typeName(ctx.props.deviceType), ctx.driverName, ctx.driverInfo, ctx.deviceIndex};
+  r.warnings = p.warnings;
+  r.counts = {scene.surfaces.size(),  p.geo.patches.size(),  p.geo.elements.size(),
+              p.geo.triangleCount(), p.geo.vertices.size(), source.preferredBatch()};
+
+  BakeOutcome& out = r.result;
+  out.converged = sol.reason == StopReason::Converged;
+  out.stopReason = sol.reason;
+  out.shots = sol.shots;
+  out.rows = sol.rowsComputed;
+  const double solveWall = r.timings.stages[BakeStage::Solve];
+  out.rowsPerSecond = solveWall > 0 ? double(out.rows) / solveWall : 0.0;
+  out.unshotFraction = sol.unshotFraction;
+  out.emittedPower = sol.emittedPower;
+  out.matrixBytes = sol.matrixBytes;
+  out.matrixPeakBytes = sol.matrixPeakBytes;
+  out.rowEvictions = sol.rowEvictions;
+  out.method = scene.solver.form_factors;
+  out.source = source.name();
+  out.deviceBytes = source.deviceBytes();
+  for (const auto& [n, count] : source.counters()) out.counters.set(n, count);
+
+  r.timings.rows = sol.rowSeconds;
+  r.timings.shooting = sol.shootSeconds;
+  for (const auto& [stage, seconds] : source.stageTimes()) r.timings.source.set(stage, seconds);
+}
+
+// Writes every output file, each to a temporary first, renamed only when all are complete (so a
+// failure leaves the directory's earlier results as they were). Laps Write before run.json,
+// which holds it. Returns the final paths.
+std::vector<std::string> writeFiles(const Prepared& p, const Solved& s, const Presented& view, BakeResult& result,
+                                    StageClock& clock) {
+  namespace fs = std::filesystem;
+  const Scene& scene = p.scene;
+  auto path = [&](const char* name) { return (fs::path(result.outDir) / name).string(); };
+  std::vector<std::unique_ptr<AtomicFile>> files;
+  auto text = [&](const char* name, const std::string& body) {
+    files.push_back(std::make_unique<AtomicFile>(path(name)));
+    std::ofstream f(files.back()->tmpPath(), std::ios::binary);
+    f << body;
+    f.close();
+    if (!f) throw RuntimeError(path(name) + ": cannot write");
+  };
+  if (scene.camera) {
+    files.push_back(std::make_unique<AtomicFile>(path("radiance.exr")));
+    writeExr(*files.back(), view.image);
+    files.push_back(std::make_unique<AtomicFile>(path("preview.png")));
+    writePng(*files.back(), view.image.width, view.image.height, toneMapSrgb8(view.image));
   }
-  std::vector<glm::dvec3> vertexL = vertexAverage(geo, shown);
-  for (auto& v : vertexL) v /= M_PI;
-  ImageRGB image;
-  if (scene.camera && o.writeOutputs) image = renderCameraView(*ctx, geo, vertexL, *scene.camera);
-  lap("render_view_s");
-
-  nlohmann::json& run = result.run;
-  run["radiosity_version"] = RADIOSITY_VERSION;
-  run["git_revision"] = RADIOSITY_GIT_REVISION;
-  run["scene"] = o.scenePath;
-  run["settings"] = settingsJson(scene);
-  run["settings"]["ambient_in_images"] = o.ambient;
-  run["device"] = {{"name", ctx->deviceName},
-                   {"type", vk::typeName(ctx->props.deviceType)},
-                   {"driver", ctx->driverName},
-                   {"driver_info", ctx->driverInfo},
-                   {"index", ctx->deviceIndex}};
-  run["warnings"] = warnings;
-  run["counts"] = {{"surfaces", scene.surfaces.size()},
-                   {"patches", geo.patches.size()},
-                   {"elements", geo.elements.size()},
-                   {"triangles", geo.triangleCount()},
-                   {"vertices", geo.vertices.size()},
-                   {"batch", source.preferredBatch()}};
-  run["result"] = {{"converged", result.converged},
-                   {"stop_reason", toString(sol.reason)},
-                   {"shots", sol.shots},
-                   {"hemicubes", sol.rowsComputed},
-                   {"unshot_fraction", sol.unshotFraction},
-                   {"emitted_power", sol.emittedPower},
-                   {"matrix_bytes", sol.matrixBytes},
-                   {"matrix_peak_bytes", sol.matrixPeakBytes},
-                   {"row_evictions", sol.rowEvictions},
-                   {"source", source.name()},
-                   {"device_bytes", source.deviceBytes()}};
-  timings["rows_s"] = sol.rowSeconds;
-  timings["shooting_s"] = sol.shootSeconds;
-  for (const auto& [stage, seconds] : source.stageTimes()) timings["stages"][stage + "_s"] = seconds;
-  for (const auto& [name, count] : source.counters()) run["result"][name] = count;
-  double solveWall = timings["solve_s"].get<double>();
-  run["result"]["hemicubes_per_second"] = solveWall > 0 ? double(sol.rowsComputed) / solveWall : 0.0;
-  run["timings"] = timings;
-
-  if (o.writeOutputs) {
-    namespace fs = std::filesystem;
-    auto path = [&](const char* name) { return (fs::path(result.outDir) / name).string(); };
-    // Everything is written to temporary files first and renamed only when all are complete.
-    std::vector<std::unique_ptr<AtomicFile>> files;
-    auto text = [&](const char* name, const std::string& body) {
-      files.push_back(std::make_unique<AtomicFile>(path(name)));
-      std::ofstream f(files.back()->tmpPath(), std::ios::binary);
-      f << body;
-      f.close();
-      if (!f) throw RuntimeError(path(name) + ": cannot write");
-    };
-    if (scene.camera) {
-      files.push_back(std::make_unique<AtomicFile>(path("radiance.exr")));
-      writeExr(*files.back(), image);
-      files.push_back(std::make_unique<AtomicFile>(path("preview.png")));
-      writePng(*files.back(), image.width, image.height, toneMapSrgb8(image));
-    }
-    // Meshes for viewers (solver/output/mesh_export.h), coloured as preview.png when there is one.
-    const ToneMap meshToneMap = scene.camera ? chooseToneMap(image) : toneMapForVertices(vertexL);
-    files.push_back(std::make_unique<AtomicFile>(path("baked.glb")));
-    writeGlb(*files.back(), scene, geo, vertexL, meshToneMap);
-    files.push_back(std::make_unique<AtomicFile>(path("baked.ply")));
-    writePly(*files.back(), geo, vertexL);
-    text("surfaces.csv", surfacesCsv(result.surfaces));
-    text("convergence.csv", convergenceCsv(sol.history));
-    timings["write_s"] = now() - t;
-    timings["total_s"] = now() - tStart;
-    run["timings"] = timings;
-    text("run.json", run.dump(2) + "\n");
-    for (auto& f : files) {
-      f->commit();
-      result.files.push_back(f->path());
-    }
+  // Meshes for viewers (solver/output/mesh_export.h), coloured as preview.png when there is one.
+  const ToneMap meshToneMap = scene.camera ? chooseToneMap(view.image) : toneMapForVertices(view.vertexL);
+  files.push_back(std::make_unique<AtomicFile>(path("baked.glb")));
+  writeGlb(*files.back(), scene, p.geo, view.vertexL, meshToneMap);
+  files.push_back(std::make_unique<AtomicFile>(path("baked.ply")));
+  writePly(*files.back(), p.geo, view.vertexL);
+  text("surfaces.csv", surfacesCsv(result.surfaces));
+  text("convergence.csv", convergenceCsv(s.solution.history));
+  BakeTimings& t = result.report.timings;
+  t.stages.set(BakeStage::Write, clock.sinceLap());
+  t.total = clock.sinceStart();
+  text("run.json", toJson(result.report).dump(2) + "\n");
+  std::vector<std::string> written;
+  for (auto& f : files) {
+    f->commit();
+    written.push_back(f->path());
   }
-  timings["total_s"] = now() - tStart;
-  run["timings"] = timings;
+  return written;
+}
+
+}  // namespace
+
+BakeResult runBake(const BakeOptions& o) {
+  BakeResult result;
+  StageClock clock(result.report.timings.stages);
+  const Prepared p = prepare({o.scenePath, o.overrides, o.device, o.context, o.outDir, o.writeOutputs, o.progress},
+                             clock);
+  result.outDir = p.outDir;
+  const Solved s = solve(p, o, clock);
+  result.converged = s.solution.reason == StopReason::Converged;
+  result.interrupted = s.solution.reason == StopReason::Interrupted;
+  result.surfaces = summarize(p.scene, p.geo, s.solution.B);
+  result.elementB = s.solution.B;
+  for (const Element& e : p.geo.elements) result.elementArea.push_back(e.area);
+  const Presented view = present(p, o, s, clock);
+  fillReport(result.report, p, o, s);
+  if (o.writeOutputs) result.files = writeFiles(p, s, view, result, clock);
+  result.report.timings.total = clock.sinceStart();
   return result;
 }
 

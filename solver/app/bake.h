@@ -10,6 +10,7 @@
 #include <glm/vec3.hpp>
 #include <nlohmann/json.hpp>
 
+#include "bake_report.h"
 #include "formfactor/form_factors.h"
 #include "mesh/geometry.h"
 #include "scene/scene.h"
@@ -45,7 +46,7 @@ struct SurfaceSummary {
 };
 
 struct BakeResult {
-  nlohmann::json run;  // what run.json holds
+  BakeReport report;  // what run.json holds: toJson(report)
   bool converged = false;
   bool interrupted = false;
   std::string outDir;
@@ -56,7 +57,48 @@ struct BakeResult {
   std::vector<SurfaceSummary> surfaces;
 };
 
-// The form-factor source that scene.solver.form_factors names, on `ctx`.
+// Times steps one after another: lap(stage) records the seconds since the previous lap.
+class StageClock {
+ public:
+  explicit StageClock(ByKey<BakeStage, double>& stages);
+  void lap(BakeStage stage);
+  double sinceLap() const;
+  double sinceStart() const;
+
+ private:
+  ByKey<BakeStage, double>& stages_;
+  double start_, last_;
+};
+
+// The first step of a bake, shared with the audit so that both accept exactly the same scenes:
+// the scene loaded and validated, with light to bake; representable in float; a mesh that
+// fits host and device memory (refused from the counts, before it is made); a hemicube the
+// device can draw; the device open; the mesh built; its warnings printed.
+struct PrepareOptions {
+  std::string scenePath;
+  std::vector<Override> overrides;
+  std::string device = "auto";
+  vk::Context* context = nullptr;  // as BakeOptions::context
+  std::string outDir;              // empty: out/<scene file stem>
+  bool checkOutDir = true;         // create and probe the output directory (resolveOutDir)
+  bool progress = true;            // the device line on stderr
+};
+struct Prepared {
+  Scene scene;
+  std::string outDir;
+  std::unique_ptr<vk::Context> ownedContext;  // null when the caller lent one
+  vk::Context* ctx = nullptr;
+  Geometry geo;
+  std::vector<std::string> warnings;  // "FILE: ...", printed already
+  Prepared();
+  Prepared(Prepared&&) noexcept;
+  ~Prepared();  // vk::Context is incomplete here
+};
+// Laps Load, Device and Mesh on `clock`.
+Prepared prepare(const PrepareOptions& options, StageClock& clock);
+
+// The form-factor source that scene.solver.form_factors names, on `ctx` (one factory row per
+// method, solver/app/bake.cpp).
 std::unique_ptr<FormFactorSource> makeFormFactorSource(const vk::Context& ctx, const Scene& scene,
                                                       const Geometry& geo);
 

@@ -5,6 +5,7 @@
 #include <cstring>
 #include <span>
 #include <string>
+#include <string_view>
 #include <vector>
 
 #include <nlohmann/json.hpp>
@@ -151,12 +152,12 @@ int bake(const std::vector<std::string>& args) {
   std::signal(SIGINT, onSignal);
   std::signal(SIGTERM, onSignal);
   rad::BakeResult r = rad::runBake(o);
-  const auto& res = r.run["result"];
-  std::printf("%s after %lld shots, %llu %s, %.2f s (unshot fraction %.3g)\n",
+  const rad::BakeOutcome& res = r.report.result;
+  const std::string_view rows = rad::methodInfo(res.method).rowName;
+  std::printf("%s after %lld shots, %llu %.*s, %.2f s (unshot fraction %.3g)\n",
               r.interrupted ? "interrupted" : r.converged ? "converged" : "stopped at max_shots",
-              (long long)res["shots"].get<int64_t>(), (unsigned long long)res["hemicubes"].get<uint64_t>(),
-              res["source"] == "raycast" ? "ray-cast rows" : "hemicubes",
-              r.run["timings"]["total_s"].get<double>(), res["unshot_fraction"].get<double>());
+              (long long)res.shots, (unsigned long long)res.rows, int(rows.size()), rows.data(),
+              r.report.timings.total, res.unshotFraction);
   std::printf("results in %s/\n", r.outDir.c_str());
   for (const std::string& f : r.files) std::printf("  %s\n", f.c_str());
   if (r.interrupted) {

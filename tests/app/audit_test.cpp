@@ -72,7 +72,8 @@ TEST(Audit, CatchesAPolygonInsideTheNearPlane) {
   fs::path dir = tempDir("nearplane");
   fs::create_directories(dir);
   const double diag = std::sqrt(3.0 * 3.0 * 2.0), eye = 1e-5 * diag, z = eye + 0.3e-6 * diag;
-  std::ofstream(dir / "near.json") << R"({"materials": {"w": {"reflectance": [0.5, 0.5, 0.5]}},
+  // The emission is only there because the audit, like the bake, refuses a scene without light.
+  std::ofstream(dir / "near.json") << R"({"materials": {"w": {"reflectance": [0.5, 0.5, 0.5], "emission": [1, 1, 1]}},
     "surfaces": [{"name": "floor", "material": "w", "polygon": [[0,0,0],[1,0,0],[1,1,0],[0,1,0]]},
                  {"name": "lid", "material": "w", "polygon": [[-1,-1,)"
                                    << z << "],[-1,2," << z << "],[2,2," << z << "],[2,-1," << z << R"(]]}],
@@ -124,4 +125,31 @@ TEST(Audit, UsageAndHelp) {
   EXPECT_EQ(run("audit /no/such/scene.json", &log), 2);
   EXPECT_EQ(run("--help", &log), 0);
   EXPECT_NE(log.find("radiosity audit"), std::string::npos) << log;
+}
+
+TEST(Audit, RefusesExactlyWhatBakeRefuses) {
+  // The audit starts with the bake's own first step (prepare, solver/app/bake.h), so a scene
+  // the bake refuses before solving is refused by the audit with the same message.
+  fs::path dir = tempDir("refuses");
+  fs::create_directories(dir);
+  const std::string square = R"("polygon": [[0,0,0],[1,0,0],[1,1,0],[0,1,0]])";
+  const std::pair<const char*, std::string> scenes[] = {
+      {"dark", R"({"materials": {"w": {"reflectance": [0.5, 0.5, 0.5]}},
+                  "surfaces": [{"name": "floor", "material": "w", )" + square + "}]}"},
+      {"huge_mesh", R"({"materials": {"e": {"reflectance": [0.5, 0.5, 0.5], "emission": [1, 1, 1]}},
+                       "surfaces": [{"name": "floor", "material": "e", )" + square + R"(}],
+                       "solver": {"patch_size": 1, "element_size": 1e-7}})"},
+      {"far", R"({"materials": {"e": {"reflectance": [0.5, 0.5, 0.5], "emission": [1, 1, 1]}},
+                 "surfaces": [{"name": "floor", "material": "e",
+                               "polygon": [[0,0,0],[1e31,0,0],[1e31,1e31,0],[0,1e31,0]]}]})"}};
+  for (const auto& [name, text] : scenes) {
+    const fs::path scene = dir / (std::string(name) + ".json");
+    std::ofstream(scene) << text;
+    std::string bakeLog, auditLog;
+    EXPECT_EQ(run("bake " + scene.string() + " --quiet --out " + (dir / "bake").string(), &bakeLog), 2) << name;
+    EXPECT_EQ(run("audit " + scene.string() + " --quiet --out " + (dir / "audit").string(), &auditLog), 2) << name;
+    EXPECT_FALSE(bakeLog.empty()) << name;
+    EXPECT_EQ(auditLog, bakeLog) << name;
+  }
+  fs::remove_all(dir);
 }

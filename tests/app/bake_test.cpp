@@ -6,11 +6,13 @@
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
+#include <set>
 #include <sstream>
 #include <sys/wait.h>
 
 #include <nlohmann/json.hpp>
 
+#include "app/bake_report.h"
 #include "output/output.h"
 
 #include "app/run_radiosity.h"
@@ -100,5 +102,47 @@ TEST(Bake, BadInputExitsWithCode2AndNamesThePath) {
   for (const char* flag : {"--device", "--out", "--hemicube", "--patch-size", "--element-size", "--tolerance",
                            "--max-shots", "--accumulate"})
     EXPECT_NE(log.find(flag), std::string::npos) << flag;
+  fs::remove_all(dir);
+}
+
+TEST(Bake, EveryStageAndCounterASourceReportsIsOneTheReportKnows) {
+  // The sources name their stages and counters by string (FormFactorSource::stageTimes,
+  // counters); the report (solver/app/bake_report.h) knows them as enumerators, which bench
+  // reads. A name a source reports that the enum lacks is still written to run.json, but a
+  // reader of the enum would see 0 for it: so every method, on every accumulation path, must
+  // report only known names.
+  fs::path dir = tempDir("stages");
+  const std::string squares = scenes() + "/parallel_squares.json";
+  const char* variants[] = {"--set solver.form_factors=hemicube",
+                            "--set solver.form_factors=hemicube --accumulate cpu",
+                            "--set solver.form_factors=hemicube --set solver.hemicube_culling=false",
+                            "--set solver.form_factors=raycast", "--set solver.form_factors=hybrid"};
+  // What run.json's "result" holds besides the sources' counters (bake_report.cpp).
+  const std::set<std::string> fixed = {"converged", "stop_reason", "shots", "hemicubes", "hemicubes_per_second",
+                                       "unshot_fraction", "emitted_power", "matrix_bytes", "matrix_peak_bytes",
+                                       "row_evictions", "source", "device_bytes"};
+  for (const char* v : variants) {
+    std::string log;
+    // A coarse mesh and a few shots: the names, not the answer, are checked.
+    ASSERT_EQ(run("bake " + squares + " --quiet --patch-size 0.25 --element-size 0.25 --max-shots 8 " + v +
+                      " --out " + dir.string(),
+                  &log),
+              0)
+        << v << "\n"
+        << log;
+    nlohmann::json run = nlohmann::json::parse(std::ifstream(dir / "run.json"));
+    size_t stages = 0;
+    const nlohmann::json reported = run["timings"].value("stages", nlohmann::json::object());
+    for (const auto& [key, value] : reported.items()) {
+      ASSERT_TRUE(key.ends_with("_s")) << key;
+      EXPECT_TRUE(rad::parseKey<rad::SourceStage>(key.substr(0, key.size() - 2))) << v << ": stage " << key;
+      ++stages;
+    }
+    EXPECT_GT(stages, 0u) << v;
+    for (const auto& [key, value] : run["result"].items())
+      if (!fixed.count(key)) EXPECT_TRUE(rad::parseKey<rad::SourceCounter>(key)) << v << ": counter " << key;
+    for (rad::BakeStage s : rad::allKeys<rad::BakeStage>())
+      EXPECT_TRUE(run["timings"].contains(std::string(rad::name(s)) + "_s")) << v << ": " << rad::name(s);
+  }
   fs::remove_all(dir);
 }

@@ -1,0 +1,46 @@
+#include "bake_report.h"
+
+namespace rad {
+
+nlohmann::json toJson(const BakeReport& r) {
+  nlohmann::json run;
+  run["radiosity_version"] = r.version;
+  run["git_revision"] = r.gitRevision;
+  run["scene"] = r.scenePath;
+  run["settings"] = r.settings;
+  run["device"] = {{"name", r.device.name},
+                   {"type", r.device.type},
+                   {"driver", r.device.driver},
+                   {"driver_info", r.device.driverInfo},
+                   {"index", r.device.index}};
+  run["warnings"] = r.warnings;
+  const BakeCounts& c = r.counts;
+  run["counts"] = {{"surfaces", c.surfaces}, {"patches", c.patches},   {"elements", c.elements},
+                   {"triangles", c.triangles}, {"vertices", c.vertices}, {"batch", c.batch}};
+  const BakeOutcome& o = r.result;
+  run["result"] = {{"converged", o.converged},
+                   {"stop_reason", toString(o.stopReason)},
+                   {"shots", o.shots},
+                   {"hemicubes", o.rows},
+                   {"hemicubes_per_second", o.rowsPerSecond},
+                   {"unshot_fraction", o.unshotFraction},
+                   {"emitted_power", o.emittedPower},
+                   {"matrix_bytes", o.matrixBytes},
+                   {"matrix_peak_bytes", o.matrixPeakBytes},
+                   {"row_evictions", o.rowEvictions},
+                   {"source", o.source},
+                   {"device_bytes", o.deviceBytes}};
+  o.counters.forEach([&](const std::string& n, uint64_t v) { run["result"][n] = v; });
+
+  const BakeTimings& t = r.timings;
+  nlohmann::json timings;
+  t.stages.forEach([&](const std::string& n, double s) { timings[n] = s; }, "_s");
+  timings["rows_s"] = t.rows;
+  timings["shooting_s"] = t.shooting;
+  timings["total_s"] = t.total;
+  t.source.forEach([&](const std::string& n, double s) { timings["stages"][n] = s; }, "_s");
+  run["timings"] = timings;
+  return run;
+}
+
+}  // namespace rad
