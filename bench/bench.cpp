@@ -4,6 +4,7 @@
 #include <csignal>
 #include <cstdio>
 #include <ctime>
+#include <optional>
 #include <filesystem>
 #include <fstream>
 #include <sstream>
@@ -129,59 +130,54 @@ made); 2 a bad experiment file or flag, e.g.
   bench/x.json: /sweep/solver.hemicube_resolution/2: expected an integer in [2, 8192], got 3
 )";
 
-int runBench(const BenchOptions& o) {
-  Experiment e = loadExperiment(o.experimentPath);
-  if (o.repeat) e.repeat = *o.repeat;
-  if (o.dryRun) {
-    // loadExperiment has loaded the scene with every point's values already.
-    const std::vector<Point> points = expand(e);
-    std::printf("%s: %zu points x %d repeats = %zu runs of %s%s%s\n", e.file.c_str(), points.size(), e.repeat,
-                points.size() * size_t(e.repeat), e.scenePath.c_str(), e.warmup ? ", after warm-up runs" : "",
-                e.reference.kind == Reference::Kind::Run ? ", plus one reference run" : "");
-    for (size_t i = 0; i < points.size(); ++i) std::printf("  %zu: %s\n", i + 1, points[i].label().c_str());
-    return 0;
-  }
-  const std::string outDir = o.outDir.empty() ? (fs::path("out") / "bench" / e.name).string() : o.outDir;
-  try {
-    ensureWritableDirectory(outDir);
-  } catch (const RuntimeError& err) {
-    throw InputError(std::string("--out: ") + err.what());
-  }
-  auto say = [&](const std::string& line) {
-    if (!o.quiet) std::fprintf(stderr, "%s\n", line.c_str());
-  };
-  auto finish = [&](const OJson& results) {
-    std::string summary = (fs::path(outDir) / "summary.md").string();
-    writeTextAtomic(summary, summaryMarkdown(e, results));
-    std::vector<std::string> warnings;
-    std::vector<std::string> pngs = drawPlots(e, results, outDir, warnings);
-    for (const std::string& w : warnings) std::fprintf(stderr, "warning: %s\n", w.c_str());
-    std::printf("results in %s/\n", outDir.c_str());
-    for (const char* f : {"results.csv", "results.json", "summary.md"})
-      if (fs::exists(fs::path(outDir) / f)) std::printf("  %s\n", (fs::path(outDir) / f).c_str());
-    for (const std::string& p : pngs) std::printf("  %s\n", p.c_str());
-  };
+namespace {
 
-  if (o.replot) {
-    fs::path saved = fs::path(outDir) / "results.json";
-    std::ifstream f(saved);
-    if (!f) throw InputError(saved.string() + ": cannot read file (--replot needs the results of an earlier run)");
-    OJson results;
-    try {
-      results = OJson::parse(f);
-    } catch (const std::exception& err) {
-      throw InputError(saved.string() + ": not valid JSON: " + err.what());
-    }
-    if (results.value("format", "") != "radiosity-bench" || results.value("version", 0) != 1)
-      throw InputError(saved.string() + ": not the results of radiosity bench (format radiosity-bench, version 1)");
-    if (results.value("name", "") != e.name)
-      std::fprintf(stderr, "warning: %s holds the results of '%s', not of %s\n", saved.c_str(),
-                   results.value("name", "").c_str(), e.file.c_str());
-    finish(results);
-    return 0;
-  }
-
+// --dry-run: the runs the experiment would make, on stdout.
+int listRuns(const Experiment& e) {
+  // loadExperiment has loaded the scene with every point's values already.
   const std::vector<Point> points = expand(e);
+  std::printf("%s: %zu points x %d repeats = %zu runs of %s%s%s\n", e.file.c_str(), points.size(), e.repeat,
+              points.size() * size_t(e.repeat), e.scenePath.c_str(), e.warmup ? ", after warm-up runs" : "",
+              e.reference.kind == Reference::Kind::Run ? ", plus one reference run" : "");
+  for (size_t i = 0; i < points.size(); ++i) std::printf("  %zu: %s\n", i + 1, points[i].label().c_str());
+  return 0;
+}
+
+// summary.md and the plots, from the results; the list of outputs on stdout.
+void finish(const Experiment& e, const OJson& results, const std::string& outDir) {
+  std::string summary = (fs::path(outDir) / "summary.md").string();
+  writeTextAtomic(summary, summaryMarkdown(e, results));
+  std::vector<std::string> warnings;
+  std::vector<std::string> pngs = drawPlots(e, results, outDir, warnings);
+  for (const std::string& w : warnings) std::fprintf(stderr, "warning: %s\n", w.c_str());
+  std::printf("results in %s/\n", outDir.c_str());
+  for (const char* f : {"results.csv", "results.json", "summary.md"})
+    if (fs::exists(fs::path(outDir) / f)) std::printf("  %s\n", (fs::path(outDir) / f).c_str());
+  for (const std::string& p : pngs) std::printf("  %s\n", p.c_str());
+}
+
+// --replot: summary.md and the plots again from outDir/results.json.
+int replot(const Experiment& e, const std::string& outDir) {
+  fs::path saved = fs::path(outDir) / "results.json";
+  std::ifstream f(saved);
+  if (!f) throw InputError(saved.string() + ": cannot read file (--replot needs the results of an earlier run)");
+  OJson results;
+  try {
+    results = OJson::parse(f);
+  } catch (const std::exception& err) {
+    throw InputError(saved.string() + ": not valid JSON: " + err.what());
+  }
+  if (results.value("format", "") != "radiosity-bench" || results.value("version", 0) != 1)
+    throw InputError(saved.string() + ": not the results of radiosity bench (format radiosity-bench, version 1)");
+  if (results.value("name", "") != e.name)
+    std::fprintf(stderr, "warning: %s holds the results of '%s', not of %s\n", saved.c_str(),
+                 results.value("name", "").c_str(), e.file.c_str());
+  finish(e, results, outDir);
+  return 0;
+}
+
+// results.json before the first run: what was asked, where and when; no runs yet.
+OJson resultsHeader(const Experiment& e, const BenchOptions& o) {
   OJson results;
   results["format"] = "radiosity-bench";
   results["version"] = 1;
@@ -203,111 +199,196 @@ int runBench(const BenchOptions& o) {
   results["reference"] = {{"kind", "none"}};
   results["runs"] = OJson::array();
   results["complete"] = false;
+  return results;
+}
 
-  g_stop.store(0);
-  std::signal(SIGINT, onSignal);
-  std::signal(SIGTERM, onSignal);
-  // One device for the whole experiment: opening it is not part of any run's cost, and NVIDIA's
-  // driver stops creating instances after ~30 in one process.
-  std::unique_ptr<vk::Context> context = vk::createContext(o.device);
-  say("device: " + context->description());
-  BakeOptions bakeBase;
-  bakeBase.scenePath = e.scenePath;
-  bakeBase.device = o.device;
-  bakeBase.context = context.get();
-  bakeBase.progress = false;
-  bakeBase.writeOutputs = false;
-  bakeBase.stopSignal = &g_stop;
-  auto bake = [&](const std::vector<Override>& extra) {
-    BakeOptions b = bakeBase;
+// One experiment under way: its device, the options every bake shares, the results so far.
+struct Sweep {
+  const Experiment& e;
+  const BenchOptions& o;
+  std::string outDir;
+  // One device for the whole experiment: opening it is not part of any run's cost, and
+  // NVIDIA's driver stops creating instances after ~30 in one process.
+  std::unique_ptr<vk::Context> context;
+  OJson results;
+
+  void say(const std::string& line) const {
+    if (!o.quiet) std::fprintf(stderr, "%s\n", line.c_str());
+  }
+  BakeResult bake(const std::vector<Override>& extra) const {
+    BakeOptions b;
+    b.scenePath = e.scenePath;
+    b.device = o.device;
+    b.context = context.get();
+    b.progress = false;
+    b.writeOutputs = false;
+    b.stopSignal = &g_stop;
     b.overrides = e.base;
     b.overrides.insert(b.overrides.end(), extra.begin(), extra.end());
     return runBake(b);
-  };
-  auto noteDevice = [&](const OJson& m) {
+  }
+  // Whether a point's form factors come from the device (hemicube, hybrid) or the host alone
+  // (raycast).
+  bool usesDevice(const std::vector<Override>& values) const {
+    std::vector<Override> all = e.base;
+    all.insert(all.end(), values.begin(), values.end());
+    return methodInfo(loadScene(e.scenePath, all).solver.form_factors).needsDevice;
+  }
+  // results.json names the device of the first run measured.
+  void noteDevice(const OJson& m) {
     if (results["device"] == "") {
       results["device"] = m["device"];
       results["driver"] = m["driver"];
       results["git_revision"] = m["git_revision"];
     }
-  };
+  }
+};
 
-  const size_t total = points.size() * size_t(e.repeat);
-  say("bench " + e.name + ": " + std::to_string(points.size()) + " points x " + std::to_string(e.repeat) +
-      " repeats = " + std::to_string(total) + " runs of " + e.scenePath);
-  ReferenceData ref = referenceFrom(e.reference);
-  if (e.reference.kind == Reference::Kind::Run) {
-    say("reference run: " + toJson(e.reference.overrides).dump());
-    BakeResult r;
-    resetPeakRss();
-    double cpu0 = processCpuSeconds();
-    try {
-      r = bake(e.reference.overrides);
-    } catch (...) {
-      rethrowWith("reference run: ");
-    }
-    if (r.interrupted) throw RuntimeError("interrupted during the reference run: nothing measured");
-    if (!r.converged)
-      std::fprintf(stderr, "warning: the reference run stopped at max_shots before converging\n");
-    ref = referenceFrom(r);
-    OJson m = measure(r, peakRssBytes(), processCpuSeconds() - cpu0);
-    noteDevice(m);
-    OJson rj = {{"kind", "run"}, {"overrides", toJson(e.reference.overrides)}};
-    for (auto& [k, v] : m.items()) rj[k] = v;
-    results["reference"] = rj;
-    say("reference: solve " + seconds(m["solve_s"].get<double>()) + ", " +
+// The experiment's reference: a run of its own (measured and recorded), its analytic values,
+// or none.
+ReferenceData takeReference(Sweep& s) {
+  const Reference& r = s.e.reference;
+  if (r.kind == Reference::Kind::Analytic) {
+    OJson values = OJson::object();
+    for (const auto& [name, B] : r.analytic) values[name] = {B.x, B.y, B.z};
+    s.results["reference"] = {{"kind", "analytic"}, {"values", values}};
+  }
+  if (r.kind != Reference::Kind::Run) return referenceFrom(r);
+  s.say("reference run: " + toJson(r.overrides).dump());
+  BakeResult run;
+  resetPeakRss();
+  double cpu0 = processCpuSeconds();
+  try {
+    run = s.bake(r.overrides);
+  } catch (...) {
+    rethrowWith("reference run: ");
+  }
+  if (run.interrupted) throw RuntimeError("interrupted during the reference run: nothing measured");
+  if (!run.converged) std::fprintf(stderr, "warning: the reference run stopped at max_shots before converging\n");
+  OJson m = measure(run, peakRssBytes(), processCpuSeconds() - cpu0);
+  s.noteDevice(m);
+  OJson rj = {{"kind", "run"}, {"overrides", toJson(r.overrides)}};
+  for (auto& [k, v] : m.items()) rj[k] = v;
+  s.results["reference"] = rj;
+  s.say("reference: solve " + seconds(m["solve_s"].get<double>()) + ", " +
         std::to_string(m["hemicubes"].get<uint64_t>()) + " rows, " + std::to_string(m["shots"].get<int64_t>()) +
         " shots");
-  } else if (e.reference.kind == Reference::Kind::Analytic) {
-    OJson values = OJson::object();
-    for (const auto& [name, B] : e.reference.analytic) values[name] = {B.x, B.y, B.z};
-    results["reference"] = {{"kind", "analytic"}, {"values", values}};
-  }
+  return referenceFrom(run);
+}
 
-  // Whether a point's form factors come from the device (hemicube, hybrid) or the host alone
-  // (raycast).
-  auto usesDevice = [&](const std::vector<Override>& values) {
-    std::vector<Override> all = e.base;
-    all.insert(all.end(), values.begin(), values.end());
-    return methodInfo(loadScene(e.scenePath, all).solver.form_factors).needsDevice;
-  };
-  // Device points (hemicube, hybrid) run first, all their repeats, then the host-only ones
-  // (raycast): a GPU left idle through host-only runs for a few seconds drops its clocks and
-  // needs seconds of load to come back (on an H100 the next hemicube runs' rasterization took
-  // 2-5x longer, for several runs). Within each group the repeats go round-robin.
-  std::vector<size_t> devicePoints, hostPoints;
-  for (size_t p = 0; p < points.size(); ++p) (usesDevice(points[p].values) ? devicePoints : hostPoints).push_back(p);
-  // Unrecorded runs of the first point before any is measured: pipeline compilation, page
-  // faults and caches, and the GPU's clocks after the ray-cast reference left it idle. A
-  // device point repeats until two runs' device times agree within 10% and the warm-up has
-  // kept the device busy for 3 s (at most 30 runs or 60 s).
-  auto warmUp = [&](const Point& point) {
-    const bool device = usesDevice(point.values);
-    double previous = -1.0, spent = 0.0, first = 0.0;
-    int runs = 0;
-    try {
-      while (true) {
-        BakeResult w = bake(point.values);
-        ++runs;
-        if (g_stop.load()) return;  // the caller sees g_stop
-        const auto& st = w.report.timings.source;
-        const double d = st[SourceStage::RasterGpu] + st[SourceStage::CullGpu] + st[SourceStage::AccumulateGpu] +
-                         st[SourceStage::CompactGpu];
-        spent += w.report.timings.total;
-        if (runs == 1) first = d;
-        const bool settled = previous > 0.0 && std::abs(d - previous) <= 0.1 * previous && spent >= 3.0;
-        previous = d;
-        if (!device || settled || runs >= 30 || spent >= 60.0) break;
-      }
-    } catch (...) {
-      rethrowWith(std::string("warm-up run (") + point.label() + "): ");
+// Unrecorded runs of a point before any is measured: pipeline compilation, page faults and
+// caches, and the GPU's clocks after the ray-cast reference left it idle. A device point
+// repeats until two runs' device times agree within 10% and the warm-up has kept the device
+// busy for 3 s (at most 30 runs or 60 s). Returns early on a signal (g_stop).
+void warmUp(const Sweep& s, const Point& point) {
+  const bool device = s.usesDevice(point.values);
+  double previous = -1.0, spent = 0.0, first = 0.0;
+  int runs = 0;
+  try {
+    while (true) {
+      BakeResult w = s.bake(point.values);
+      ++runs;
+      if (g_stop.load()) return;
+      const auto& st = w.report.timings.source;
+      const double d = st[SourceStage::RasterGpu] + st[SourceStage::CullGpu] + st[SourceStage::AccumulateGpu] +
+                       st[SourceStage::CompactGpu];
+      spent += w.report.timings.total;
+      if (runs == 1) first = d;
+      const bool settled = previous > 0.0 && std::abs(d - previous) <= 0.1 * previous && spent >= 3.0;
+      previous = d;
+      if (!device || settled || runs >= 30 || spent >= 60.0) break;
     }
-    say("warm-up (not recorded): " + shortLabel(point) + ", " + std::to_string(runs) + (runs == 1 ? " run" : " runs") +
+  } catch (...) {
+    rethrowWith(std::string("warm-up run (") + point.label() + "): ");
+  }
+  s.say("warm-up (not recorded): " + shortLabel(point) + ", " + std::to_string(runs) + (runs == 1 ? " run" : " runs") +
         (device ? " in " + seconds(spent) + ", device time " + seconds(first) + " first, " + seconds(previous) + " last"
                 : ""));
-  };
+}
+
+// (repeat, point) in the order they run. Device points (hemicube, hybrid) run first, all their
+// repeats, then the host-only ones (raycast): a GPU left idle through host-only runs for a few
+// seconds drops its clocks and needs seconds of load to come back (on an H100 the next
+// hemicube runs' rasterization took 2-5x longer, for several runs). Within each group the
+// repeats go round-robin. `firstDevice`: the first device point, if any.
+std::vector<std::pair<int, size_t>> schedule(const Sweep& s, const std::vector<Point>& points,
+                                             std::optional<size_t>& firstDevice) {
+  std::vector<size_t> devicePoints, hostPoints;
+  for (size_t p = 0; p < points.size(); ++p) (s.usesDevice(points[p].values) ? devicePoints : hostPoints).push_back(p);
+  if (!devicePoints.empty()) firstDevice = devicePoints[0];
+  std::vector<std::pair<int, size_t>> order;
+  for (const std::vector<size_t>* group : {&devicePoints, &hostPoints})
+    for (int rep = 0; rep < s.e.repeat; ++rep)
+      for (size_t p : *group) order.push_back({rep, p});
+  return order;
+}
+
+// One measured run, appended to the results (which are rewritten at once). Returns its
+// progress line; counts a failure in `failed` and sets `interrupted` when the bake was.
+std::string measuredRun(Sweep& s, const Point& point, size_t p, int rep, size_t index, const ReferenceData& ref,
+                        size_t& failed, bool& interrupted) {
+  OJson rec;
+  rec["run"] = index;
+  rec["point"] = p;
+  rec["repeat"] = rep;
+  rec["values"] = toJson(point.values);
+  std::string line;
+  resetPeakRss();
+  double cpu0 = processCpuSeconds();
+  try {
+    BakeResult r = s.bake(point.values);
+    OJson m = measure(r, peakRssBytes(), processCpuSeconds() - cpu0);
+    rec["status"] = r.interrupted ? "interrupted" : "ok";
+    for (auto& [k, v] : m.items()) rec[k] = v;
+    addErrors(rec, r, ref);
+    s.noteDevice(m);
+    interrupted = r.interrupted;
+    char buf[256];
+    std::snprintf(buf, sizeof buf, "solve %.3f s, %llu hemicubes (%.0f/s), %lld shots, error max %s rms %s",
+                  m["solve_s"].get<double>(), (unsigned long long)m["hemicubes"].get<uint64_t>(),
+                  m["hemicubes_per_s"].get<double>(), (long long)m["shots"].get<int64_t>(),
+                  sci(rec["error_max_surface"]).c_str(), sci(rec["error_rms"]).c_str());
+    line = buf;
+    if (!r.converged) line += r.interrupted ? " (interrupted)" : " (max_shots reached)";
+  } catch (const std::exception& err) {
+    rec["status"] = std::string("failed: ") + err.what();
+    line = std::string("FAILED: ") + err.what();
+    ++failed;
+  }
+  s.results["runs"].push_back(rec);
+  writeResults(s.results, s.outDir);
+  return line;
+}
+
+}  // namespace
+
+int runBench(const BenchOptions& o) {
+  Experiment e = loadExperiment(o.experimentPath);
+  if (o.repeat) e.repeat = *o.repeat;
+  if (o.dryRun) return listRuns(e);
+  const std::string outDir = o.outDir.empty() ? (fs::path("out") / "bench" / e.name).string() : o.outDir;
+  try {
+    ensureWritableDirectory(outDir);
+  } catch (const RuntimeError& err) {
+    throw InputError(std::string("--out: ") + err.what());
+  }
+  if (o.replot) return replot(e, outDir);
+
+  const std::vector<Point> points = expand(e);
+  Sweep s{e, o, outDir, nullptr, resultsHeader(e, o)};
+  g_stop.store(0);
+  std::signal(SIGINT, onSignal);
+  std::signal(SIGTERM, onSignal);
+  s.context = vk::createContext(o.device);
+  s.say("device: " + s.context->description());
+  const size_t total = points.size() * size_t(e.repeat);
+  s.say("bench " + e.name + ": " + std::to_string(points.size()) + " points x " + std::to_string(e.repeat) +
+        " repeats = " + std::to_string(total) + " runs of " + e.scenePath);
+  const ReferenceData ref = takeReference(s);
+  std::optional<size_t> firstDevice;
+  const std::vector<std::pair<int, size_t>> order = schedule(s, points, firstDevice);
   if (e.warmup) {
-    warmUp(points[devicePoints.empty() ? 0 : devicePoints[0]]);
+    warmUp(s, points[firstDevice.value_or(0)]);
     if (g_stop.load()) throw RuntimeError("interrupted during the warm-up run: nothing measured");
   }
 
@@ -315,53 +396,18 @@ int runBench(const BenchOptions& o) {
   bool interrupted = false;
   if (!resetPeakRss())
     std::fprintf(stderr, "warning: cannot reset the peak-memory counter: peak_rss_bytes is the process's peak\n");
-  std::vector<std::pair<int, size_t>> schedule;  // (repeat, point), in the order they run
-  for (const std::vector<size_t>* group : {&devicePoints, &hostPoints})
-    for (int rep = 0; rep < e.repeat; ++rep)
-      for (size_t p : *group) schedule.push_back({rep, p});
-  for (const auto& [rep, p] : schedule) {
+  for (const auto& [rep, p] : order) {
     if (interrupted) break;
-    {
-      OJson rec;
-      rec["run"] = done;
-      rec["point"] = p;
-      rec["repeat"] = rep;
-      rec["values"] = toJson(points[p].values);
-      std::string line;
-      resetPeakRss();
-      double cpu0 = processCpuSeconds();
-      try {
-        BakeResult r = bake(points[p].values);
-        OJson m = measure(r, peakRssBytes(), processCpuSeconds() - cpu0);
-        rec["status"] = r.interrupted ? "interrupted" : "ok";
-        for (auto& [k, v] : m.items()) rec[k] = v;
-        addErrors(rec, r, ref);
-        noteDevice(m);
-        interrupted = r.interrupted;
-        char buf[256];
-        std::snprintf(buf, sizeof buf, "solve %.3f s, %llu hemicubes (%.0f/s), %lld shots, error max %s rms %s",
-                      m["solve_s"].get<double>(), (unsigned long long)m["hemicubes"].get<uint64_t>(),
-                      m["hemicubes_per_s"].get<double>(), (long long)m["shots"].get<int64_t>(),
-                      sci(rec["error_max_surface"]).c_str(), sci(rec["error_rms"]).c_str());
-        line = buf;
-        if (!r.converged) line += r.interrupted ? " (interrupted)" : " (max_shots reached)";
-      } catch (const std::exception& err) {
-        rec["status"] = std::string("failed: ") + err.what();
-        line = std::string("FAILED: ") + err.what();
-        ++failed;
-      }
-      ++done;
-      results["runs"].push_back(rec);
-      writeResults(results, outDir);
-      char head[64];
-      std::snprintf(head, sizeof head, "[%zu/%zu] ", done, total);
-      say(head + shortLabel(points[p]) + (e.repeat > 1 ? " #" + std::to_string(rep + 1) : "") + ": " + line);
-      if (g_stop.load()) interrupted = true;
-    }
+    const std::string line = measuredRun(s, points[p], p, rep, done, ref, failed, interrupted);
+    ++done;
+    char head[64];
+    std::snprintf(head, sizeof head, "[%zu/%zu] ", done, total);
+    s.say(head + shortLabel(points[p]) + (e.repeat > 1 ? " #" + std::to_string(rep + 1) : "") + ": " + line);
+    if (g_stop.load()) interrupted = true;
   }
-  results["complete"] = !interrupted;
-  writeResults(results, outDir);
-  finish(results);
+  s.results["complete"] = !interrupted;
+  writeResults(s.results, outDir);
+  finish(e, s.results, outDir);
   std::signal(SIGINT, SIG_DFL);
   std::signal(SIGTERM, SIG_DFL);
   if (interrupted) {

@@ -183,10 +183,7 @@ HemicubeSource::HemicubeSource(const vk::Context& ctx, const Geometry& geometry,
   uint32_t fit = uint32_t(std::max<uint64_t>(1, opt_.itemBudgetBytes / perShooter));
   // Dense rows and their compact pairs take 16 bytes per element per shooter: at most half
   // of the largest device-local heap.
-  uint64_t heap = 0;
-  for (uint32_t h = 0; h < ctx.memory.memoryHeapCount; ++h)
-    if (ctx.memory.memoryHeaps[h].flags & VK_MEMORY_HEAP_DEVICE_LOCAL_BIT)
-      heap = std::max<uint64_t>(heap, ctx.memory.memoryHeaps[h].size);
+  const uint64_t heap = vk::largestDeviceLocalHeap(ctx);
   uint32_t memoryFit = heap ? uint32_t(std::clamp<uint64_t>(heap / 2 / (16 * uint64_t(std::max(numElements, 1u))), 1, 65535)) : 65535;
   fit = std::min({fit, ctx.props.limits.maxImageArrayLayers / 5, vk::FormFactorKernels::maxShootersFor(ctx, numElements),
                   memoryFit, opt_.batch ? opt_.batch : 32u});
