@@ -216,7 +216,6 @@ double RaycastSource::factor(const Shooter& s, uint32_t j, std::vector<WorldRay>
   if (!rays.empty()) {
     blocked.resize(rays.size());
     embree_->occluded(rays, blocked, opt_.batching);
-    rays_.fetch_add(rays.size(), std::memory_order_relaxed);
     for (size_t k = 0; k < rays.size(); ++k)
       if (!blocked[k]) visible += weight[k];
   }

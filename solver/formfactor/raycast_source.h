@@ -7,7 +7,6 @@
 // near-field error (a point-to-area factor at the shooter's centre): it is the reference the
 // raster path is judged against.
 #pragma once
-#include <atomic>
 #include <cstdint>
 #include <functional>
 #include <memory>
@@ -57,7 +56,6 @@ class RaycastSource final : public FormFactorSource {
                std::span<std::vector<float>> out);
 
   const EmbreeScene& embree() const { return *embree_; }
-  uint64_t raysCast() const { return rays_.load(); }
 
  private:
   struct Shooter;
@@ -76,7 +74,6 @@ class RaycastSource final : public FormFactorSource {
   std::vector<Cell> cells_;  // shadowRays strata, for the shooter's and the receiver's points
   unsigned threads_ = 1;
   uint64_t rows_ = 0;
-  mutable std::atomic<uint64_t> rays_{0};
   double seconds_ = 0.0, buildSeconds_ = 0.0;
 };
 

@@ -338,7 +338,7 @@ void parseSolver(const Node& n, Scene& scene) {
       s.hybrid.near_field = number(*r, "a finite number >= 0", [](double x) { return x >= 0; });
   }
   if (auto v = n.find("hemicube_resolution")) {
-    s.hemicube_resolution = int(integer(*v, 2, 8192));
+    s.hemicube_resolution = int(integer(*v, 2, kMaxHemicubeResolution));
     if (s.hemicube_resolution % 2 != 0)
       v->fail("expected an even integer (the side faces are R x R/2), got " +
               std::to_string(s.hemicube_resolution));

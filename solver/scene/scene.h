@@ -60,6 +60,10 @@ struct HybridSettings {
   double near_field = 1.0;
 };
 
+// The largest solver.hemicube_resolution a scene may ask for (an item buffer of 5 x 8192^2 ids
+// is 1.3 GB per hemicube); the device may allow less (HemicubeSource::maxResolution).
+inline constexpr int kMaxHemicubeResolution = 8192;
+
 struct SolverSettings {
   FormFactorMethod form_factors = FormFactorMethod::Hemicube;  // scene/methods.h
   int hemicube_resolution = 128;          // R: the top face is R x R, sides R x R/2; even
