@@ -41,9 +41,7 @@ HemicubeSource::HemicubeSource(const vk::Context& ctx, const Geometry& geometry,
   limits.resolution = R_;
   limits.elements = numElements;
   limits.itemBudgetBytes = opt_.itemBudgetBytes;
-  for (uint32_t h = 0; h < ctx.memory.memoryHeapCount; ++h)
-    if (ctx.memory.memoryHeaps[h].flags & VK_MEMORY_HEAP_DEVICE_LOCAL_BIT)
-      limits.deviceLocalHeap = std::max<uint64_t>(limits.deviceLocalHeap, ctx.memory.memoryHeaps[h].size);
+  limits.deviceLocalHeap = vk::largestDeviceLocalHeap(ctx);
   limits.maxImageArrayLayers = ctx.props.limits.maxImageArrayLayers;
   limits.maxRowsForBuffers = vk::FormFactorKernels::maxShootersFor(ctx, numElements);
   limits.requested = opt_.batch;

@@ -369,7 +369,7 @@ const std::vector<Setting<SolverSettings>>& solverTable() {
                   "(point-to-polygon factor times shadow-ray visibility); or hemicube rows with the shooter's "
                   "near field ray-cast"),
         R::integer("hemicube_resolution", member(&S::hemicube_resolution),
-                   Integers<int>{2, 8192, "pixels", "the side faces are R x R/2"},
+                   Integers<int>{2, kMaxHemicubeResolution, "pixels", "the side faces are R x R/2"},
                    "R: the top face is R × R pixels, the four sides R × R/2 (the device may limit it further)"),
         R::integer("hemicube_samples", member(&S::hemicube_samples), Integers<int>{1, 1024, ""},
                    "hemicubes per shooter, at stratified points on the patch, rows averaged"),
