@@ -4,7 +4,7 @@
 #   - a file under solver/ other than solver/app/ includes a Vulkan header, or a header of
 #     compute/, raster/, bench/ or solver/app/;
 #   - a solver/ sub-folder includes one above it (base < scene < mesh < formfactor < solve;
-#     output/ sits on mesh/);
+#     output/ sits on mesh/; reference/ on formfactor/ and output/);
 #   - compute/ includes raster/, bench/ or solver/app/; raster/ includes bench/ or solver/app/.
 # solver/ includes are folder-qualified ("mesh/geometry.h"), so the folder is in the text.
 if(NOT ROOT)
@@ -18,7 +18,8 @@ set(allowed_mesh base scene mesh)
 set(allowed_formfactor base scene mesh formfactor)
 set(allowed_solve base scene mesh formfactor solve)
 set(allowed_output base scene mesh output)
-set(core_folders base scene mesh formfactor solve output)
+set(allowed_reference base scene mesh formfactor output reference)
+set(core_folders base scene mesh formfactor solve output reference)
 
 function(header_in_dir out dir name)
   if(EXISTS "${ROOT}/${dir}/${name}" OR EXISTS "${ROOT}/${dir}/shaders/${name}")

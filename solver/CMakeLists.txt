@@ -31,6 +31,10 @@ rad_solver_library(rad_output output)
 target_link_libraries(rad_output PUBLIC rad_mesh
   PRIVATE OpenEXR::OpenEXR PNG::PNG TinyGLTF::TinyGLTF)
 
+# The reference path tracer and image comparison: beside solve/, independent of it.
+rad_solver_library(rad_reference reference)
+target_link_libraries(rad_reference PUBLIC rad_formfactor rad_output PRIVATE embree)
+
 # Everything of floor 1, for the floors above and the tests.
 add_library(rad_solver INTERFACE)
-target_link_libraries(rad_solver INTERFACE rad_scene rad_mesh rad_formfactor rad_solve rad_output)
+target_link_libraries(rad_solver INTERFACE rad_scene rad_mesh rad_formfactor rad_solve rad_output rad_reference)

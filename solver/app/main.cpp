@@ -13,6 +13,7 @@
 #include "base/version.h"
 #include "bake.h"
 #include "bench.h"
+#include "reference.h"
 #include "base/error.h"
 #include "vk_check.h"
 
@@ -31,6 +32,8 @@ usage:
   radiosity bake SCENE.json [flags]   progressive-refinement bake of a scene
   radiosity audit SCENE.json [flags]  visibility audit: hemicube item buffers against Embree rays
   radiosity bench EXPERIMENT.json     benchmark sweep: what accuracy costs in time (bench/README.md)
+  radiosity reference SCENE.json      path-traced reference image of the camera view (Embree)
+  radiosity compare IMAGE.exr REF     per-pixel luminance error of an image against a reference
   radiosity --help                    this text
   radiosity --version                 the version
   radiosity COMMAND --help            a command's flags
@@ -296,6 +299,8 @@ int main(int argc, char** argv) {
     }
     if (args[0] == "bake") return bake({args.begin() + 1, args.end()});
     if (args[0] == "audit") return audit({args.begin() + 1, args.end()});
+    if (args[0] == "reference") return rad::referenceCommand({args.begin() + 1, args.end()});
+    if (args[0] == "compare") return rad::compareCommand({args.begin() + 1, args.end()});
     if (args[0] == "bench") return rad::bench::command({args.begin() + 1, args.end()});
     throw UsageError("unknown command '" + args[0] + "' (see radiosity --help)");
   } catch (const UsageError& e) {

@@ -1,0 +1,298 @@
+#include "reference.h"
+
+#include <cstdio>
+#include <cstdlib>
+#include <filesystem>
+#include <fstream>
+#include <sstream>
+
+#include <nlohmann/json.hpp>
+
+#include "base/error.h"
+#include "base/parallel.h"
+#include "base/version.h"
+#include "output/output.h"
+#include "reference/image_compare.h"
+#include "reference/path_tracer.h"
+#include "scene/scene.h"
+
+namespace rad {
+
+const char* const kReferenceUsage = R"(usage: radiosity reference SCENE.json [flags]
+
+Renders the scene's camera view with an independent brute-force Monte Carlo path tracer on
+Embree (Lambertian surfaces, the scene's emitters one-sided unless two_sided, next-event
+estimation and BSDF sampling combined by MIS, Russian roulette), box-filtered over each pixel,
+at the camera's width x height. Writes, each atomically, into the output directory:
+  radiance.exr     mean radiance L per pixel, linear float RGB (the bake's convention, B/pi)
+  noise.exr        standard error of that mean per pixel and channel
+  surface_id.exr   R: index of the surface the pixel-centre ray sees (-1: background; the
+                   order of "surfaces" in reference.json), G: fraction of the pixel's samples
+                   that saw that surface (1: no edge in the pixel), B: 0
+  preview.png      tone-mapped as the bake's preview
+  reference.json   spp, seconds, rays, mean relative standard error of Y over lit pixels,
+                   scene, seed, camera, surface names
+Same seed, same image, whatever the thread count.
+
+flags:
+  --spp N          samples per pixel (default 64); the noise falls as 1/sqrt(N)
+  --out DIR        output directory (default out/reference/<scene file stem>)
+  --seed S         random seed (default 1)
+  --threads N      worker threads (default: all hardware threads)
+  --roulette-depth D  Russian roulette from bounce D on (default 3)
+  --set KEY=JSON   set any scene key by dotted path, e.g. --set camera.width=128
+  --quiet          no progress output
+  --help           this text
+)";
+
+const char* const kCompareUsage = R"(usage: radiosity compare IMAGE.exr REFERENCE [--json OUT] [--floor F]
+
+Per-pixel luminance error of IMAGE.exr against REFERENCE: a directory written by radiosity
+reference (radiance.exr, and when there, noise.exr, surface_id.exr, reference.json) or an EXR.
+Y = 0.2126 R + 0.7152 G + 0.0722 B. Over lit pixels (the reference shows a surface there and
+its Y is above F x the mean Y of surface pixels; F = 0.01 by default), e = (Y_img - Y_ref) /
+Y_ref: prints RMS, 95th and 99th percentile (nearest rank) of |e|, the mean signed and the max;
+the same over interior pixels (no edge inside the pixel); the reference's own noise in the
+same terms; and, with a surface-id image, each surface's mean Y against the reference's.
+Definitions: solver/reference/image_compare.h.
+
+flags:
+  --json OUT       also write the statistics as JSON
+  --floor F        the floor as a fraction of the mean (default 0.01)
+  --help           this text
+)";
+
+namespace {
+
+nlohmann::json parseValue(const std::string& flag, const std::string& text) {
+  try {
+    return nlohmann::json::parse(text);
+  } catch (const nlohmann::json::parse_error&) {
+    if (!text.empty() && text.find_first_of("[]{}\",") == std::string::npos &&
+        !(std::isdigit((unsigned char)text[0]) || text[0] == '-' || text[0] == '.'))
+      return text;
+    throw InputError(flag + ": expected a JSON value, got '" + text + "'");
+  }
+}
+
+long long integer(const std::string& flag, const std::string& v, long long lo, long long hi) {
+  char* end = nullptr;
+  long long n = std::strtoll(v.c_str(), &end, 10);
+  if (v.empty() || *end || n < lo || n > hi)
+    throw InputError(flag + ": expected an integer in [" + std::to_string(lo) + ", " + std::to_string(hi) + "], got '" +
+                     v + "'");
+  return n;
+}
+
+bool isFile(const std::string& p) { return std::filesystem::is_regular_file(p); }
+
+}  // namespace
+
+int referenceCommand(const std::vector<std::string>& args) {
+  std::string scenePath, outDir;
+  std::vector<Override> overrides;
+  ReferenceOptions opt;
+  bool quiet = false;
+  auto value = [&](size_t& i) -> const std::string& {
+    if (i + 1 >= args.size()) throw InputError(args[i] + ": expected a value");
+    return args[++i];
+  };
+  for (size_t i = 0; i < args.size(); ++i) {
+    const std::string& a = args[i];
+    if (a == "--help" || a == "-h") {
+      std::fputs(kReferenceUsage, stdout);
+      return 0;
+    } else if (a == "--spp") {
+      opt.spp = int(integer(a, value(i), 1, 1 << 24));
+    } else if (a == "--seed") {
+      opt.seed = uint64_t(integer(a, value(i), 0, (1ll << 62)));
+    } else if (a == "--roulette-depth") {
+      opt.rouletteDepth = int(integer(a, value(i), 0, 256));
+    } else if (a == "--threads") {
+      opt.threads = unsigned(integer(a, value(i), 1, 4096));
+    } else if (a == "--out") {
+      outDir = value(i);
+    } else if (a == "--set") {
+      const std::string& kv = value(i);
+      size_t eq = kv.find('=');
+      if (eq == std::string::npos || eq == 0) throw InputError("--set: expected KEY=JSON, got '" + kv + "'");
+      overrides.emplace_back(kv.substr(0, eq), parseValue("--set " + kv.substr(0, eq), kv.substr(eq + 1)));
+    } else if (a == "--quiet" || a == "-q") {
+      quiet = true;
+    } else if (!a.empty() && a[0] == '-') {
+      throw InputError("reference: unknown flag '" + a + "' (see radiosity reference --help)");
+    } else if (scenePath.empty()) {
+      scenePath = a;
+    } else {
+      throw InputError("reference: one scene file expected, got a second: '" + a + "'");
+    }
+  }
+  if (scenePath.empty()) throw InputError("reference: expected a scene file (see radiosity reference --help)");
+  const Scene scene = loadScene(scenePath, overrides);
+  if (outDir.empty()) outDir = "out/reference/" + std::filesystem::path(scenePath).stem().string();
+  ensureWritableDirectory(outDir);
+  if (!quiet) {
+    for (const std::string& w : scene.warnings) std::fprintf(stderr, "warning: %s\n", w.c_str());
+    opt.progress = [](double f) { std::fprintf(stderr, "\rreference: %3d%%", int(f * 100 + 0.5)); };
+  }
+  const ReferenceImage img = renderReference(scene, opt);
+  if (!quiet) std::fputc('\n', stderr);
+
+  const Camera& cam = *scene.camera;
+  nlohmann::json surfaces = nlohmann::json::array();
+  for (const Surface& s : scene.surfaces) surfaces.push_back(s.name);
+  nlohmann::ordered_json j;
+  j["version"] = RADIOSITY_VERSION;
+  j["scene"] = scenePath;
+  j["spp"] = img.spp;
+  j["seed"] = opt.seed;
+  j["roulette_depth"] = opt.rouletteDepth;
+  j["threads"] = opt.threads ? opt.threads : hardwareThreads();
+  j["seconds"] = img.seconds;
+  j["rays"] = img.rays;
+  j["mean_relative_standard_error"] = img.meanRelativeStdError;
+  j["lit_pixels"] = img.litPixels;
+  j["lit_definition"] = "surface pixel with Y above 0.01 x the mean Y of surface pixels; Y Rec. 709";
+  j["camera"] = {{"position", {cam.position.x, cam.position.y, cam.position.z}},
+                 {"look_at", {cam.look_at.x, cam.look_at.y, cam.look_at.z}},
+                 {"up", {cam.up.x, cam.up.y, cam.up.z}},
+                 {"fov_y_deg", cam.fov_y_deg},
+                 {"width", cam.width},
+                 {"height", cam.height}};
+  j["surfaces"] = surfaces;
+  j["files"] = {{"radiance.exr", "mean L per pixel, linear float RGB"},
+                {"noise.exr", "standard error of the mean per pixel and channel"},
+                {"noise_y.exr", "standard error of the mean of Y per pixel (all three channels)"},
+                {"surface_id.exr", "R: surface index (-1 background), G: coverage, B: 0"},
+                {"preview.png", "tone-mapped sRGB"}};
+
+  auto path = [&](const char* name) { return (std::filesystem::path(outDir) / name).string(); };
+  ImageRGB noiseY;
+  noiseY.width = cam.width, noiseY.height = cam.height;
+  noiseY.rgb.resize(img.luminanceStdError.size() * 3);
+  for (size_t i = 0; i < img.luminanceStdError.size(); ++i)
+    noiseY.rgb[3 * i] = noiseY.rgb[3 * i + 1] = noiseY.rgb[3 * i + 2] = img.luminanceStdError[i];
+  {
+    AtomicFile f(path("radiance.exr"));
+    writeExr(f, img.radiance);
+    f.commit();
+  }
+  {
+    AtomicFile f(path("noise.exr"));
+    writeExr(f, img.stdError);
+    f.commit();
+  }
+  {
+    AtomicFile f(path("noise_y.exr"));
+    writeExr(f, noiseY);
+    f.commit();
+  }
+  {
+    AtomicFile f(path("surface_id.exr"));
+    writeExr(f, surfaceIdsAsImage(img.surfaces));
+    f.commit();
+  }
+  {
+    AtomicFile f(path("preview.png"));
+    writePng(f, img.radiance.width, img.radiance.height, toneMapSrgb8(img.radiance));
+    f.commit();
+  }
+  writeTextAtomic(path("reference.json"), j.dump(2) + "\n");
+  std::printf("reference: %dx%d, %d spp, %.1f s (%.2f Mrays/s), mean relative standard error %.3g%% over %zu lit pixels\n",
+              cam.width, cam.height, img.spp, img.seconds, img.rays / std::max(img.seconds, 1e-9) * 1e-6,
+              100 * img.meanRelativeStdError, img.litPixels);
+  std::printf("results in %s/\n", outDir.c_str());
+  return 0;
+}
+
+int compareCommand(const std::vector<std::string>& args) {
+  std::string imagePath, refPath, jsonOut;
+  CompareInputs in;
+  for (size_t i = 0; i < args.size(); ++i) {
+    const std::string& a = args[i];
+    auto value = [&]() -> const std::string& {
+      if (i + 1 >= args.size()) throw InputError(a + ": expected a value");
+      return args[++i];
+    };
+    if (a == "--help" || a == "-h") {
+      std::fputs(kCompareUsage, stdout);
+      return 0;
+    } else if (a == "--json") {
+      jsonOut = value();
+    } else if (a == "--floor") {
+      const std::string& v = value();
+      char* end = nullptr;
+      double f = std::strtod(v.c_str(), &end);
+      if (v.empty() || *end || !(f >= 0.0 && f < 1.0)) throw InputError("--floor: expected a fraction in [0, 1), got '" + v + "'");
+      in.floorFraction = f;
+    } else if (!a.empty() && a[0] == '-') {
+      throw InputError("compare: unknown flag '" + a + "' (see radiosity compare --help)");
+    } else if (imagePath.empty()) {
+      imagePath = a;
+    } else if (refPath.empty()) {
+      refPath = a;
+    } else {
+      throw InputError("compare: expected IMAGE.exr and REFERENCE, got a third: '" + a + "'");
+    }
+  }
+  if (refPath.empty()) throw InputError("compare: expected IMAGE.exr and REFERENCE (see radiosity compare --help)");
+  if (!isFile(imagePath)) throw InputError("compare: no such file '" + imagePath + "'");
+  std::string refExr = refPath, dir;
+  if (std::filesystem::is_directory(refPath)) {
+    dir = refPath;
+    refExr = (std::filesystem::path(dir) / "radiance.exr").string();
+  }
+  if (!isFile(refExr)) throw InputError("compare: no such file '" + refExr + "'");
+  const ImageRGB image = readExr(imagePath), ref = readExr(refExr);
+  SurfaceIdImage ids;
+  std::vector<float> noise;
+  if (!dir.empty()) {
+    auto p = [&](const char* n) { return (std::filesystem::path(dir) / n).string(); };
+    if (isFile(p("surface_id.exr"))) {
+      ids = surfaceIdsFromImage(readExr(p("surface_id.exr")));
+      in.ids = &ids;
+    }
+    if (isFile(p("noise_y.exr"))) {
+      ImageRGB n = readExr(p("noise_y.exr"));
+      noise.resize(size_t(n.width) * n.height);
+      for (size_t i = 0; i < noise.size(); ++i) noise[i] = n.rgb[3 * i];
+      in.refStdErrorY = &noise;
+    }
+    if (isFile(p("reference.json"))) {
+      std::ifstream f(p("reference.json"));
+      std::stringstream ss;
+      ss << f.rdbuf();
+      nlohmann::json j = nlohmann::json::parse(ss.str(), nullptr, false);
+      if (j.is_object() && j.contains("surfaces") && j["surfaces"].is_array())
+        for (const auto& s : j["surfaces"]) in.surfaceNames.push_back(s.is_string() ? s.get<std::string>() : "?");
+    }
+  }
+  const CompareResult r = compareImages(image, ref, in);
+  std::printf("%s against %s: %dx%d, floor %.4g (%.3g x mean Y %.4g)\n", imagePath.c_str(), refPath.c_str(), r.width,
+              r.height, r.floor, r.floorFraction, r.referenceMeanY);
+  auto line = [&](const char* what, const ErrorStats& s) {
+    std::printf("  %-9s %7zu px  rms %6.2f%%  p95 %6.2f%%  p99 %6.2f%%  mean %+6.2f%%  max %6.1f%%", what, s.pixels,
+                100 * s.rms, 100 * s.p95, 100 * s.p99, 100 * s.meanSigned, 100 * s.max);
+    if (s.referenceNoiseRms > 0)
+      std::printf("  (reference noise rms %.2f%%; noise-corrected rms %.2f%%)", 100 * s.referenceNoiseRms,
+                  100 * s.noiseCorrectedRms);
+    std::printf("\n");
+  };
+  line("all", r.all);
+  if (in.ids) line("interior", r.interior);
+  if (!r.surfaces.empty()) {
+    std::printf("  per surface (mean Y over its lit pixels):\n");
+    for (const SurfaceError& s : r.surfaces)
+      std::printf("    %-20s %7zu px  image %.5g  reference %.5g  %+6.2f%%\n", s.name.c_str(), s.pixels, s.meanImage,
+                  s.meanReference, 100 * s.relError);
+  }
+  if (!jsonOut.empty()) {
+    nlohmann::json j = compareJson(r);
+    j["image"] = imagePath;
+    j["reference"] = refPath;
+    writeTextAtomic(jsonOut, j.dump(2) + "\n");
+  }
+  return 0;
+}
+
+}  // namespace rad
