@@ -41,11 +41,14 @@ flags:
   --threads N      worker threads (default: all hardware threads)
   --roulette-depth D  Russian roulette from bounce D on (default 3)
   --set KEY=JSON   set any scene key by dotted path, e.g. --set camera.width=128
+  --merge DIR      (repeated, instead of SCENE.json) pool references of the same scene and
+                   camera rendered with different seeds into --out DIR, as one of their
+                   summed spp: the way to add samples to a reference
   --quiet          no progress output
   --help           this text
 )";
 
-const char* const kCompareUsage = R"(usage: radiosity compare IMAGE.exr REFERENCE [--json OUT] [--floor F]
+const char* const kCompareUsage = R"(usage: radiosity compare IMAGE.exr REFERENCE [--json OUT] [--error-png OUT] [--floor F]
 
 Per-pixel luminance error of IMAGE.exr against REFERENCE: a directory written by radiosity
 reference (radiance.exr, and when there, noise.exr, surface_id.exr, reference.json) or an EXR.
@@ -58,6 +61,8 @@ Definitions: solver/reference/image_compare.h.
 
 flags:
   --json OUT       also write the statistics as JSON
+  --error-png OUT  write the relative error as a picture: blue darker, red brighter than the
+                   reference, saturated at 20%; black where pixels do not count
   --floor F        the floor as a fraction of the mean (default 0.01)
   --help           this text
 )";
@@ -86,10 +91,76 @@ long long integer(const std::string& flag, const std::string& v, long long lo, l
 
 bool isFile(const std::string& p) { return std::filesystem::is_regular_file(p); }
 
+std::string dirFile(const std::string& dir, const char* name) { return (std::filesystem::path(dir) / name).string(); }
+
+nlohmann::ordered_json readJsonFile(const std::string& path) {
+  std::ifstream f(path);
+  std::stringstream ss;
+  ss << f.rdbuf();
+  nlohmann::ordered_json j = nlohmann::ordered_json::parse(ss.str(), nullptr, false);
+  if (!f || j.is_discarded() || !j.is_object()) throw InputError(path + ": not a reference.json");
+  return j;
+}
+
+// A directory written by `radiosity reference`, back as an image and its reference.json.
+ReferenceImage readReferenceDir(const std::string& dir, nlohmann::ordered_json& meta) {
+  for (const char* f : {"radiance.exr", "noise.exr", "noise_y.exr", "surface_id.exr", "reference.json"})
+    if (!isFile(dirFile(dir, f))) throw InputError(dir + ": no " + f + " (not a reference directory?)");
+  meta = readJsonFile(dirFile(dir, "reference.json"));
+  ReferenceImage r;
+  r.radiance = readExr(dirFile(dir, "radiance.exr"));
+  r.stdError = readExr(dirFile(dir, "noise.exr"));
+  ImageRGB ny = readExr(dirFile(dir, "noise_y.exr"));
+  r.surfaces = surfaceIdsFromImage(readExr(dirFile(dir, "surface_id.exr")));
+  const size_t n = size_t(r.radiance.width) * r.radiance.height;
+  if (ny.rgb.size() != 3 * n || r.stdError.rgb.size() != 3 * n || r.surfaces.id.size() != n)
+    throw InputError(dir + ": the images differ in size");
+  r.luminanceStdError.resize(n);
+  for (size_t i = 0; i < n; ++i) r.luminanceStdError[i] = ny.rgb[3 * i];
+  r.spp = meta.value("spp", 0);
+  r.seconds = meta.value("seconds", 0.0);
+  r.rays = meta.value("rays", uint64_t(0));
+  if (r.spp < 1) throw InputError(dir + "/reference.json: no spp");
+  return r;
+}
+
+void writeReferenceDir(const std::string& outDir, const ReferenceImage& img, const nlohmann::ordered_json& j) {
+  ensureWritableDirectory(outDir);
+  ImageRGB noiseY;
+  noiseY.width = img.radiance.width, noiseY.height = img.radiance.height;
+  noiseY.rgb.resize(img.luminanceStdError.size() * 3);
+  for (size_t i = 0; i < img.luminanceStdError.size(); ++i)
+    noiseY.rgb[3 * i] = noiseY.rgb[3 * i + 1] = noiseY.rgb[3 * i + 2] = img.luminanceStdError[i];
+  auto exr = [&](const char* name, const ImageRGB& im) {
+    AtomicFile f(dirFile(outDir, name));
+    writeExr(f, im);
+    f.commit();
+  };
+  exr("radiance.exr", img.radiance);
+  exr("noise.exr", img.stdError);
+  exr("noise_y.exr", noiseY);
+  exr("surface_id.exr", surfaceIdsAsImage(img.surfaces));
+  {
+    AtomicFile f(dirFile(outDir, "preview.png"));
+    writePng(f, img.radiance.width, img.radiance.height, toneMapSrgb8(img.radiance));
+    f.commit();
+  }
+  writeTextAtomic(dirFile(outDir, "reference.json"), j.dump(2) + "\n");
+}
+
+nlohmann::ordered_json fileDocs() {
+  return {{"radiance.exr", "mean L per pixel, linear float RGB"},
+          {"noise.exr", "standard error of the mean per pixel and channel"},
+          {"noise_y.exr", "standard error of the mean of Y per pixel (all three channels)"},
+          {"surface_id.exr", "R: surface index (-1 background), G: coverage, B: 0"},
+          {"preview.png", "tone-mapped sRGB"}};
+}
+
 }  // namespace
 
 int referenceCommand(const std::vector<std::string>& args) {
   std::string scenePath, outDir;
+  std::vector<std::string> mergeDirs;
   std::vector<Override> overrides;
   ReferenceOptions opt;
   bool quiet = false;
@@ -112,6 +183,8 @@ int referenceCommand(const std::vector<std::string>& args) {
       opt.threads = unsigned(integer(a, value(i), 1, 4096));
     } else if (a == "--out") {
       outDir = value(i);
+    } else if (a == "--merge") {
+      mergeDirs.push_back(value(i));
     } else if (a == "--set") {
       const std::string& kv = value(i);
       size_t eq = kv.find('=');
@@ -126,6 +199,34 @@ int referenceCommand(const std::vector<std::string>& args) {
     } else {
       throw InputError("reference: one scene file expected, got a second: '" + a + "'");
     }
+  }
+  if (!mergeDirs.empty()) {
+    if (!scenePath.empty()) throw InputError("reference --merge: takes reference directories, not a scene file");
+    if (outDir.empty()) throw InputError("reference --merge: expected --out DIR");
+    std::vector<ReferenceImage> parts;
+    nlohmann::ordered_json meta, first;
+    nlohmann::json sources = nlohmann::json::array();
+    for (const std::string& d : mergeDirs) {
+      parts.push_back(readReferenceDir(d, meta));
+      if (first.empty()) first = meta;
+      if (meta.value("scene", "") != first.value("scene", "") || meta["camera"] != first["camera"])
+        throw InputError(d + ": another scene or camera than " + mergeDirs[0]);
+      sources.push_back({{"dir", d}, {"spp", parts.back().spp}, {"seed", meta.value("seed", uint64_t(0))},
+                         {"seconds", parts.back().seconds}});
+    }
+    const ReferenceImage img = mergeReferences(parts);
+    nlohmann::ordered_json j = first;
+    j["spp"] = img.spp;
+    j["seed"] = "merged";
+    j["seconds"] = img.seconds;
+    j["rays"] = img.rays;
+    j["mean_relative_standard_error"] = img.meanRelativeStdError;
+    j["lit_pixels"] = img.litPixels;
+    j["merged_from"] = sources;
+    writeReferenceDir(outDir, img, j);
+    std::printf("reference: merged %zu references, %d spp, %.1f s of rendering, mean relative standard error %.3g%%\n",
+                parts.size(), img.spp, img.seconds, 100 * img.meanRelativeStdError);
+    return 0;
   }
   if (scenePath.empty()) throw InputError("reference: expected a scene file (see radiosity reference --help)");
   const Scene scene = loadScene(scenePath, overrides);
@@ -160,44 +261,8 @@ int referenceCommand(const std::vector<std::string>& args) {
                  {"width", cam.width},
                  {"height", cam.height}};
   j["surfaces"] = surfaces;
-  j["files"] = {{"radiance.exr", "mean L per pixel, linear float RGB"},
-                {"noise.exr", "standard error of the mean per pixel and channel"},
-                {"noise_y.exr", "standard error of the mean of Y per pixel (all three channels)"},
-                {"surface_id.exr", "R: surface index (-1 background), G: coverage, B: 0"},
-                {"preview.png", "tone-mapped sRGB"}};
-
-  auto path = [&](const char* name) { return (std::filesystem::path(outDir) / name).string(); };
-  ImageRGB noiseY;
-  noiseY.width = cam.width, noiseY.height = cam.height;
-  noiseY.rgb.resize(img.luminanceStdError.size() * 3);
-  for (size_t i = 0; i < img.luminanceStdError.size(); ++i)
-    noiseY.rgb[3 * i] = noiseY.rgb[3 * i + 1] = noiseY.rgb[3 * i + 2] = img.luminanceStdError[i];
-  {
-    AtomicFile f(path("radiance.exr"));
-    writeExr(f, img.radiance);
-    f.commit();
-  }
-  {
-    AtomicFile f(path("noise.exr"));
-    writeExr(f, img.stdError);
-    f.commit();
-  }
-  {
-    AtomicFile f(path("noise_y.exr"));
-    writeExr(f, noiseY);
-    f.commit();
-  }
-  {
-    AtomicFile f(path("surface_id.exr"));
-    writeExr(f, surfaceIdsAsImage(img.surfaces));
-    f.commit();
-  }
-  {
-    AtomicFile f(path("preview.png"));
-    writePng(f, img.radiance.width, img.radiance.height, toneMapSrgb8(img.radiance));
-    f.commit();
-  }
-  writeTextAtomic(path("reference.json"), j.dump(2) + "\n");
+  j["files"] = fileDocs();
+  writeReferenceDir(outDir, img, j);
   std::printf("reference: %dx%d, %d spp, %.1f s (%.2f Mrays/s), mean relative standard error %.3g%% over %zu lit pixels\n",
               cam.width, cam.height, img.spp, img.seconds, img.rays / std::max(img.seconds, 1e-9) * 1e-6,
               100 * img.meanRelativeStdError, img.litPixels);
@@ -206,7 +271,7 @@ int referenceCommand(const std::vector<std::string>& args) {
 }
 
 int compareCommand(const std::vector<std::string>& args) {
-  std::string imagePath, refPath, jsonOut;
+  std::string imagePath, refPath, jsonOut, errorPng;
   CompareInputs in;
   for (size_t i = 0; i < args.size(); ++i) {
     const std::string& a = args[i];
@@ -219,6 +284,8 @@ int compareCommand(const std::vector<std::string>& args) {
       return 0;
     } else if (a == "--json") {
       jsonOut = value();
+    } else if (a == "--error-png") {
+      errorPng = value();
     } else if (a == "--floor") {
       const std::string& v = value();
       char* end = nullptr;
@@ -285,6 +352,11 @@ int compareCommand(const std::vector<std::string>& args) {
     for (const SurfaceError& s : r.surfaces)
       std::printf("    %-20s %7zu px  image %.5g  reference %.5g  %+6.2f%%\n", s.name.c_str(), s.pixels, s.meanImage,
                   s.meanReference, 100 * s.relError);
+  }
+  if (!errorPng.empty()) {
+    AtomicFile f(errorPng);
+    writePng(f, r.width, r.height, errorPictureRgb8(r));
+    f.commit();
   }
   if (!jsonOut.empty()) {
     nlohmann::json j = compareJson(r);

@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
 #include <map>
 
 #include "base/error.h"
@@ -79,6 +80,7 @@ CompareResult compareImages(const ImageRGB& img, const ImageRGB& ref, const Comp
   r.referenceMeanY = count ? sumY / double(count) : 0.0;
   r.floor = in.floorFraction * r.referenceMeanY;
 
+  r.error.assign(n, std::numeric_limits<float>::quiet_NaN());
   Accum all, interior;
   std::map<std::string, size_t> index;  // surface group -> position in r.surfaces
   std::vector<double> sumImg, sumRef;
@@ -87,6 +89,7 @@ CompareResult compareImages(const ImageRGB& img, const ImageRGB& ref, const Comp
     if (!isSurface(i, yr) || !(yr > r.floor)) continue;
     const double yi = luminanceRec709(&img.rgb[3 * i]);
     const double e = (yi - yr) / yr;
+    r.error[i] = float(e);
     const double relNoise = haveNoise ? (*in.refStdErrorY)[i] / yr : 0.0;
     all.add(e, relNoise);
     if (ids && ids->coverage[i] >= 1.0f) interior.add(e, relNoise);
@@ -111,6 +114,20 @@ CompareResult compareImages(const ImageRGB& img, const ImageRGB& ref, const Comp
     s.relError = s.meanImage / s.meanReference - 1.0;
   }
   return r;
+}
+
+std::vector<uint8_t> errorPictureRgb8(const CompareResult& r, double scale) {
+  std::vector<uint8_t> px(r.error.size() * 3, 0);
+  for (size_t i = 0; i < r.error.size(); ++i) {
+    const float e = r.error[i];
+    if (std::isnan(e)) continue;
+    const double t = std::min(1.0, std::abs(e) / scale);
+    const uint8_t full = 255, fade = uint8_t(std::lround(255 * (1.0 - t)));
+    px[3 * i] = e < 0 ? fade : full;
+    px[3 * i + 1] = fade;
+    px[3 * i + 2] = e < 0 ? full : fade;
+  }
+  return px;
 }
 
 nlohmann::json compareJson(const CompareResult& r) {

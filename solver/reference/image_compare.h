@@ -49,6 +49,7 @@ struct CompareResult {
   double referenceMeanY = 0.0;  // over surface pixels
   ErrorStats all, interior;
   std::vector<SurfaceError> surfaces;  // empty without a surface-id image
+  std::vector<float> error;            // e per pixel, NaN where the pixel is not lit
 };
 
 struct CompareInputs {
@@ -62,6 +63,10 @@ struct CompareInputs {
 CompareResult compareImages(const ImageRGB& image, const ImageRGB& reference, const CompareInputs& in = {});
 
 nlohmann::json compareJson(const CompareResult& r);
+
+// The relative error as a picture: blue where the image is darker than the reference, red where
+// brighter, white at 0, fully saturated at |e| >= scale; pixels that do not count are black.
+std::vector<uint8_t> errorPictureRgb8(const CompareResult& r, double scale = 0.2);
 
 // Nearest-rank percentile (q in [0, 1]) of values, which it sorts; 0 for none.
 double nearestRankPercentile(std::vector<double>& values, double q);

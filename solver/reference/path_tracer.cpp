@@ -330,6 +330,66 @@ SurfaceIdImage surfaceIdsFromImage(const ImageRGB& img) {
   return ids;
 }
 
+// Mean relative standard error over lit pixels (the floor of image_compare.h).
+void noiseSummary(ReferenceImage& out) {
+  double sumY = 0.0;
+  size_t surfacePixels = 0;
+  for (size_t i = 0; i < out.surfaces.id.size(); ++i)
+    if (out.surfaces.id[i] >= 0) sumY += luminanceRec709(&out.radiance.rgb[3 * i]), ++surfacePixels;
+  const double floorY = surfacePixels ? 0.01 * sumY / double(surfacePixels) : 0.0;
+  double rel = 0.0;
+  out.litPixels = 0;
+  for (size_t i = 0; i < out.surfaces.id.size(); ++i) {
+    const double y = luminanceRec709(&out.radiance.rgb[3 * i]);
+    if (out.surfaces.id[i] >= 0 && y > floorY) rel += out.luminanceStdError[i] / y, ++out.litPixels;
+  }
+  out.meanRelativeStdError = out.litPixels ? rel / double(out.litPixels) : 0.0;
+}
+
+ReferenceImage mergeReferences(const std::vector<ReferenceImage>& parts) {
+  if (parts.empty()) throw InputError("merge: no references given");
+  const ReferenceImage& first = parts[0];
+  const size_t n = size_t(first.radiance.width) * first.radiance.height;
+  for (const ReferenceImage& p : parts) {
+    if (p.radiance.width != first.radiance.width || p.radiance.height != first.radiance.height)
+      throw InputError("merge: the references differ in size");
+    if (p.surfaces.id != first.surfaces.id) throw InputError("merge: the references show different surfaces (another camera or scene?)");
+  }
+  ReferenceImage out = first;
+  out.spp = 0, out.seconds = 0.0, out.rays = 0;
+  for (const ReferenceImage& p : parts) out.spp += p.spp, out.seconds += p.seconds, out.rays += p.rays;
+  const double total = out.spp;
+  // Pooled mean and variance from each part's mean m_i and standard error SE_i over n_i samples:
+  // s_i^2 = n_i SE_i^2, S = sum (n_i - 1) s_i^2 + n_i (m_i - m)^2, SE = sqrt(S / (n - 1) / n).
+  auto pool = [&](auto mean, auto se, double& m, double& e) {
+    m = 0.0;
+    for (const ReferenceImage& p : parts) m += p.spp * mean(p) / total;
+    double S = 0.0;
+    for (const ReferenceImage& p : parts) {
+      const double s2 = p.spp * double(se(p)) * double(se(p)), d = mean(p) - m;
+      S += (p.spp - 1) * s2 + p.spp * d * d;
+    }
+    e = total > 1 ? std::sqrt(S / (total - 1) / total) : 0.0;
+  };
+  for (size_t i = 0; i < n; ++i) {
+    for (int c = 0; c < 3; ++c) {
+      double m, e;
+      pool([&](const ReferenceImage& p) { return double(p.radiance.rgb[3 * i + c]); },
+           [&](const ReferenceImage& p) { return p.stdError.rgb[3 * i + c]; }, m, e);
+      out.radiance.rgb[3 * i + c] = float(m), out.stdError.rgb[3 * i + c] = float(e);
+    }
+    double m, e;
+    pool([&](const ReferenceImage& p) { return luminanceRec709(&p.radiance.rgb[3 * i]); },
+         [&](const ReferenceImage& p) { return p.luminanceStdError[i]; }, m, e);
+    out.luminanceStdError[i] = float(e);
+    double cov = 0.0;
+    for (const ReferenceImage& p : parts) cov += p.spp * double(p.surfaces.coverage[i]) / total;
+    out.surfaces.coverage[i] = float(cov);
+  }
+  noiseSummary(out);
+  return out;
+}
+
 ReferenceImage renderReference(const Scene& scene, const ReferenceOptions& opt) {
   if (!scene.camera) throw InputError(locate(scene.file, "/camera", "the reference renders the camera view; the scene has no camera"));
   const Camera& cam = *scene.camera;
@@ -408,18 +468,7 @@ ReferenceImage renderReference(const Scene& scene, const ReferenceOptions& opt) 
     }
   }, threads);
 
-  // Mean relative standard error over lit pixels (the floor of image_compare.h).
-  double sumY = 0.0;
-  size_t surfacePixels = 0;
-  for (size_t i = 0; i < out.surfaces.id.size(); ++i)
-    if (out.surfaces.id[i] >= 0) sumY += luminanceRec709(&out.radiance.rgb[3 * i]), ++surfacePixels;
-  const double floorY = surfacePixels ? 0.01 * sumY / double(surfacePixels) : 0.0;
-  double rel = 0.0;
-  for (size_t i = 0; i < out.surfaces.id.size(); ++i) {
-    const double y = luminanceRec709(&out.radiance.rgb[3 * i]);
-    if (out.surfaces.id[i] >= 0 && y > floorY) rel += out.luminanceStdError[i] / y, ++out.litPixels;
-  }
-  out.meanRelativeStdError = out.litPixels ? rel / double(out.litPixels) : 0.0;
+  noiseSummary(out);
   out.rays = rays.load();
   out.seconds = now() - t0;
   return out;

@@ -63,6 +63,13 @@ struct ReferenceImage {
 // failure.
 ReferenceImage renderReference(const Scene& scene, const ReferenceOptions& options);
 
+// Several references of the same scene and camera with different seeds as one: the mean over
+// all their samples and its standard error, exactly as if rendered at once (up to float
+// rounding of the inputs). Throws InputError when sizes or surface ids differ.
+ReferenceImage mergeReferences(const std::vector<ReferenceImage>& parts);
+// Recomputes meanRelativeStdError and litPixels from the images.
+void noiseSummary(ReferenceImage& image);
+
 // The surface-id image in a float EXR: R = id (exact for ids below 2^24; -1 background),
 // G = coverage, B = 0 (docs: bench/reference/README.md).
 ImageRGB surfaceIdsAsImage(const SurfaceIdImage& ids);

@@ -206,6 +206,31 @@ TEST(ReferencePathTracer, DeterministicForASeedWhateverTheThreads) {
   EXPECT_NE(a.radiance.rgb, c.radiance.rgb);
 }
 
+// Pooling two references of different seeds: the mean of all samples, and a standard error as
+// of one run of the summed spp (about 1/sqrt(2) of each part's, on average over the pixels).
+TEST(ReferencePathTracer, MergeIsThePooledMean) {
+  Scene scene = loadScene(scenePath("cornell_box.json"), {{"camera.width", 16}, {"camera.height", 16}});
+  ReferenceOptions o;
+  o.spp = 32;
+  ReferenceImage a = renderReference(scene, o);
+  o.seed = 2;
+  ReferenceImage b = renderReference(scene, o);
+  ReferenceImage m = mergeReferences({a, b});
+  EXPECT_EQ(m.spp, 64);
+  double ratio = 0.0;
+  size_t n = 0;
+  for (size_t i = 0; i < a.radiance.rgb.size(); ++i) {
+    EXPECT_NEAR(m.radiance.rgb[i], 0.5 * (a.radiance.rgb[i] + b.radiance.rgb[i]), 1e-5 * (1 + a.radiance.rgb[i]));
+    if (a.stdError.rgb[i] > 0 && b.stdError.rgb[i] > 0)
+      ratio += m.stdError.rgb[i] / std::sqrt(0.5 * (a.stdError.rgb[i] * a.stdError.rgb[i] + b.stdError.rgb[i] * b.stdError.rgb[i])), ++n;
+  }
+  EXPECT_NEAR(ratio / double(n), 1 / std::sqrt(2.0), 0.05);
+  EXPECT_LT(m.meanRelativeStdError, a.meanRelativeStdError);
+  ReferenceImage other = a;
+  other.surfaces.id[0] = 5;
+  EXPECT_THROW(mergeReferences({a, other}), InputError);
+}
+
 // Synthetic images with known statistics: 100 surface pixels of Y_ref = 1 (ids 0 and 1), the
 // image off by e_k = +-k/1000 (k = 1..100, + for odd k), one background pixel and one below the
 // floor that must not count. rms = sqrt(sum k^2 / 100) / 1000, p99 (nearest rank: the 99th
