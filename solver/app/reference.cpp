@@ -44,6 +44,8 @@ flags:
   --merge DIR      (repeated, instead of SCENE.json) pool references of the same scene and
                    camera rendered with different seeds into --out DIR, as one of their
                    summed spp: the way to add samples to a reference
+  --downsample F   (with --merge) also average F x F pixels into one: the reference of the same
+                   camera at 1/F of the width and height, with F^2 times the spp
   --quiet          no progress output
   --help           this text
 )";
@@ -161,6 +163,7 @@ nlohmann::ordered_json fileDocs() {
 int referenceCommand(const std::vector<std::string>& args) {
   std::string scenePath, outDir;
   std::vector<std::string> mergeDirs;
+  int downsample = 1;
   std::vector<Override> overrides;
   ReferenceOptions opt;
   bool quiet = false;
@@ -185,6 +188,8 @@ int referenceCommand(const std::vector<std::string>& args) {
       outDir = value(i);
     } else if (a == "--merge") {
       mergeDirs.push_back(value(i));
+    } else if (a == "--downsample") {
+      downsample = int(integer(a, value(i), 1, 64));
     } else if (a == "--set") {
       const std::string& kv = value(i);
       size_t eq = kv.find('=');
@@ -200,6 +205,7 @@ int referenceCommand(const std::vector<std::string>& args) {
       throw InputError("reference: one scene file expected, got a second: '" + a + "'");
     }
   }
+  if (downsample > 1 && mergeDirs.empty()) throw InputError("--downsample: only with --merge");
   if (!mergeDirs.empty()) {
     if (!scenePath.empty()) throw InputError("reference --merge: takes reference directories, not a scene file");
     if (outDir.empty()) throw InputError("reference --merge: expected --out DIR");
@@ -214,8 +220,13 @@ int referenceCommand(const std::vector<std::string>& args) {
       sources.push_back({{"dir", d}, {"spp", parts.back().spp}, {"seed", meta.value("seed", uint64_t(0))},
                          {"seconds", parts.back().seconds}});
     }
-    const ReferenceImage img = mergeReferences(parts);
+    const ReferenceImage img = downsampleReference(mergeReferences(parts), downsample);
     nlohmann::ordered_json j = first;
+    if (downsample > 1) {
+      j["camera"]["width"] = img.radiance.width;
+      j["camera"]["height"] = img.radiance.height;
+      j["downsampled"] = downsample;
+    }
     j["spp"] = img.spp;
     j["seed"] = "merged";
     j["seconds"] = img.seconds;

@@ -390,6 +390,57 @@ ReferenceImage mergeReferences(const std::vector<ReferenceImage>& parts) {
   return out;
 }
 
+ReferenceImage downsampleReference(const ReferenceImage& in, int f) {
+  const int W = in.radiance.width, H = in.radiance.height;
+  if (f < 1 || W % f || H % f)
+    throw InputError("downsample: factor " + std::to_string(f) + " does not divide " + std::to_string(W) + "x" +
+                     std::to_string(H));
+  const int w = W / f, h = H / f;
+  ReferenceImage out;
+  out.spp = in.spp * f * f, out.seconds = in.seconds, out.rays = in.rays;
+  out.radiance.width = out.stdError.width = out.surfaces.width = w;
+  out.radiance.height = out.stdError.height = out.surfaces.height = h;
+  out.radiance.rgb.assign(size_t(w) * h * 3, 0.0f);
+  out.stdError.rgb.assign(size_t(w) * h * 3, 0.0f);
+  out.luminanceStdError.assign(size_t(w) * h, 0.0f);
+  out.surfaces.id.assign(size_t(w) * h, -1);
+  out.surfaces.coverage.assign(size_t(w) * h, 0.0f);
+  const double k = 1.0 / (f * f);
+  for (int y = 0; y < h; ++y)
+    for (int x = 0; x < w; ++x) {
+      const size_t o = size_t(y) * w + x;
+      dvec3 m(0.0), v(0.0);
+      double vy = 0.0;
+      std::vector<int32_t> ids;
+      for (int sy = 0; sy < f; ++sy)
+        for (int sx = 0; sx < f; ++sx) {
+          const size_t i = size_t(y * f + sy) * W + size_t(x * f + sx);
+          for (int c = 0; c < 3; ++c) {
+            m[c] += k * in.radiance.rgb[3 * i + c];
+            v[c] += k * k * double(in.stdError.rgb[3 * i + c]) * in.stdError.rgb[3 * i + c];
+          }
+          vy += k * k * double(in.luminanceStdError[i]) * in.luminanceStdError[i];
+          ids.push_back(in.surfaces.id[i]);
+        }
+      int32_t best = ids[0];
+      size_t bestCount = 0;
+      for (int32_t id : ids)
+        if (size_t c = size_t(std::count(ids.begin(), ids.end(), id)); c > bestCount) best = id, bestCount = c;
+      double cov = 0.0;
+      for (int sy = 0; sy < f; ++sy)
+        for (int sx = 0; sx < f; ++sx) {
+          const size_t i = size_t(y * f + sy) * W + size_t(x * f + sx);
+          if (in.surfaces.id[i] == best) cov += k * in.surfaces.coverage[i];
+        }
+      for (int c = 0; c < 3; ++c) out.radiance.rgb[3 * o + c] = float(m[c]), out.stdError.rgb[3 * o + c] = float(std::sqrt(v[c]));
+      out.luminanceStdError[o] = float(std::sqrt(vy));
+      out.surfaces.id[o] = best;
+      out.surfaces.coverage[o] = float(cov);
+    }
+  noiseSummary(out);
+  return out;
+}
+
 ReferenceImage renderReference(const Scene& scene, const ReferenceOptions& opt) {
   if (!scene.camera) throw InputError(locate(scene.file, "/camera", "the reference renders the camera view; the scene has no camera"));
   const Camera& cam = *scene.camera;

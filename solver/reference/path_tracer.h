@@ -67,6 +67,12 @@ ReferenceImage renderReference(const Scene& scene, const ReferenceOptions& optio
 // all their samples and its standard error, exactly as if rendered at once (up to float
 // rounding of the inputs). Throws InputError when sizes or surface ids differ.
 ReferenceImage mergeReferences(const std::vector<ReferenceImage>& parts);
+// A reference at 1/factor of the size: each pixel the mean of factor x factor pixels, which is
+// the box filter over the larger pixel (with stratified samples); standard errors combine as
+// independent. The id is the one most of the small pixels show (ties: the first in row order),
+// its coverage the share of samples that saw it. Throws InputError unless factor divides both
+// sizes.
+ReferenceImage downsampleReference(const ReferenceImage& image, int factor);
 // Recomputes meanRelativeStdError and litPixels from the images.
 void noiseSummary(ReferenceImage& image);
 
