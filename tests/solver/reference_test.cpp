@@ -231,6 +231,32 @@ TEST(ReferencePathTracer, MergeIsThePooledMean) {
   EXPECT_THROW(mergeReferences({a, other}), InputError);
 }
 
+// Downsampling by 2: each pixel the mean of four, standard errors as independent (half of
+// equal ones), the id most of the four show and the share of samples that saw it.
+TEST(ReferencePathTracer, DownsampleAveragesPixels) {
+  ReferenceImage r;
+  r.spp = 10;
+  r.radiance = {4, 2, std::vector<float>(24, 0.0f)};
+  r.stdError = {4, 2, std::vector<float>(24, 0.1f)};
+  r.luminanceStdError.assign(8, 0.2f);
+  r.surfaces = {4, 2, {0, 0, 1, 1, 0, 2, 1, 1}, {1, 1, 1, 1, 1, 1, 1, 0.5f}};
+  for (int i = 0; i < 8; ++i)
+    for (int c = 0; c < 3; ++c) r.radiance.rgb[3 * i + c] = float(i);
+  ReferenceImage d = downsampleReference(r, 2);
+  ASSERT_EQ(d.radiance.width, 2);
+  ASSERT_EQ(d.radiance.height, 1);
+  EXPECT_EQ(d.spp, 40);
+  EXPECT_FLOAT_EQ(d.radiance.rgb[0], (0 + 1 + 4 + 5) / 4.0f);
+  EXPECT_FLOAT_EQ(d.radiance.rgb[3], (2 + 3 + 6 + 7) / 4.0f);
+  EXPECT_FLOAT_EQ(d.stdError.rgb[0], 0.05f);
+  EXPECT_FLOAT_EQ(d.luminanceStdError[1], 0.1f);
+  EXPECT_EQ(d.surfaces.id[0], 0);
+  EXPECT_FLOAT_EQ(d.surfaces.coverage[0], 0.75f);
+  EXPECT_EQ(d.surfaces.id[1], 1);
+  EXPECT_FLOAT_EQ(d.surfaces.coverage[1], 0.875f);
+  EXPECT_THROW(downsampleReference(r, 3), InputError);
+}
+
 // Synthetic images with known statistics: 100 surface pixels of Y_ref = 1 (ids 0 and 1), the
 // image off by e_k = +-k/1000 (k = 1..100, + for odd k), one background pixel and one below the
 // floor that must not count. rms = sqrt(sum k^2 / 100) / 1000, p99 (nearest rank: the 99th
