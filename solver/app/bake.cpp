@@ -2,6 +2,7 @@
 #include "base/clock.h"
 #include "base/version.h"
 
+#include <algorithm>
 #include <cerrno>
 #include <cmath>
 #include <cstring>
@@ -23,11 +24,13 @@
 #include "base/error.h"
 #include "mesh/geometry.h"
 #include "hemicube_source.h"
+#include "formfactor/direct_first_source.h"
 #include "formfactor/hybrid_source.h"
 #include "output/mesh_export.h"
 #include "output/output.h"
 #include "output/output_set.h"
 #include "scene/methods.h"
+#include "solve/adaptive_display.h"
 #include "solve/progressive.h"
 #include "formfactor/raycast_source.h"
 #include "vk_check.h"
@@ -92,8 +95,17 @@ static_assert(factoriesMatchMethods(), "one factory row per form-factor method, 
 
 std::unique_ptr<FormFactorSource> makeFormFactorSource(const vk::Context& ctx, const Scene& scene,
                                                       const Geometry& geo) {
-  for (const SourceFactory& f : kSourceFactories)
-    if (f.method == scene.solver.form_factors) return f.make(ctx, scene, geo);
+  FormFactorMethod method = scene.solver.form_factors;
+  const bool adaptive = scene.solver.refinement == Refinement::Adaptive;
+  // The adaptive bake (formfactor/direct_first_source.h): the emitters' rows from the ray caster,
+  // the rest from the chosen method, hemicube rows with their near field ray-cast (the hybrid).
+  if (adaptive && method == FormFactorMethod::Hemicube) method = FormFactorMethod::Hybrid;
+  for (const SourceFactory& f : kSourceFactories) {
+    if (f.method != method) continue;
+    std::unique_ptr<FormFactorSource> source = f.make(ctx, scene, geo);
+    if (!adaptive) return source;
+    return std::make_unique<DirectFirstSource>(scene, geo, std::move(source), makeRaycastSource(scene, geo));
+  }
   throw InputError(locate(scene.file, "/solver/form_factors", "unknown form-factor method"));
 }
 
@@ -307,9 +319,51 @@ Solved solve(const Prepared& p, const BakeOptions& o, StageClock& clock) {
 }
 
 struct Presented {
-  std::vector<glm::dvec3> vertexL;  // radiance L = B / pi per vertex
+  std::optional<AdaptiveDisplay> adaptive;  // the refined display mesh (solver.refinement "adaptive")
+  const Geometry* geo = nullptr;    // what the images and meshes show: the grid, or adaptive's mesh
+  std::vector<glm::dvec3> vertexL;  // radiance L = B / pi per vertex of *geo
   ImageRGB image;                   // the camera view; empty without a camera or outputs
+  RefinementReport refinement;
 };
+
+AdaptiveDisplayOptions adaptiveOptions(const Scene& scene, const Geometry& geo) {
+  AdaptiveDisplayOptions ao;
+  ao.maxDepth = scene.solver.adaptive.max_depth;
+  ao.tolerance = scene.solver.adaptive.tolerance;
+  ao.shadowRays = scene.solver.adaptive.shadow_rays;
+  ao.seed = scene.solver.seed;
+  // Hemicube rows resolve receivers down to a few pixels' footprint at a typical shooter
+  // distance (a quarter of the scene's diagonal): 1.5 diagonal / R, 11 mm for the Cornell box at
+  // R = 128. Ray-cast rows have no such limit.
+  if (scene.solver.form_factors != FormFactorMethod::Raycast)
+    ao.indirectSmoothing = 1.5 * geo.diagonal / double(scene.solver.hemicube_resolution);
+  ao.elementSize = scene.solver.element_size;
+  return ao;
+}
+
+// What refinement did, per surface name (faces that share a name add up, as in surfaces.csv).
+RefinementReport refinementReport(const Scene& scene, const Geometry& geo, const AdaptiveDisplay& d,
+                                  const DirectFirstSource& source, const AdaptiveDisplayOptions& ao) {
+  RefinementReport r;
+  r.mode = "adaptive";
+  r.emitterPatches = source.emitterPatches();
+  r.partlyHiddenPatches = source.partlyHiddenPatches();
+  r.displayVertices = d.mesh.geometry.vertices.size();
+  r.displayTriangles = d.mesh.geometry.triangleCount();
+  r.directRays = d.directRays;
+  r.evaluations = d.mesh.evaluations;
+  r.indirectSmoothing = ao.indirectSmoothing;
+  r.elements = geo.elements.size();
+  const std::vector<RefineCounts> counts = refineCountsPerSurface(geo, d.mesh);
+  for (size_t i = 0; i < counts.size() && i < scene.surfaces.size(); ++i) {
+    auto it = std::find_if(r.surfaces.begin(), r.surfaces.end(),
+                           [&](const RefinementReport::Surface& s) { return s.name == scene.surfaces[i].name; });
+    if (it == r.surfaces.end()) it = r.surfaces.insert(r.surfaces.end(), {scene.surfaces[i].name, 0, 0, 0});
+    it->elements += counts[i].elements, it->splitElements += counts[i].splitElements, it->cells += counts[i].cells;
+    r.splitElements += counts[i].splitElements, r.cells += counts[i].cells;
+  }
+  return r;
+}
 
 // Images show radiance L = B / pi, per vertex, optionally with the ambient estimate of the
 // light not yet shot. Laps RenderView.
@@ -319,9 +373,19 @@ Presented present(const Prepared& p, const BakeOptions& o, const Solved& s, Stag
     for (size_t i = 0; i < shown.size(); ++i)
       shown[i] += p.scene.materials[p.geo.elements[i].material].reflectance * s.ambient;
   Presented out;
-  out.vertexL = vertexAverage(p.geo, shown);
+  out.geo = &p.geo;
+  if (const auto* direct = dynamic_cast<const DirectFirstSource*>(s.source.get())) {
+    const AdaptiveDisplayOptions ao = adaptiveOptions(p.scene, p.geo);
+    out.adaptive = buildAdaptiveDisplay(p.scene, p.geo, direct->raycast().embree(), shown, direct->directIrradiance(), ao);
+    out.refinement = refinementReport(p.scene, p.geo, *out.adaptive, *direct, ao);
+    out.vertexL = out.adaptive->radiosity;
+    out.geo = &out.adaptive->mesh.geometry;
+    clock.lap(BakeStage::Refine);
+  } else {
+    out.vertexL = vertexAverage(p.geo, shown);
+  }
   for (auto& v : out.vertexL) v /= M_PI;
-  if (p.scene.camera && o.writeOutputs) out.image = renderCameraView(*p.ctx, p.geo, out.vertexL, *p.scene.camera);
+  if (p.scene.camera && o.writeOutputs) out.image = renderCameraView(*p.ctx, *out.geo, out.vertexL, *p.scene.camera);
   clock.lap(BakeStage::RenderView);
   return out;
 }
@@ -391,9 +455,9 @@ std::vector<std::string> writeFiles(const Prepared& p, const Solved& s, const Pr
   // Meshes for viewers (solver/output/mesh_export.h), coloured as preview.png when there is one.
   const ToneMap meshToneMap = scene.camera ? chooseToneMap(view.image) : toneMapForVertices(view.vertexL);
   files.push_back(std::make_unique<AtomicFile>(path("baked.glb")));
-  writeGlb(*files.back(), scene, p.geo, view.vertexL, meshToneMap);
+  writeGlb(*files.back(), scene, *view.geo, view.vertexL, meshToneMap);
   files.push_back(std::make_unique<AtomicFile>(path("baked.ply")));
-  writePly(*files.back(), p.geo, view.vertexL);
+  writePly(*files.back(), *view.geo, view.vertexL);
   text("surfaces.csv", surfacesCsv(result.surfaces));
   text("convergence.csv", convergenceCsv(s.solution.history));
   BakeTimings& t = result.report.timings;
@@ -428,6 +492,7 @@ BakeResult runBake(const BakeOptions& o) {
   for (const Element& e : p.geo.elements) result.elementArea.push_back(e.area);
   const Presented view = present(p, o, s, clock);
   fillReport(result.report, p, o, s);
+  result.report.refinement = view.refinement;
   if (outputs) result.files = writeFiles(p, s, view, result, clock, *outputs);
   result.report.timings.total = clock.sinceStart();
   return result;

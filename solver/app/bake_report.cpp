@@ -14,6 +14,19 @@ nlohmann::json toJson(const BakeReport& r) {
                    {"driver_info", r.device.driverInfo},
                    {"index", r.device.index}};
   run["warnings"] = r.warnings;
+  const RefinementReport& rf = r.refinement;
+  run["refinement"] = {{"mode", rf.mode}};
+  if (rf.mode == "adaptive") {
+    nlohmann::json surfaces = nlohmann::json::object();
+    for (const auto& s : rf.surfaces)
+      surfaces[s.name] = {{"elements", s.elements}, {"split_elements", s.splitElements}, {"display_cells", s.cells}};
+    run["refinement"].update({{"emitter_patches", rf.emitterPatches}, {"partly_hidden_patches", rf.partlyHiddenPatches},
+                              {"elements", rf.elements},
+                              {"split_elements", rf.splitElements}, {"display_cells", rf.cells},
+                              {"display_vertices", rf.displayVertices}, {"display_triangles", rf.displayTriangles},
+                              {"direct_rays", rf.directRays}, {"evaluations", rf.evaluations},
+                              {"indirect_smoothing", rf.indirectSmoothing}, {"surfaces", surfaces}});
+  }
   const BakeCounts& c = r.counts;
   run["counts"] = {{"surfaces", c.surfaces}, {"patches", c.patches},   {"elements", c.elements},
                    {"triangles", c.triangles}, {"vertices", c.vertices}, {"batch", c.batch}};

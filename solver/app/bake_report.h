@@ -23,34 +23,34 @@
 namespace rad {
 
 // The bake's own steps, timed one after another; run.json "timings": NAME_s.
-enum class BakeStage { Load, Device, Mesh, SourceSetup, Solve, RenderView, Write, Count };
+enum class BakeStage { Load, Device, Mesh, SourceSetup, Solve, Refine, RenderView, Write, Count };
 // What the form-factor sources time (FormFactorSource::stageTimes, which names them by
 // string); run.json "timings" / "stages": NAME_s.
 enum class SourceStage {
   CullSetup, CullGpu, RasterGpu, AccumulateGpu, CompactGpu, ReadbackGpu, DeviceWait, ReadbackCpu, AccumulateCpu,
-  Raycast, EmbreeBuild, NearFieldSelect, NearFieldRaycast, Count
+  Raycast, EmbreeBuild, NearFieldSelect, NearFieldRaycast, DirectRaycast, DirectEmbreeBuild, Count
 };
 // What the sources count (FormFactorSource::counters); run.json "result": NAME.
-enum class SourceCounter { TrianglesDrawn, TrianglesUnculled, Count };
+enum class SourceCounter { TrianglesDrawn, TrianglesUnculled, DirectRows, Count };
 
 // The names, one table per enum, in enumerator order.
 template <class Key>
 struct KeyNames;
 template <>
 struct KeyNames<BakeStage> {
-  static constexpr std::string_view names[] = {"load", "device", "mesh", "source_setup", "solve", "render_view",
-                                               "write"};
+  static constexpr std::string_view names[] = {"load", "device", "mesh", "source_setup", "solve", "refine",
+                                               "render_view", "write"};
 };
 template <>
 struct KeyNames<SourceStage> {
   static constexpr std::string_view names[] = {
       "cull_setup",  "cull_gpu",    "raster_gpu", "accumulate_gpu",    "compact_gpu",        "readback_gpu",
       "device_wait", "readback_cpu", "accumulate_cpu", "raycast", "embree_build", "near_field_select",
-      "near_field_raycast"};
+      "near_field_raycast", "direct_raycast", "direct_embree_build"};
 };
 template <>
 struct KeyNames<SourceCounter> {
-  static constexpr std::string_view names[] = {"triangles_drawn", "triangles_unculled"};
+  static constexpr std::string_view names[] = {"triangles_drawn", "triangles_unculled", "direct_rows"};
 };
 static_assert(std::size(KeyNames<BakeStage>::names) == size_t(BakeStage::Count));
 static_assert(std::size(KeyNames<SourceStage>::names) == size_t(SourceStage::Count));
@@ -135,6 +135,19 @@ struct BakeTimings {
   ByKey<SourceStage, double> source;  // "stages"
 };
 
+// run.json "refinement": what solver.refinement "adaptive" did (mode alone for "uniform").
+struct RefinementReport {
+  std::string mode = "uniform";
+  uint64_t emitterPatches = 0, partlyHiddenPatches = 0, elements = 0, splitElements = 0, cells = 0;
+  uint64_t displayVertices = 0, displayTriangles = 0, directRays = 0, evaluations = 0;
+  double indirectSmoothing = 0.0;
+  struct Surface {
+    std::string name;
+    uint64_t elements = 0, splitElements = 0, cells = 0;
+  };
+  std::vector<Surface> surfaces;
+};
+
 struct BakeReport {
   std::string version, gitRevision, scenePath;
   // settingsJson(scene) plus "ambient_in_images": the scene's settings table serialises itself.
@@ -144,6 +157,7 @@ struct BakeReport {
   BakeCounts counts;
   BakeOutcome result;
   BakeTimings timings;
+  RefinementReport refinement;
 };
 
 // What run.json holds (its keys and values are what users and tests read).

@@ -359,7 +359,7 @@ int compareCommand(const std::vector<std::string>& args) {
   line("all", r.all);
   if (in.ids) line("interior", r.interior);
   if (!r.surfaces.empty()) {
-    std::printf("  per surface (mean Y over its lit pixels):\n");
+    std::printf("  per surface (mean Y over its lit interior pixels):\n");
     for (const SurfaceError& s : r.surfaces)
       std::printf("    %-20s %7zu px  image %.5g  reference %.5g  %+6.2f%%\n", s.name.c_str(), s.pixels, s.meanImage,
                   s.meanReference, 100 * s.relError);

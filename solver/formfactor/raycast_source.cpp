@@ -115,6 +115,8 @@ struct RaycastSource::Shooter {
   uint32_t cornerCount = 0;
   dvec3 centroid{0.0}, normal{0.0};
   double area = 0.0;
+  // A patch with hidden elements shoots from the others only (setHidden): their ids and area.
+  std::vector<uint32_t> lit;
 };
 
 RaycastSource::RaycastSource(const Geometry& geometry, const RaycastOptions& options) : geo_(geometry), opt_(options) {
@@ -149,7 +151,28 @@ RaycastSource::Shooter RaycastSource::prepare(const ShooterRequest& r) const {
   s.centroid = p.centroid;
   s.normal = p.normal;
   s.area = p.area;
+  if (!hidden_.empty()) {
+    double litArea = 0.0;
+    for (uint32_t k = 0; k < p.elementCount; ++k)
+      if (!hidden_[p.firstElement + k]) s.lit.push_back(p.firstElement + k), litArea += geo_.elements[p.firstElement + k].area;
+    if (s.lit.size() == p.elementCount) s.lit.clear();  // all lit: the patch as it is
+    else s.area = litArea;
+  }
   return s;
+}
+
+// A point of the shooter at (u, v) of the unit square and the area element there: on the patch,
+// or (lit part only) on lit element floor(u n), its own (u n - floor, v), the area element
+// times n so the kernel weights integrate over the lit area.
+dvec3 RaycastSource::shooterPoint(const Shooter& s, double u, double v, double& jacobian) const {
+  if (s.lit.empty()) return pointOn(s.corner, s.cornerCount, u, v, jacobian);
+  const double n = double(s.lit.size()), x = std::min(u * n, n - 1e-9);
+  const Element& le = geo_.elements[s.lit[size_t(x)]];
+  dvec3 c[4];
+  for (uint32_t k = 0; k < le.vertexCount; ++k) c[k] = geo_.vertices[le.vertex[k]];
+  const dvec3 y = pointOn(c, le.vertexCount, x - std::floor(x), v, jacobian);
+  jacobian *= n;
+  return y;
 }
 
 double RaycastSource::factor(const Shooter& s, uint32_t j, std::vector<WorldRay>& rays, std::vector<double>& weight,
@@ -159,8 +182,21 @@ double RaycastSource::factor(const Shooter& s, uint32_t j, std::vector<WorldRay>
   if ((e.surface == s.surface && flat_[s.surface]) || !(e.area > 0.0) || !(s.area > 0.0)) return 0.0;
   if (!(glm::dot(s.normal, e.centroid - s.centroid) > 1e-9 * geo_.diagonal)) return 0.0;
   thread_local std::vector<dvec3> clipped;
-  clipToHemisphere(e.centroid, e.normal, std::span<const dvec3>(s.corner, s.cornerCount), clipped);
-  const double F0 = lambertSum(e.normal, clipped);
+  double F0 = 0.0;
+  if (s.lit.empty()) {
+    clipToHemisphere(e.centroid, e.normal, std::span<const dvec3>(s.corner, s.cornerCount), clipped);
+    F0 = lambertSum(e.normal, clipped);
+  } else {  // the union of the lit elements: their factors add up
+    for (uint32_t l : s.lit) {
+      const Element& le = geo_.elements[l];
+      dvec3 c[4];
+      for (uint32_t k = 0; k < le.vertexCount; ++k) c[k] = geo_.vertices[le.vertex[k]];
+      clipToHemisphere(e.centroid, e.normal, std::span<const dvec3>(c, le.vertexCount), clipped);
+      F0 += lambertSum(e.normal, clipped);
+    }
+    // The fallback ray below aims at the part of the patch in view.
+    clipToHemisphere(e.centroid, e.normal, std::span<const dvec3>(s.corner, s.cornerCount), clipped);
+  }
   if (!(F0 > 0.0)) return 0.0;
 
   // Visibility: shadow rays between stratified jittered points of the receiver element and of
@@ -184,7 +220,7 @@ double RaycastSource::factor(const Shooter& s, uint32_t j, std::vector<WorldRay>
   for (size_t k = 0; k < N; ++k) {
     const Cell &cs = cells_[k], &cr = cells_[perm[k]];
     double js = 0.0, jr = 0.0;
-    dvec3 y = pointOn(s.corner, s.cornerCount, cs.u + cs.du * rng.next(), cs.v + cs.dv * rng.next(), js);
+    dvec3 y = shooterPoint(s, cs.u + cs.du * rng.next(), cs.v + cs.dv * rng.next(), js);
     dvec3 x = pointOn(rv, e.vertexCount, cr.u + cr.du * rng.next(), cr.v + cr.dv * rng.next(), jr);
     dvec3 w = y - x;
     double r2 = glm::dot(w, w), cj = glm::dot(e.normal, w), ci = -glm::dot(s.normal, w);

@@ -56,10 +56,14 @@ class RaycastSource final : public FormFactorSource {
                std::span<std::vector<float>> out);
 
   const EmbreeScene& embree() const { return *embree_; }
+  // Elements nothing can light (formfactor/hidden_elements.h): a patch with some shoots from its
+  // other elements only, its power spread over their area (their union is the shooter).
+  void setHidden(std::vector<uint8_t> hidden) { hidden_ = std::move(hidden); }
 
  private:
   struct Shooter;
   Shooter prepare(const ShooterRequest& r) const;
+  glm::dvec3 shooterPoint(const Shooter& s, double u, double v, double& jacobian) const;
   // F(i -> j) for one receiver, shadow rays included.
   double factor(const Shooter& s, uint32_t j, std::vector<WorldRay>& rays, std::vector<double>& weight,
                 std::vector<uint8_t>& blocked) const;
@@ -68,6 +72,7 @@ class RaycastSource final : public FormFactorSource {
   RaycastOptions opt_;
   std::unique_ptr<EmbreeScene> embree_;
   std::vector<uint8_t> flat_;  // flatSurfaces
+  std::vector<uint8_t> hidden_;  // per element; empty: none
   struct Cell {
     double u, v, du, dv, area;  // a stratum of the unit square
   };

@@ -93,7 +93,11 @@ CompareResult compareImages(const ImageRGB& img, const ImageRGB& ref, const Comp
     const double relNoise = haveNoise ? (*in.refStdErrorY)[i] / yr : 0.0;
     all.add(e, relNoise);
     if (ids && ids->coverage[i] >= 1.0f) interior.add(e, relNoise);
-    if (ids) {
+    // Per-surface means over interior pixels only: a pixel on an edge mixes in its neighbour
+    // (beside the lamp, 200 times brighter), and how much depends on each renderer's pixel
+    // filter, not on the surface's light (the ceiling beside the Cornell lamp swung from -7.7%
+    // at 512 x 512 to +5.9% at 128 x 128 with the same bake).
+    if (ids && ids->coverage[i] >= 1.0f) {
       const int32_t id = ids->id[i];
       const std::string name = size_t(id) < in.surfaceNames.size() ? in.surfaceNames[id] : "surface " + std::to_string(id);
       auto [it, fresh] = index.try_emplace(name, r.surfaces.size());

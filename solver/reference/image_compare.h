@@ -15,7 +15,7 @@
 //   referenceNoiseRms = sqrt(mean (SE_ref / Y_ref)^2) over lit pixels, SE_ref the reference's
 //     standard error of Y: the part of rms the reference's own noise explains; rms of the
 //     image's true error is about sqrt(rms^2 - referenceNoiseRms^2) (noiseCorrectedRms).
-//   per surface (grouped by name when names are given, else by id): over its lit pixels, the
+//   per surface (grouped by name when names are given, else by id): over its lit interior pixels, the
 //     mean Y of the image and of the reference, and relError = meanImage / meanReference - 1.
 #pragma once
 #include <cstddef>

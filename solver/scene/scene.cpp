@@ -393,6 +393,22 @@ const std::vector<Setting<SolverSettings>>& solverTable() {
                 "`hybrid`: receivers whose centroid is closer to the shooter polygon than this many shooter "
                 "diameters, or that touch it, take the ray-cast factor; the row's other entries are scaled to "
                 "keep the hemicube row's sum"),
+        R::choice("refinement", member(&S::refinement),
+                  std::vector<std::pair<std::string, Refinement>>{{"adaptive", Refinement::Adaptive},
+                                                                  {"uniform", Refinement::Uniform}},
+                  "`adaptive`: the emitters' rows and every shooter's near field are ray-cast, and images and "
+                  "meshes show a display mesh split where the direct light changes, evaluated at its vertices "
+                  "(no hemicube aliasing at any element size); `uniform`: one value per element shown as "
+                  "grid-vertex averages, as before"),
+        R::integer("adaptive.max_depth", member(&S::adaptive, &AdaptiveSettings::max_depth), Integers<int>{0, 8, "levels"},
+                   "`adaptive`: display cells are split down to `element_size` / 2^max_depth"),
+        R::real("adaptive.tolerance", member(&S::adaptive, &AdaptiveSettings::tolerance),
+                Reals{0.0, 1.0, true, false, ""},
+                "`adaptive`: a display cell splits where the direct light at its edge midpoints or centre differs "
+                "from what interpolating its corners shows by more than this fraction"),
+        R::integer("adaptive.shadow_rays", member(&S::adaptive, &AdaptiveSettings::shadow_rays),
+                   Integers<int>{1, 65536, "rays"},
+                   "`adaptive`: shadow rays per emitter patch for the direct light at each display vertex"),
         R::real("patch_size", member(&S::patch_size), Reals{0.0, kInfinity, true, false, ""},
                 "edge length of a patch, the unit that shoots", "scene diagonal / 20"),
         R::real("element_size", member(&S::element_size), Reals{0.0, kInfinity, true, false, ""},

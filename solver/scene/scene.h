@@ -60,6 +60,18 @@ struct HybridSettings {
   double near_field = 1.0;
 };
 
+// solver.refinement: "uniform" is one value per element, shown as grid-vertex averages (the bake
+// as it was); "adaptive" (solve/adaptive_display.h) ray-casts the emitters' rows and the near
+// field (the hybrid), and shows a display mesh refined where the direct light changes, with
+// the direct light evaluated at its vertices.
+enum class Refinement { Adaptive, Uniform };
+
+struct AdaptiveSettings {
+  int max_depth = 2;        // display cells down to element_size / 2^max_depth
+  double tolerance = 0.02;  // relative interpolation error that splits a display cell
+  int shadow_rays = 16;     // per emitter patch and display vertex
+};
+
 // The largest solver.hemicube_resolution a scene may ask for (an item buffer of 5 x 8192^2 ids
 // is 1.3 GB per hemicube); the device may allow less (HemicubeSource::maxResolution).
 inline constexpr int kMaxHemicubeResolution = 8192;
@@ -72,6 +84,8 @@ struct SolverSettings {
   std::string accumulation = "device";  // "device" (compute shader) or "cpu" (read item buffers back)
   RaycastSettings raycast;
   HybridSettings hybrid;
+  Refinement refinement = Refinement::Adaptive;
+  AdaptiveSettings adaptive;
   double patch_size = 0.0;    // shooter edge length; 0 in JSON is not allowed, the default
   double element_size = 0.0;  // is derived from the scene size (see resolveDefaults)
   double tolerance = 1e-3;    // stop when unshot power / emitted power < tolerance

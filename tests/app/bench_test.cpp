@@ -61,7 +61,7 @@ fs::path tempDir(const std::string& name) {
 const char* kExperiment = R"({
   "description": "CI: error and time against the hemicube resolution, parallel squares",
   "scene": "SCENES/parallel_squares.json",
-  "base": {"solver.patch_size": 0.1, "solver.element_size": 0.1},
+  "base": {"solver.patch_size": 0.1, "solver.element_size": 0.1, "solver.refinement": "uniform"},
   "sweep": {"solver.hemicube_resolution": [8, 32]},
   "reference": {"analytic": {"receiver": [0.09991215, 0.09991215, 0.09991215]}},
   "repeat": 1,

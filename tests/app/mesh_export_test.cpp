@@ -143,7 +143,10 @@ TEST(MeshExport, GlbAndPlyReadBackWithTheBakesCounts) {
   TempDir dir("roundtrip");
   const fs::path out = bake(dir, roomScene());
   const json run = json::parse(std::ifstream(out / "run.json"));
-  const size_t triangles = run["counts"]["triangles"].get<size_t>();
+  // The meshes are what the images show: the adaptive display mesh (the default), or the grid.
+  const bool adaptive = run["refinement"]["mode"] == "adaptive";
+  const size_t triangles = adaptive ? run["refinement"]["display_triangles"].get<size_t>()
+                                    : run["counts"]["triangles"].get<size_t>();
 
   tinygltf::Model m;
   tinygltf::TinyGLTF loader;
@@ -186,7 +189,8 @@ TEST(MeshExport, GlbAndPlyReadBackWithTheBakesCounts) {
   ASSERT_EQ(ply.error, "");
   EXPECT_EQ(ply.properties, (std::vector<std::string>{"x", "y", "z", "nx", "ny", "nz", "red", "green", "blue"}));
   EXPECT_EQ(ply.vertices.size(), vertices);
-  if (run["counts"].contains("vertices")) EXPECT_EQ(ply.vertices.size(), run["counts"]["vertices"].get<size_t>());
+  EXPECT_EQ(ply.vertices.size(), adaptive ? run["refinement"]["display_vertices"].get<size_t>()
+                                          : run["counts"]["vertices"].get<size_t>());
   EXPECT_EQ(ply.faces.size(), triangles);
   for (const auto& v : ply.vertices)
     for (size_t k = 0; k < v.size(); ++k) ASSERT_TRUE(std::isfinite(v[k]) && (k < 6 || v[k] >= 0));
@@ -202,6 +206,7 @@ TEST(MeshExport, TwoSidedSheetIsLitOnTopOnlyAndSeenFromBelow) {
   // for reverse-Z float depth to separate, the first drawn (the top, whose back is black
   // there) would win the depth ties.
   json scene = roomScene();
+  scene["solver"]["refinement"] = "uniform";  // both copies on the same grid, vertex for vertex
   scene["surfaces"][2] = json::parse(R"({ "name": "sheet", "material": "white", "two_sided": true,
       "polygon": [[-0.5, 1, 0.5], [0.5, 1, 0.5], [0.5, 1, -0.5], [-0.5, 1, -0.5]] })");
   scene["camera"] = json::parse(R"({ "position": [0, 0.3, 0.1], "look_at": [0, 1, 0], "fov_y_deg": 30,

@@ -299,12 +299,13 @@ TEST(ImageCompare, KnownStatistics) {
   EXPECT_NEAR(r.floor, 0.01 * (100 + 0.001) / 101, 1e-6);  // surface pixels: 100 + the dark one
   EXPECT_EQ(r.interior.pixels, 50u);                        // k = 1..50
   EXPECT_NEAR(r.interior.max, 0.05, 1e-6);
-  ASSERT_EQ(r.surfaces.size(), 2u);
+  // Per-surface means count interior pixels only: every pixel of b is an edge pixel.
+  ASSERT_EQ(r.surfaces.size(), 1u);
   EXPECT_EQ(r.surfaces[0].name, "a");
+  EXPECT_EQ(r.surfaces[0].pixels, 50u);
   double sumA = 0.0;
   for (int k = 1; k <= 50; ++k) sumA += (k % 2 ? 1.0 : -1.0) * k / 1000.0;
   EXPECT_NEAR(r.surfaces[0].relError, sumA / 50, 1e-6);
-  EXPECT_EQ(r.surfaces[1].pixels, 50u);
   EXPECT_THROW(compareImages(img, ImageRGB{1, 1, {1, 1, 1}}, in), InputError);
 }
 

@@ -1,0 +1,84 @@
+#include "formfactor/direct_first_source.h"
+
+#include "formfactor/hidden_elements.h"
+
+namespace rad {
+
+DirectFirstSource::DirectFirstSource(const Scene& scene, const Geometry& geometry, std::unique_ptr<FormFactorSource> inner,
+                                     std::unique_ptr<RaycastSource> raycast)
+    : geo_(geometry), inner_(std::move(inner)), raycast_(std::move(raycast)) {
+  emitter_.assign(geometry.patches.size(), 0);
+  rayCast_.assign(geometry.patches.size(), 0);
+  patchExitance_.assign(geometry.patches.size(), glm::dvec3(0.0));
+  hidden_ = hiddenElements(geometry, raycast_->embree());
+  raycast_->setHidden(hidden_);
+  for (uint32_t p = 0; p < geometry.patches.size(); ++p) {
+    const Patch& patch = geometry.patches[p];
+    glm::dvec3 power(0.0);
+    double lit = 0.0;
+    for (uint32_t k = 0; k < patch.elementCount; ++k) {
+      const Element& e = geometry.elements[patch.firstElement + k];
+      power += scene.materials[e.material].emission * e.area;
+      if (!hidden_[patch.firstElement + k]) lit += e.area;
+    }
+    if (lit > 0.0 && lit < patch.area * (1.0 - 1e-9)) {
+      rayCast_[p] = 1;
+      ++partlyHidden_;
+    }
+    if (patch.area > 0.0 && (power.x > 0.0 || power.y > 0.0 || power.z > 0.0)) {
+      emitter_[p] = 1;
+      rayCast_[p] = 1;
+      patchExitance_[p] = power / patch.area;
+    }
+  }
+}
+
+void DirectFirstSource::computeRows(std::span<const ShooterRequest> shooters, std::span<SparseRow> rows) {
+  std::vector<ShooterRequest> direct, other;
+  std::vector<size_t> directAt, otherAt;
+  for (size_t k = 0; k < shooters.size(); ++k) {
+    if (rayCast_[shooters[k].patch]) direct.push_back(shooters[k]), directAt.push_back(k);
+    else other.push_back(shooters[k]), otherAt.push_back(k);
+  }
+  if (!direct.empty()) {
+    std::vector<SparseRow> out(direct.size());
+    raycast_->computeRows(direct, out);
+    for (size_t k = 0; k < direct.size(); ++k) {
+      const uint32_t patch = direct[k].patch;
+      if (emitter_[patch]) emitterRows_.try_emplace(patch, out[k]);  // the first row shot is the direct one
+      rows[directAt[k]] = std::move(out[k]);
+    }
+  }
+  if (!other.empty()) {
+    std::vector<SparseRow> out(other.size());
+    inner_->computeRows(other, out);
+    for (size_t k = 0; k < other.size(); ++k) rows[otherAt[k]] = std::move(out[k]);
+  }
+}
+
+StageTimes DirectFirstSource::stageTimes() const {
+  StageTimes t = inner_->stageTimes();
+  for (const auto& [stage, seconds] : raycast_->stageTimes()) t["direct_" + stage] += seconds;
+  return t;
+}
+
+Counters DirectFirstSource::counters() const {
+  Counters c = inner_->counters();
+  c["direct_rows"] = raycast_->rowsComputed();
+  return c;
+}
+
+std::vector<glm::dvec3> DirectFirstSource::directIrradiance() const {
+  std::vector<glm::dvec3> H(geo_.elements.size(), glm::dvec3(0.0));
+  for (const auto& [patch, row] : emitterRows_) {
+    const double Ap = geo_.patches[patch].area;
+    for (size_t k = 0; k < row.element.size(); ++k) {
+      const uint32_t i = row.element[k];
+      const double Ai = geo_.elements[i].area;
+      if (Ai > 0.0) H[i] += patchExitance_[patch] * (double(row.factor[k]) * Ap / Ai);
+    }
+  }
+  return H;
+}
+
+}  // namespace rad

@@ -1,0 +1,110 @@
+#include "formfactor/direct_light.h"
+
+#include <algorithm>
+#include <cmath>
+
+#include <glm/geometric.hpp>
+
+#include "formfactor/raycast_source.h"
+
+namespace rad {
+
+namespace {
+
+using glm::dvec3;
+
+uint64_t mix(uint64_t z) {  // splitmix64's finalizer
+  z += 0x9E3779B97F4A7C15ull;
+  z = (z ^ (z >> 30)) * 0xBF58476D1CE4E5B9ull;
+  z = (z ^ (z >> 27)) * 0x94D049BB133111EBull;
+  return z ^ (z >> 31);
+}
+
+double uniform(uint64_t& state) {
+  state += 0x9E3779B97F4A7C15ull;
+  return double(mix(state) >> 11) * (1.0 / 9007199254740992.0);
+}
+
+// A point of a patch (bilinear quad, or triangle by the square-to-triangle map) and the area
+// element there.
+dvec3 pointOnPatch(const Patch& p, double u, double v, double& jacobian) {
+  const dvec3* c = p.corner;
+  if (p.cornerCount == 4) {
+    const dvec3 du = (1 - v) * (c[1] - c[0]) + v * (c[2] - c[3]), dv = (1 - u) * (c[3] - c[0]) + u * (c[2] - c[1]);
+    jacobian = glm::length(glm::cross(du, dv));
+    return (1 - u) * (1 - v) * c[0] + u * (1 - v) * c[1] + u * v * c[2] + (1 - u) * v * c[3];
+  }
+  jacobian = glm::length(glm::cross(c[1] - c[0], c[2] - c[0]));
+  const double su = std::sqrt(u);
+  return (1 - su) * c[0] + su * (1 - v) * c[1] + su * v * c[2];
+}
+
+}  // namespace
+
+DirectLight::DirectLight(const Scene& scene, const Geometry& geometry, const EmbreeScene& embree, DirectLightOptions options)
+    : geo_(geometry), embree_(embree), opt_(options) {
+  opt_.shadowRays = std::max(1, opt_.shadowRays);
+  flat_ = flatSurfaces(geometry);
+  for (uint32_t p = 0; p < geometry.patches.size(); ++p) {
+    const Patch& patch = geometry.patches[p];
+    dvec3 power(0.0);
+    for (uint32_t k = 0; k < patch.elementCount; ++k) {
+      const Element& e = geometry.elements[patch.firstElement + k];
+      power += scene.materials[e.material].emission * e.area;
+    }
+    if (patch.area > 0.0 && (power.x > 0.0 || power.y > 0.0 || power.z > 0.0))
+      emitters_.push_back({p, patch.surface, power / patch.area});
+  }
+}
+
+glm::dvec3 DirectLight::irradiance(const glm::dvec3& x, const glm::dvec3& n, uint32_t surface, uint64_t key) const {
+  const int N = opt_.shadowRays, side = std::max(1, int(std::lround(std::sqrt(double(N)))));
+  const double off = embree_.offset();
+  std::vector<WorldRay> rays;
+  std::vector<double> weight;
+  std::vector<uint8_t> blocked;
+  dvec3 H(0.0);
+  for (const Emitter& em : emitters_) {
+    const Patch& p = geo_.patches[em.patch];
+    if (em.surface == surface && flat_[surface]) continue;
+    if (!(glm::dot(p.normal, x - p.centroid) > 1e-9 * geo_.diagonal)) continue;  // behind the emitter
+    const double F0 = pointToPolygonFactor(x, n, std::span<const dvec3>(p.corner, p.cornerCount));
+    if (!(F0 > 0.0)) continue;
+    uint64_t state = mix(opt_.seed ^ mix(key * 0x100000001B3ull + em.patch));
+    rays.clear();
+    weight.clear();
+    double total = 0.0, visible = 0.0;
+    // Stratified: `side` rows of cells, the last row taking what N leaves over.
+    for (int k = 0; k < N; ++k) {
+      const int row = std::min(k / side, side - 1), perRow = row == side - 1 ? N - side * (side - 1) : side;
+      const int col = k - row * side;
+      double jac = 0.0;
+      const dvec3 y = pointOnPatch(p, (col + uniform(state)) / perRow, (row + uniform(state)) / side, jac);
+      const dvec3 w = y - x;
+      const double r2 = glm::dot(w, w), cx = glm::dot(n, w), cy = -glm::dot(p.normal, w);
+      if (!(cx > 0.0 && cy > 0.0 && r2 > 0.0)) continue;
+      const double kw = jac * cx * cy / (r2 * r2) / perRow;
+      total += kw;
+      const dvec3 origin = x + off * n, d = y - origin;
+      const double len = glm::length(d);
+      if (!(len > 2.0 * off)) {
+        visible += kw;
+        continue;
+      }
+      rays.push_back({origin, d / len, len - off});
+      weight.push_back(kw);
+    }
+    if (!(total > 0.0)) continue;  // the visible sliver of the patch got no sample: negligible
+    if (!rays.empty()) {
+      blocked.resize(rays.size());
+      embree_.occluded(rays, blocked);
+      rays_.fetch_add(rays.size(), std::memory_order_relaxed);
+      for (size_t k = 0; k < rays.size(); ++k)
+        if (!blocked[k]) visible += weight[k];
+    }
+    H += em.exitance * (F0 * visible / total);
+  }
+  return H;
+}
+
+}  // namespace rad

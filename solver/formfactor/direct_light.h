@@ -1,0 +1,48 @@
+// Direct irradiance from the emitters at any point, by Wallace, Elmquist & Haines's (1989)
+// receiver-side estimate: for each emitter patch, Lambert's exact unoccluded point-to-polygon
+// factor times the visible fraction of the patch (shadow rays to stratified points on it,
+// weighted by the form-factor kernel). No hemicube is involved, so the value at a point does
+// not depend on how many pixels of anyone's item buffer it caught: it is what the adaptive
+// display evaluates at its vertices, and what the emitters' own rows are made of.
+#pragma once
+#include <atomic>
+#include <cstdint>
+#include <vector>
+
+#include <glm/vec3.hpp>
+
+#include "formfactor/embree_scene.h"
+#include "mesh/geometry.h"
+#include "scene/scene.h"
+
+namespace rad {
+
+struct DirectLightOptions {
+  int shadowRays = 16;  // per emitter patch and point
+  uint64_t seed = 1;
+};
+
+class DirectLight {
+ public:
+  DirectLight(const Scene& scene, const Geometry& geometry, const EmbreeScene& embree, DirectLightOptions options);
+
+  size_t emitterPatches() const { return emitters_.size(); }
+  // Irradiance (W/m^2 per channel) at x, facing n, on `surface` (a flat surface does not light
+  // itself), with shadow-ray jitter from stream `key` (same key, same answer).
+  glm::dvec3 irradiance(const glm::dvec3& x, const glm::dvec3& n, uint32_t surface, uint64_t key) const;
+  uint64_t raysCast() const { return rays_; }
+
+ private:
+  struct Emitter {
+    uint32_t patch, surface;
+    glm::dvec3 exitance;  // area-weighted emission of the patch's elements
+  };
+  const Geometry& geo_;
+  const EmbreeScene& embree_;
+  DirectLightOptions opt_;
+  std::vector<Emitter> emitters_;
+  std::vector<uint8_t> flat_;
+  mutable std::atomic<uint64_t> rays_{0};
+};
+
+}  // namespace rad

@@ -1,0 +1,159 @@
+#include "solve/adaptive_display.h"
+
+#include <algorithm>
+#include <cmath>
+#include <cstring>
+#include <limits>
+
+#include <glm/geometric.hpp>
+
+#include "base/clock.h"
+#include "base/parallel.h"
+#include "formfactor/direct_light.h"
+#include "formfactor/hidden_elements.h"
+
+namespace rad {
+
+namespace {
+
+using glm::dvec3;
+
+double luminance(const dvec3& c) { return 0.2126 * c.x + 0.7152 * c.y + 0.0722 * c.z; }
+
+// Weights of an element's corners at (u, v): bilinear for quads, barycentric for triangles.
+void cornerWeights(const Element& e, double u, double v, double w[4]) {
+  if (e.vertexCount == 3) {
+    w[0] = 1.0 - u - v, w[1] = u, w[2] = v, w[3] = 0.0;
+    return;
+  }
+  w[0] = (1 - u) * (1 - v), w[1] = u * (1 - v), w[2] = u * v, w[3] = (1 - u) * v;
+}
+
+// A key for the shadow-ray jitter of a point: from its position, so the same point gets the
+// same rays whichever element or batch asks.
+uint64_t pointKey(const dvec3& p) {
+  uint64_t h = 0xcbf29ce484222325ull;
+  for (int k = 0; k < 3; ++k) {
+    uint64_t bits;
+    std::memcpy(&bits, &p[k], 8);
+    h = (h ^ bits) * 0x100000001B3ull;
+  }
+  return h;
+}
+
+// Diffusion of per-vertex values over the graph of vertices that share an element (within a
+// surface: surfaces share no vertices), `steps` Jacobi steps of v = (v + mean of neighbours) / 2.
+// After n steps a spike has spread over about h sqrt(n / 2) for an element size h.
+// Hidden elements (hiddenElements) link no vertices: light does not diffuse through them.
+std::vector<dvec3> diffuse(const Geometry& g, std::vector<dvec3> v, int steps, const std::vector<uint8_t>& hidden) {
+  if (steps <= 0) return v;
+  std::vector<std::vector<uint32_t>> next(g.vertices.size());
+  for (size_t i = 0; i < g.elements.size(); ++i) {
+    const Element& e = g.elements[i];
+    if (hidden[i]) continue;
+    for (uint32_t a = 0; a < e.vertexCount; ++a)
+      for (uint32_t b = 0; b < e.vertexCount; ++b)
+        if (a != b) next[e.vertex[a]].push_back(e.vertex[b]);
+  }
+  for (auto& n : next) {
+    std::sort(n.begin(), n.end());
+    n.erase(std::unique(n.begin(), n.end()), n.end());
+  }
+  std::vector<dvec3> out(v.size());
+  for (int s = 0; s < steps; ++s) {
+    for (size_t i = 0; i < v.size(); ++i) {
+      if (next[i].empty()) {
+        out[i] = v[i];
+        continue;
+      }
+      dvec3 sum(0.0);
+      for (uint32_t j : next[i]) sum += v[j];
+      out[i] = 0.5 * v[i] + 0.5 * sum / double(next[i].size());
+    }
+    v.swap(out);
+  }
+  return v;
+}
+
+// Area-weighted average of per-element values at each grid vertex, over the elements not
+// hidden (all of them where every element around a vertex is hidden).
+std::vector<dvec3> visibleVertexAverage(const Geometry& g, const std::vector<dvec3>& v, const std::vector<uint8_t>& hidden) {
+  std::vector<dvec3> sum(g.vertices.size(), dvec3(0.0)), all(g.vertices.size(), dvec3(0.0));
+  std::vector<double> w(g.vertices.size(), 0.0), wAll(g.vertices.size(), 0.0);
+  for (size_t i = 0; i < g.elements.size(); ++i) {
+    const Element& e = g.elements[i];
+    for (uint32_t k = 0; k < e.vertexCount; ++k) {
+      all[e.vertex[k]] += e.area * v[i], wAll[e.vertex[k]] += e.area;
+      if (!hidden[i]) sum[e.vertex[k]] += e.area * v[i], w[e.vertex[k]] += e.area;
+    }
+  }
+  for (size_t k = 0; k < sum.size(); ++k)
+    sum[k] = w[k] > 0.0 ? sum[k] / w[k] : (wAll[k] > 0.0 ? all[k] / wAll[k] : dvec3(0.0));
+  return sum;
+}
+
+}  // namespace
+
+AdaptiveDisplay buildAdaptiveDisplay(const Scene& scene, const Geometry& g, const EmbreeScene& embree,
+                                     const std::vector<dvec3>& elementB, const std::vector<dvec3>& elementDirect,
+                                     const AdaptiveDisplayOptions& o) {
+  const double t0 = now();
+  DirectLight direct(scene, g, embree, {o.shadowRays, o.seed});
+  // Indirect irradiance per element, then per grid vertex (the average Gouraud shows).
+  std::vector<dvec3> indirect(g.elements.size(), dvec3(0.0));
+  double meanB = 0.0, area = 0.0;
+  for (size_t i = 0; i < g.elements.size(); ++i) {
+    const Element& e = g.elements[i];
+    const Material& m = scene.materials[e.material];
+    for (int c = 0; c < 3; ++c)
+      if (m.reflectance[c] > 0.0) indirect[i][c] = std::max(0.0, (elementB[i][c] - m.emission[c]) / m.reflectance[c] - elementDirect[i][c]);
+    meanB += luminance(elementB[i]) * e.area;
+    area += e.area;
+  }
+  int steps = 0;
+  if (o.indirectSmoothing > 0.0 && o.elementSize > 0.0) {
+    const double ratio = o.indirectSmoothing / o.elementSize;
+    steps = int(std::min(64.0, std::ceil(2.0 * ratio * ratio)));
+  }
+  const std::vector<uint8_t> hidden = hiddenElements(g, embree);
+  const std::vector<dvec3> vertexIndirect = diffuse(g, visibleVertexAverage(g, indirect, hidden), steps, hidden);
+  const std::vector<dvec3> normals = vertexNormals(g);
+  const bool curved = true;  // vertex normals equal the element normal on flat surfaces anyway
+
+  // Radiosity at a display point: the direct part evaluated there, the indirect interpolated.
+  auto radiosityAt = [&](const DisplayPoint& p) {
+    const Element& e = g.elements[p.element];
+    const Material& m = scene.materials[e.material];
+    double w[4];
+    cornerWeights(e, p.u, p.v, w);
+    dvec3 n(0.0), hi(0.0);
+    for (uint32_t k = 0; k < e.vertexCount; ++k) {
+      n += w[k] * normals[e.vertex[k]];
+      hi += w[k] * vertexIndirect[e.vertex[k]];
+    }
+    n = curved && glm::length(n) > 0.0 ? glm::normalize(n) : e.normal;
+    // A hair inside the element: a vertex on the line where a wall meets the floor is the
+    // limit of the floor's values, not a point of both.
+    const dvec3 x = p.position + 1e-4 * (e.centroid - p.position);
+    const dvec3 hd = direct.irradiance(x, n, e.surface, pointKey(p.position));
+    return m.emission + m.reflectance * (hd + hi);
+  };
+  DisplayRefineOptions ro;
+  ro.maxDepth = o.maxDepth;
+  ro.tolerance = o.tolerance;
+  ro.floor = area > 0.0 ? 0.01 * meanB / area : 0.0;
+  auto evaluate = [&](std::span<const DisplayPoint> pts, std::span<dvec3> out) {
+    constexpr size_t kChunk = 64;
+    parallelFor((pts.size() + kChunk - 1) / kChunk, [&](size_t c) {
+      for (size_t k = c * kChunk; k < std::min(pts.size(), (c + 1) * kChunk); ++k) out[k] = radiosityAt(pts[k]);
+    });
+  };
+  AdaptiveDisplay d;
+  d.mesh = refineDisplayMesh(g, ro, evaluate);
+  d.radiosity = d.mesh.values;
+  d.directRays = direct.raysCast();
+  d.seconds = now() - t0;
+  return d;
+}
+
+}  // namespace rad

@@ -1,0 +1,54 @@
+// The adaptive bake's final step: radiosity at the vertices of a display mesh refined where
+// the light calls for it (mesh/display_mesh.h), free of hemicube aliasing.
+//
+// At a point x on element i:  B(x) = E_i + rho_i (H_direct(x) + H_indirect(x)), where
+//   - H_direct(x) is the emitters' irradiance evaluated at x itself (formfactor/direct_light.h:
+//     exact point-to-polygon factors, shadow rays), so shadow and contact-shadow edges are
+//     where the light puts them, not smeared over an element and its neighbours;
+//   - H_indirect is the rest of what the solution delivered to each element,
+//     (B_i - E_i) / rho_i - H_direct,i (H_direct,i: what the emitters' first shots gave it),
+//     averaged at the grid vertices (smoothed over indirectSmoothing) and interpolated across
+//     the element as Gouraud would.
+// Cells are split where H_direct (as radiosity) differs from what interpolating the cell's
+// corners would show; indirect light changes slowly and needs no finer cells.
+#pragma once
+#include <cstdint>
+#include <vector>
+
+#include <glm/vec3.hpp>
+
+#include "formfactor/embree_scene.h"
+#include "mesh/display_mesh.h"
+#include "mesh/geometry.h"
+#include "scene/scene.h"
+
+namespace rad {
+
+struct AdaptiveDisplayOptions {
+  int maxDepth = 2;         // display cells down to element_size / 2^maxDepth
+  double tolerance = 0.02;  // relative interpolation error of the direct light that splits a cell
+  int shadowRays = 16;      // per emitter patch and display vertex
+  uint64_t seed = 1;
+  // The length over which the indirect part is smoothed (0: not at all). Rows from hemicubes
+  // give an element a count of pixels, which for elements smaller than a pixel's footprint at
+  // the typical shooter distance is noise (stripes and dots at 5 mm); the indirect field is
+  // diffused over the surface's vertex graph until it is smooth at this length, so elements
+  // finer than the hemicube can tell apart take their indirect light from their neighbourhood.
+  double indirectSmoothing = 0.0;
+  double elementSize = 0.0;  // the mesh's element size, to turn the length into steps
+};
+
+struct AdaptiveDisplay {
+  DisplayMesh mesh;                  // mesh.geometry: what the camera view and mesh writers show
+  std::vector<glm::dvec3> radiosity;  // per display vertex
+  uint64_t directRays = 0;
+  double seconds = 0.0;
+};
+
+// elementB: the solution per element (ambient included if the images show it);
+// elementDirect: per element, the irradiance the emitters' first shots delivered.
+AdaptiveDisplay buildAdaptiveDisplay(const Scene& scene, const Geometry& geometry, const EmbreeScene& embree,
+                                     const std::vector<glm::dvec3>& elementB,
+                                     const std::vector<glm::dvec3>& elementDirect, const AdaptiveDisplayOptions& options);
+
+}  // namespace rad
