@@ -52,8 +52,11 @@ Bakes SCENE.json (format: docs/scene-format.md) and writes, each atomically, int
 directory: radiance.exr (camera view, linear radiance B/pi, float RGB), preview.png (tone-mapped
 sRGB), baked.glb and baked.ply (the baked mesh with per-vertex colour and radiance B/pi),
 surfaces.csv (per surface name: area, mean radiosity B, element count), convergence.csv
-(per shot: seconds, unshot fraction) and run.json (settings, device, counts, timings).
-The images need a "camera" in the scene. Progress goes to stderr.
+(per shot: seconds, unshot fraction) and run.json (settings, device, counts, timings, what
+refinement did). The images need a "camera" in the scene. Progress goes to stderr.
+By default (solver.refinement "adaptive") the emitters' rows and every near field are ray-cast
+and images and meshes show a display mesh refined where the direct light changes, the direct
+light evaluated at its vertices; --set solver.refinement=uniform is the plain per-element bake.
 
 flags:
   --device auto|cpu|gpu|N  Vulkan device: auto prefers a discrete GPU, then an integrated one,

@@ -49,6 +49,9 @@ class Refiner {
   DisplayMesh run();
 
  private:
+  void refine();               // levels of splitting, from the grid vertices down
+  void registerLeafCorners();  // exists_: every leaf's corners
+  void queueFanPoints();       // hanging vertices and fan centres to evaluate
   // The grid vertex ids of element e's corners, and edge k's ends (k: 0 bottom, 1 right, 2 top,
   // 3 left for quads, counter-clockwise).
   uint32_t corner(const Element& e, uint32_t k) const { return e.vertex[k % e.vertexCount]; }
@@ -262,9 +265,7 @@ void Refiner::emitTriangleElement(DisplayMesh& d, uint32_t el) {
   for (size_t k = 0; k < ids.size(); ++k) emitTriangle(d, centre, ids[k], ids[(k + 1) % ids.size()], el);
 }
 
-DisplayMesh Refiner::run() {
-  DisplayMesh d;
-  out_ = &d;
+void Refiner::refine() {
   // Level 0: every grid vertex, named as the first element that has it.
   std::vector<Cell> active;
   for (uint32_t el = 0; el < g_.elements.size(); ++el) {
@@ -304,6 +305,9 @@ DisplayMesh Refiner::run() {
     }
     active.swap(next);
   }
+}
+
+void Refiner::registerLeafCorners() {
   // Leaf corners, by position class: what a neighbouring leaf's edge must include.
   for (const Cell& c : leaves_) {
     const Element& e = g_.elements[c.element];
@@ -314,6 +318,9 @@ DisplayMesh Refiner::run() {
     for (auto [x, y] : {std::pair{c.x, c.y}, {c.x + c.size, c.y}, {c.x + c.size, c.y + c.size}, {c.x, c.y + c.size}})
       exists_.insert(keyOf(c.element, x, y, true));
   }
+}
+
+void Refiner::queueFanPoints() {
   // Hanging vertices that this side has not evaluated (the finer side is across a crease, with
   // vertices of its own) and the centres of the cells that get a fan, in one batch.
   for (const Cell& c : leaves_) {
@@ -347,8 +354,15 @@ DisplayMesh Refiner::run() {
     const double u = (x0 + 0.5 * c.size) / G_, v = (y0 + 0.5 * c.size) / G_;
     needPoint({Kind::Center, c.element, 2 * x0 + c.size, 2 * y0 + c.size}, {c.element, u, v, elementPoint(g_, e, u, v)});
   }
-  flush();
+}
 
+DisplayMesh Refiner::run() {
+  DisplayMesh d;
+  out_ = &d;
+  refine();
+  registerLeafCorners();
+  queueFanPoints();
+  flush();
   d.cellsPerElement.assign(g_.elements.size(), 0);
   for (const Cell& c : leaves_) {
     ++d.cellsPerElement[c.element];
