@@ -105,21 +105,22 @@ std::string resultsCsv(const OJson& results) {
   return s.str();
 }
 
-std::string summaryMarkdown(const Experiment& e, const OJson& results) {
-  std::ostringstream s;
-  s << "# Benchmark: " << e.name << "\n\n";
-  if (!e.description.empty()) s << e.description << "\n\n";
-  auto overrides = [](const OJson& o) {
-    std::string t;
-    for (const auto& [k, v] : o.items()) t += (t.empty() ? "" : " ") + k + "=" + display(v);
-    return t.empty() ? std::string("(none)") : t;
-  };
+namespace {
+
+std::string overridesText(const OJson& o) {
+  std::string t;
+  for (const auto& [k, v] : o.items()) t += (t.empty() ? "" : " ") + k + "=" + display(v);
+  return t.empty() ? std::string("(none)") : t;
+}
+
+// The summary's list: experiment, base, reference, device, revision, command, runs.
+void summaryHeader(std::ostringstream& s, const OJson& results) {
   s << "- experiment: `" << results["experiment"].get<std::string>() << "`, scene: `"
     << results["scene"].get<std::string>() << "`\n";
-  s << "- base: `" << overrides(results["base"]) << "`\n";
+  s << "- base: `" << overridesText(results["base"]) << "`\n";
   const OJson& ref = results["reference"];
   if (ref["kind"] == "run") {
-    s << "- reference: one run with `" << overrides(ref["overrides"]) << "`";
+    s << "- reference: one run with `" << overridesText(ref["overrides"]) << "`";
     if (ref.contains("solve_s")) s << " (" << fmt(ref["solve_s"].get<double>(), "%.3g") << " s solve)";
     s << "\n";
   } else if (ref["kind"] == "analytic") {
@@ -140,7 +141,10 @@ std::string summaryMarkdown(const Experiment& e, const OJson& results) {
   s << "- runs: " << results["runs"].size() << " (repeat " << results["repeat"] << ", medians shown; every run is in "
     << "`results.csv`)" << (failed ? ", " + std::to_string(failed) + " failed" : "")
     << (results["complete"].get<bool>() ? "" : "; INCOMPLETE: interrupted") << "\n\n";
+}
 
+// The summary's table: one row per sweep point, its swept values and median metrics.
+void summaryTable(std::ostringstream& s, const OJson& results) {
   std::vector<std::string> keys = results["sweep_keys"].get<std::vector<std::string>>();
   struct Col {
     const char* metric;
@@ -181,12 +185,119 @@ std::string summaryMarkdown(const Experiment& e, const OJson& results) {
     }
     s << "\n";
   }
+}
+
+}  // namespace
+
+std::string summaryMarkdown(const Experiment& e, const OJson& results) {
+  std::ostringstream s;
+  s << "# Benchmark: " << e.name << "\n\n";
+  if (!e.description.empty()) s << e.description << "\n\n";
+  summaryHeader(s, results);
+  summaryTable(s, results);
   if (!e.plots.empty()) {
     s << "\n## Plots\n\n";
     for (const PlotSpec& p : e.plots) s << "![" << p.title << "](" << p.file << ")\n\n";
   }
   return s.str();
 }
+
+namespace {
+
+// One plot's points: a series per title, in order of first appearance.
+struct PlotData {
+  std::vector<std::string> categories;  // x positions of categorical (string) sweep values
+  std::vector<std::string> titles;
+  std::map<std::string, std::vector<PlotPoint>> series;
+  std::vector<double> xs;
+};
+
+PlotData plotData(const PlotSpec& p, const std::vector<Aggregate>& points) {
+  PlotData d;
+  const bool xIsKey = !isMetric(p.x);
+  // x positions of categorical (string) sweep values, in order of first appearance.
+  if (xIsKey)
+    for (const Aggregate& a : points)
+      if (a.values.contains(p.x) && !a.values[p.x].is_number() &&
+          std::find(d.categories.begin(), d.categories.end(), display(a.values[p.x])) == d.categories.end())
+        d.categories.push_back(display(a.values[p.x]));
+  for (const Aggregate& a : points) {
+    double x, y;
+    if (xIsKey) {
+      if (!a.values.contains(p.x)) continue;
+      const OJson& v = a.values[p.x];
+      x = v.is_number() ? v.get<double>()
+                        : double(std::find(d.categories.begin(), d.categories.end(), display(v)) - d.categories.begin());
+    } else {
+      if (!a.median.at(p.x)) continue;
+      x = *a.median.at(p.x);
+    }
+    if (!a.median.at(p.y)) continue;
+    y = *a.median.at(p.y);
+    if ((p.logx && x <= 0) || (p.logy && y <= 0) || !std::isfinite(x) || !std::isfinite(y)) continue;
+    std::string title;
+    for (const std::string& k : p.series)
+      title += (title.empty() ? "" : ", ") + shortKey(k) + "=" + (a.values.contains(k) ? display(a.values[k]) : "–");
+    if (title.empty()) title = p.y;
+    if (!d.series.count(title)) d.titles.push_back(title);
+    std::string label;
+    for (const std::string& k : p.label)
+      if (a.values.contains(k)) label += (label.empty() ? "" : ", ") + display(a.values[k]);
+    d.series[title].push_back({x, y, label});
+    if (std::find(d.xs.begin(), d.xs.end(), x) == d.xs.end()) d.xs.push_back(x);
+  }
+  return d;
+}
+
+// The gnuplot script NAME.gp of plot p; `cairo`: use the pngcairo terminal.
+std::string plotScript(const Experiment& e, const PlotSpec& p, PlotData& d, const std::string& name, bool cairo) {
+  const bool xIsKey = !isMetric(p.x);
+  std::ostringstream g;
+  g << "# " << p.file << " from results.json of " << e.file << " (radiosity bench); redraw: gnuplot " << name
+    << ".gp\n";
+  g << "if (!exists(\"outfile\")) outfile = " << quote(p.file) << "\n";
+  g << (cairo ? "set terminal pngcairo size 800,500 font \"DejaVu Sans,10\" noenhanced\n"
+              : "set terminal png size 800,500 noenhanced\n");
+  g << "set output outfile\nset title " << quote(p.title) << "\nset xlabel " << quote(p.xlabel)
+    << "\nset ylabel " << quote(p.ylabel) << "\nset grid\nset key outside right top\n";
+  bool base2 = p.logx && std::all_of(d.xs.begin(), d.xs.end(), isPowerOfTwo);
+  if (p.logx) g << "set logscale x " << (base2 ? 2 : 10) << "\n";
+  if (p.logy) g << "set logscale y 10\n";
+  if (!d.categories.empty()) {
+    g << "set xtics (";
+    for (size_t i = 0; i < d.categories.size(); ++i) g << (i ? ", " : "") << quote(d.categories[i]) << " " << i;
+    g << ")\nset xrange [-0.5:" << d.categories.size() - 0.5 << "]\n";
+  } else if (xIsKey && d.xs.size() <= 12) {
+    // A tic at each swept value, and a margin so that the first and last keep their labels.
+    std::vector<double> sorted = d.xs;
+    std::sort(sorted.begin(), sorted.end());
+    g << "set xtics (";
+    for (size_t i = 0; i < sorted.size(); ++i) g << (i ? ", " : "") << fmt(sorted[i]);
+    g << ")\n";
+    double lo = sorted.front(), hi = sorted.back(), pad = 0.05 * (hi - lo);
+    if (p.logx) g << "set xrange [" << fmt(lo / 1.2) << ":" << fmt(hi * 1.2) << "]\n";
+    else if (hi > lo) g << "set xrange [" << fmt(lo - pad) << ":" << fmt(hi + pad) << "]\n";
+  }
+  std::ostringstream plot;
+  for (size_t i = 0; i < d.titles.size(); ++i) {
+    std::vector<PlotPoint>& pts = d.series[d.titles[i]];
+    // Along a sweep key, in order of x; along a metric, in sweep order (the curve then traces
+    // the remaining swept setting, which the labels name).
+    if (xIsKey) std::stable_sort(pts.begin(), pts.end(), [](auto& a, auto& b) { return a.x < b.x; });
+    g << "$s" << i << " << EOD\n";
+    for (const PlotPoint& q : pts) g << fmt(q.x) << " " << fmt(q.y) << " " << quote(q.label) << "\n";
+    g << "EOD\n";
+    plot << (i ? ", \\\n     " : "plot ") << "$s" << i << " using 1:2 with linespoints lw 2 pt 7 ps 1.2 lc " << i + 1
+         << (p.series.empty() ? std::string(" notitle") : " title " + quote(d.titles[i]));
+    if (!p.label.empty())
+      plot << ", \\\n     $s" << i << " using 1:2:3 with labels offset char 0.6,0.7 font \",9\" tc lt " << i + 1
+           << " notitle";
+  }
+  g << plot.str() << "\n";
+  return g.str();
+}
+
+}  // namespace
 
 std::vector<std::string> drawPlots(const Experiment& e, const OJson& results, const std::string& outDir,
                                    std::vector<std::string>& warnings) {
@@ -200,92 +311,14 @@ std::vector<std::string> drawPlots(const Experiment& e, const OJson& results, co
                        outDir + "` where gnuplot is installed)");
   std::vector<Aggregate> points = aggregate(results);
   for (const PlotSpec& p : e.plots) {
-    const bool xIsKey = !isMetric(p.x);
-    // x positions of categorical (string) sweep values, in order of first appearance.
-    std::vector<std::string> categories;
-    if (xIsKey)
-      for (const Aggregate& a : points)
-        if (a.values.contains(p.x) && !a.values[p.x].is_number() &&
-            std::find(categories.begin(), categories.end(), display(a.values[p.x])) == categories.end())
-          categories.push_back(display(a.values[p.x]));
-    std::vector<std::string> titles;
-    std::map<std::string, std::vector<PlotPoint>> series;
-    std::vector<double> xs;
-    for (const Aggregate& a : points) {
-      double x, y;
-      if (xIsKey) {
-        if (!a.values.contains(p.x)) continue;
-        const OJson& v = a.values[p.x];
-        x = v.is_number() ? v.get<double>()
-                          : double(std::find(categories.begin(), categories.end(), display(v)) - categories.begin());
-      } else {
-        if (!a.median.at(p.x)) continue;
-        x = *a.median.at(p.x);
-      }
-      if (!a.median.at(p.y)) continue;
-      y = *a.median.at(p.y);
-      if ((p.logx && x <= 0) || (p.logy && y <= 0) || !std::isfinite(x) || !std::isfinite(y)) continue;
-      std::string title;
-      for (const std::string& k : p.series)
-        title += (title.empty() ? "" : ", ") + shortKey(k) + "=" +
-                 (a.values.contains(k) ? display(a.values[k]) : "–");
-      if (title.empty()) title = p.y;
-      if (!series.count(title)) titles.push_back(title);
-      std::string label;
-      for (const std::string& k : p.label)
-        if (a.values.contains(k)) label += (label.empty() ? "" : ", ") + display(a.values[k]);
-      series[title].push_back({x, y, label});
-      if (std::find(xs.begin(), xs.end(), x) == xs.end()) xs.push_back(x);
-    }
-    if (series.empty()) {
+    PlotData d = plotData(p, points);
+    if (d.series.empty()) {
       warnings.push_back(p.file + ": no point to draw (" + p.y + " is missing or, on a log axis, not positive)");
       continue;
     }
-    std::ostringstream g;
     std::string name = p.file.substr(0, p.file.size() - 4);
-    g << "# " << p.file << " from results.json of " << e.file << " (radiosity bench); redraw: gnuplot " << name
-      << ".gp\n";
-    g << "if (!exists(\"outfile\")) outfile = " << quote(p.file) << "\n";
-    g << (cairo || !haveGnuplot ? "set terminal pngcairo size 800,500 font \"DejaVu Sans,10\" noenhanced\n"
-                                : "set terminal png size 800,500 noenhanced\n");
-    g << "set output outfile\nset title " << quote(p.title) << "\nset xlabel " << quote(p.xlabel)
-      << "\nset ylabel " << quote(p.ylabel) << "\nset grid\nset key outside right top\n";
-    bool base2 = p.logx && std::all_of(xs.begin(), xs.end(), isPowerOfTwo);
-    if (p.logx) g << "set logscale x " << (base2 ? 2 : 10) << "\n";
-    if (p.logy) g << "set logscale y 10\n";
-    if (!categories.empty()) {
-      g << "set xtics (";
-      for (size_t i = 0; i < categories.size(); ++i) g << (i ? ", " : "") << quote(categories[i]) << " " << i;
-      g << ")\nset xrange [-0.5:" << categories.size() - 0.5 << "]\n";
-    } else if (xIsKey && xs.size() <= 12) {
-      // A tic at each swept value, and a margin so that the first and last keep their labels.
-      std::vector<double> sorted = xs;
-      std::sort(sorted.begin(), sorted.end());
-      g << "set xtics (";
-      for (size_t i = 0; i < sorted.size(); ++i) g << (i ? ", " : "") << fmt(sorted[i]);
-      g << ")\n";
-      double lo = sorted.front(), hi = sorted.back(), pad = 0.05 * (hi - lo);
-      if (p.logx) g << "set xrange [" << fmt(lo / 1.2) << ":" << fmt(hi * 1.2) << "]\n";
-      else if (hi > lo) g << "set xrange [" << fmt(lo - pad) << ":" << fmt(hi + pad) << "]\n";
-    }
-    std::ostringstream plot;
-    for (size_t i = 0; i < titles.size(); ++i) {
-      std::vector<PlotPoint>& pts = series[titles[i]];
-      // Along a sweep key, in order of x; along a metric, in sweep order (the curve then traces
-      // the remaining swept setting, which the labels name).
-      if (xIsKey) std::stable_sort(pts.begin(), pts.end(), [](auto& a, auto& b) { return a.x < b.x; });
-      g << "$s" << i << " << EOD\n";
-      for (const PlotPoint& q : pts) g << fmt(q.x) << " " << fmt(q.y) << " " << quote(q.label) << "\n";
-      g << "EOD\n";
-      plot << (i ? ", \\\n     " : "plot ") << "$s" << i << " using 1:2 with linespoints lw 2 pt 7 ps 1.2 lc " << i + 1
-           << (p.series.empty() ? std::string(" notitle") : " title " + quote(titles[i]));
-      if (!p.label.empty())
-        plot << ", \\\n     $s" << i << " using 1:2:3 with labels offset char 0.6,0.7 font \",9\" tc lt " << i + 1
-             << " notitle";
-    }
-    g << plot.str() << "\n";
     std::string script = (fs::path(outDir) / (name + ".gp")).string();
-    writeTextAtomic(script, g.str());
+    writeTextAtomic(script, plotScript(e, p, d, name, cairo || !haveGnuplot));
     if (!haveGnuplot) continue;
     AtomicFile png((fs::path(outDir) / p.file).string());
     std::FILE* pipe = ::popen("gnuplot", "w");

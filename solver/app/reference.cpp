@@ -158,15 +158,19 @@ nlohmann::ordered_json fileDocs() {
           {"preview.png", "tone-mapped sRGB"}};
 }
 
-}  // namespace
-
-int referenceCommand(const std::vector<std::string>& args) {
+struct ReferenceArgs {
   std::string scenePath, outDir;
   std::vector<std::string> mergeDirs;
   int downsample = 1;
   std::vector<Override> overrides;
   ReferenceOptions opt;
   bool quiet = false;
+  bool help = false;  // --help was given (and printed); nothing after it was read
+};
+
+ReferenceArgs parseReferenceArgs(const std::vector<std::string>& args) {
+  ReferenceArgs r;
+  ReferenceOptions& opt = r.opt;
   auto value = [&](size_t& i) -> const std::string& {
     if (i + 1 >= args.size()) throw InputError(args[i] + ": expected a value");
     return args[++i];
@@ -175,7 +179,8 @@ int referenceCommand(const std::vector<std::string>& args) {
     const std::string& a = args[i];
     if (a == "--help" || a == "-h") {
       std::fputs(kReferenceUsage, stdout);
-      return 0;
+      r.help = true;
+      return r;
     } else if (a == "--spp") {
       opt.spp = int(integer(a, value(i), 1, 1 << 24));
     } else if (a == "--seed") {
@@ -185,71 +190,67 @@ int referenceCommand(const std::vector<std::string>& args) {
     } else if (a == "--threads") {
       opt.threads = unsigned(integer(a, value(i), 1, 4096));
     } else if (a == "--out") {
-      outDir = value(i);
+      r.outDir = value(i);
     } else if (a == "--merge") {
-      mergeDirs.push_back(value(i));
+      r.mergeDirs.push_back(value(i));
     } else if (a == "--downsample") {
-      downsample = int(integer(a, value(i), 1, 64));
+      r.downsample = int(integer(a, value(i), 1, 64));
     } else if (a == "--set") {
       const std::string& kv = value(i);
       size_t eq = kv.find('=');
       if (eq == std::string::npos || eq == 0) throw InputError("--set: expected KEY=JSON, got '" + kv + "'");
-      overrides.emplace_back(kv.substr(0, eq), parseValue("--set " + kv.substr(0, eq), kv.substr(eq + 1)));
+      r.overrides.emplace_back(kv.substr(0, eq), parseValue("--set " + kv.substr(0, eq), kv.substr(eq + 1)));
     } else if (a == "--quiet" || a == "-q") {
-      quiet = true;
+      r.quiet = true;
     } else if (!a.empty() && a[0] == '-') {
       throw InputError("reference: unknown flag '" + a + "' (see radiosity reference --help)");
-    } else if (scenePath.empty()) {
-      scenePath = a;
+    } else if (r.scenePath.empty()) {
+      r.scenePath = a;
     } else {
       throw InputError("reference: one scene file expected, got a second: '" + a + "'");
     }
   }
-  if (downsample > 1 && mergeDirs.empty()) throw InputError("--downsample: only with --merge");
-  if (!mergeDirs.empty()) {
-    if (!scenePath.empty()) throw InputError("reference --merge: takes reference directories, not a scene file");
-    if (outDir.empty()) throw InputError("reference --merge: expected --out DIR");
-    std::vector<ReferenceImage> parts;
-    nlohmann::ordered_json meta, first;
-    nlohmann::json sources = nlohmann::json::array();
-    for (const std::string& d : mergeDirs) {
-      parts.push_back(readReferenceDir(d, meta));
-      if (first.empty()) first = meta;
-      if (meta.value("scene", "") != first.value("scene", "") || meta["camera"] != first["camera"])
-        throw InputError(d + ": another scene or camera than " + mergeDirs[0]);
-      sources.push_back({{"dir", d}, {"spp", parts.back().spp}, {"seed", meta.value("seed", uint64_t(0))},
-                         {"seconds", parts.back().seconds}});
-    }
-    const ReferenceImage img = downsampleReference(mergeReferences(parts), downsample);
-    nlohmann::ordered_json j = first;
-    if (downsample > 1) {
-      j["camera"]["width"] = img.radiance.width;
-      j["camera"]["height"] = img.radiance.height;
-      j["downsampled"] = downsample;
-    }
-    j["spp"] = img.spp;
-    j["seed"] = "merged";
-    j["seconds"] = img.seconds;
-    j["rays"] = img.rays;
-    j["mean_relative_standard_error"] = img.meanRelativeStdError;
-    j["lit_pixels"] = img.litPixels;
-    j["merged_from"] = sources;
-    writeReferenceDir(outDir, img, j);
-    std::printf("reference: merged %zu references, %d spp, %.1f s of rendering, mean relative standard error %.3g%%\n",
-                parts.size(), img.spp, img.seconds, 100 * img.meanRelativeStdError);
-    return 0;
-  }
-  if (scenePath.empty()) throw InputError("reference: expected a scene file (see radiosity reference --help)");
-  const Scene scene = loadScene(scenePath, overrides);
-  if (outDir.empty()) outDir = "out/reference/" + std::filesystem::path(scenePath).stem().string();
-  ensureWritableDirectory(outDir);
-  if (!quiet) {
-    for (const std::string& w : scene.warnings) std::fprintf(stderr, "warning: %s\n", w.c_str());
-    opt.progress = [](double f) { std::fprintf(stderr, "\rreference: %3d%%", int(f * 100 + 0.5)); };
-  }
-  const ReferenceImage img = renderReference(scene, opt);
-  if (!quiet) std::fputc('\n', stderr);
+  return r;
+}
 
+// reference --merge: the given reference directories, merged (and downsampled) into --out.
+int mergeReferenceDirs(const ReferenceArgs& r) {
+  if (!r.scenePath.empty()) throw InputError("reference --merge: takes reference directories, not a scene file");
+  if (r.outDir.empty()) throw InputError("reference --merge: expected --out DIR");
+  std::vector<ReferenceImage> parts;
+  nlohmann::ordered_json meta, first;
+  nlohmann::json sources = nlohmann::json::array();
+  for (const std::string& d : r.mergeDirs) {
+    parts.push_back(readReferenceDir(d, meta));
+    if (first.empty()) first = meta;
+    if (meta.value("scene", "") != first.value("scene", "") || meta["camera"] != first["camera"])
+      throw InputError(d + ": another scene or camera than " + r.mergeDirs[0]);
+    sources.push_back({{"dir", d}, {"spp", parts.back().spp}, {"seed", meta.value("seed", uint64_t(0))},
+                       {"seconds", parts.back().seconds}});
+  }
+  const ReferenceImage img = downsampleReference(mergeReferences(parts), r.downsample);
+  nlohmann::ordered_json j = first;
+  if (r.downsample > 1) {
+    j["camera"]["width"] = img.radiance.width;
+    j["camera"]["height"] = img.radiance.height;
+    j["downsampled"] = r.downsample;
+  }
+  j["spp"] = img.spp;
+  j["seed"] = "merged";
+  j["seconds"] = img.seconds;
+  j["rays"] = img.rays;
+  j["mean_relative_standard_error"] = img.meanRelativeStdError;
+  j["lit_pixels"] = img.litPixels;
+  j["merged_from"] = sources;
+  writeReferenceDir(r.outDir, img, j);
+  std::printf("reference: merged %zu references, %d spp, %.1f s of rendering, mean relative standard error %.3g%%\n",
+              parts.size(), img.spp, img.seconds, 100 * img.meanRelativeStdError);
+  return 0;
+}
+
+// reference.json of a rendered reference.
+nlohmann::ordered_json renderedJson(const Scene& scene, const std::string& scenePath, const ReferenceOptions& opt,
+                                    const ReferenceImage& img) {
   const Camera& cam = *scene.camera;
   nlohmann::json surfaces = nlohmann::json::array();
   for (const Surface& s : scene.surfaces) surfaces.push_back(s.name);
@@ -273,7 +274,31 @@ int referenceCommand(const std::vector<std::string>& args) {
                  {"height", cam.height}};
   j["surfaces"] = surfaces;
   j["files"] = fileDocs();
-  writeReferenceDir(outDir, img, j);
+  return j;
+}
+
+}  // namespace
+
+int referenceCommand(const std::vector<std::string>& args) {
+  ReferenceArgs r = parseReferenceArgs(args);
+  if (r.help) return 0;
+  if (r.downsample > 1 && r.mergeDirs.empty()) throw InputError("--downsample: only with --merge");
+  if (!r.mergeDirs.empty()) return mergeReferenceDirs(r);
+  if (r.scenePath.empty()) throw InputError("reference: expected a scene file (see radiosity reference --help)");
+  const Scene scene = loadScene(r.scenePath, r.overrides);
+  std::string outDir = r.outDir;
+  if (outDir.empty()) outDir = "out/reference/" + std::filesystem::path(r.scenePath).stem().string();
+  ensureWritableDirectory(outDir);
+  ReferenceOptions& opt = r.opt;
+  if (!r.quiet) {
+    for (const std::string& w : scene.warnings) std::fprintf(stderr, "warning: %s\n", w.c_str());
+    opt.progress = [](double f) { std::fprintf(stderr, "\rreference: %3d%%", int(f * 100 + 0.5)); };
+  }
+  const ReferenceImage img = renderReference(scene, opt);
+  if (!r.quiet) std::fputc('\n', stderr);
+
+  writeReferenceDir(outDir, img, renderedJson(scene, r.scenePath, opt, img));
+  const Camera& cam = *scene.camera;
   std::printf("reference: %dx%d, %d spp, %.1f s (%.2f Mrays/s), mean relative standard error %.3g%% over %zu lit pixels\n",
               cam.width, cam.height, img.spp, img.seconds, img.rays / std::max(img.seconds, 1e-9) * 1e-6,
               100 * img.meanRelativeStdError, img.litPixels);
@@ -281,9 +306,16 @@ int referenceCommand(const std::vector<std::string>& args) {
   return 0;
 }
 
-int compareCommand(const std::vector<std::string>& args) {
+namespace {
+
+struct CompareArgs {
   std::string imagePath, refPath, jsonOut, errorPng;
-  CompareInputs in;
+  CompareInputs in;  // --floor; the rest is filled in from the reference
+  bool help = false;  // --help was given (and printed); nothing after it was read
+};
+
+CompareArgs parseCompareArgs(const std::vector<std::string>& args) {
+  CompareArgs c;
   for (size_t i = 0; i < args.size(); ++i) {
     const std::string& a = args[i];
     auto value = [&]() -> const std::string& {
@@ -292,62 +324,58 @@ int compareCommand(const std::vector<std::string>& args) {
     };
     if (a == "--help" || a == "-h") {
       std::fputs(kCompareUsage, stdout);
-      return 0;
+      c.help = true;
+      return c;
     } else if (a == "--json") {
-      jsonOut = value();
+      c.jsonOut = value();
     } else if (a == "--error-png") {
-      errorPng = value();
+      c.errorPng = value();
     } else if (a == "--floor") {
       const std::string& v = value();
       char* end = nullptr;
       double f = std::strtod(v.c_str(), &end);
       if (v.empty() || *end || !(f >= 0.0 && f < 1.0)) throw InputError("--floor: expected a fraction in [0, 1), got '" + v + "'");
-      in.floorFraction = f;
+      c.in.floorFraction = f;
     } else if (!a.empty() && a[0] == '-') {
       throw InputError("compare: unknown flag '" + a + "' (see radiosity compare --help)");
-    } else if (imagePath.empty()) {
-      imagePath = a;
-    } else if (refPath.empty()) {
-      refPath = a;
+    } else if (c.imagePath.empty()) {
+      c.imagePath = a;
+    } else if (c.refPath.empty()) {
+      c.refPath = a;
     } else {
       throw InputError("compare: expected IMAGE.exr and REFERENCE, got a third: '" + a + "'");
     }
   }
-  if (refPath.empty()) throw InputError("compare: expected IMAGE.exr and REFERENCE (see radiosity compare --help)");
-  if (!isFile(imagePath)) throw InputError("compare: no such file '" + imagePath + "'");
-  std::string refExr = refPath, dir;
-  if (std::filesystem::is_directory(refPath)) {
-    dir = refPath;
-    refExr = (std::filesystem::path(dir) / "radiance.exr").string();
+  return c;
+}
+
+// What a reference directory holds beside radiance.exr, each when present: surface ids, the
+// noise of Y, the surface names.
+void readReferenceExtras(const std::string& dir, CompareInputs& in, SurfaceIdImage& ids, std::vector<float>& noise) {
+  auto p = [&](const char* n) { return (std::filesystem::path(dir) / n).string(); };
+  if (isFile(p("surface_id.exr"))) {
+    ids = surfaceIdsFromImage(readExr(p("surface_id.exr")));
+    in.ids = &ids;
   }
-  if (!isFile(refExr)) throw InputError("compare: no such file '" + refExr + "'");
-  const ImageRGB image = readExr(imagePath), ref = readExr(refExr);
-  SurfaceIdImage ids;
-  std::vector<float> noise;
-  if (!dir.empty()) {
-    auto p = [&](const char* n) { return (std::filesystem::path(dir) / n).string(); };
-    if (isFile(p("surface_id.exr"))) {
-      ids = surfaceIdsFromImage(readExr(p("surface_id.exr")));
-      in.ids = &ids;
-    }
-    if (isFile(p("noise_y.exr"))) {
-      ImageRGB n = readExr(p("noise_y.exr"));
-      noise.resize(size_t(n.width) * n.height);
-      for (size_t i = 0; i < noise.size(); ++i) noise[i] = n.rgb[3 * i];
-      in.refStdErrorY = &noise;
-    }
-    if (isFile(p("reference.json"))) {
-      std::ifstream f(p("reference.json"));
-      std::stringstream ss;
-      ss << f.rdbuf();
-      nlohmann::json j = nlohmann::json::parse(ss.str(), nullptr, false);
-      if (j.is_object() && j.contains("surfaces") && j["surfaces"].is_array())
-        for (const auto& s : j["surfaces"]) in.surfaceNames.push_back(s.is_string() ? s.get<std::string>() : "?");
-    }
+  if (isFile(p("noise_y.exr"))) {
+    ImageRGB n = readExr(p("noise_y.exr"));
+    noise.resize(size_t(n.width) * n.height);
+    for (size_t i = 0; i < noise.size(); ++i) noise[i] = n.rgb[3 * i];
+    in.refStdErrorY = &noise;
   }
-  const CompareResult r = compareImages(image, ref, in);
-  std::printf("%s against %s: %dx%d, floor %.4g (%.3g x mean Y %.4g)\n", imagePath.c_str(), refPath.c_str(), r.width,
-              r.height, r.floor, r.floorFraction, r.referenceMeanY);
+  if (isFile(p("reference.json"))) {
+    std::ifstream f(p("reference.json"));
+    std::stringstream ss;
+    ss << f.rdbuf();
+    nlohmann::json j = nlohmann::json::parse(ss.str(), nullptr, false);
+    if (j.is_object() && j.contains("surfaces") && j["surfaces"].is_array())
+      for (const auto& s : j["surfaces"]) in.surfaceNames.push_back(s.is_string() ? s.get<std::string>() : "?");
+  }
+}
+
+void printCompare(const CompareResult& r, const CompareInputs& in, const CompareArgs& c) {
+  std::printf("%s against %s: %dx%d, floor %.4g (%.3g x mean Y %.4g)\n", c.imagePath.c_str(), c.refPath.c_str(),
+              r.width, r.height, r.floor, r.floorFraction, r.referenceMeanY);
   auto line = [&](const char* what, const ErrorStats& s) {
     std::printf("  %-9s %7zu px  rms %6.2f%%  p95 %6.2f%%  p99 %6.2f%%  mean %+6.2f%%  max %6.1f%%", what, s.pixels,
                 100 * s.rms, 100 * s.p95, 100 * s.p99, 100 * s.meanSigned, 100 * s.max);
@@ -364,16 +392,38 @@ int compareCommand(const std::vector<std::string>& args) {
       std::printf("    %-20s %7zu px  image %.5g  reference %.5g  %+6.2f%%\n", s.name.c_str(), s.pixels, s.meanImage,
                   s.meanReference, 100 * s.relError);
   }
-  if (!errorPng.empty()) {
-    AtomicFile f(errorPng);
+}
+
+}  // namespace
+
+int compareCommand(const std::vector<std::string>& args) {
+  CompareArgs c = parseCompareArgs(args);
+  if (c.help) return 0;
+  CompareInputs& in = c.in;
+  if (c.refPath.empty()) throw InputError("compare: expected IMAGE.exr and REFERENCE (see radiosity compare --help)");
+  if (!isFile(c.imagePath)) throw InputError("compare: no such file '" + c.imagePath + "'");
+  std::string refExr = c.refPath, dir;
+  if (std::filesystem::is_directory(c.refPath)) {
+    dir = c.refPath;
+    refExr = (std::filesystem::path(dir) / "radiance.exr").string();
+  }
+  if (!isFile(refExr)) throw InputError("compare: no such file '" + refExr + "'");
+  const ImageRGB image = readExr(c.imagePath), ref = readExr(refExr);
+  SurfaceIdImage ids;
+  std::vector<float> noise;
+  if (!dir.empty()) readReferenceExtras(dir, in, ids, noise);
+  const CompareResult r = compareImages(image, ref, in);
+  printCompare(r, in, c);
+  if (!c.errorPng.empty()) {
+    AtomicFile f(c.errorPng);
     writePng(f, r.width, r.height, errorPictureRgb8(r));
     f.commit();
   }
-  if (!jsonOut.empty()) {
+  if (!c.jsonOut.empty()) {
     nlohmann::json j = compareJson(r);
-    j["image"] = imagePath;
-    j["reference"] = refPath;
-    writeTextAtomic(jsonOut, j.dump(2) + "\n");
+    j["image"] = c.imagePath;
+    j["reference"] = c.refPath;
+    writeTextAtomic(c.jsonOut, j.dump(2) + "\n");
   }
   return 0;
 }

@@ -142,38 +142,43 @@ std::vector<Piece> piecesOf(const Scene& scene) {
   return out;
 }
 
-}  // namespace
+// The scene's pieces with their measurements and how warnings name them.
+struct Pieces {
+  const Scene& scene;
+  std::vector<Piece> pieces;
+  std::vector<PolygonInfo> s;
+  dvec3 lo{std::numeric_limits<double>::max()}, hi{-std::numeric_limits<double>::max()};
+  double diag = 0.0;
 
-std::vector<std::string> sceneWarnings(const Scene& scene, size_t limit) {
-  std::vector<std::string> out;
-  const std::vector<Piece> pieces = piecesOf(scene);
-  const size_t n = pieces.size();
-  if (n == 0) return out;
-  std::vector<PolygonInfo> s(n);
-  dvec3 lo(std::numeric_limits<double>::max()), hi(-std::numeric_limits<double>::max());
-  for (size_t i = 0; i < n; ++i) {
-    s[i] = info(*pieces[i].polygon);
-    lo = glm::min(lo, s[i].lo);
-    hi = glm::max(hi, s[i].hi);
+  explicit Pieces(const Scene& sc) : scene(sc), pieces(piecesOf(sc)), s(pieces.size()) {
+    for (size_t i = 0; i < pieces.size(); ++i) {
+      s[i] = info(*pieces[i].polygon);
+      lo = glm::min(lo, s[i].lo);
+      hi = glm::max(hi, s[i].hi);
+    }
+    diag = glm::length(hi - lo);
   }
-  const double diag = glm::length(hi - lo);
+  size_t size() const { return pieces.size(); }
   // "surface 'floor'", "facet 12 of surface 'bunny'"; the path is the surface's.
-  auto what = [&](size_t i) {
+  std::string what(size_t i) const {
     const Surface& surface = scene.surfaces[pieces[i].surface];
     return (pieces[i].facet >= 0 ? "facet " + std::to_string(pieces[i].facet) + " of surface '" : "surface '") +
            surface.name + "'";
-  };
-  auto path = [&](size_t i) { return scene.surfaces[pieces[i].surface].jsonPath; };
-  auto where = [&](size_t i) { return path(i) + " (" + what(i) + ")"; };
+  }
+  std::string path(size_t i) const { return scene.surfaces[pieces[i].surface].jsonPath; }
+  std::string where(size_t i) const { return path(i) + " (" + what(i) + ")"; }
+};
 
-  // Slivers: elements too thin to cover hemicube pixels stably. Quads mesh into a bilinear
-  // grid of cells (thin only if the cells are); other polygons into a fan of triangles, each
-  // cut barycentrically into copies of itself, so a thin fan triangle gives thin elements and
-  // a collinear one (allowed: collinear vertices along an edge) gives zero-area elements.
+// Slivers: elements too thin to cover hemicube pixels stably. Quads mesh into a bilinear
+// grid of cells (thin only if the cells are); other polygons into a fan of triangles, each
+// cut barycentrically into copies of itself, so a thin fan triangle gives thin elements and
+// a collinear one (allowed: collinear vertices along an edge) gives zero-area elements.
+void sliverWarnings(const Pieces& ps, std::vector<std::string>& out, size_t limit) {
+  const Scene& scene = ps.scene;
   Reporter slivers{out, limit, 0, "more sliver surfaces"};
-  for (size_t i = 0; i < n; ++i) {
-    const auto& p = *pieces[i].polygon;
-    const std::string name = what(i);
+  for (size_t i = 0; i < ps.size(); ++i) {
+    const auto& p = *ps.pieces[i].polygon;
+    const std::string name = ps.what(i);
     if (p.size() == 4) {
       double lu = std::max(glm::length(p[1] - p[0]), glm::length(p[2] - p[3]));
       double lv = std::max(glm::length(p[3] - p[0]), glm::length(p[2] - p[1]));
@@ -181,7 +186,7 @@ std::vector<std::string> sceneWarnings(const Scene& scene, size_t limit) {
       double cu = lu / std::max(1.0, std::ceil(lu / es - 1e-9)), cv = lv / std::max(1.0, std::ceil(lv / es - 1e-9));
       double aspect = std::min(cu, cv) / std::max(cu, cv);
       if (aspect < 1e-3)
-        slivers.add(locate(scene.file, path(i),
+        slivers.add(locate(scene.file, ps.path(i),
                            name + " meshes into sliver elements about " + g4(cu) + " x " + g4(cv) +
                                " (aspect " + g4(aspect) + "); they cover few hemicube pixels and receive a noisy "
                                "share of light"));
@@ -196,24 +201,25 @@ std::vector<std::string> sceneWarnings(const Scene& scene, size_t limit) {
     }
     std::string tri = "fan triangle (0, " + std::to_string(at) + ", " + std::to_string(at + 1) + ")";
     if (worst < 1e-12)
-      slivers.add(locate(scene.file, path(i),
+      slivers.add(locate(scene.file, ps.path(i),
                          name + ": its " + tri + " has zero area (its vertices are collinear); its "
                              "elements there have zero area: they receive and shoot nothing and keep their emission"));
     else if (worst < 1e-3)
-      slivers.add(locate(scene.file, path(i),
+      slivers.add(locate(scene.file, ps.path(i),
                          name + ": its " + tri + " is a sliver (area over longest edge squared " +
                              g4(worst) + ", below 1e-3); its elements are as thin, cover few hemicube pixels and "
                              "receive a noisy share of light"));
   }
   slivers.finish(scene.file);
+}
 
-  // Duplicates and coplanar overlaps, facing the same way. Back-to-back polygons in one plane
-  // are a two-sided wall and fine. Candidates: sorted by a coarse normal cell, then by plane
-  // offset; within a run of (nearly) one plane, swept along the largest in-plane axis, so a
-  // planar mesh of k triangles costs about k^1.5 box tests, not k^2.
-  Reporter duplicates{out, limit, 0, "more duplicate surfaces"};
-  Reporter overlaps{out, limit, 0, "more coplanar overlapping surfaces"};
-  const double planeTol = 1e-6 * diag;
+// Candidate pairs (a < b, sorted) of pieces facing the same way with overlapping boxes, in
+// (nearly) one plane. Sorted by a coarse normal cell, then by plane offset; within a run of
+// (nearly) one plane, swept along the largest in-plane axis, so a planar mesh of k triangles
+// costs about k^1.5 box tests, not k^2.
+std::vector<std::pair<size_t, size_t>> samePlanePairs(const Pieces& ps, double planeTol) {
+  const std::vector<PolygonInfo>& s = ps.s;
+  const size_t n = ps.size();
   auto cell = [](const dvec3& nrm) {
     return std::array<long, 3>{std::lround(nrm.x * 1e3), std::lround(nrm.y * 1e3), std::lround(nrm.z * 1e3)};
   };
@@ -250,17 +256,28 @@ std::vector<std::string> sceneWarnings(const Scene& scene, size_t limit) {
     begin = end;
   }
   std::sort(pairs.begin(), pairs.end());
-  std::vector<bool> duplicated(n, false);  // each piece is reported as a duplicate once
-  for (auto [a, b] : pairs) {
+  return pairs;
+}
+
+// Duplicates and coplanar overlaps, facing the same way. Back-to-back polygons in one plane
+// are a two-sided wall and fine.
+void overlapWarnings(const Pieces& ps, std::vector<std::string>& out, size_t limit) {
+  const Scene& scene = ps.scene;
+  const std::vector<PolygonInfo>& s = ps.s;
+  Reporter duplicates{out, limit, 0, "more duplicate surfaces"};
+  Reporter overlaps{out, limit, 0, "more coplanar overlapping surfaces"};
+  const double planeTol = 1e-6 * ps.diag;
+  std::vector<bool> duplicated(ps.size(), false);  // each piece is reported as a duplicate once
+  for (auto [a, b] : samePlanePairs(ps, planeTol)) {
     if (duplicated[b]) continue;
-    const auto &pa = *pieces[a].polygon, &pb = *pieces[b].polygon;
+    const auto &pa = *ps.pieces[a].polygon, &pb = *ps.pieces[b].polygon;
     bool coplanar = true;
     for (const dvec3& v : pb) coplanar = coplanar && std::abs(glm::dot(s[a].normal, v - s[a].center)) <= planeTol;
     if (!coplanar) continue;
     if (sameVertices(pa, pb, planeTol)) {
       duplicated[b] = true;
-      duplicates.add(locate(scene.file, path(b),
-                            what(b) + " duplicates " + where(a) +
+      duplicates.add(locate(scene.file, ps.path(b),
+                            ps.what(b) + " duplicates " + ps.where(a) +
                                 ": the same polygon facing the same way. Where they coincide each hemicube pixel "
                                 "shows one of the two (a depth tie: mostly the one listed first, the same in every "
                                 "run), so they split the light they receive arbitrarily. Remove one of them"));
@@ -269,18 +286,20 @@ std::vector<std::string> sceneWarnings(const Scene& scene, size_t limit) {
     double overlap = overlapArea(pa, pb, s[a].normal);
     double smaller = std::min(s[a].area, s[b].area);
     if (overlap > 1e-4 * smaller)
-      overlaps.add(locate(scene.file, path(b),
-                          what(b) + " overlaps " + where(a) +
+      overlaps.add(locate(scene.file, ps.path(b),
+                          ps.what(b) + " overlaps " + ps.where(a) +
                               " in the same plane, facing the same way (overlap " + g4(overlap) + ", " +
                               g4(100.0 * overlap / smaller) + "% of the smaller): they z-fight, each hemicube "
                               "pixel of the overlap shows one of them (the same one in every run)"));
   }
   duplicates.finish(scene.file);
   overlaps.finish(scene.file);
+}
 
-  // Names: surfaces.csv has one row per name. Consecutive surfaces of one name are one object
-  // on purpose (the Cornell box's blocks: five faces, one row); a name that comes back after
-  // other surfaces is most likely a copy-paste slip, merged silently into the earlier row.
+// Names: surfaces.csv has one row per name. Consecutive surfaces of one name are one object
+// on purpose (the Cornell box's blocks: five faces, one row); a name that comes back after
+// other surfaces is most likely a copy-paste slip, merged silently into the earlier row.
+void nameWarnings(const Scene& scene, std::vector<std::string>& out, size_t limit) {
   Reporter names{out, limit, 0, "more surfaces that reuse a name"};
   std::map<std::string, size_t> lastOfName;
   for (size_t i = 0; i < scene.surfaces.size(); ++i) {
@@ -294,6 +313,9 @@ std::vector<std::string> sceneWarnings(const Scene& scene, size_t limit) {
     it->second = i;
   }
   names.finish(scene.file);
+}
+
+void unusedMaterialWarnings(const Scene& scene, std::vector<std::string>& out) {
   std::vector<bool> used(scene.materials.size(), false);
   for (const Surface& surface : scene.surfaces) {
     if (surface.material < used.size()) used[surface.material] = true;
@@ -304,16 +326,32 @@ std::vector<std::string> sceneWarnings(const Scene& scene, size_t limit) {
     if (!used[m])
       out.push_back(locate(scene.file, "/materials/" + scene.materials[m].name,
                            "material '" + scene.materials[m].name + "' is used by no surface"));
+}
 
-  // Float vertices: the device sees coordinates as 32-bit floats (about 7 digits). A scene far
-  // from the origin compared with its size loses its shape.
+// Float vertices: the device sees coordinates as 32-bit floats (about 7 digits). A scene far
+// from the origin compared with its size loses its shape.
+void farFromOriginWarning(const Pieces& ps, std::vector<std::string>& out) {
+  const double diag = ps.diag;
   double maxAbs = 0.0;
-  for (int k = 0; k < 3; ++k) maxAbs = std::max({maxAbs, std::abs(lo[k]), std::abs(hi[k])});
+  for (int k = 0; k < 3; ++k) maxAbs = std::max({maxAbs, std::abs(ps.lo[k]), std::abs(ps.hi[k])});
   if (diag > 0 && maxAbs > 1e4 * diag)
-    out.push_back(locate(scene.file, "/surfaces",
+    out.push_back(locate(ps.scene.file, "/surfaces",
                          "the scene lies " + g4(maxAbs) + " from the origin but is only " + g4(diag) +
                              " across: float vertex coordinates resolve only about " + g4(maxAbs * 6e-8 / diag) +
                              " of its size; move it near the origin"));
+}
+
+}  // namespace
+
+std::vector<std::string> sceneWarnings(const Scene& scene, size_t limit) {
+  std::vector<std::string> out;
+  const Pieces ps(scene);
+  if (ps.size() == 0) return out;
+  sliverWarnings(ps, out, limit);
+  overlapWarnings(ps, out, limit);
+  nameWarnings(scene, out, limit);
+  unusedMaterialWarnings(scene, out);
+  farFromOriginWarning(ps, out);
   return out;
 }
 

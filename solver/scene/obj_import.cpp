@@ -177,14 +177,9 @@ bool earClip(std::vector<dvec3> p, std::vector<std::vector<dvec3>>& out) {
   return true;
 }
 
-}  // namespace
-
-ObjMesh importObjText(const std::string& text, const ObjImport& o) {
-  Reader reader{o};
-  Scan scan = reader.scan(text);
-
-  // The .mtl is never read: a made-up one names every usemtl material, so that tinyobjloader
-  // keeps the names (it drops those its .mtl lacks). Lines keep their numbers but one.
+// The .mtl is never read: a made-up one names every usemtl material, so that tinyobjloader
+// keeps the names (it drops those its .mtl lacks). Lines keep their numbers but one.
+void parseWithNames(const Reader& reader, const std::string& text, const Scan& scan, tinyobj::ObjReader& parser) {
   std::string mtl, obj = "mtllib radiosity-names.mtl\n";
   for (const std::string& name : scan.materialNames) mtl += "newmtl " + name + "\n";
   {
@@ -202,7 +197,6 @@ ObjMesh importObjText(const std::string& text, const ObjImport& o) {
   tinyobj::ObjReaderConfig config;
   config.triangulate = false;
   config.vertex_color = false;
-  tinyobj::ObjReader parser;
   if (!parser.ParseFromString(obj, mtl, config)) {
     std::string err = parser.Error();
     while (!err.empty() && (err.back() == '\n' || err.back() == '.')) err.pop_back();
@@ -215,85 +209,105 @@ ObjMesh importObjText(const std::string& text, const ObjImport& o) {
     reader.fail("cannot be read: " + (err.empty() ? std::string("tinyobjloader failed") : err));
   }
   const tinyobj::attrib_t& attrib = parser.GetAttrib();
-  const auto& materials = parser.GetMaterials();
   if (attrib.vertices.size() != 3 * scan.positions.size())
     reader.fail("cannot be read: tinyobjloader found " + std::to_string(attrib.vertices.size() / 3) +
                 " vertices where " + std::to_string(scan.positions.size()) + " were expected");
+}
 
-  ObjMesh mesh;
-  const bool mirror = mirrors(o.transform);
-  std::vector<dvec3> world;
-  world.reserve(scan.positions.size());
-  for (const dvec3& p : scan.positions) world.push_back(applyTransform(o.transform, p));  // double precision
-
-  size_t faceNo = 0, degenerate = 0, split = 0, unsplittable = 0, firstDegenerate = 0, faceTotal = 0;
-  std::set<std::string> usedNames;
-  std::map<std::string, size_t> unmapped;  // usemtl name without a mesh.materials entry -> faces
-  for (const tinyobj::shape_t& shape : parser.GetShapes()) faceTotal += shape.mesh.num_face_vertices.size();
-  const bool linesKnown = faceTotal == scan.faceLines.size();  // then face k is on scan.faceLines[k]
-  auto faceName = [&](size_t k) {
+// "face 12 (line 40)": the line only when every face tinyobjloader found has a line in the scan.
+struct FaceNames {
+  const Scan& scan;
+  bool linesKnown;  // then face k is on scan.faceLines[k]
+  std::string operator()(size_t k) const {
     std::string s = "face " + std::to_string(k + 1);
     if (linesKnown && k < scan.faceLines.size()) s += " (line " + std::to_string(scan.faceLines[k]) + ")";
     return s;
-  };
+  }
+};
+
+struct FaceCounts {
+  size_t faceNo = 0, degenerate = 0, split = 0, unsplittable = 0, firstDegenerate = 0;
+  std::set<std::string> usedNames;
+  std::map<std::string, size_t> unmapped;  // usemtl name without a mesh.materials entry -> faces
+};
+
+// The mesh.materials entry of face f's usemtl name, else the surface's material.
+uint32_t faceMaterial(const ObjImport& o, const tinyobj::shape_t& shape, size_t f,
+                      const std::vector<tinyobj::material_t>& materials, FaceCounts& c) {
+  uint32_t material = o.material;
+  int id = f < shape.mesh.material_ids.size() ? shape.mesh.material_ids[f] : -1;
+  if (id >= 0 && size_t(id) < materials.size()) {
+    auto it = o.byName.find(materials[size_t(id)].name);
+    if (it != o.byName.end()) material = it->second, c.usedNames.insert(it->first);
+    else if (!materials[size_t(id)].name.empty()) ++c.unmapped[materials[size_t(id)].name];
+  }
+  return material;
+}
+
+// Cleans face c.faceNo (mirrored, repeated vertices dropped) and adds it as facets: whole when
+// a triangle or a planar convex quad, else ear-clipped; degenerate ones are counted and skipped.
+void addFace(std::vector<dvec3> p, uint32_t material, bool mirror, FaceCounts& c, ObjMesh& mesh) {
+  if (mirror) std::reverse(p.begin() + (p.empty() ? 0 : 1), p.end());
+  p.erase(std::unique(p.begin(), p.end()), p.end());
+  while (p.size() > 1 && p.back() == p.front()) p.pop_back();
+  const double size = diameter(p);
+  if (p.size() < 3 || !(0.5 * glm::length(newellNormal(p)) > 1e-12 * size * size)) {
+    if (c.degenerate++ == 0) c.firstDegenerate = c.faceNo;
+    return;
+  }
+  std::vector<std::vector<dvec3>> pieces;
+  if (p.size() == 3 || (p.size() == 4 && planarConvex(p))) {
+    pieces.push_back(p);
+  } else if (earClip(p, pieces)) {
+    ++c.split;
+  } else {
+    ++c.unsplittable;
+    return;
+  }
+  for (auto& piece : pieces) {
+    const double s = diameter(piece);
+    if (!(0.5 * glm::length(glm::cross(piece[1] - piece[0], piece[2] - piece[0])) > 1e-12 * s * s)) continue;
+    mesh.facets.push_back({std::move(piece), material, 0.0});
+  }
+}
+
+void addFaces(const Reader& reader, const tinyobj::ObjReader& parser, const std::vector<dvec3>& world,
+              const FaceNames& faceName, FaceCounts& c, ObjMesh& mesh) {
+  const ObjImport& o = reader.o;
+  const bool mirror = mirrors(o.transform);
+  const auto& materials = parser.GetMaterials();
   for (const tinyobj::shape_t& shape : parser.GetShapes()) {
     size_t offset = 0;
-    for (size_t f = 0; f < shape.mesh.num_face_vertices.size(); ++f, ++faceNo) {
+    for (size_t f = 0; f < shape.mesh.num_face_vertices.size(); ++f, ++c.faceNo) {
       const size_t count = shape.mesh.num_face_vertices[f];
       std::vector<dvec3> p;
-      if (offset + count > shape.mesh.indices.size()) reader.fail(faceName(faceNo) + " is cut short");
+      if (offset + count > shape.mesh.indices.size()) reader.fail(faceName(c.faceNo) + " is cut short");
       for (size_t k = 0; k < count; ++k) {
         int vi = shape.mesh.indices[offset + k].vertex_index;
-        if (vi < 0 || size_t(vi) >= world.size()) reader.fail(faceName(faceNo) + " refers to a vertex that does not exist");
+        if (vi < 0 || size_t(vi) >= world.size()) reader.fail(faceName(c.faceNo) + " refers to a vertex that does not exist");
         p.push_back(world[size_t(vi)]);
       }
       offset += count;
-      uint32_t material = o.material;
-      int id = f < shape.mesh.material_ids.size() ? shape.mesh.material_ids[f] : -1;
-      if (id >= 0 && size_t(id) < materials.size()) {
-        auto it = o.byName.find(materials[size_t(id)].name);
-        if (it != o.byName.end()) material = it->second, usedNames.insert(it->first);
-        else if (!materials[size_t(id)].name.empty()) ++unmapped[materials[size_t(id)].name];
-      }
-      if ((faceNo & 0xffff) == 0) throwIfStopped("loading an OBJ mesh");
-      if (mirror) std::reverse(p.begin() + (p.empty() ? 0 : 1), p.end());
-      p.erase(std::unique(p.begin(), p.end()), p.end());
-      while (p.size() > 1 && p.back() == p.front()) p.pop_back();
-      const double size = diameter(p);
-      if (p.size() < 3 || !(0.5 * glm::length(newellNormal(p)) > 1e-12 * size * size)) {
-        if (degenerate++ == 0) firstDegenerate = faceNo;
-        continue;
-      }
-      std::vector<std::vector<dvec3>> pieces;
-      if (p.size() == 3 || (p.size() == 4 && planarConvex(p))) {
-        pieces.push_back(p);
-      } else if (earClip(p, pieces)) {
-        ++split;
-      } else {
-        ++unsplittable;
-        continue;
-      }
-      for (auto& piece : pieces) {
-        const double s = diameter(piece);
-        if (!(0.5 * glm::length(glm::cross(piece[1] - piece[0], piece[2] - piece[0])) > 1e-12 * s * s)) continue;
-        mesh.facets.push_back({std::move(piece), material, 0.0});
-      }
+      const uint32_t material = faceMaterial(o, shape, f, materials, c);
+      if ((c.faceNo & 0xffff) == 0) throwIfStopped("loading an OBJ mesh");
+      addFace(std::move(p), material, mirror, c, mesh);
     }
   }
-  if (faceNo == 0) reader.fail("has no faces");
-  if (mesh.facets.empty()) reader.fail("has no faces with an area (all " + std::to_string(faceNo) + " are degenerate)");
+}
 
+void importWarnings(const ObjImport& o, const Scan& scan, const FaceCounts& c, const FaceNames& faceName,
+                    ObjMesh& mesh) {
   auto warn = [&](const std::string& what) { mesh.warnings.push_back(o.jsonPath + ": '" + o.shownName + "': " + what); };
   if (scan.shortFaces)
     warn(std::to_string(scan.shortFaces) + " faces of fewer than 3 vertices skipped");
-  if (degenerate)
-    warn(std::to_string(degenerate) + " degenerate faces (zero area or repeated vertices) skipped, the first " +
-         faceName(firstDegenerate));
-  if (split) warn(std::to_string(split) + " non-planar or non-convex faces split into triangles");
-  if (unsplittable) warn(std::to_string(unsplittable) + " self-crossing faces skipped");
+  if (c.degenerate)
+    warn(std::to_string(c.degenerate) + " degenerate faces (zero area or repeated vertices) skipped, the first " +
+         faceName(c.firstDegenerate));
+  if (c.split) warn(std::to_string(c.split) + " non-planar or non-convex faces split into triangles");
+  if (c.unsplittable) warn(std::to_string(c.unsplittable) + " self-crossing faces skipped");
   for (const auto& [name, index] : o.byName)
-    if (!usedNames.count(name)) warn("no face uses the OBJ material '" + name + "' that mesh.materials maps");
-  for (const auto& [name, faces] : unmapped)
+    if (!c.usedNames.count(name)) warn("no face uses the OBJ material '" + name + "' that mesh.materials maps");
+  for (const auto& [name, faces] : c.unmapped)
     warn(std::to_string(faces) + " faces use the OBJ material '" + name +
          "' (usemtl), which mesh.materials does not map: they take the surface's material");
 
@@ -314,6 +328,31 @@ ObjMesh importObjText(const std::string& text, const ObjImport& o) {
          "x the median face's; every face gets the element grid of the largest (no T-vertices), so small faces "
          "get many small elements (remesh to even sizes to save them)");
   }
+}
+
+}  // namespace
+
+ObjMesh importObjText(const std::string& text, const ObjImport& o) {
+  Reader reader{o};
+  Scan scan = reader.scan(text);
+  tinyobj::ObjReader parser;
+  parseWithNames(reader, text, scan, parser);
+
+  ObjMesh mesh;
+  std::vector<dvec3> world;
+  world.reserve(scan.positions.size());
+  for (const dvec3& p : scan.positions) world.push_back(applyTransform(o.transform, p));  // double precision
+
+  size_t faceTotal = 0;
+  for (const tinyobj::shape_t& shape : parser.GetShapes()) faceTotal += shape.mesh.num_face_vertices.size();
+  const FaceNames faceName{scan, faceTotal == scan.faceLines.size()};
+  FaceCounts counts;
+  addFaces(reader, parser, world, faceName, counts, mesh);
+  if (counts.faceNo == 0) reader.fail("has no faces");
+  if (mesh.facets.empty())
+    reader.fail("has no faces with an area (all " + std::to_string(counts.faceNo) + " are degenerate)");
+
+  importWarnings(o, scan, counts, faceName, mesh);
   planUniformly(mesh.facets);
   return mesh;
 }
