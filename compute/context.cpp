@@ -218,13 +218,9 @@ std::string Context::description() const {
   return deviceName + " (" + typeName(props.deviceType) + "), driver " + driverName + " " + driverInfo;
 }
 
-std::unique_ptr<Context> createContext(const std::string& request) {
-  if (request != "auto" && request != "gpu" && request != "cpu" &&
-      request.find_first_not_of("0123456789") != std::string::npos)
-    throw InputError("--device: expected auto, cpu, gpu or a device index, got '" + request + "'");
-  if (request.empty()) throw InputError("--device: expected auto, cpu, gpu or a device index, got ''");
+namespace {
 
-  auto ctx = std::make_unique<Context>();
+void createInstance(Context& ctx) {
   VkApplicationInfo app{VK_STRUCTURE_TYPE_APPLICATION_INFO};
   app.pApplicationName = "radiosity";
   app.apiVersion = VK_API_VERSION_1_3;
@@ -237,7 +233,7 @@ std::unique_ptr<Context> createContext(const std::string& request) {
     ici.enabledLayerCount = 1;
     ici.ppEnabledLayerNames = &layer;
   }
-  VkResult r = vkCreateInstance(&ici, nullptr, &ctx->instance);
+  VkResult r = vkCreateInstance(&ici, nullptr, &ctx.instance);
   if (r == VK_ERROR_INCOMPATIBLE_DRIVER)
     throw RuntimeError(
         "no Vulkan 1.3 driver found: looked for Vulkan ICDs through the loader (VK_DRIVER_FILES / VK_ICD_FILENAMES, "
@@ -245,11 +241,15 @@ std::unique_ptr<Context> createContext(const std::string& request) {
         "shaderBufferInt64Atomics, multiViewport, shaderOutputLayer and shaderOutputViewportIndex; install one "
         "(Debian: mesa-vulkan-drivers gives the CPU driver lavapipe)");
   VK_CHECK(r);
+}
 
+// Probes every physical device and takes the one `request` names (or the best); fills in
+// what ctx knows of it and returns its probe.
+Probe pickDevice(Context& ctx, const std::string& request) {
   uint32_t n = 0;
-  VK_CHECK(vkEnumeratePhysicalDevices(ctx->instance, &n, nullptr));
+  VK_CHECK(vkEnumeratePhysicalDevices(ctx.instance, &n, nullptr));
   std::vector<VkPhysicalDevice> pds(n);
-  VK_CHECK(vkEnumeratePhysicalDevices(ctx->instance, &n, pds.data()));
+  VK_CHECK(vkEnumeratePhysicalDevices(ctx.instance, &n, pds.data()));
   std::vector<Probe> probes;
   std::vector<Candidate> candidates;
   for (auto pd : pds) {
@@ -261,22 +261,26 @@ std::unique_ptr<Context> createContext(const std::string& request) {
   if (chosen < 0) throw RuntimeError(why);
 
   const Probe& p = probes[chosen];
-  ctx->physical = pds[chosen];
-  ctx->deviceIndex = uint32_t(chosen);
-  ctx->queueFamily = p.queueFamily;
-  ctx->timestamps = p.timestamps;
-  vkGetPhysicalDeviceProperties(ctx->physical, &ctx->props);
-  vkGetPhysicalDeviceMemoryProperties(ctx->physical, &ctx->memory);
+  ctx.physical = pds[chosen];
+  ctx.deviceIndex = uint32_t(chosen);
+  ctx.queueFamily = p.queueFamily;
+  ctx.timestamps = p.timestamps;
+  vkGetPhysicalDeviceProperties(ctx.physical, &ctx.props);
+  vkGetPhysicalDeviceMemoryProperties(ctx.physical, &ctx.memory);
   VkPhysicalDeviceDriverProperties driver{VK_STRUCTURE_TYPE_PHYSICAL_DEVICE_DRIVER_PROPERTIES};
   VkPhysicalDeviceProperties2 props2{VK_STRUCTURE_TYPE_PHYSICAL_DEVICE_PROPERTIES_2, &driver};
-  vkGetPhysicalDeviceProperties2(ctx->physical, &props2);
-  ctx->deviceName = ctx->props.deviceName;
-  ctx->driverName = driver.driverName;
-  ctx->driverInfo = driver.driverInfo;
+  vkGetPhysicalDeviceProperties2(ctx.physical, &props2);
+  ctx.deviceName = ctx.props.deviceName;
+  ctx.driverName = driver.driverName;
+  ctx.driverInfo = driver.driverInfo;
+  return p;
+}
 
+// The logical device and its queue, with the features and extensions the probe found.
+void createDevice(Context& ctx, const Probe& p) {
   float priority = 1.0f;
   VkDeviceQueueCreateInfo qci{VK_STRUCTURE_TYPE_DEVICE_QUEUE_CREATE_INFO};
-  qci.queueFamilyIndex = ctx->queueFamily;
+  qci.queueFamilyIndex = ctx.queueFamily;
   qci.queueCount = 1;
   qci.pQueuePriorities = &priority;
 
@@ -295,20 +299,34 @@ std::unique_ptr<Context> createContext(const std::string& request) {
   f.features.multiViewport = VK_TRUE;
   f.features.multiDrawIndirect = p.indirectCulling;
   f.features.drawIndirectFirstInstance = p.indirectCulling;
-  ctx->indirectCulling = p.indirectCulling;
+  ctx.indirectCulling = p.indirectCulling;
   std::vector<const char*> extensions;
   if (p.floatAtomics) {
     extensions.push_back(VK_EXT_SHADER_ATOMIC_FLOAT_EXTENSION_NAME);
     f13.pNext = &af;
-    ctx->floatAtomics = true;
+    ctx.floatAtomics = true;
   }
   VkDeviceCreateInfo dci{VK_STRUCTURE_TYPE_DEVICE_CREATE_INFO, &f};
   dci.queueCreateInfoCount = 1;
   dci.pQueueCreateInfos = &qci;
   dci.enabledExtensionCount = uint32_t(extensions.size());
   dci.ppEnabledExtensionNames = extensions.data();
-  VK_CHECK(vkCreateDevice(ctx->physical, &dci, nullptr, &ctx->device));
-  vkGetDeviceQueue(ctx->device, ctx->queueFamily, 0, &ctx->queue);
+  VK_CHECK(vkCreateDevice(ctx.physical, &dci, nullptr, &ctx.device));
+  vkGetDeviceQueue(ctx.device, ctx.queueFamily, 0, &ctx.queue);
+}
+
+}  // namespace
+
+std::unique_ptr<Context> createContext(const std::string& request) {
+  if (request != "auto" && request != "gpu" && request != "cpu" &&
+      request.find_first_not_of("0123456789") != std::string::npos)
+    throw InputError("--device: expected auto, cpu, gpu or a device index, got '" + request + "'");
+  if (request.empty()) throw InputError("--device: expected auto, cpu, gpu or a device index, got ''");
+
+  auto ctx = std::make_unique<Context>();
+  createInstance(*ctx);
+  const Probe p = pickDevice(*ctx, request);
+  createDevice(*ctx, p);
   return ctx;
 }
 

@@ -256,25 +256,27 @@ struct UnionFind {
   }
 };
 
-// Meshes a surface's facets; vertices are shared as geometry.h describes.
-void meshFacets(Builder& b, const Surface& surf, double patchSize, double elementSize, double cosCrease) {
-  struct Piece {
-    std::vector<dvec3> p;
-    Plan plan;
-    uint32_t material = 0;
-    dvec3 normal{0.0};
-    uint32_t corner[4] = {0, 0, 0, 0};  // corner ids (by exact position)
-    uint32_t node = 0;                  // its corners are union-find nodes node .. node + size - 1
-  };
-  std::vector<Piece> pieces;
+// A facet piece of a surface being meshed, and where its corners sit among the surface's.
+struct FacetPiece {
+  std::vector<dvec3> p;
+  Plan plan;
+  uint32_t material = 0;
+  dvec3 normal{0.0};
+  uint32_t corner[4] = {0, 0, 0, 0};  // corner ids (by exact position)
+  uint32_t node = 0;                  // its corners are union-find nodes node .. node + size - 1
+};
+
+// The facets' pieces with their normals and corner ids (cornerPos: by id); returns the number
+// of union-find nodes (one per piece corner).
+uint32_t facetPieces(const Surface& surf, double patchSize, double elementSize, std::vector<FacetPiece>& pieces,
+                     std::vector<dvec3>& cornerPos) {
   for (const Facet& f : surf.facets)
     forEachPiece(f, patchSize, elementSize, [&](const std::vector<dvec3>& p, const Plan& pl) {
       pieces.push_back({p, pl, f.material});
     });
   std::map<std::array<double, 3>, uint32_t> cornerIds;
-  std::vector<dvec3> cornerPos;
   uint32_t nodes = 0;
-  for (Piece& pc : pieces) {
+  for (FacetPiece& pc : pieces) {
     dvec3 n = newellNormal(pc.p);
     pc.normal = glm::length(n) > 0 ? glm::normalize(n) : dvec3(0.0);
     pc.node = nodes;
@@ -285,8 +287,13 @@ void meshFacets(Builder& b, const Surface& surf, double patchSize, double elemen
       pc.corner[k] = it->second;
     }
   }
+  return nodes;
+}
 
-  // Edges by their corners; smooth ones join the corner nodes at both ends.
+// Edges by their corners; smooth ones join the corner nodes at both ends and get an id in
+// smoothEdge (by piece node + edge). Warns of non-manifold and flipped edges.
+void joinSmoothEdges(Builder& b, const Surface& surf, const std::vector<FacetPiece>& pieces, double cosCrease,
+                     UnionFind& clusters, std::vector<int64_t>& smoothEdge) {
   struct Use {
     uint32_t piece, edge;
     bool forward;  // runs from the lower corner id to the higher
@@ -297,8 +304,6 @@ void meshFacets(Builder& b, const Surface& surf, double patchSize, double elemen
       uint32_t A = pieces[i].corner[e], B = pieces[i].corner[(e + 1) % n];
       if (A != B) edges[{std::min(A, B), std::max(A, B)}].push_back({i, e, A < B});
     }
-  UnionFind clusters(nodes);
-  std::vector<int64_t> smoothEdge(nodes, -1);  // by piece node + edge: the shared edge's id
   uint32_t nextEdge = 0;
   size_t nonManifold = 0, flipped = 0;
   for (const auto& [key, uses] : edges) {
@@ -309,7 +314,7 @@ void meshFacets(Builder& b, const Surface& surf, double patchSize, double elemen
       ++flipped;
       continue;
     }
-    const Piece &P = pieces[u.piece], &Q = pieces[v.piece];
+    const FacetPiece &P = pieces[u.piece], &Q = pieces[v.piece];
     if (glm::dot(P.normal, Q.normal) < cosCrease) continue;
     smoothEdge[P.node + u.edge] = smoothEdge[Q.node + v.edge] = nextEdge++;
     // P's edge runs from its corner u.edge to u.edge + 1; Q's the other way.
@@ -323,49 +328,61 @@ void meshFacets(Builder& b, const Surface& surf, double patchSize, double elemen
   if (flipped)
     b.g.warnings.push_back(surf.jsonPath + ": " + std::to_string(flipped) +
                            " edges join faces wound opposite ways (their fronts face different sides); they are kept sharp");
+}
 
-  for (uint32_t pi = 0; pi < pieces.size(); ++pi) {
-    const Piece& pc = pieces[pi];
-    const uint32_t n = uint32_t(pc.p.size());
-    b.material = pc.material;
-    auto corner = [&](uint32_t k) { return b.keyed({0, clusters.find(pc.node + k), 0, 0}, [&] { return pc.p[k]; }); };
-    // Point `step` of `count` along edge e (corner e to e + 1), placed from the edge's lower
-    // corner so that both facets of a shared edge compute the same point.
-    auto edgePoint = [&](uint32_t e, int step, int count) {
-      const uint32_t A = pc.corner[e], B = pc.corner[(e + 1) % n];
-      const uint32_t s = uint32_t(A < B ? step : count - step);
-      const dvec3 &lo = cornerPos[std::min(A, B)], &hi = cornerPos[std::max(A, B)];
-      auto at = [&] { return lo + (double(s) / count) * (hi - lo); };
-      const int64_t edge = smoothEdge[pc.node + e];
-      return edge >= 0 ? b.keyed({1, uint32_t(edge), uint32_t(count), s}, at) : b.keyed({2, pi, e, s}, at);
+// Meshes piece pi, sharing its corners by cluster and its smooth edges' points by edge.
+void meshPiece(Builder& b, const FacetPiece& pc, uint32_t pi, UnionFind& clusters,
+               const std::vector<int64_t>& smoothEdge, const std::vector<dvec3>& cornerPos) {
+  const uint32_t n = uint32_t(pc.p.size());
+  b.material = pc.material;
+  auto corner = [&](uint32_t k) { return b.keyed({0, clusters.find(pc.node + k), 0, 0}, [&] { return pc.p[k]; }); };
+  // Point `step` of `count` along edge e (corner e to e + 1), placed from the edge's lower
+  // corner so that both facets of a shared edge compute the same point.
+  auto edgePoint = [&](uint32_t e, int step, int count) {
+    const uint32_t A = pc.corner[e], B = pc.corner[(e + 1) % n];
+    const uint32_t s = uint32_t(A < B ? step : count - step);
+    const dvec3 &lo = cornerPos[std::min(A, B)], &hi = cornerPos[std::max(A, B)];
+    auto at = [&] { return lo + (double(s) / count) * (hi - lo); };
+    const int64_t edge = smoothEdge[pc.node + e];
+    return edge >= 0 ? b.keyed({1, uint32_t(edge), uint32_t(count), s}, at) : b.keyed({2, pi, e, s}, at);
+  };
+  if (pc.plan.quad) {
+    const int NU = pc.plan.patchesU * pc.plan.perPatchU, NV = pc.plan.patchesV * pc.plan.perPatchV;
+    const std::vector<dvec3>& P = pc.p;
+    auto id = [&](int i, int j) -> uint32_t {
+      if (j == 0) return i == 0 ? corner(0) : i == NU ? corner(1) : edgePoint(0, i, NU);
+      if (j == NV) return i == NU ? corner(2) : i == 0 ? corner(3) : edgePoint(2, NU - i, NU);
+      if (i == NU) return edgePoint(1, j, NV);
+      if (i == 0) return edgePoint(3, NV - j, NV);
+      return b.keyed({3, pi, uint32_t(i), uint32_t(j)}, [&] {
+        double u = double(i) / NU, v = double(j) / NV;
+        return (1 - u) * (1 - v) * P[0] + u * (1 - v) * P[1] + u * v * P[2] + (1 - u) * v * P[3];
+      });
     };
-    if (pc.plan.quad) {
-      const int NU = pc.plan.patchesU * pc.plan.perPatchU, NV = pc.plan.patchesV * pc.plan.perPatchV;
-      const std::vector<dvec3>& P = pc.p;
-      auto id = [&](int i, int j) -> uint32_t {
-        if (j == 0) return i == 0 ? corner(0) : i == NU ? corner(1) : edgePoint(0, i, NU);
-        if (j == NV) return i == NU ? corner(2) : i == 0 ? corner(3) : edgePoint(2, NU - i, NU);
-        if (i == NU) return edgePoint(1, j, NV);
-        if (i == 0) return edgePoint(3, NV - j, NV);
-        return b.keyed({3, pi, uint32_t(i), uint32_t(j)}, [&] {
-          double u = double(i) / NU, v = double(j) / NV;
-          return (1 - u) * (1 - v) * P[0] + u * (1 - v) * P[1] + u * v * P[2] + (1 - u) * v * P[3];
-        });
-      };
-      b.quadGrid(pc.plan, [&](int i, int j) { return b.g.vertices[id(i, j)]; }, id);
-    } else {
-      const int N = pc.plan.patchesU * pc.plan.perPatchU;
-      const dvec3 &a = pc.p[0], &pb = pc.p[1], &c = pc.p[2];
-      auto id = [&](int i, int j) -> uint32_t {
-        if (j == 0) return i == 0 ? corner(0) : i == N ? corner(1) : edgePoint(0, i, N);
-        if (i == 0) return j == N ? corner(2) : edgePoint(2, N - j, N);
-        if (i + j == N) return edgePoint(1, j, N);
-        return b.keyed({3, pi, uint32_t(i), uint32_t(j)},
-                       [&] { return a + (double(i) / N) * (pb - a) + (double(j) / N) * (c - a); });
-      };
-      b.triangleGrid(pc.plan, [&](int i, int j) { return b.g.vertices[id(i, j)]; }, id);
-    }
+    b.quadGrid(pc.plan, [&](int i, int j) { return b.g.vertices[id(i, j)]; }, id);
+  } else {
+    const int N = pc.plan.patchesU * pc.plan.perPatchU;
+    const dvec3 &a = pc.p[0], &pb = pc.p[1], &c = pc.p[2];
+    auto id = [&](int i, int j) -> uint32_t {
+      if (j == 0) return i == 0 ? corner(0) : i == N ? corner(1) : edgePoint(0, i, N);
+      if (i == 0) return j == N ? corner(2) : edgePoint(2, N - j, N);
+      if (i + j == N) return edgePoint(1, j, N);
+      return b.keyed({3, pi, uint32_t(i), uint32_t(j)},
+                     [&] { return a + (double(i) / N) * (pb - a) + (double(j) / N) * (c - a); });
+    };
+    b.triangleGrid(pc.plan, [&](int i, int j) { return b.g.vertices[id(i, j)]; }, id);
   }
+}
+
+// Meshes a surface's facets; vertices are shared as geometry.h describes.
+void meshFacets(Builder& b, const Surface& surf, double patchSize, double elementSize, double cosCrease) {
+  std::vector<FacetPiece> pieces;
+  std::vector<dvec3> cornerPos;
+  const uint32_t nodes = facetPieces(surf, patchSize, elementSize, pieces, cornerPos);
+  UnionFind clusters(nodes);
+  std::vector<int64_t> smoothEdge(nodes, -1);  // by piece node + edge: the shared edge's id
+  joinSmoothEdges(b, surf, pieces, cosCrease, clusters, smoothEdge);
+  for (uint32_t pi = 0; pi < pieces.size(); ++pi) meshPiece(b, pieces[pi], pi, clusters, smoothEdge, cornerPos);
 }
 
 // The reversed copy of what was meshed of this surface since (v0, p0): each vertex pushed

@@ -441,6 +441,66 @@ ReferenceImage downsampleReference(const ReferenceImage& in, int f) {
   return out;
 }
 
+namespace {
+
+// The bake's camera (raster/camera_view.cpp, shaders/view.vert): a direction
+// forward + a tanX right + b tanY down shows at NDC (a, b), and NDC y = -1 is row 0.
+struct ViewRays {
+  dvec3 fwd, right, down;
+  double tanY, tanX;
+  int W, H;
+  explicit ViewRays(const Camera& cam)
+      : fwd(glm::normalize(cam.look_at - cam.position)),
+        right(glm::normalize(glm::cross(fwd, cam.up))),
+        down(-glm::cross(right, fwd)),
+        tanY(std::tan(cam.fov_y_deg * M_PI / 360.0)),
+        tanX(tanY * double(cam.width) / double(cam.height)),
+        W(cam.width),
+        H(cam.height) {}
+  dvec3 direction(double px, double py) const {
+    const double a = 2.0 * px / W - 1.0, b = 2.0 * py / H - 1.0;
+    return glm::normalize(fwd + a * tanX * right + b * tanY * down);
+  }
+};
+
+// Pixel (x, y) of `out`: opt.spp jittered paths, their mean, standard errors and the
+// surface seen through the pixel centre with the fraction of samples that agree.
+void renderPixel(const Tracer& tracer, const dvec3& eye, const ViewRays& view, const ReferenceOptions& opt, int x,
+                 size_t y, ReferenceImage& out, uint64_t& rowRays) {
+  const size_t pix = size_t(y) * view.W + x;
+  Rng rng(opt.seed, pix);
+  int32_t centre = -1;
+  uint64_t r = 0;
+  tracer.radiance(eye, view.direction(x + 0.5, y + 0.5), rng, 0, 0, r, &centre);  // the id only
+  rowRays += r;
+  dvec3 sum(0.0), sum2(0.0);
+  double sumY2 = 0.0;
+  int same = 0;
+  for (int s = 0; s < opt.spp; ++s) {
+    const double jx = rng.uniform(), jy = rng.uniform();
+    int32_t seen = -1;
+    const dvec3 L = tracer.radiance(eye, view.direction(x + jx, y + jy), rng, opt.maxDepth, opt.rouletteDepth, rowRays, &seen);
+    same += seen == centre;
+    sum += L;
+    sum2 += L * L;
+    sumY2 += lum(L) * lum(L);
+  }
+  const double n = opt.spp;
+  const dvec3 mean = sum / n;
+  for (int c = 0; c < 3; ++c) {
+    out.radiance.rgb[3 * pix + c] = float(mean[c]);
+    const double var = n > 1 ? std::max(0.0, (sum2[c] - n * mean[c] * mean[c]) / (n - 1)) : 0.0;
+    out.stdError.rgb[3 * pix + c] = float(std::sqrt(var / n));
+  }
+  const double my = lum(mean);
+  const double varY = n > 1 ? std::max(0.0, (sumY2 - n * my * my) / (n - 1)) : 0.0;
+  out.luminanceStdError[pix] = float(std::sqrt(varY / n));
+  out.surfaces.id[pix] = centre;
+  out.surfaces.coverage[pix] = float(same / n);
+}
+
+}  // namespace
+
 ReferenceImage renderReference(const Scene& scene, const ReferenceOptions& opt) {
   if (!scene.camera) throw InputError(locate(scene.file, "/camera", "the reference renders the camera view; the scene has no camera"));
   const Camera& cam = *scene.camera;
@@ -448,19 +508,8 @@ ReferenceImage renderReference(const Scene& scene, const ReferenceOptions& opt) 
   if (opt.spp < 1) throw InputError("--spp: expected at least 1 sample per pixel");
   const double t0 = now();
   const Tracer tracer(scene);
-
-  // The bake's camera (raster/camera_view.cpp, shaders/view.vert): a direction
-  // forward + a tanX right + b tanY down shows at NDC (a, b), and NDC y = -1 is row 0.
-  const dvec3 fwd = glm::normalize(cam.look_at - cam.position);
-  const dvec3 right = glm::normalize(glm::cross(fwd, cam.up));
-  const dvec3 down = -glm::cross(right, fwd);
-  const double tanY = std::tan(cam.fov_y_deg * M_PI / 360.0);
-  const double tanX = tanY * double(cam.width) / double(cam.height);
+  const ViewRays view(cam);
   const int W = cam.width, H = cam.height;
-  auto direction = [&](double px, double py) {
-    const double a = 2.0 * px / W - 1.0, b = 2.0 * py / H - 1.0;
-    return glm::normalize(fwd + a * tanX * right + b * tanY * down);
-  };
 
   ReferenceImage out;
   out.spp = opt.spp;
@@ -479,38 +528,7 @@ ReferenceImage renderReference(const Scene& scene, const ReferenceOptions& opt) 
   const unsigned threads = opt.threads ? opt.threads : hardwareThreads();
   parallelFor(size_t(H), [&](size_t y) {
     uint64_t rowRays = 0;
-    for (int x = 0; x < W; ++x) {
-      const size_t pix = size_t(y) * W + x;
-      Rng rng(opt.seed, pix);
-      int32_t centre = -1;
-      uint64_t r = 0;
-      tracer.radiance(cam.position, direction(x + 0.5, y + 0.5), rng, 0, 0, r, &centre);  // the id only
-      rowRays += r;
-      dvec3 sum(0.0), sum2(0.0);
-      double sumY2 = 0.0;
-      int same = 0;
-      for (int s = 0; s < opt.spp; ++s) {
-        const double jx = rng.uniform(), jy = rng.uniform();
-        int32_t seen = -1;
-        const dvec3 L = tracer.radiance(cam.position, direction(x + jx, y + jy), rng, opt.maxDepth, opt.rouletteDepth, rowRays, &seen);
-        same += seen == centre;
-        sum += L;
-        sum2 += L * L;
-        sumY2 += lum(L) * lum(L);
-      }
-      const double n = opt.spp;
-      const dvec3 mean = sum / n;
-      for (int c = 0; c < 3; ++c) {
-        out.radiance.rgb[3 * pix + c] = float(mean[c]);
-        const double var = n > 1 ? std::max(0.0, (sum2[c] - n * mean[c] * mean[c]) / (n - 1)) : 0.0;
-        out.stdError.rgb[3 * pix + c] = float(std::sqrt(var / n));
-      }
-      const double my = lum(mean);
-      const double varY = n > 1 ? std::max(0.0, (sumY2 - n * my * my) / (n - 1)) : 0.0;
-      out.luminanceStdError[pix] = float(std::sqrt(varY / n));
-      out.surfaces.id[pix] = centre;
-      out.surfaces.coverage[pix] = float(same / n);
-    }
+    for (int x = 0; x < W; ++x) renderPixel(tracer, cam.position, view, opt, x, y, out, rowRays);
     rays += rowRays;
     const int done = ++rowsDone;
     if (opt.progress && (done * 100 / H != (done - 1) * 100 / H)) {
