@@ -123,6 +123,26 @@ bool takeSceneFlag(const std::vector<std::string>& args, size_t& i,
   return true;
 }
 
+// The flags bake and audit share (--device, --out, --quiet) and their scene file, tried after a
+// command's own flags: takes args[i], or throws for an unknown flag or a second scene file.
+template <class Options>
+void takeSharedFlag(const std::vector<std::string>& args, size_t& i, const std::string& command, Options& o) {
+  const std::string& a = args[i];
+  if (a == "--device") {
+    o.device = flagValue(args, i);
+  } else if (a == "--out") {
+    o.outDir = flagValue(args, i);
+  } else if (a == "--quiet" || a == "-q") {
+    o.progress = false;
+  } else if (!a.empty() && a[0] == '-') {
+    throw UsageError(command + ": unknown flag '" + a + "' (see radiosity " + command + " --help)");
+  } else if (o.scenePath.empty()) {
+    o.scenePath = a;
+  } else {
+    throw UsageError(command + ": one scene file expected, got a second: '" + a + "'");
+  }
+}
+
 int bake(const std::vector<std::string>& args) {
   rad::BakeOptions o;
   bool requireConverged = false;
@@ -138,10 +158,6 @@ int bake(const std::vector<std::string>& args) {
     if (a == "--help" || a == "-h") {
       std::fputs(kBakeUsage, stdout);
       return 0;
-    } else if (a == "--device") {
-      o.device = value(i);
-    } else if (a == "--out") {
-      o.outDir = value(i);
     } else if (a == "--accumulate") {
       const std::string& v = value(i);
       if (v != "device" && v != "cpu" && v != "device_float")
@@ -151,14 +167,8 @@ int bake(const std::vector<std::string>& args) {
       o.ambient = true;
     } else if (a == "--require-converged") {
       requireConverged = true;
-    } else if (a == "--quiet" || a == "-q") {
-      o.progress = false;
-    } else if (!a.empty() && a[0] == '-') {
-      throw UsageError("bake: unknown flag '" + a + "' (see radiosity bake --help)");
-    } else if (o.scenePath.empty()) {
-      o.scenePath = a;
     } else {
-      throw UsageError("bake: one scene file expected, got a second: '" + a + "'");
+      takeSharedFlag(args, i, "bake", o);
     }
   }
   if (o.scenePath.empty()) throw UsageError("bake: expected a scene file (see radiosity bake --help)");
@@ -251,18 +261,8 @@ int audit(const std::vector<std::string>& args) {
       if (v.empty() || *end || !(f >= 0.0 && f <= 1.0))
         throw UsageError("--fail-above: expected a fraction in [0, 1], got '" + v + "'");
       o.failAbove = f;
-    } else if (a == "--device") {
-      o.device = value(i);
-    } else if (a == "--out") {
-      o.outDir = value(i);
-    } else if (a == "--quiet" || a == "-q") {
-      o.progress = false;
-    } else if (!a.empty() && a[0] == '-') {
-      throw UsageError("audit: unknown flag '" + a + "' (see radiosity audit --help)");
-    } else if (o.scenePath.empty()) {
-      o.scenePath = a;
     } else {
-      throw UsageError("audit: one scene file expected, got a second: '" + a + "'");
+      takeSharedFlag(args, i, "audit", o);
     }
   }
   if (o.scenePath.empty()) throw UsageError("audit: expected a scene file (see radiosity audit --help)");
