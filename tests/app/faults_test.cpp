@@ -42,19 +42,7 @@ int run(const std::string& args, std::string* out = nullptr, const std::string& 
 
 fs::path tempDir(const std::string& name) { return apptest::freshDir("faults_" + name, true); }
 
-// A small scene that bakes in about a second: a lit floor under a ceiling lamp in a box.
-json smallScene() {
-  return json::parse(R"({
-    "materials": {"white": {"reflectance": [0.5, 0.5, 0.5]},
-                  "light": {"reflectance": [0, 0, 0], "emission": [5, 5, 5]}},
-    "surfaces": [
-      {"name": "floor", "material": "white", "polygon": [[0,0,0],[0,0,1],[1,0,1],[1,0,0]]},
-      {"name": "back", "material": "white", "polygon": [[0,0,1],[0,1,1],[1,1,1],[1,0,1]]},
-      {"name": "left", "material": "white", "polygon": [[0,0,0],[0,1,0],[0,1,1],[0,0,1]]},
-      {"name": "lamp", "material": "light", "polygon": [[0.25,0.9,0.25],[0.75,0.9,0.25],[0.75,0.9,0.75],[0.25,0.9,0.75]]}],
-    "camera": {"position": [0.5, 0.5, -1.5], "look_at": [0.5, 0.4, 1], "width": 48, "height": 48},
-    "solver": {"hemicube_resolution": 32, "patch_size": 0.25, "element_size": 0.125}})");
-}
+json smallScene() { return json::parse(apptest::kSmallLitBox); }
 
 std::map<std::string, std::string> snapshot(const fs::path& dir) {
   std::map<std::string, std::string> files;

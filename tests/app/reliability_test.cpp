@@ -33,18 +33,12 @@ namespace {
 
 using apptest::readFile;
 
-// A lit floor under a lamp in three walls: bakes in about a second.
+// The shared small scene, smaller still: 32 x 32 pixels, R = 16, patches 0.5, elements 0.25.
 json smallScene() {
-  return json::parse(R"({
-    "materials": {"white": {"reflectance": [0.5, 0.5, 0.5]},
-                  "light": {"reflectance": [0, 0, 0], "emission": [5, 5, 5]}},
-    "surfaces": [
-      {"name": "floor", "material": "white", "polygon": [[0,0,0],[0,0,1],[1,0,1],[1,0,0]]},
-      {"name": "back", "material": "white", "polygon": [[0,0,1],[0,1,1],[1,1,1],[1,0,1]]},
-      {"name": "left", "material": "white", "polygon": [[0,0,0],[0,1,0],[0,1,1],[0,0,1]]},
-      {"name": "lamp", "material": "light", "polygon": [[0.25,0.9,0.25],[0.75,0.9,0.25],[0.75,0.9,0.75],[0.25,0.9,0.75]]}],
-    "camera": {"position": [0.5, 0.5, -1.5], "look_at": [0.5, 0.4, 1], "width": 32, "height": 32},
-    "solver": {"hemicube_resolution": 16, "patch_size": 0.5, "element_size": 0.25}})");
+  json j = json::parse(apptest::kSmallLitBox);
+  j["camera"]["width"] = 32, j["camera"]["height"] = 32;
+  j["solver"] = {{"hemicube_resolution", 16}, {"patch_size", 0.5}, {"element_size", 0.25}};
+  return j;
 }
 
 struct Timed {

@@ -12,6 +12,19 @@
 
 namespace apptest {
 
+// A small scene that bakes in about a second: a lit floor under a ceiling lamp, with a back and
+// a left wall, and a camera (JSON text; the fault and reliability tests shrink it further).
+inline constexpr const char* kSmallLitBox = R"({
+    "materials": {"white": {"reflectance": [0.5, 0.5, 0.5]},
+                  "light": {"reflectance": [0, 0, 0], "emission": [5, 5, 5]}},
+    "surfaces": [
+      {"name": "floor", "material": "white", "polygon": [[0,0,0],[0,0,1],[1,0,1],[1,0,0]]},
+      {"name": "back", "material": "white", "polygon": [[0,0,1],[0,1,1],[1,1,1],[1,0,1]]},
+      {"name": "left", "material": "white", "polygon": [[0,0,0],[0,1,0],[0,1,1],[0,0,1]]},
+      {"name": "lamp", "material": "light", "polygon": [[0.25,0.9,0.25],[0.75,0.9,0.25],[0.75,0.9,0.75],[0.25,0.9,0.75]]}],
+    "camera": {"position": [0.5, 0.5, -1.5], "look_at": [0.5, 0.4, 1], "width": 48, "height": 48},
+    "solver": {"hemicube_resolution": 32, "patch_size": 0.25, "element_size": 0.125}})";
+
 namespace fs = std::filesystem;
 
 inline std::string readFile(const fs::path& p) {
