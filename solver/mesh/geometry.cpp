@@ -69,11 +69,13 @@ MeshCounts counts(const Plan& pl, size_t polygonSize) {
   return {sat(patches), sat(patches * perPatch)};
 }
 
-// A facet surface's grid point: a corner (kind 0, by its smooth cluster), a point of an edge
-// shared smoothly (1: edge, cells, step from its lower corner), of an edge of one facet only
-// (2: piece, edge, step) or inside a piece (3: piece, i, j).
+// A facet surface's grid point: a corner (by its smooth cluster), a point of an edge shared
+// smoothly (edge, cells, step from its lower corner), of an edge of one facet only (piece,
+// edge, step) or inside a piece (piece, i, j). The enumerators keep the order of the map.
+enum class PointKind : uint32_t { Corner, SharedEdge, OwnEdge, Interior };
 struct VertexKey {
-  uint32_t kind, a, b, c;
+  PointKind kind;
+  uint32_t a, b, c;
   auto operator<=>(const VertexKey&) const = default;
 };
 
@@ -335,7 +337,7 @@ void meshPiece(Builder& b, const FacetPiece& pc, uint32_t pi, UnionFind& cluster
                const std::vector<int64_t>& smoothEdge, const std::vector<dvec3>& cornerPos) {
   const uint32_t n = uint32_t(pc.p.size());
   b.material = pc.material;
-  auto corner = [&](uint32_t k) { return b.keyed({0, clusters.find(pc.node + k), 0, 0}, [&] { return pc.p[k]; }); };
+  auto corner = [&](uint32_t k) { return b.keyed({PointKind::Corner, clusters.find(pc.node + k), 0, 0}, [&] { return pc.p[k]; }); };
   // Point `step` of `count` along edge e (corner e to e + 1), placed from the edge's lower
   // corner so that both facets of a shared edge compute the same point.
   auto edgePoint = [&](uint32_t e, int step, int count) {
@@ -344,7 +346,8 @@ void meshPiece(Builder& b, const FacetPiece& pc, uint32_t pi, UnionFind& cluster
     const dvec3 &lo = cornerPos[std::min(A, B)], &hi = cornerPos[std::max(A, B)];
     auto at = [&] { return lo + (double(s) / count) * (hi - lo); };
     const int64_t edge = smoothEdge[pc.node + e];
-    return edge >= 0 ? b.keyed({1, uint32_t(edge), uint32_t(count), s}, at) : b.keyed({2, pi, e, s}, at);
+    return edge >= 0 ? b.keyed({PointKind::SharedEdge, uint32_t(edge), uint32_t(count), s}, at)
+                     : b.keyed({PointKind::OwnEdge, pi, e, s}, at);
   };
   if (pc.plan.quad) {
     const int NU = pc.plan.patchesU * pc.plan.perPatchU, NV = pc.plan.patchesV * pc.plan.perPatchV;
@@ -354,7 +357,7 @@ void meshPiece(Builder& b, const FacetPiece& pc, uint32_t pi, UnionFind& cluster
       if (j == NV) return i == NU ? corner(2) : i == 0 ? corner(3) : edgePoint(2, NU - i, NU);
       if (i == NU) return edgePoint(1, j, NV);
       if (i == 0) return edgePoint(3, NV - j, NV);
-      return b.keyed({3, pi, uint32_t(i), uint32_t(j)}, [&] {
+      return b.keyed({PointKind::Interior, pi, uint32_t(i), uint32_t(j)}, [&] {
         double u = double(i) / NU, v = double(j) / NV;
         return (1 - u) * (1 - v) * P[0] + u * (1 - v) * P[1] + u * v * P[2] + (1 - u) * v * P[3];
       });
@@ -367,7 +370,7 @@ void meshPiece(Builder& b, const FacetPiece& pc, uint32_t pi, UnionFind& cluster
       if (j == 0) return i == 0 ? corner(0) : i == N ? corner(1) : edgePoint(0, i, N);
       if (i == 0) return j == N ? corner(2) : edgePoint(2, N - j, N);
       if (i + j == N) return edgePoint(1, j, N);
-      return b.keyed({3, pi, uint32_t(i), uint32_t(j)},
+      return b.keyed({PointKind::Interior, pi, uint32_t(i), uint32_t(j)},
                      [&] { return a + (double(i) / N) * (pb - a) + (double(j) / N) * (c - a); });
     };
     b.triangleGrid(pc.plan, [&](int i, int j) { return b.g.vertices[id(i, j)]; }, id);
