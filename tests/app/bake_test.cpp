@@ -146,3 +146,34 @@ TEST(Bake, EveryStageAndCounterASourceReportsIsOneTheReportKnows) {
   }
   fs::remove_all(dir);
 }
+
+namespace {
+
+// Issue 11: the adaptive display splits elements where a shadow's edge crosses them and leaves a
+// wall with no shadow on it whole. Two floors side by side under a lamp high above; a square
+// plate hangs over the first and shadows it. From run.json's per-surface refinement counts.
+TEST(Bake, AdaptiveRefinementSplitsAtAShadowEdgeAndNotAcrossAnOpenFloor) {
+  const fs::path dir = apptest::freshDir("adaptive_split", true);
+  std::ofstream(dir / "scene.json") << R"({
+    "materials": {"white": {"reflectance": [0.5, 0.5, 0.5]},
+                  "lamp": {"reflectance": [0, 0, 0], "emission": [20, 20, 20]}},
+    "surfaces": [
+      {"name": "shadowed", "material": "white", "polygon": [[0,0,0],[0,0,1],[1,0,1],[1,0,0]]},
+      {"name": "open", "material": "white", "polygon": [[3,0,0],[3,0,1],[4,0,1],[4,0,0]]},
+      {"name": "plate", "material": "white", "polygon": [[0.3,0.3,0.3],[0.3,0.3,0.7],[0.7,0.3,0.7],[0.7,0.3,0.3]]},
+      {"name": "plate_under", "material": "white", "polygon": [[0.3,0.3,0.3],[0.7,0.3,0.3],[0.7,0.3,0.7],[0.3,0.3,0.7]]},
+      {"name": "lamp", "material": "lamp", "polygon": [[1.9,4,0.4],[2.1,4,0.4],[2.1,4,0.6],[1.9,4,0.6]]}],
+    "solver": {"hemicube_resolution": 32, "patch_size": 0.25, "element_size": 0.0625}})";
+  std::string log;
+  ASSERT_EQ(apptest::runRadiosity("bake " + (dir / "scene.json").string() + " --quiet --out " + (dir / "out").string(), &log), 0)
+      << log;
+  const nlohmann::json run = nlohmann::json::parse(std::ifstream(dir / "out" / "run.json"));
+  const nlohmann::json& surfaces = run["refinement"]["surfaces"];
+  ASSERT_EQ(run["refinement"]["mode"], "adaptive");
+  EXPECT_GT(surfaces["shadowed"]["split_elements"].get<int>(), 0) << surfaces.dump();
+  EXPECT_GT(surfaces["shadowed"]["display_cells"].get<int>(), surfaces["shadowed"]["elements"].get<int>());
+  EXPECT_EQ(surfaces["open"]["split_elements"].get<int>(), 0) << surfaces.dump();
+  EXPECT_EQ(surfaces["open"]["display_cells"], surfaces["open"]["elements"]);
+}
+
+}  // namespace
