@@ -376,7 +376,8 @@ Presented present(const Prepared& p, const BakeOptions& o, const Solved& s, Stag
   out.geo = &p.geo;
   if (const auto* direct = dynamic_cast<const DirectFirstSource*>(s.source.get())) {
     const AdaptiveDisplayOptions ao = adaptiveOptions(p.scene, p.geo);
-    out.adaptive = buildAdaptiveDisplay(p.scene, p.geo, direct->raycast().embree(), shown, direct->directIrradiance(), ao);
+    out.adaptive = buildAdaptiveDisplay(p.scene, p.geo, direct->raycast().embree(), shown, direct->directIrradiance(),
+                                         direct->hidden(), ao);
     out.refinement = refinementReport(p.scene, p.geo, *out.adaptive, *direct, ao);
     out.vertexL = out.adaptive->radiosity;
     out.geo = &out.adaptive->mesh.geometry;

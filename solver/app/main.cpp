@@ -11,6 +11,7 @@
 #include <nlohmann/json.hpp>
 
 #include "audit.h"
+#include "flags.h"
 #include "base/version.h"
 #include "bake.h"
 #include "bench.h"
@@ -92,15 +93,8 @@ struct UsageError : std::runtime_error {
 };
 
 nlohmann::json parseValue(const std::string& flag, const std::string& text) {
-  try {
-    return nlohmann::json::parse(text);
-  } catch (const nlohmann::json::parse_error&) {
-    // Bare words are strings ("--set solver.form_factors=hemicube").
-    if (!text.empty() && text.find_first_of("[]{}\",") == std::string::npos &&
-        !(std::isdigit((unsigned char)text[0]) || text[0] == '-' || text[0] == '.'))
-      return text;
-    throw UsageError(flag + ": expected a JSON value (a number, string, true/false), got '" + text + "'");
-  }
+  if (auto v = rad::parseFlagValue(text)) return *v;
+  throw UsageError(flag + ": expected a JSON value (a number, string, true/false), got '" + text + "'");
 }
 
 const std::string& flagValue(const std::vector<std::string>& args, size_t& i) {

@@ -1,5 +1,7 @@
 #include "reference.h"
 
+#include "flags.h"
+
 #include <cstdio>
 #include <cstdlib>
 #include <filesystem>
@@ -72,14 +74,8 @@ flags:
 namespace {
 
 nlohmann::json parseValue(const std::string& flag, const std::string& text) {
-  try {
-    return nlohmann::json::parse(text);
-  } catch (const nlohmann::json::parse_error&) {
-    if (!text.empty() && text.find_first_of("[]{}\",") == std::string::npos &&
-        !(std::isdigit((unsigned char)text[0]) || text[0] == '-' || text[0] == '.'))
-      return text;
-    throw InputError(flag + ": expected a JSON value, got '" + text + "'");
-  }
+  if (auto v = parseFlagValue(text)) return *v;
+  throw InputError(flag + ": expected a JSON value, got '" + text + "'");
 }
 
 long long integer(const std::string& flag, const std::string& v, long long lo, long long hi) {

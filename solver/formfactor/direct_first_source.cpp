@@ -1,5 +1,6 @@
 #include "formfactor/direct_first_source.h"
 
+#include "formfactor/direct_light.h"
 #include "formfactor/hidden_elements.h"
 
 namespace rad {
@@ -9,27 +10,20 @@ DirectFirstSource::DirectFirstSource(const Scene& scene, const Geometry& geometr
     : geo_(geometry), inner_(std::move(inner)), raycast_(std::move(raycast)) {
   emitter_.assign(geometry.patches.size(), 0);
   rayCast_.assign(geometry.patches.size(), 0);
-  patchExitance_.assign(geometry.patches.size(), glm::dvec3(0.0));
+  patchExitance_ = patchExitance(scene, geometry);
   hidden_ = hiddenElements(geometry, raycast_->embree());
   raycast_->setHidden(hidden_);
   for (uint32_t p = 0; p < geometry.patches.size(); ++p) {
     const Patch& patch = geometry.patches[p];
-    glm::dvec3 power(0.0);
     double lit = 0.0;
-    for (uint32_t k = 0; k < patch.elementCount; ++k) {
-      const Element& e = geometry.elements[patch.firstElement + k];
-      power += scene.materials[e.material].emission * e.area;
-      if (!hidden_[patch.firstElement + k]) lit += e.area;
-    }
+    for (uint32_t k = 0; k < patch.elementCount; ++k)
+      if (!hidden_[patch.firstElement + k]) lit += geometry.elements[patch.firstElement + k].area;
     if (lit > 0.0 && lit < patch.area * (1.0 - 1e-9)) {
       rayCast_[p] = 1;
       ++partlyHidden_;
     }
-    if (patch.area > 0.0 && (power.x > 0.0 || power.y > 0.0 || power.z > 0.0)) {
-      emitter_[p] = 1;
-      rayCast_[p] = 1;
-      patchExitance_[p] = power / patch.area;
-    }
+    const glm::dvec3& m = patchExitance_[p];
+    if (m.x > 0.0 || m.y > 0.0 || m.z > 0.0) emitter_[p] = 1, rayCast_[p] = 1;
   }
 }
 

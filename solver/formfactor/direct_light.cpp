@@ -6,55 +6,35 @@
 #include <glm/geometric.hpp>
 
 #include "formfactor/raycast_source.h"
+#include "formfactor/sampling.h"
 
 namespace rad {
 
-namespace {
-
 using glm::dvec3;
 
-uint64_t mix(uint64_t z) {  // splitmix64's finalizer
-  z += 0x9E3779B97F4A7C15ull;
-  z = (z ^ (z >> 30)) * 0xBF58476D1CE4E5B9ull;
-  z = (z ^ (z >> 27)) * 0x94D049BB133111EBull;
-  return z ^ (z >> 31);
-}
-
-double uniform(uint64_t& state) {
-  state += 0x9E3779B97F4A7C15ull;
-  return double(mix(state) >> 11) * (1.0 / 9007199254740992.0);
-}
-
-// A point of a patch (bilinear quad, or triangle by the square-to-triangle map) and the area
-// element there.
-dvec3 pointOnPatch(const Patch& p, double u, double v, double& jacobian) {
-  const dvec3* c = p.corner;
-  if (p.cornerCount == 4) {
-    const dvec3 du = (1 - v) * (c[1] - c[0]) + v * (c[2] - c[3]), dv = (1 - u) * (c[3] - c[0]) + u * (c[2] - c[1]);
-    jacobian = glm::length(glm::cross(du, dv));
-    return (1 - u) * (1 - v) * c[0] + u * (1 - v) * c[1] + u * v * c[2] + (1 - u) * v * c[3];
-  }
-  jacobian = glm::length(glm::cross(c[1] - c[0], c[2] - c[0]));
-  const double su = std::sqrt(u);
-  return (1 - su) * c[0] + su * (1 - v) * c[1] + su * v * c[2];
-}
-
-}  // namespace
-
-DirectLight::DirectLight(const Scene& scene, const Geometry& geometry, const EmbreeScene& embree, DirectLightOptions options)
-    : geo_(geometry), embree_(embree), opt_(options) {
-  opt_.shadowRays = std::max(1, opt_.shadowRays);
-  flat_ = flatSurfaces(geometry);
+std::vector<glm::dvec3> patchExitance(const Scene& scene, const Geometry& geometry) {
+  std::vector<dvec3> out(geometry.patches.size(), dvec3(0.0));
   for (uint32_t p = 0; p < geometry.patches.size(); ++p) {
     const Patch& patch = geometry.patches[p];
+    if (!(patch.area > 0.0)) continue;
     dvec3 power(0.0);
     for (uint32_t k = 0; k < patch.elementCount; ++k) {
       const Element& e = geometry.elements[patch.firstElement + k];
       power += scene.materials[e.material].emission * e.area;
     }
-    if (patch.area > 0.0 && (power.x > 0.0 || power.y > 0.0 || power.z > 0.0))
-      emitters_.push_back({p, patch.surface, power / patch.area});
+    out[p] = power / patch.area;
   }
+  return out;
+}
+
+DirectLight::DirectLight(const Scene& scene, const Geometry& geometry, const EmbreeScene& embree, DirectLightOptions options)
+    : geo_(geometry), embree_(embree), opt_(options) {
+  opt_.shadowRays = std::max(1, opt_.shadowRays);
+  flat_ = flatSurfaces(geometry);
+  const std::vector<dvec3> exitance = patchExitance(scene, geometry);
+  for (uint32_t p = 0; p < geometry.patches.size(); ++p)
+    if (exitance[p].x > 0.0 || exitance[p].y > 0.0 || exitance[p].z > 0.0)
+      emitters_.push_back({p, geometry.patches[p].surface, exitance[p]});
 }
 
 glm::dvec3 DirectLight::irradiance(const glm::dvec3& x, const glm::dvec3& n, uint32_t surface, uint64_t key) const {
@@ -70,7 +50,7 @@ glm::dvec3 DirectLight::irradiance(const glm::dvec3& x, const glm::dvec3& n, uin
     if (!(glm::dot(p.normal, x - p.centroid) > 1e-9 * geo_.diagonal)) continue;  // behind the emitter
     const double F0 = pointToPolygonFactor(x, n, std::span<const dvec3>(p.corner, p.cornerCount));
     if (!(F0 > 0.0)) continue;
-    uint64_t state = mix(opt_.seed ^ mix(key * 0x100000001B3ull + em.patch));
+    Rng rng{mix(opt_.seed ^ mix(key * 0x100000001B3ull + em.patch))};
     rays.clear();
     weight.clear();
     double total = 0.0, visible = 0.0;
@@ -79,7 +59,7 @@ glm::dvec3 DirectLight::irradiance(const glm::dvec3& x, const glm::dvec3& n, uin
       const int row = std::min(k / side, side - 1), perRow = row == side - 1 ? N - side * (side - 1) : side;
       const int col = k - row * side;
       double jac = 0.0;
-      const dvec3 y = pointOnPatch(p, (col + uniform(state)) / perRow, (row + uniform(state)) / side, jac);
+      const dvec3 y = pointOn(p.corner, p.cornerCount, (col + rng.next()) / perRow, (row + rng.next()) / side, jac);
       const dvec3 w = y - x;
       const double r2 = glm::dot(w, w), cx = glm::dot(n, w), cy = -glm::dot(p.normal, w);
       if (!(cx > 0.0 && cy > 0.0 && r2 > 0.0)) continue;

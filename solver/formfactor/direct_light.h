@@ -17,6 +17,9 @@
 
 namespace rad {
 
+// Per patch, the area-weighted emission of its elements (0 for patches that emit nothing).
+std::vector<glm::dvec3> patchExitance(const Scene& scene, const Geometry& geometry);
+
 struct DirectLightOptions {
   int shadowRays = 16;  // per emitter patch and point
   uint64_t seed = 1;

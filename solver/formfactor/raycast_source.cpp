@@ -10,29 +10,13 @@
 #include <glm/geometric.hpp>
 
 #include "formfactor/hemicube.h"
+#include "formfactor/sampling.h"
 
 namespace rad {
 
 namespace {
 
 using glm::dvec3;
-
-uint64_t mix(uint64_t z) {  // splitmix64's finalizer
-  z += 0x9E3779B97F4A7C15ull;
-  z = (z ^ (z >> 30)) * 0xBF58476D1CE4E5B9ull;
-  z = (z ^ (z >> 27)) * 0x94D049BB133111EBull;
-  return z ^ (z >> 31);
-}
-
-// A stream of uniform numbers in [0, 1) per (request seed, receiver): the jitter of a receiver's
-// shadow rays does not depend on threads or batch boundaries.
-struct Rng {
-  uint64_t state;
-  double next() {
-    state += 0x9E3779B97F4A7C15ull;
-    return double(mix(state) >> 11) * (1.0 / 9007199254740992.0);
-  }
-};
 
 // The part of `polygon` in front of the plane through p with normal n, relative to p.
 void clipToHemisphere(const dvec3& p, const dvec3& n, std::span<const dvec3> polygon, std::vector<dvec3>& out) {
@@ -67,19 +51,6 @@ double lambertSum(const dvec3& n, const std::vector<dvec3>& R) {
     sum += std::atan2(len, glm::dot(a, b)) * glm::dot(n, c) / len;
   }
   return std::abs(sum) / (2.0 * M_PI);
-}
-
-// A point of a quad (bilinear) or triangle (square to triangle, area-preserving) at (u, v) in
-// the unit square, and the area element |dx/du x dx/dv| there.
-dvec3 pointOn(const dvec3* c, uint32_t count, double u, double v, double& jacobian) {
-  if (count == 4) {
-    dvec3 du = (1 - v) * (c[1] - c[0]) + v * (c[2] - c[3]), dv = (1 - u) * (c[3] - c[0]) + u * (c[2] - c[1]);
-    jacobian = glm::length(glm::cross(du, dv));
-    return (1 - u) * (1 - v) * c[0] + u * (1 - v) * c[1] + u * v * c[2] + (1 - u) * v * c[3];
-  }
-  jacobian = glm::length(glm::cross(c[1] - c[0], c[2] - c[0]));
-  double su = std::sqrt(u);
-  return (1 - su) * c[0] + su * (1 - v) * c[1] + su * v * c[2];
 }
 
 std::vector<uint32_t>& scratchPerm() {

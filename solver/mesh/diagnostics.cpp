@@ -405,28 +405,8 @@ double estimateElementCount(const Scene& scene) {
   return total;
 }
 
-double estimatePatches(const Surface& surface, double ps) {
-  auto cellsOf = [](double length, double size) {
-    double c = std::ceil(length / size - 1e-9);
-    return std::isnan(c) ? double(INFINITY) : std::max(1.0, c);
-  };
-  auto facet = [&](const std::vector<dvec3>& p, double planLength) {
-    if (p.size() < 3) return 0.0;
-    if (planLength > 0 || p.size() != 4) {
-      double longest = planLength;
-      for (size_t i = 1; planLength <= 0 && i + 1 < p.size(); ++i)
-        longest = std::max({longest, glm::length(p[i] - p[0]), glm::length(p[i + 1] - p[i]), glm::length(p[i + 1] - p[0])});
-      double n = cellsOf(longest, ps);
-      return double(p.size() == 4 ? 1 : p.size() - 2) * n * n;
-    }
-    double lu = std::max(glm::length(p[1] - p[0]), glm::length(p[2] - p[3]));
-    double lv = std::max(glm::length(p[3] - p[0]), glm::length(p[2] - p[1]));
-    return cellsOf(lu, ps) * cellsOf(lv, ps);
-  };
-  double total = surface.type == "polygon" ? facet(surface.polygon, 0.0) : 0.0;
-  for (const Facet& f : surface.facets) total += facet(f.polygon, f.planLength);
-  return (surface.twoSided ? 2.0 : 1.0) * total;
-}
+// A patch is an element as large as a patch: the same planning, one element per patch.
+double estimatePatches(const Surface& surface, double ps) { return estimateElements(surface, ps, ps); }
 
 namespace {
 

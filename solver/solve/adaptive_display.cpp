@@ -10,7 +10,6 @@
 #include "base/clock.h"
 #include "base/parallel.h"
 #include "formfactor/direct_light.h"
-#include "formfactor/hidden_elements.h"
 
 namespace rad {
 
@@ -96,7 +95,7 @@ std::vector<dvec3> visibleVertexAverage(const Geometry& g, const std::vector<dve
 
 AdaptiveDisplay buildAdaptiveDisplay(const Scene& scene, const Geometry& g, const EmbreeScene& embree,
                                      const std::vector<dvec3>& elementB, const std::vector<dvec3>& elementDirect,
-                                     const AdaptiveDisplayOptions& o) {
+                                     const std::vector<uint8_t>& hidden, const AdaptiveDisplayOptions& o) {
   const double t0 = now();
   DirectLight direct(scene, g, embree, {o.shadowRays, o.seed});
   // Indirect irradiance per element, then per grid vertex (the average Gouraud shows).
@@ -115,10 +114,8 @@ AdaptiveDisplay buildAdaptiveDisplay(const Scene& scene, const Geometry& g, cons
     const double ratio = o.indirectSmoothing / o.elementSize;
     steps = int(std::min(64.0, std::ceil(2.0 * ratio * ratio)));
   }
-  const std::vector<uint8_t> hidden = hiddenElements(g, embree);
   const std::vector<dvec3> vertexIndirect = diffuse(g, visibleVertexAverage(g, indirect, hidden), steps, hidden);
   const std::vector<dvec3> normals = vertexNormals(g);
-  const bool curved = true;  // vertex normals equal the element normal on flat surfaces anyway
 
   // Radiosity at a display point: the direct part evaluated there, the indirect interpolated.
   auto radiosityAt = [&](const DisplayPoint& p) {
@@ -131,7 +128,8 @@ AdaptiveDisplay buildAdaptiveDisplay(const Scene& scene, const Geometry& g, cons
       n += w[k] * normals[e.vertex[k]];
       hi += w[k] * vertexIndirect[e.vertex[k]];
     }
-    n = curved && glm::length(n) > 0.0 ? glm::normalize(n) : e.normal;
+    // Interpolated vertex normals: smooth shading on curved surfaces, the element's own on flat ones.
+    n = glm::length(n) > 0.0 ? glm::normalize(n) : e.normal;
     // A hair inside the element: a vertex on the line where a wall meets the floor is the
     // limit of the floor's values, not a point of both.
     const dvec3 x = p.position + 1e-4 * (e.centroid - p.position);

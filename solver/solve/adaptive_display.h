@@ -46,9 +46,12 @@ struct AdaptiveDisplay {
 };
 
 // elementB: the solution per element (ambient included if the images show it);
-// elementDirect: per element, the irradiance the emitters' first shots delivered.
+// elementDirect: per element, the irradiance the emitters' first shots delivered;
+// hidden: per element, 1 where nothing can light it (formfactor/hidden_elements.h), as the
+// solve found them (DirectFirstSource::hidden).
 AdaptiveDisplay buildAdaptiveDisplay(const Scene& scene, const Geometry& geometry, const EmbreeScene& embree,
                                      const std::vector<glm::dvec3>& elementB,
-                                     const std::vector<glm::dvec3>& elementDirect, const AdaptiveDisplayOptions& options);
+                                     const std::vector<glm::dvec3>& elementDirect, const std::vector<uint8_t>& hidden,
+                                     const AdaptiveDisplayOptions& options);
 
 }  // namespace rad

@@ -14,7 +14,6 @@
 #include <nlohmann/json.hpp>
 
 #include "formfactor/direct_first_source.h"
-#include "formfactor/hidden_elements.h"
 #include "formfactor/hybrid_source.h"
 #include "formfactor/raycast_source.h"
 #include "hemicube_source.h"
@@ -95,7 +94,8 @@ TEST(Adaptive, ElementsSmallerThanAPixelGetTheRayCastValue) {
   ao.indirectSmoothing = 1.5 * geo.diagonal / 24;
   ao.elementSize = 1.0 / 48;
   const AdaptiveDisplay shown =
-      buildAdaptiveDisplay(scene, geo, embreeOwner.embree(), adaptive.B, adaptiveSource.directIrradiance(), ao);
+      buildAdaptiveDisplay(scene, geo, embreeOwner.embree(), adaptive.B, adaptiveSource.directIrradiance(),
+                           adaptiveSource.hidden(), ao);
   ASSERT_EQ(shown.radiosity.size(), geo.vertices.size()) << "depth 0: the display vertices are the grid's";
   // Display vertices come in their own order: find each grid vertex's by position (a corner's
   // position is the grid vertex's, bit for bit).
@@ -106,7 +106,7 @@ TEST(Adaptive, ElementsSmallerThanAPixelGetTheRayCastValue) {
   }
   // Vertices beside elements nothing can light (the ceiling above the lamp) are left out: there
   // the reference's plain vertex average mixes in their zeros, which the adaptive display does not.
-  const std::vector<uint8_t> hidden = hiddenElements(geo, embreeOwner.embree());
+  const std::vector<uint8_t>& hidden = adaptiveSource.hidden();
   std::vector<uint8_t> besideHidden(geo.vertices.size(), 0);
   for (size_t i = 0; i < geo.elements.size(); ++i)
     if (hidden[i])
