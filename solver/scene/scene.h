@@ -18,6 +18,26 @@ struct Material {
   std::string name;
   glm::dvec3 reflectance{0.0};  // diffuse albedo per channel, in [0, 1)
   glm::dvec3 emission{0.0};     // radiant exitance, W/m^2 (pi times emitted radiance)
+  // Phong highlight, view-dependent: only renders show it; the radiosity solution stays diffuse.
+  glm::dvec3 specular{0.0};  // RGB in [0, 1]
+  double shininess = 0.0;    // Phong exponent; 0 with specular 0
+};
+
+// A light that is not a surface ("lights" in the scene file): shot first, like an emitter,
+// through item buffers (a cube of six faces around a point or spot light, one orthographic
+// buffer along a directional light), its power counted in the unshot-power bookkeeping.
+enum class LightType { Point, Spot, Directional };
+struct Light {
+  std::string name;
+  LightType type = LightType::Point;
+  glm::dvec3 position{0.0};           // point, spot: scene units
+  glm::dvec3 direction{0.0, 0.0, -1.0};  // spot, directional: the way the light travels, unit
+  glm::dvec3 power{0.0};              // point, spot: radiant flux, W per channel (a spot light:
+                                      // the flux a point light of the same intensity would emit)
+  glm::dvec3 irradiance{0.0};         // directional: W/m^2 on a surface facing it
+  double cone_angle_deg = 45.0;       // spot: half-angle where its intensity reaches zero
+  double falloff_angle_deg = 5.0;     // spot: width of the smooth edge inside the cone
+  std::string jsonPath;               // "/lights/0", for messages
 };
 
 // A planar convex piece of a surface that is not a polygon (a mesh face, a piece of a
@@ -102,6 +122,7 @@ struct Scene {
   std::string file;  // as given by the user, for messages
   std::vector<Material> materials;
   std::vector<Surface> surfaces;
+  std::vector<Light> lights;
   std::optional<Camera> camera;
   SolverSettings solver;
   bool patchSizeGiven = false;    // false: patch_size was derived from the scene's size
