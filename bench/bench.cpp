@@ -197,6 +197,7 @@ OJson resultsHeader(const Experiment& e, const BenchOptions& o) {
   results["sweep_keys"] = sweepKeys(e);
   results["experiment_json"] = e.document;
   results["reference"] = {{"kind", "none"}};
+  results["image_reference"] = e.imageReference;
   results["runs"] = OJson::array();
   results["complete"] = false;
   return results;
@@ -211,6 +212,7 @@ struct Sweep {
   // NVIDIA's driver stops creating instances after ~30 in one process.
   std::unique_ptr<vk::Context> context;
   OJson results;
+  std::optional<ReferenceDir> image;  // the experiment's image_reference, loaded
 
   void say(const std::string& line) const {
     if (!o.quiet) std::fprintf(stderr, "%s\n", line.c_str());
@@ -222,6 +224,7 @@ struct Sweep {
     b.context = context.get();
     b.progress = false;
     b.writeOutputs = false;
+    b.renderImage = image.has_value();
     b.stopSignal = &g_stop;
     b.overrides = e.base;
     b.overrides.insert(b.overrides.end(), extra.begin(), extra.end());
@@ -341,6 +344,7 @@ std::string measuredRun(Sweep& s, const Point& point, size_t p, int rep, size_t 
     rec["status"] = r.interrupted ? "interrupted" : "ok";
     for (auto& [k, v] : m.items()) rec[k] = v;
     addErrors(rec, r, ref);
+    addImageErrors(rec, r, s.image ? &*s.image : nullptr);
     s.noteDevice(m);
     interrupted = r.interrupted;
     char buf[256];
@@ -349,6 +353,8 @@ std::string measuredRun(Sweep& s, const Point& point, size_t p, int rep, size_t 
                   m["hemicubes_per_s"].get<double>(), (long long)m["shots"].get<int64_t>(),
                   sci(rec["error_max_surface"]).c_str(), sci(rec["error_rms"]).c_str());
     line = buf;
+    if (!rec["image_rms"].is_null())
+      line += ", image rms " + sci(rec["image_rms"]) + " p99 " + sci(rec["image_p99"]);
     if (!r.converged) line += r.interrupted ? " (interrupted)" : " (max_shots reached)";
   } catch (const std::exception& err) {
     rec["status"] = std::string("failed: ") + err.what();
@@ -375,7 +381,8 @@ int runBench(const BenchOptions& o) {
   if (o.replot) return replot(e, outDir);
 
   const std::vector<Point> points = expand(e);
-  Sweep s{e, o, outDir, nullptr, resultsHeader(e, o)};
+  Sweep s{e, o, outDir, nullptr, resultsHeader(e, o), std::nullopt};
+  if (!e.imageReference.empty()) s.image = loadReferenceDir(e.imageReference);
   g_stop.store(0);
   std::signal(SIGINT, onSignal);
   std::signal(SIGTERM, onSignal);

@@ -15,6 +15,7 @@
 
 #include "base/error.h"
 #include "base/input_file.h"
+#include "output/output.h"
 #include "scene/scene.h"
 
 namespace rad::bench {
@@ -294,7 +295,8 @@ const std::vector<std::string>& metricNames() {
       "readback_gpu_s", "device_wait_s", "readback_cpu_s", "accumulate_cpu_s", "shooting_s", "rows_s",
       "gpu_s", "cpu_s", "gpu_cpu_ratio", "hemicubes", "hemicubes_per_s", "triangles_drawn_fraction", "shots", "unshot_fraction",
       "patches", "elements", "vertices", "triangles", "matrix_bytes", "matrix_peak_bytes", "device_bytes",
-      "peak_rss_bytes", "error_max_surface", "error_mean_surface", "error_rms"};
+      "peak_rss_bytes", "error_max_surface", "error_mean_surface", "error_rms", "image_rms", "image_p99",
+      "image_rms_all", "image_worst_surface"};
   return names;
 }
 
@@ -335,13 +337,36 @@ std::vector<std::string> sweepKeys(const Experiment& e) {
   return keys;
 }
 
+namespace {
+
+// "image_reference": a `radiosity reference` directory, relative to the experiment file; its
+// image must be the size of the scene's camera view (with base applied).
+void parseImageReference(const Node& n, Experiment& e) {
+  fs::path dir = str(n);
+  e.imageReference =
+      dir.is_absolute() ? dir.string() : (fs::path(e.file).parent_path() / dir).lexically_normal().string();
+  if (!fs::is_regular_file(fs::path(e.imageReference) / "radiance.exr"))
+    n.fail("expected a directory holding radiance.exr (written by radiosity reference --out DIR; relative paths are "
+           "relative to the experiment file's directory), got '" + e.imageReference + "'");
+  const Scene scene = loadScene(e.scenePath, e.base);
+  if (!scene.camera) n.fail("the scene has no camera, so there is no image to compare");
+  const ImageRGB ref = readExr((fs::path(e.imageReference) / "radiance.exr").string());
+  if (ref.width != scene.camera->width || ref.height != scene.camera->height)
+    n.fail("the reference image is " + std::to_string(ref.width) + "x" + std::to_string(ref.height) +
+           " but the camera (with base) renders " + std::to_string(scene.camera->width) + "x" +
+           std::to_string(scene.camera->height) + "; set camera.width and camera.height in base");
+}
+
+}  // namespace
+
 Experiment parseExperiment(const std::string& text, const std::string& file) {
   Experiment e;
   e.file = file;
   e.name = fs::path(file).stem().string();
   e.document = parseJsonText(text, file);
   Node root{e.document, "", e.file};
-  expectKeys(root, {"version", "description", "scene", "base", "sweep", "reference", "repeat", "warmup", "plots"});
+  expectKeys(root, {"version", "description", "scene", "base", "sweep", "reference", "image_reference", "repeat", "warmup",
+                    "plots"});
   if (e.document.contains("version")) {
     const OJson& v = e.document["version"];
     if (!v.is_number() || v.get<double>() != 1.0)
@@ -371,6 +396,7 @@ Experiment parseExperiment(const std::string& text, const std::string& file) {
   }
   if (e.document.contains("sweep")) parseSweep(root["sweep"], e);
   if (e.document.contains("reference")) parseReference(root["reference"], e);
+  if (e.document.contains("image_reference")) parseImageReference(root["image_reference"], e);
   if (e.document.contains("repeat")) {
     const OJson& r = e.document["repeat"];
     if (!r.is_number_integer() || r.get<int64_t>() < 1 || r.get<int64_t>() > 1000)

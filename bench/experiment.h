@@ -53,6 +53,7 @@ struct Experiment {
   std::vector<Override> base;
   std::vector<Product> products;
   Reference reference;
+  std::string imageReference;  // a `radiosity reference` directory (resolved); empty: no image errors
   int repeat = 1;
   bool warmup = true;
   std::vector<PlotSpec> plots;

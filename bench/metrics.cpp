@@ -46,6 +46,22 @@ ReferenceData referenceFrom(const Reference& r) {
   return d;
 }
 
+void addImageErrors(OJson& rec, const BakeResult& run, const ReferenceDir* ref) {
+  for (const char* k : {"image_rms", "image_p99", "image_rms_all", "image_worst_surface"}) rec[k] = nullptr;
+  if (!ref) return;
+  if (run.image.width == 0) {
+    rec["image_note"] = "the run rendered no camera view";
+    return;
+  }
+  const CompareResult c = compareImages(run.image, ref->image.radiance, ref->inputs());
+  rec["image_rms"] = c.interior.noiseCorrectedRms;
+  rec["image_p99"] = c.interior.p99;
+  rec["image_rms_all"] = c.all.noiseCorrectedRms;
+  double worst = 0.0;
+  for (const SurfaceError& e : c.surfaces) worst = std::max(worst, std::abs(e.relError));
+  rec["image_worst_surface"] = c.surfaces.empty() ? OJson(nullptr) : OJson(worst);
+}
+
 void addErrors(OJson& rec, const BakeResult& run, const ReferenceData& ref) {
   rec["error_max_surface"] = nullptr;
   rec["error_mean_surface"] = nullptr;

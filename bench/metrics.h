@@ -10,6 +10,7 @@
 
 #include "bake.h"
 #include "experiment.h"
+#include "reference/image_compare.h"
 
 namespace rad::bench {
 
@@ -35,6 +36,13 @@ ReferenceData referenceFrom(const Reference& analytic);
 
 // error_max_surface, error_mean_surface, error_rms (null when not defined) and error_note.
 void addErrors(OJson& record, const BakeResult& run, const ReferenceData& ref);
+
+// image_rms (noise-corrected RMS of the relative luminance error over interior lit pixels),
+// image_p99 (its 99th percentile), image_rms_all (noise-corrected, every lit pixel) and
+// image_worst_surface (the largest |relative error| of a surface's mean over its interior
+// pixels), against a `radiosity reference` image (reference/image_compare.h defines them); null,
+// with image_note, when the run has no image or the experiment no image reference.
+void addImageErrors(OJson& record, const BakeResult& run, const ReferenceDir* ref);
 
 // The source stages results.csv has a column for (NAME_s), in its order.
 inline constexpr SourceStage kStageColumns[] = {

@@ -386,7 +386,7 @@ Presented present(const Prepared& p, const BakeOptions& o, const Solved& s, Stag
     out.vertexL = vertexAverage(p.geo, shown);
   }
   for (auto& v : out.vertexL) v /= M_PI;
-  if (p.scene.camera && o.writeOutputs) out.image = renderCameraView(*p.ctx, *out.geo, out.vertexL, *p.scene.camera);
+  if (p.scene.camera && (o.writeOutputs || o.renderImage)) out.image = renderCameraView(*p.ctx, *out.geo, out.vertexL, *p.scene.camera);
   clock.lap(BakeStage::RenderView);
   return out;
 }
@@ -491,11 +491,12 @@ BakeResult runBake(const BakeOptions& o) {
   result.surfaces = summarize(p.scene, p.geo, s.solution.B);
   result.elementB = s.solution.B;
   for (const Element& e : p.geo.elements) result.elementArea.push_back(e.area);
-  const Presented view = present(p, o, s, clock);
+  Presented view = present(p, o, s, clock);
   fillReport(result.report, p, o, s);
   result.report.refinement = view.refinement;
   if (outputs) result.files = writeFiles(p, s, view, result, clock, *outputs);
   result.report.timings.total = clock.sinceStart();
+  result.image = std::move(view.image);
   return result;
 }
 

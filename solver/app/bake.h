@@ -13,6 +13,7 @@
 #include "bake_report.h"
 #include "formfactor/form_factors.h"
 #include "mesh/geometry.h"
+#include "output/output.h"
 #include "scene/scene.h"
 
 namespace rad::vk {
@@ -34,6 +35,7 @@ struct BakeOptions {
   bool progress = true;     // live convergence on stderr
   bool ambient = false;     // add the ambient term to the images
   bool writeOutputs = true;
+  bool renderImage = false;  // render the camera view into BakeResult::image even without outputs
   const std::atomic<int>* stopSignal = nullptr;  // non-zero: stop after the shot in flight
 };
 
@@ -55,6 +57,8 @@ struct BakeResult {
   std::vector<glm::dvec3> elementB;
   std::vector<double> elementArea;
   std::vector<SurfaceSummary> surfaces;
+  ImageRGB image;  // the camera view (radiance.exr); empty without a camera, or without outputs
+                   // and renderImage
 };
 
 // Times steps one after another: lap(stage) records the seconds since the previous lap.

@@ -91,35 +91,15 @@ bool isFile(const std::string& p) { return std::filesystem::is_regular_file(p); 
 
 std::string dirFile(const std::string& dir, const char* name) { return (std::filesystem::path(dir) / name).string(); }
 
-nlohmann::ordered_json readJsonFile(const std::string& path) {
-  std::ifstream f(path);
-  std::stringstream ss;
-  ss << f.rdbuf();
-  nlohmann::ordered_json j = nlohmann::ordered_json::parse(ss.str(), nullptr, false);
-  if (!f || j.is_discarded() || !j.is_object()) throw InputError(path + ": not a reference.json");
-  return j;
-}
-
-// A directory written by `radiosity reference`, back as an image and its reference.json.
+// A directory written by `radiosity reference`, back as an image and its reference.json, with
+// every file a merge needs.
 ReferenceImage readReferenceDir(const std::string& dir, nlohmann::ordered_json& meta) {
   for (const char* f : {"radiance.exr", "noise.exr", "noise_y.exr", "surface_id.exr", "reference.json"})
     if (!isFile(dirFile(dir, f))) throw InputError(dir + ": no " + f + " (not a reference directory?)");
-  meta = readJsonFile(dirFile(dir, "reference.json"));
-  ReferenceImage r;
-  r.radiance = readExr(dirFile(dir, "radiance.exr"));
-  r.stdError = readExr(dirFile(dir, "noise.exr"));
-  ImageRGB ny = readExr(dirFile(dir, "noise_y.exr"));
-  r.surfaces = surfaceIdsFromImage(readExr(dirFile(dir, "surface_id.exr")));
-  const size_t n = size_t(r.radiance.width) * r.radiance.height;
-  if (ny.rgb.size() != 3 * n || r.stdError.rgb.size() != 3 * n || r.surfaces.id.size() != n)
-    throw InputError(dir + ": the images differ in size");
-  r.luminanceStdError.resize(n);
-  for (size_t i = 0; i < n; ++i) r.luminanceStdError[i] = ny.rgb[3 * i];
-  r.spp = meta.value("spp", 0);
-  r.seconds = meta.value("seconds", 0.0);
-  r.rays = meta.value("rays", uint64_t(0));
-  if (r.spp < 1) throw InputError(dir + "/reference.json: no spp");
-  return r;
+  ReferenceDir d = loadReferenceDir(dir);
+  meta = std::move(d.meta);
+  if (d.image.spp < 1) throw InputError(dir + "/reference.json: no spp");
+  return std::move(d.image);
 }
 
 void writeReferenceDir(const std::string& outDir, const ReferenceImage& img, const nlohmann::ordered_json& j) {
@@ -345,30 +325,6 @@ CompareArgs parseCompareArgs(const std::vector<std::string>& args) {
   return c;
 }
 
-// What a reference directory holds beside radiance.exr, each when present: surface ids, the
-// noise of Y, the surface names.
-void readReferenceExtras(const std::string& dir, CompareInputs& in, SurfaceIdImage& ids, std::vector<float>& noise) {
-  auto p = [&](const char* n) { return (std::filesystem::path(dir) / n).string(); };
-  if (isFile(p("surface_id.exr"))) {
-    ids = surfaceIdsFromImage(readExr(p("surface_id.exr")));
-    in.ids = &ids;
-  }
-  if (isFile(p("noise_y.exr"))) {
-    ImageRGB n = readExr(p("noise_y.exr"));
-    noise.resize(size_t(n.width) * n.height);
-    for (size_t i = 0; i < noise.size(); ++i) noise[i] = n.rgb[3 * i];
-    in.refStdErrorY = &noise;
-  }
-  if (isFile(p("reference.json"))) {
-    std::ifstream f(p("reference.json"));
-    std::stringstream ss;
-    ss << f.rdbuf();
-    nlohmann::json j = nlohmann::json::parse(ss.str(), nullptr, false);
-    if (j.is_object() && j.contains("surfaces") && j["surfaces"].is_array())
-      for (const auto& s : j["surfaces"]) in.surfaceNames.push_back(s.is_string() ? s.get<std::string>() : "?");
-  }
-}
-
 void printCompare(const CompareResult& r, const CompareInputs& in, const CompareArgs& c) {
   std::printf("%s against %s: %dx%d, floor %.4g (%.3g x mean Y %.4g)\n", c.imagePath.c_str(), c.refPath.c_str(),
               r.width, r.height, r.floor, r.floorFraction, r.referenceMeanY);
@@ -398,16 +354,17 @@ int compareCommand(const std::vector<std::string>& args) {
   CompareInputs& in = c.in;
   if (c.refPath.empty()) throw InputError("compare: expected IMAGE.exr and REFERENCE (see radiosity compare --help)");
   if (!isFile(c.imagePath)) throw InputError("compare: no such file '" + c.imagePath + "'");
-  std::string refExr = c.refPath, dir;
+  ReferenceDir refDir;
   if (std::filesystem::is_directory(c.refPath)) {
-    dir = c.refPath;
-    refExr = (std::filesystem::path(dir) / "radiance.exr").string();
+    refDir = loadReferenceDir(c.refPath);
+    const double floorFraction = in.floorFraction;
+    in = refDir.inputs(floorFraction);
+  } else {
+    if (!isFile(c.refPath)) throw InputError("compare: no such file '" + c.refPath + "'");
+    refDir.image.radiance = readExr(c.refPath);
   }
-  if (!isFile(refExr)) throw InputError("compare: no such file '" + refExr + "'");
-  const ImageRGB image = readExr(c.imagePath), ref = readExr(refExr);
-  SurfaceIdImage ids;
-  std::vector<float> noise;
-  if (!dir.empty()) readReferenceExtras(dir, in, ids, noise);
+  const ImageRGB image = readExr(c.imagePath);
+  const ImageRGB& ref = refDir.image.radiance;
   const CompareResult r = compareImages(image, ref, in);
   printCompare(r, in, c);
   if (!c.errorPng.empty()) {

@@ -2,6 +2,9 @@
 
 #include <algorithm>
 #include <cmath>
+#include <filesystem>
+#include <fstream>
+#include <sstream>
 #include <limits>
 #include <map>
 
@@ -149,6 +152,59 @@ nlohmann::json compareJson(const CompareResult& r) {
                  {"mean_reference", e.meanReference}, {"rel_error", e.relError}});
   j["surfaces"] = s;
   return j;
+}
+
+CompareInputs ReferenceDir::inputs(double floorFraction) const {
+  CompareInputs in;
+  if (hasIds) in.ids = &image.surfaces;
+  if (hasNoise) in.refStdErrorY = &image.luminanceStdError;
+  in.surfaceNames = surfaceNames;
+  in.floorFraction = floorFraction;
+  return in;
+}
+
+ReferenceDir loadReferenceDir(const std::string& dir) {
+  namespace fs = std::filesystem;
+  auto p = [&](const char* n) { return (fs::path(dir) / n).string(); };
+  auto isFile = [](const std::string& f) { return fs::is_regular_file(f); };
+  if (!isFile(p("radiance.exr")))
+    throw InputError(dir + ": expected a reference directory (radiosity reference --out DIR) holding radiance.exr");
+  ReferenceDir r;
+  r.dir = dir;
+  ReferenceImage& img = r.image;
+  img.radiance = readExr(p("radiance.exr"));
+  const size_t n = size_t(img.radiance.width) * img.radiance.height;
+  bool sizesAgree = true;
+  if (isFile(p("noise.exr"))) {
+    img.stdError = readExr(p("noise.exr"));
+    sizesAgree &= img.stdError.rgb.size() == 3 * n;
+  }
+  if (isFile(p("noise_y.exr"))) {
+    const ImageRGB ny = readExr(p("noise_y.exr"));
+    sizesAgree &= ny.rgb.size() == 3 * n;
+    img.luminanceStdError.resize(ny.rgb.size() / 3);
+    for (size_t i = 0; i < img.luminanceStdError.size(); ++i) img.luminanceStdError[i] = ny.rgb[3 * i];
+    r.hasNoise = true;
+  }
+  if (isFile(p("surface_id.exr"))) {
+    img.surfaces = surfaceIdsFromImage(readExr(p("surface_id.exr")));
+    sizesAgree &= img.surfaces.id.size() == n;
+    r.hasIds = true;
+  }
+  if (!sizesAgree) throw InputError(dir + ": the images differ in size");
+  if (isFile(p("reference.json"))) {
+    std::ifstream f(p("reference.json"));
+    std::stringstream ss;
+    ss << f.rdbuf();
+    r.meta = nlohmann::ordered_json::parse(ss.str(), nullptr, false);
+    if (!f || r.meta.is_discarded() || !r.meta.is_object()) throw InputError(p("reference.json") + ": not a reference.json");
+    if (r.meta.contains("surfaces") && r.meta["surfaces"].is_array())
+      for (const auto& s : r.meta["surfaces"]) r.surfaceNames.push_back(s.is_string() ? s.get<std::string>() : "?");
+    img.spp = r.meta.value("spp", 0);
+    img.seconds = r.meta.value("seconds", 0.0);
+    img.rays = r.meta.value("rays", uint64_t(0));
+  }
+  return r;
 }
 
 }  // namespace rad

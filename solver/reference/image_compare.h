@@ -64,6 +64,21 @@ CompareResult compareImages(const ImageRGB& image, const ImageRGB& reference, co
 
 nlohmann::json compareJson(const CompareResult& r);
 
+// A `radiosity reference` output directory, loaded: radiance.exr and, each when present,
+// noise.exr, noise_y.exr, surface_id.exr and reference.json (its surface names and metadata).
+// inputs() points into it, so it must outlive the comparison.
+struct ReferenceDir {
+  std::string dir;
+  ReferenceImage image;  // radiance always; the others empty where their file is missing
+  bool hasIds = false, hasNoise = false;
+  std::vector<std::string> surfaceNames;
+  nlohmann::ordered_json meta;  // reference.json; null when missing
+  CompareInputs inputs(double floorFraction = 0.01) const;
+};
+// Throws InputError naming the directory when it holds no radiance.exr, or images of
+// different sizes.
+ReferenceDir loadReferenceDir(const std::string& dir);
+
 // The relative error as a picture: blue where the image is darker than the reference, red where
 // brighter, white at 0, fully saturated at |e| >= scale; pixels that do not count are black.
 std::vector<uint8_t> errorPictureRgb8(const CompareResult& r, double scale = 0.2);

@@ -224,3 +224,43 @@ TEST(Bench, DevicePointsRunFirstThenHostOnlyPointsAfterOneWarmUp) {
   EXPECT_EQ(rows[3][ff], "raycast");
   EXPECT_EQ(rows[4][ff], "raycast");
 }
+
+// image_reference: every run renders its camera view and measures image_* against a reference
+// directory. The reference here is the Cornell bake's own radiance.exr at R = 128 (beside a
+// path tracer's surface ids, so interior pixels are known, and without its noise files): the
+// same settings must give exactly 0 (bakes are deterministic), R = 16 a visibly larger error;
+// a reference of another size is refused at its JSON path before anything runs.
+TEST(Bench, ImageErrorIsMeasuredAgainstAReferenceDirectory) {
+  fs::path dir = tempDir("image");
+  const std::string scene = std::string(RADIOSITY_SCENES_DIR) + "/cornell_box.json";
+  const std::string set = " --set camera.width=32 --set camera.height=32 --set solver.patch_size=120"
+                          " --set solver.element_size=60 --set solver.refinement=\"uniform\"";
+  std::string log;
+  ASSERT_EQ(run("reference " + scene + " --spp 4 --out " + (dir / "ref").string() + set, &log), 0) << log;
+  ASSERT_EQ(run("bake " + scene + " --out " + (dir / "bake").string() + set, &log), 0) << log;
+  fs::copy_file(dir / "bake" / "radiance.exr", dir / "ref" / "radiance.exr", fs::copy_options::overwrite_existing);
+  fs::remove(dir / "ref" / "noise.exr");
+  fs::remove(dir / "ref" / "noise_y.exr");
+  std::ofstream(dir / "image.json") << R"({"scene": ")" << scene << R"(",
+    "base": {"camera.width": 32, "camera.height": 32, "solver.patch_size": 120, "solver.element_size": 60,
+             "solver.refinement": "uniform"},
+    "sweep": {"solver.hemicube_resolution": [128, 16]}, "image_reference": "ref", "warmup": false})";
+  ASSERT_EQ(run("bench " + (dir / "image.json").string() + " --quiet --out " + (dir / "out").string(), &log), 0) << log;
+  nlohmann::json results = nlohmann::json::parse(std::ifstream(dir / "out" / "results.json"));
+  ASSERT_EQ(results["runs"].size(), 2u);
+  const nlohmann::json& same = results["runs"][0];
+  const nlohmann::json& coarse = results["runs"][1];
+  ASSERT_TRUE(same["image_rms"].is_number()) << same.dump();
+  EXPECT_EQ(same["image_rms"].get<double>(), 0.0) << "the reference's own settings reproduce it exactly";
+  EXPECT_EQ(same["image_p99"].get<double>(), 0.0);
+  EXPECT_GT(coarse["image_rms"].get<double>(), 1e-3) << "R = 16 differs from R = 128 visibly";
+  EXPECT_GE(coarse["image_p99"].get<double>(), coarse["image_rms"].get<double>() * 0.5);
+  EXPECT_TRUE(coarse["image_worst_surface"].is_number());
+
+  std::ofstream(dir / "wrong.json") << R"({"scene": ")" << scene << R"(", "base": {"camera.width": 16,
+    "camera.height": 16}, "image_reference": "ref"})";
+  EXPECT_EQ(run("bench " + (dir / "wrong.json").string() + " --out " + (dir / "out2").string(), &log), 2) << log;
+  EXPECT_NE(log.find("/image_reference"), std::string::npos) << log;
+  EXPECT_NE(log.find("32x32"), std::string::npos) << log;
+  fs::remove_all(dir);
+}
