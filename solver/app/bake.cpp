@@ -61,6 +61,8 @@ std::unique_ptr<FormFactorSource> makeHemicube(const vk::Context& ctx, const Sce
 std::unique_ptr<RaycastSource> makeRaycastSource(const Scene& scene, const Geometry& geo) {
   RaycastOptions ro;
   ro.shadowRays = scene.solver.raycast.shadow_rays;
+  // The adaptive bake resolves near receivers over the shooter's elements (SparseRow::nearAt).
+  ro.elementWeights = scene.solver.refinement == Refinement::Adaptive;
   return std::make_unique<RaycastSource>(geo, ro);
 }
 

@@ -13,8 +13,21 @@ namespace rad {
 struct SparseRow {
   std::vector<uint32_t> element;
   std::vector<float> factor;
+  // Near receivers resolved over the shooter's elements (ray-cast rows of the adaptive bake):
+  // entry nearAt[n] (an index into element/factor, ascending) receives the power
+  //   P = sum_e nearWeight[n * shooterElements + e] * (unshot B_e * A_e)
+  // over the patch's elements e instead of the patch's whole unshot power, so a near receiver
+  // sees the shooter's bright and dark parts where they are (Hanrahan, Salzman & Aupperle 1991:
+  // refine the shooter where its receivers are near). The weights are 1 on average: for a
+  // uniform unshot B they give the patch's power.
+  std::vector<uint32_t> nearAt;
+  std::vector<float> nearWeight;
+  uint32_t shooterElements = 0;
 
-  size_t bytes() const { return element.capacity() * sizeof(uint32_t) + factor.capacity() * sizeof(float); }
+  size_t bytes() const {
+    return element.capacity() * sizeof(uint32_t) + factor.capacity() * sizeof(float) +
+           nearAt.capacity() * sizeof(uint32_t) + nearWeight.capacity() * sizeof(float);
+  }
   double sum() const {
     double s = 0.0;
     for (float f : factor) s += f;

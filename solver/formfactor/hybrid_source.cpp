@@ -101,7 +101,8 @@ void HybridSource::computeRows(std::span<const ShooterRequest> shooters, std::sp
   for (size_t s = 0; s < shooters.size(); ++s) near[s] = nearField(shooters[s].patch);
   double t1 = now();
   std::vector<std::vector<float>> values(shooters.size());
-  raycast_.factors(shooters, near, values);
+  std::vector<RaycastSource::NearWeights> weights(shooters.size());
+  raycast_.factors(shooters, near, values, weights);
   double t2 = now();
   selectSeconds_ += t1 - t0;
   raycastSeconds_ += t2 - t1;
@@ -126,11 +127,19 @@ void HybridSource::computeRows(std::span<const ShooterRequest> shooters, std::sp
     SparseRow merged;
     merged.element.reserve(h.element.size() + nf.size());
     merged.factor.reserve(h.element.size() + nf.size());
-    size_t a = 0, b = 0;
+    const RaycastSource::NearWeights& nw = weights[s];
+    size_t a = 0, b = 0, w = 0;
     while (a < h.element.size() || b < nf.size()) {
       uint32_t ea = a < h.element.size() ? h.element[a] : UINT32_MAX, eb = b < nf.size() ? nf[b] : UINT32_MAX;
       if (eb <= ea) {
         if (values[s][b] > 0.0f) {
+          if (w < nw.at.size() && nw.at[w] == b) {  // resolved over the shooter's elements
+            merged.nearAt.push_back(uint32_t(merged.element.size()));
+            const float* first = nw.weight.data() + w * nw.shooterElements;
+            merged.nearWeight.insert(merged.nearWeight.end(), first, first + nw.shooterElements);
+            merged.shooterElements = nw.shooterElements;
+            ++w;
+          }
           merged.element.push_back(eb);
           merged.factor.push_back(values[s][b]);
         }

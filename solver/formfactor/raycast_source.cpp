@@ -86,6 +86,8 @@ struct RaycastSource::Shooter {
   uint32_t cornerCount = 0;
   dvec3 centroid{0.0}, normal{0.0};
   double area = 0.0;
+  double diameter = 0.0;                       // of the patch's corners
+  uint32_t firstElement = 0, elementCount = 0;  // the patch's elements
   // A patch with hidden elements shoots from the others only (setHidden): their ids and area.
   std::vector<uint32_t> lit;
 };
@@ -122,6 +124,10 @@ RaycastSource::Shooter RaycastSource::prepare(const ShooterRequest& r) const {
   s.centroid = p.centroid;
   s.normal = p.normal;
   s.area = p.area;
+  s.firstElement = p.firstElement;
+  s.elementCount = p.elementCount;
+  for (uint32_t a = 0; a < p.cornerCount; ++a)
+    for (uint32_t b = a + 1; b < p.cornerCount; ++b) s.diameter = std::max(s.diameter, glm::length(p.corner[a] - p.corner[b]));
   if (!hidden_.empty()) {
     double litArea = 0.0;
     for (uint32_t k = 0; k < p.elementCount; ++k)
@@ -144,6 +150,43 @@ dvec3 RaycastSource::shooterPoint(const Shooter& s, double u, double v, double& 
   const dvec3 y = pointOn(c, le.vertexCount, x - std::floor(x), v, jacobian);
   jacobian *= n;
   return y;
+}
+
+void RaycastSource::elementWeights(const Shooter& s, const Element& receiver, float* w) const {
+  thread_local std::vector<dvec3> clipped;
+  thread_local std::vector<double> f;
+  f.assign(s.elementCount, 0.0);
+  double sum = 0.0;
+  for (uint32_t k = 0; k < s.elementCount; ++k) {
+    const uint32_t id = s.firstElement + k;
+    if (!hidden_.empty() && hidden_[id]) continue;
+    const Element& el = geo_.elements[id];
+    dvec3 c[4];
+    for (uint32_t v = 0; v < el.vertexCount; ++v) c[v] = geo_.vertices[el.vertex[v]];
+    clipToHemisphere(receiver.centroid, receiver.normal, std::span<const dvec3>(c, el.vertexCount), clipped);
+    f[k] = clipped.size() >= 3 ? lambertSum(receiver.normal, clipped) : 0.0;
+    sum += f[k];
+  }
+  for (uint32_t k = 0; k < s.elementCount; ++k) {
+    const uint32_t id = s.firstElement + k;
+    const double a = geo_.elements[id].area;
+    const bool lit = hidden_.empty() || !hidden_[id];
+    // Uniform (1 per lit element) where no element is in view of the centroid.
+    w[k] = !(a > 0.0) || !lit ? 0.0f : float(sum > 0.0 ? f[k] / sum * s.area / a : 1.0);
+  }
+}
+
+double RaycastSource::factorNear(const Shooter& s, uint32_t j, std::vector<WorldRay>& rays, std::vector<double>& weight,
+                                 std::vector<uint8_t>& blocked, std::vector<float>& near, bool& isNear) const {
+  isNear = false;
+  const double F = factor(s, j, rays, weight, blocked);
+  if (!opt_.elementWeights || !(F > 0.0) || s.elementCount < 2) return F;
+  const Element& e = geo_.elements[j];
+  if (!(glm::length(e.centroid - s.centroid) < (0.5 + kNearWeightReach) * s.diameter)) return F;
+  near.resize(s.elementCount);
+  elementWeights(s, e, near.data());
+  isNear = true;
+  return F;
 }
 
 double RaycastSource::factor(const Shooter& s, uint32_t j, std::vector<WorldRay>& rays, std::vector<double>& weight,
@@ -233,35 +276,66 @@ namespace {
 constexpr size_t kChunk = 256;  // receivers per task
 }
 
+namespace {
+// The near receivers' weights one task found: receiver ids (or indices) ascending, weights
+// shooterElements each.
+struct TaskNear {
+  std::vector<uint32_t> at;
+  std::vector<float> weight;
+};
+}  // namespace
+
 void RaycastSource::computeRows(std::span<const ShooterRequest> shooters, std::span<SparseRow> rows) {
   const double t0 = now();
   const size_t N = geo_.elements.size(), chunks = (N + kChunk - 1) / kChunk;
   std::vector<Shooter> prepared;
   for (const ShooterRequest& r : shooters) prepared.push_back(prepare(r));
   std::vector<std::vector<float>> dense(shooters.size(), std::vector<float>(N, 0.0f));
+  std::vector<TaskNear> near(shooters.size() * chunks);
   parallelFor(shooters.size() * chunks, [&](size_t task) {
     const size_t s = task / chunks, begin = (task % chunks) * kChunk, end = std::min(N, begin + kChunk);
     std::vector<WorldRay> rays;
     std::vector<double> weight;
     std::vector<uint8_t> blocked;
-    for (size_t j = begin; j < end; ++j) dense[s][j] = float(factor(prepared[s], uint32_t(j), rays, weight, blocked));
+    std::vector<float> w;
+    for (size_t j = begin; j < end; ++j) {
+      bool isNear = false;
+      dense[s][j] = float(factorNear(prepared[s], uint32_t(j), rays, weight, blocked, w, isNear));
+      if (isNear && dense[s][j] > 0.0f) {
+        near[task].at.push_back(uint32_t(j));
+        near[task].weight.insert(near[task].weight.end(), w.begin(), w.end());
+      }
+    }
   }, threads_);
   for (size_t s = 0; s < shooters.size(); ++s) {
     SparseRow& row = rows[s];
     row.element.clear();
     row.factor.clear();
+    row.nearAt.clear();
+    row.nearWeight.clear();
     for (size_t j = 0; j < N; ++j)
       if (dense[s][j] > 0.0f) {
         row.element.push_back(uint32_t(j));
         row.factor.push_back(dense[s][j]);
       }
+    // Near entries: the tasks of shooter s cover ascending ranges of j.
+    row.shooterElements = prepared[s].elementCount;
+    for (size_t c = 0, k = 0; c < chunks; ++c) {
+      const TaskNear& t = near[s * chunks + c];
+      for (size_t n = 0; n < t.at.size(); ++n) {
+        while (row.element[k] != t.at[n]) ++k;
+        row.nearAt.push_back(uint32_t(k));
+      }
+      row.nearWeight.insert(row.nearWeight.end(), t.weight.begin(), t.weight.end());
+    }
+    if (row.nearAt.empty()) row.shooterElements = 0;
   }
   rows_ += shooters.size();
   seconds_ += now() - t0;
 }
 
 void RaycastSource::factors(std::span<const ShooterRequest> shooters, std::span<const std::vector<uint32_t>> receivers,
-                            std::span<std::vector<float>> out) {
+                            std::span<std::vector<float>> out, std::span<NearWeights> weights) {
   const double t0 = now();
   std::vector<Shooter> prepared;
   std::vector<std::pair<size_t, size_t>> tasks;  // (shooter, first receiver)
@@ -270,14 +344,31 @@ void RaycastSource::factors(std::span<const ShooterRequest> shooters, std::span<
     out[s].assign(receivers[s].size(), 0.0f);
     for (size_t b = 0; b < receivers[s].size(); b += kChunk) tasks.emplace_back(s, b);
   }
+  std::vector<TaskNear> near(tasks.size());
   parallelFor(tasks.size(), [&](size_t task) {
     auto [s, begin] = tasks[task];
     const size_t end = std::min(receivers[s].size(), begin + kChunk);
     std::vector<WorldRay> rays;
     std::vector<double> weight;
     std::vector<uint8_t> blocked;
-    for (size_t k = begin; k < end; ++k) out[s][k] = float(factor(prepared[s], receivers[s][k], rays, weight, blocked));
+    std::vector<float> w;
+    for (size_t k = begin; k < end; ++k) {
+      bool isNear = false;
+      out[s][k] = float(factorNear(prepared[s], receivers[s][k], rays, weight, blocked, w, isNear));
+      if (isNear && out[s][k] > 0.0f && !weights.empty()) {
+        near[task].at.push_back(uint32_t(k));
+        near[task].weight.insert(near[task].weight.end(), w.begin(), w.end());
+      }
+    }
   }, threads_);
+  if (!weights.empty()) {
+    for (size_t s = 0; s < shooters.size(); ++s) weights[s] = NearWeights{{}, {}, prepared[s].elementCount};
+    for (size_t t = 0; t < tasks.size(); ++t) {  // in order: each shooter's receivers ascending
+      NearWeights& nw = weights[tasks[t].first];
+      nw.at.insert(nw.at.end(), near[t].at.begin(), near[t].at.end());
+      nw.weight.insert(nw.weight.end(), near[t].weight.begin(), near[t].weight.end());
+    }
+  }
   seconds_ += now() - t0;
 }
 

@@ -37,7 +37,11 @@ struct RaycastOptions {
   int shadowRays = 16;  // shadow rays per receiver, between stratified points of it and the shooter
   unsigned threads = 0;  // 0: every core
   RayBatching batching = RayBatching::Packet16;
+  // Receivers within kNearWeightReach shooter diameters also get the shooter's factor split
+  // over its elements (SparseRow::nearWeight): the adaptive bake's element-wise near field.
+  bool elementWeights = false;
 };
+inline constexpr double kNearWeightReach = 1.0;
 
 class RaycastSource final : public FormFactorSource {
  public:
@@ -51,9 +55,15 @@ class RaycastSource final : public FormFactorSource {
   uint64_t rowsComputed() const override { return rows_; }
 
   // F(shooter -> receivers[k]) into out[k] (0 where j cannot see the shooter), for each
-  // shooter of the batch: the near-field values of the hybrid source.
+  // shooter of the batch: the near-field values of the hybrid source. With elementWeights,
+  // weights[s] gets SparseRow's near entries of those receivers (nearAt indexes receivers[s]).
+  struct NearWeights {
+    std::vector<uint32_t> at;
+    std::vector<float> weight;
+    uint32_t shooterElements = 0;
+  };
   void factors(std::span<const ShooterRequest> shooters, std::span<const std::vector<uint32_t>> receivers,
-               std::span<std::vector<float>> out);
+               std::span<std::vector<float>> out, std::span<NearWeights> weights = {});
 
   const EmbreeScene& embree() const { return *embree_; }
   // Elements nothing can light (formfactor/hidden_elements.h): a patch with some shoots from its
@@ -67,6 +77,13 @@ class RaycastSource final : public FormFactorSource {
   // F(i -> j) for one receiver, shadow rays included.
   double factor(const Shooter& s, uint32_t j, std::vector<WorldRay>& rays, std::vector<double>& weight,
                 std::vector<uint8_t>& blocked) const;
+  // factor(), and with elementWeights on, a receiver within reach gets the shooter's factor
+  // split over its elements into `near` (SparseRow::nearWeight's units): isNear true.
+  double factorNear(const Shooter& s, uint32_t j, std::vector<WorldRay>& rays, std::vector<double>& weight,
+                    std::vector<uint8_t>& blocked, std::vector<float>& near, bool& isNear) const;
+  // The unoccluded factor from receiver j's centroid to each element of the shooter (0 for
+  // hidden ones), normalised into SparseRow::nearWeight's units, into w (patch elementCount).
+  void elementWeights(const Shooter& s, const Element& receiver, float* w) const;
 
   const Geometry& geo_;
   RaycastOptions opt_;

@@ -162,21 +162,32 @@ void ProgressiveSolver::shoot(uint32_t patchId, const SparseRow& row) {
   // The patch shoots its area-weighted unshot radiosity.
   glm::dvec3 power(0.0);
   bool emits = false;
+  const bool resolved = !row.nearAt.empty() && row.shooterElements == p.elementCount;
+  elementPower_.clear();
   for (uint32_t e = p.firstElement; e < p.firstElement + p.elementCount; ++e) {
     power += unshot_[e] * geo_.elements[e].area;
+    if (resolved) elementPower_.push_back(unshot_[e] * geo_.elements[e].area);
     unshot_[e] = glm::dvec3(0.0);
     emits = emits || sum3(scene_.materials[geo_.elements[e].material].emission) > 0.0;
   }
   patchUnshotPower_[patchId] = 0.0;
-  // Element j receives rho_j * dB_i * F_ij * A_i / A_j.
+  // Element j receives rho_j * dB_i * F_ij * A_i / A_j; a near entry resolved over the
+  // shooter's elements (SparseRow::nearAt) takes their unshot power where they are.
   double rowSum = 0.0;
-  size_t bad = SIZE_MAX;
+  size_t bad = SIZE_MAX, near = 0;
   for (size_t k = 0; k < row.element.size(); ++k) {
     uint32_t j = row.element[k];
     rowSum += double(row.factor[k]);
     const double area = area_[j];
+    glm::dvec3 shot = power;
+    if (resolved && near < row.nearAt.size() && row.nearAt[near] == k) {
+      const float* w = row.nearWeight.data() + near * row.shooterElements;
+      shot = glm::dvec3(0.0);
+      for (uint32_t e = 0; e < row.shooterElements; ++e) shot += double(w[e]) * elementPower_[e];
+      ++near;
+    }
     if (!(area > 0.0)) continue;
-    glm::dvec3 dB = rho_[j] * power * (double(row.factor[k]) / area);
+    glm::dvec3 dB = rho_[j] * shot * (double(row.factor[k]) / area);
     B_[j] += dB;
     unshot_[j] += dB;
     patchUnshotPower_[patchOf_[j]] += sum3(dB) * area;

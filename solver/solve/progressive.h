@@ -122,6 +122,7 @@ class ProgressiveSolver {
   std::vector<double> area_;
   std::vector<uint32_t> patchOf_;
   std::vector<double> patchUnshotPower_;  // sum over channels of unshot B * A, per patch
+  std::vector<glm::dvec3> elementPower_;  // the shooter's elements' unshot power, during a shot
   double emitted_ = 0.0;
   double meanReflectance_ = 0.0;  // area-weighted, averaged over channels
   int64_t shots_ = 0;

@@ -370,3 +370,56 @@ TEST(Hybrid, DistanceToPolygon) {
   EXPECT_DOUBLE_EQ(distanceToPolygon(dvec3(-3, -4, 0), sq, n), 5.0);     // beyond a corner
   EXPECT_DOUBLE_EQ(distanceToPolygon(dvec3(1, 0.3, 0), sq, n), 0.0);     // on an edge
 }
+
+// The adaptive bake's element-wise near field (SparseRow::nearAt): perpendicular unit squares
+// sharing an edge, one 0.5 patch of 16 elements at the edge shooting. When only one element e*
+// of the patch holds unshot radiosity 1, a near receiver j must receive what that element alone
+// gives it, F(dA_j -> A_e*) (Lambert's formula, nothing occludes here), not the patch-mean
+// share F(dA_j -> patch) A_e* / A_patch, which for a receiver beside the edge is off by a
+// large factor. Checked within 1e-4 relative, for the ray-cast rows and the hybrid's near
+// entries alike; and for uniform unshot the weights give the patch's power (sum w_e A_e =
+// patch area, 1e-5).
+TEST(Raycast, NearReceiversSeeTheShootersElementsWhereTheyAre) {
+  Scene scene = loadScene(scenePath("perpendicular_squares.json"),
+                          {{"solver.patch_size", 0.5}, {"solver.element_size", 0.125}});
+  Geometry geo = buildGeometry(scene);
+  RaycastOptions ro;
+  ro.shadowRays = 16;
+  ro.elementWeights = true;
+  RaycastSource raycast(geo, ro);
+  ConstantSource constant(geo);
+  HybridSource hybrid(constant, raycast, geo, 1.0, /*keepRowSum=*/false);
+  const uint32_t shooter = 0;  // touches the shared edge
+  const Patch& p = geo.patches[shooter];
+  ASSERT_EQ(p.elementCount, 16u);
+  std::vector<ShooterRequest> req = {{shooter, 3}};
+  for (int useHybrid = 0; useHybrid < 2; ++useHybrid) {
+    std::vector<SparseRow> rows(1);
+    if (useHybrid) hybrid.computeRows(req, rows);
+    else raycast.computeRows(req, rows);
+    const SparseRow& r = rows[0];
+    ASSERT_EQ(r.shooterElements, p.elementCount);
+    ASSERT_FALSE(r.nearAt.empty());
+    ASSERT_EQ(r.nearWeight.size(), r.nearAt.size() * r.shooterElements);
+    double worstPatchMean = 0.0;
+    for (size_t n = 0; n < r.nearAt.size(); ++n) {
+      const size_t k = r.nearAt[n];
+      const Element& rec = geo.elements[r.element[k]];
+      const float* w = r.nearWeight.data() + n * r.shooterElements;
+      double areaSum = 0.0;
+      for (uint32_t e = 0; e < p.elementCount; ++e) areaSum += w[e] * geo.elements[p.firstElement + e].area;
+      EXPECT_NEAR(areaSum, p.area, 1e-5 * p.area) << "receiver " << r.element[k];
+      const double Fij_over_Aj = double(r.factor[k]) / rec.area;
+      for (uint32_t e = 0; e < p.elementCount; ++e) {
+        const Element& el = geo.elements[p.firstElement + e];
+        std::vector<dvec3> poly;
+        for (uint32_t v = 0; v < el.vertexCount; ++v) poly.push_back(geo.vertices[el.vertex[v]]);
+        const double exact = pointToPolygonFactor(rec.centroid, rec.normal, poly);
+        const double got = w[e] * el.area * Fij_over_Aj;  // B_j per unit rho from B_e* = 1
+        EXPECT_NEAR(got, exact, 1e-4 * exact + 1e-7) << "receiver " << r.element[k] << ", shooter element " << e;
+        if (exact > 1e-3) worstPatchMean = std::max(worstPatchMean, std::abs(el.area * Fij_over_Aj / exact - 1.0));
+      }
+    }
+    EXPECT_GT(worstPatchMean, 0.5) << "the patch-mean share is far off for some near pair (the test would not notice)";
+  }
+}
