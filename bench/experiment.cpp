@@ -286,6 +286,46 @@ void parsePlots(const Node& n, Experiment& e) {
   }
 }
 
+// Without "plots": wall time, and the error when there is a reference (error_rms against a run,
+// error_max_surface against analytic values), against each swept key,
+// a curve per value of the keys that vary beside it (so no curve zigzags).
+std::vector<PlotSpec> defaultPlots(const Experiment& e) {
+  std::vector<PlotSpec> plots;
+  for (const std::string& key : sweepKeys(e)) {
+    std::vector<std::string> series;
+    bool numeric = true;
+    double lo = HUGE_VAL, hi = 0.0;
+    for (const Product& prod : e.products) {
+      if (std::find(prod.keys.begin(), prod.keys.end(), key) == prod.keys.end()) continue;
+      for (size_t k = 0; k < prod.keys.size(); ++k) {
+        if (prod.keys[k] != key && prod.values[k].size() > 1 &&
+            std::find(series.begin(), series.end(), prod.keys[k]) == series.end())
+          series.push_back(prod.keys[k]);
+        if (prod.keys[k] != key) continue;
+        for (const nlohmann::json& v : prod.values[k]) {
+          numeric = numeric && v.is_number() && v.get<double>() > 0.0;
+          if (v.is_number()) lo = std::min(lo, v.get<double>()), hi = std::max(hi, v.get<double>());
+        }
+      }
+    }
+    std::vector<std::string> ys = {"wall_s"};
+    if (e.reference.kind == Reference::Kind::Run) ys.push_back("error_rms");
+    if (e.reference.kind == Reference::Kind::Analytic) ys.push_back("error_max_surface");  // per surface only
+    for (const std::string& y : ys) {
+      PlotSpec s;
+      s.x = key, s.y = y, s.series = series;
+      s.logx = numeric && hi >= 8.0 * lo;
+      s.logy = y != "wall_s";
+      s.title = y + " against " + key + " (default plot)";
+      s.xlabel = key, s.ylabel = y;
+      s.file = fileName(y) + "_vs_" + fileName(key) + ".png";
+      s.jsonPath = "/sweep";
+      plots.push_back(std::move(s));
+    }
+  }
+  return plots;
+}
+
 }  // namespace
 
 const std::vector<std::string>& metricNames() {
@@ -379,6 +419,7 @@ Experiment parseExperiment(const std::string& text, const std::string& file) {
   }
   if (e.document.contains("warmup")) e.warmup = boolean(root["warmup"]);
   if (e.document.contains("plots")) parsePlots(root["plots"], e);
+  else e.plots = defaultPlots(e);
   return e;
 }
 

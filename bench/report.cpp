@@ -8,6 +8,7 @@
 #include <sstream>
 
 #include "base/error.h"
+#include "output/gnuplot.h"
 #include "output/output.h"
 
 namespace rad::bench {
@@ -46,11 +47,7 @@ double median(std::vector<double> v) {
   return n % 2 ? v[n / 2] : 0.5 * (v[n / 2 - 1] + v[n / 2]);
 }
 
-std::string quote(const std::string& s) {  // a gnuplot double-quoted string
-  std::string q = "\"";
-  for (char c : s) q += c == '"' || c == '\\' ? std::string("\\") + c : std::string(1, c);
-  return q + "\"";
-}
+std::string quote(const std::string& s) { return gnuplotQuote(s); }
 
 bool isPowerOfTwo(double x) { return x >= 1 && x == std::floor(x) && (uint64_t(x) & (uint64_t(x) - 1)) == 0; }
 
@@ -256,8 +253,7 @@ std::string plotScript(const Experiment& e, const PlotSpec& p, PlotData& d, cons
   g << "# " << p.file << " from results.json of " << e.file << " (radiosity bench); redraw: gnuplot " << name
     << ".gp\n";
   g << "if (!exists(\"outfile\")) outfile = " << quote(p.file) << "\n";
-  g << (cairo ? "set terminal pngcairo size 800,500 font \"DejaVu Sans,10\" noenhanced\n"
-              : "set terminal png size 800,500 noenhanced\n");
+  g << gnuplotTerminal(cairo, 800, 500);
   g << "set output outfile\nset title " << quote(p.title) << "\nset xlabel " << quote(p.xlabel)
     << "\nset ylabel " << quote(p.ylabel) << "\nset grid\nset key outside right top\n";
   bool base2 = p.logx && std::all_of(d.xs.begin(), d.xs.end(), isPowerOfTwo);
@@ -303,8 +299,7 @@ std::vector<std::string> drawPlots(const Experiment& e, const OJson& results, co
                                    std::vector<std::string>& warnings) {
   std::vector<std::string> drawn;
   if (e.plots.empty()) return drawn;
-  const bool haveGnuplot = std::system("gnuplot --version >/dev/null 2>&1") == 0;
-  const bool cairo = haveGnuplot && std::system("gnuplot -e 'set terminal pngcairo' >/dev/null 2>&1") == 0;
+  const bool haveGnuplot = gnuplot().available, cairo = gnuplot().cairo;
   if (!haveGnuplot)
     warnings.push_back("gnuplot is not on the PATH: plots not drawn; their scripts are in " + outDir +
                        " (redraw there with `gnuplot NAME.gp`, or with `radiosity bench EXPERIMENT --replot --out " +
@@ -321,15 +316,10 @@ std::vector<std::string> drawPlots(const Experiment& e, const OJson& results, co
     writeTextAtomic(script, plotScript(e, p, d, name, cairo || !haveGnuplot));
     if (!haveGnuplot) continue;
     AtomicFile png((fs::path(outDir) / p.file).string());
-    std::FILE* pipe = ::popen("gnuplot", "w");
-    if (!pipe) throw RuntimeError("cannot start gnuplot");
-    std::fprintf(pipe, "outfile = %s\nload %s\n", quote(png.tmpPath()).c_str(), quote(script).c_str());
-    int status = ::pclose(pipe);
-    if (status != 0 || !fs::exists(png.tmpPath())) {
+    if (!runGnuplot("load " + quote(script) + "\n", png)) {
       warnings.push_back(p.file + ": gnuplot failed on " + script);
       continue;
     }
-    png.commit();
     drawn.push_back(png.path());
   }
   return drawn;

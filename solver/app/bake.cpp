@@ -26,6 +26,7 @@
 #include "hemicube_source.h"
 #include "formfactor/direct_first_source.h"
 #include "formfactor/hybrid_source.h"
+#include "output/gnuplot.h"
 #include "output/mesh_export.h"
 #include "output/output.h"
 #include "output/output_set.h"
@@ -34,6 +35,7 @@
 #include "solve/progressive.h"
 #include "formfactor/raycast_source.h"
 #include "vk_check.h"
+#include "watch.h"
 
 #include "git_revision.h"  // generated at build time: cmake/GitRevision.cmake
 
@@ -110,31 +112,6 @@ std::unique_ptr<FormFactorSource> makeFormFactorSource(const vk::Context& ctx, c
 }
 
 namespace {
-
-// Live convergence on stderr: redrawn in place on a terminal, one line a second otherwise.
-class ProgressPrinter {
- public:
-  // rows: what the source computes (methodInfo's rowName).
-  ProgressPrinter(bool enabled, std::string_view rows)
-      : enabled_(enabled), tty_(isatty(fileno(stderr))), rows_(rows) {}
-  void operator()(const Progress& p) {
-    if (!enabled_) return;
-    double t = now();
-    double every = tty_ ? 0.1 : 1.0;
-    if (!p.final && t - last_ < every) return;
-    last_ = t;
-    double rate = p.seconds > 0 ? double(p.rowsComputed) / p.seconds : 0.0;
-    std::fprintf(stderr, "%sshot %lld  unshot %.3e  %s %llu (%.0f/s)  %.1f s%s", tty_ ? "\r\033[K" : "",
-                 (long long)p.shots, p.unshotFraction, rows_.c_str(), (unsigned long long)p.rowsComputed, rate, p.seconds,
-                 tty_ && !p.final ? "" : "\n");
-    std::fflush(stderr);
-  }
-
- private:
-  bool enabled_, tty_;
-  std::string rows_;
-  double last_ = -1e30;
-};
 
 std::vector<SurfaceSummary> summarize(const Scene& scene, const Geometry& g, const std::vector<glm::dvec3>& B) {
   std::vector<SurfaceSummary> out;
@@ -274,18 +251,22 @@ Prepared prepare(const PrepareOptions& o, StageClock& clock) {
 namespace {
 
 // Every file a bake writes (none of them may be an input).
-const std::vector<std::string> kBakeOutputNames = {"radiance.exr", "preview.png", "baked.glb", "baked.ply",
-                                                   "surfaces.csv", "convergence.csv", "run.json"};
+const std::vector<std::string> kBakeOutputNames = {"radiance.exr", "preview.png",     "baked.glb",
+                                                   "baked.ply",    "surfaces.csv",    "convergence.csv",
+                                                   "convergence.png", "run.json"};
 
 struct Solved {
   std::unique_ptr<FormFactorSource> source;
   Solution solution;
   glm::dvec3 ambient{0.0};  // the ambient term at the end (Cohen et al. 1988), with --ambient
   std::vector<std::string> warnings;  // what the solve found (lost emitters, openings, max_shots), printed
+  double snapshotEvery = 0.0;
+  uint64_t snapshots = 0;
+  double snapshotSeconds = 0.0;
 };
 
-// Laps SourceSetup and Solve.
-Solved solve(const Prepared& p, const BakeOptions& o, StageClock& clock) {
+// Laps SourceSetup and Solve. Snapshots go into `outputs` (null: none).
+Solved solve(const Prepared& p, const BakeOptions& o, StageClock& clock, OutputSet* outputs) {
   const Scene& scene = p.scene;
   Solved s;
   s.source = makeFormFactorSource(*p.ctx, scene, p.geo);
@@ -295,26 +276,43 @@ Solved solve(const Prepared& p, const BakeOptions& o, StageClock& clock) {
                  scene.surfaces.size(), p.geo.patches.size(), p.geo.elements.size(), p.geo.triangleCount(),
                  scene.solver.hemicube_resolution, s.source->preferredBatch());
 
-  ProgressPrinter printer(o.progress, methodInfo(scene.solver.form_factors).rowName);
+  if (scene.solver.form_factors != FormFactorMethod::Raycast)
+    if (std::string w = slowHemicubeWarning(scene.solver.hemicube_resolution,
+                                            p.ctx->props.deviceType == VK_PHYSICAL_DEVICE_TYPE_CPU);
+        !w.empty()) {
+      std::fprintf(stderr, "warning: %s\n", w.c_str());
+      s.warnings.push_back(w);
+    }
+  ProgressPrinter printer(o.progress, methodInfo(scene.solver.form_factors).rowName, scene.solver.tolerance);
+  s.snapshotEvery = o.snapshotEvery >= 0.0 ? o.snapshotEvery : o.progress && isatty(fileno(stderr)) ? 2.0 : 0.0;
+  Snapshots snapshots(*p.ctx, scene, p.geo, outputs, {s.snapshotEvery, o.snapshotExr, o.display, o.ambient});
+  const ProgressiveSolver* running = nullptr;
   SolveOptions so;
   so.tolerance = scene.solver.tolerance;
   so.maxShots = scene.solver.max_shots;
   so.budgetBytes = size_t(scene.solver.matrix_budget_mb * 1024.0 * 1024.0);
   so.seed = scene.solver.seed;
-  so.onShot = [&](const Progress& pr) { printer(pr); };
+  so.onShot = [&](const Progress& pr) {
+    printer(pr);
+    if (running && !pr.final) snapshots.afterShot(*running);
+  };
   so.stop = o.stopSignal;
   ProgressiveSolver solver(scene, p.geo, *s.source, so);
+  running = &solver;
   s.solution = solver.solve();
+  s.snapshots = snapshots.count();
+  s.snapshotSeconds = snapshots.seconds();
   if (o.ambient) s.ambient = solver.ambient();
   clock.lap(BakeStage::Solve);
   const Solution& sol = s.solution;
-  s.warnings = sol.warnings;
+  s.warnings.insert(s.warnings.end(), sol.warnings.begin(), sol.warnings.end());
   if (sol.reason == StopReason::MaxShots)
     s.warnings.push_back(locate(scene.file, "/solver/max_shots",
                                 "stopped at max_shots " + std::to_string(sol.shots) + " before the tolerance " +
                                     fmt(scene.solver.tolerance) + " (unshot fraction " + fmt(sol.unshotFraction) +
                                     "): not converged"));
-  for (const std::string& w : s.warnings) std::fprintf(stderr, "warning: %s\n", w.c_str());
+  for (const std::string& w : sol.warnings) std::fprintf(stderr, "warning: %s\n", w.c_str());
+  if (sol.reason == StopReason::MaxShots) std::fprintf(stderr, "warning: %s\n", s.warnings.back().c_str());
   return s;
 }
 
@@ -323,6 +321,7 @@ struct Presented {
   const Geometry* geo = nullptr;    // what the images and meshes show: the grid, or adaptive's mesh
   std::vector<glm::dvec3> vertexL;  // radiance L = B / pi per vertex of *geo
   ImageRGB image;                   // the camera view; empty without a camera or outputs
+  ToneMap toneMap;                  // of preview.png and baked.glb
   RefinementReport refinement;
 };
 
@@ -369,12 +368,11 @@ RefinementReport refinementReport(const Scene& scene, const Geometry& geo, const
 // light not yet shot. Laps RenderView.
 Presented present(const Prepared& p, const BakeOptions& o, const Solved& s, StageClock& clock) {
   std::vector<glm::dvec3> shown = s.solution.B;
-  if (o.ambient)
-    for (size_t i = 0; i < shown.size(); ++i)
-      shown[i] += p.scene.materials[p.geo.elements[i].material].reflectance * s.ambient;
+  if (o.ambient) addAmbient(p.scene, p.geo, s.ambient, shown);
   Presented out;
   out.geo = &p.geo;
   if (const auto* direct = dynamic_cast<const DirectFirstSource*>(s.source.get())) {
+    printStage(o.progress, "refine: the adaptive display mesh");
     const AdaptiveDisplayOptions ao = adaptiveOptions(p.scene, p.geo);
     out.adaptive = buildAdaptiveDisplay(p.scene, p.geo, direct->raycast().embree(), shown, direct->directIrradiance(),
                                          direct->hidden(), ao);
@@ -386,7 +384,9 @@ Presented present(const Prepared& p, const BakeOptions& o, const Solved& s, Stag
     out.vertexL = vertexAverage(p.geo, shown);
   }
   for (auto& v : out.vertexL) v /= M_PI;
+  printStage(o.progress, "render: the camera view");
   if (p.scene.camera && o.writeOutputs) out.image = renderCameraView(*p.ctx, *out.geo, out.vertexL, *p.scene.camera);
+  out.toneMap = p.scene.camera ? chooseToneMap(out.image, o.display) : toneMapForVertices(out.vertexL, o.display);
   clock.lap(BakeStage::RenderView);
   return out;
 }
@@ -430,6 +430,36 @@ void fillReport(BakeReport& r, const Prepared& p, const BakeOptions& o, const So
   for (const auto& [stage, seconds] : source.stageTimes()) r.timings.source.set(stage, seconds);
 }
 
+// convergence.png at `path` (committed there), or a warning when gnuplot cannot draw it.
+bool drawConvergence(const Solution& sol, const Scene& scene, const std::string& path,
+                     std::vector<std::string>& warnings) {
+  std::vector<double> seconds, unshot;
+  for (const Progress& pr : sol.history) seconds.push_back(pr.seconds), unshot.push_back(pr.unshotFraction);
+  AtomicFile png(path);
+  const std::string title = std::filesystem::path(scene.file).filename().string() + ": " + toString(sol.reason) +
+                            " after " + std::to_string(sol.shots) + " shots";
+  if (drawConvergencePlot(png, seconds, unshot, scene.solver.tolerance, title)) return true;
+  const std::string w = std::string("convergence.png not drawn: ") +
+                        (gnuplot().available ? "gnuplot failed" : "gnuplot is not on the PATH") +
+                        " (convergence.csv has the numbers)";
+  std::fprintf(stderr, "warning: %s\n", w.c_str());
+  warnings.push_back(w);
+  return false;
+}
+
+DisplayReport displayReport(const BakeOptions& o, const Solved& s, const Presented& view) {
+  DisplayReport d;
+  d.ev = o.display.ev;
+  d.fixedExposure = o.display.fixedExposure;
+  d.viewTransform = toString(o.display.transform);
+  d.exposure = view.toneMap.exposure;
+  d.white = view.toneMap.white;
+  d.snapshotEvery = s.snapshotEvery;
+  d.snapshots = s.snapshots;
+  d.snapshotSeconds = s.snapshotSeconds;
+  return d;
+}
+
 // Writes every output file into the output set's stage (output/output_set.h), each complete
 // before the set is swapped in as a whole, so a reader sees the old set or the new one and a
 // failure leaves the old one as it was. Laps Write before run.json, which holds it. Returns the
@@ -451,16 +481,16 @@ std::vector<std::string> writeFiles(const Prepared& p, const Solved& s, const Pr
     files.push_back(std::make_unique<AtomicFile>(path("radiance.exr")));
     writeExr(*files.back(), view.image);
     files.push_back(std::make_unique<AtomicFile>(path("preview.png")));
-    writePng(*files.back(), view.image.width, view.image.height, toneMapSrgb8(view.image));
+    writePng(*files.back(), view.image.width, view.image.height, toneMapSrgb8(view.image, view.toneMap));
   }
   // Meshes for viewers (solver/output/mesh_export.h), coloured as preview.png when there is one.
-  const ToneMap meshToneMap = scene.camera ? chooseToneMap(view.image) : toneMapForVertices(view.vertexL);
   files.push_back(std::make_unique<AtomicFile>(path("baked.glb")));
-  writeGlb(*files.back(), scene, *view.geo, view.vertexL, meshToneMap);
+  writeGlb(*files.back(), scene, *view.geo, view.vertexL, view.toneMap);
   files.push_back(std::make_unique<AtomicFile>(path("baked.ply")));
   writePly(*files.back(), *view.geo, view.vertexL);
   text("surfaces.csv", surfacesCsv(result.surfaces));
   text("convergence.csv", convergenceCsv(s.solution.history));
+  const bool plotted = drawConvergence(s.solution, scene, path("convergence.png"), result.report.warnings);
   BakeTimings& t = result.report.timings;
   t.stages.set(BakeStage::Write, clock.sinceLap());
   t.total = clock.sinceStart();
@@ -470,6 +500,7 @@ std::vector<std::string> writeFiles(const Prepared& p, const Solved& s, const Pr
     f->commit();
     written.push_back(outputs.finalPath(fs::path(f->path()).filename().string()));
   }
+  if (plotted) written.push_back(outputs.finalPath("convergence.png"));
   outputs.commit();
   return written;
 }
@@ -485,7 +516,7 @@ BakeResult runBake(const BakeOptions& o) {
   const Prepared p = prepare({o.scenePath, o.overrides, o.device, o.context, o.outDir, false, o.progress}, clock);
   if (outputs) outputs->checkInputs(p.scene.inputFiles, kBakeOutputNames);
   result.outDir = p.outDir;
-  const Solved s = solve(p, o, clock);
+  const Solved s = solve(p, o, clock, outputs ? &*outputs : nullptr);
   result.converged = s.solution.reason == StopReason::Converged;
   result.interrupted = s.solution.reason == StopReason::Interrupted;
   result.surfaces = summarize(p.scene, p.geo, s.solution.B);
@@ -494,7 +525,10 @@ BakeResult runBake(const BakeOptions& o) {
   const Presented view = present(p, o, s, clock);
   fillReport(result.report, p, o, s);
   result.report.refinement = view.refinement;
+  result.report.display = displayReport(o, s, view);
+  printStage(o.progress, "write: the outputs");
   if (outputs) result.files = writeFiles(p, s, view, result, clock, *outputs);
+  printStage(o.progress, nullptr);
   result.report.timings.total = clock.sinceStart();
   return result;
 }

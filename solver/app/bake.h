@@ -13,6 +13,7 @@
 #include "bake_report.h"
 #include "formfactor/form_factors.h"
 #include "mesh/geometry.h"
+#include "output/output.h"
 #include "scene/scene.h"
 
 namespace rad::vk {
@@ -35,6 +36,11 @@ struct BakeOptions {
   bool ambient = false;     // add the ambient term to the images
   bool writeOutputs = true;
   const std::atomic<int>* stopSignal = nullptr;  // non-zero: stop after the shot in flight
+  DisplayOptions display;       // exposure and view transform of preview.png and baked.glb
+  // Seconds between snapshots of preview.png during the solve (watch.h); 0: none; negative:
+  // every 2 s when stderr is a terminal and progress is on, else none.
+  double snapshotEvery = -1.0;
+  bool snapshotExr = false;     // snapshots of radiance.exr too
 };
 
 // Per surface name, in order of first appearance: total area, area-weighted mean B, elements.

@@ -27,6 +27,11 @@ nlohmann::json toJson(const BakeReport& r) {
                               {"direct_rays", rf.directRays}, {"evaluations", rf.evaluations},
                               {"indirect_smoothing", rf.indirectSmoothing}, {"surfaces", surfaces}});
   }
+  const DisplayReport& d = r.display;
+  run["display"] = {{"exposure_ev", d.ev},          {"fixed_exposure", d.fixedExposure},
+                    {"view_transform", d.viewTransform}, {"exposure_scale", d.exposure},
+                    {"white", d.white},             {"snapshot_every_s", d.snapshotEvery},
+                    {"snapshots", d.snapshots},     {"snapshot_s", d.snapshotSeconds}};
   const BakeCounts& c = r.counts;
   run["counts"] = {{"surfaces", c.surfaces}, {"patches", c.patches},   {"elements", c.elements},
                    {"triangles", c.triangles}, {"vertices", c.vertices}, {"batch", c.batch}};

@@ -148,6 +148,18 @@ struct RefinementReport {
   std::vector<Surface> surfaces;
 };
 
+// run.json "display": how preview.png and baked.glb show radiance, and the snapshots taken.
+struct DisplayReport {
+  double ev = 0.0;              // --exposure
+  bool fixedExposure = false;   // --fixed-exposure
+  std::string viewTransform = "reinhard";
+  double exposure = 1.0;        // the scale applied to radiance before the transform
+  double white = 1.0;           // Reinhard's white point (scaled luminance)
+  double snapshotEvery = 0.0;   // seconds; 0: none
+  uint64_t snapshots = 0;
+  double snapshotSeconds = 0.0; // spent writing them, within the solve
+};
+
 struct BakeReport {
   std::string version, gitRevision, scenePath;
   // settingsJson(scene) plus "ambient_in_images": the scene's settings table serialises itself.
@@ -158,6 +170,7 @@ struct BakeReport {
   BakeOutcome result;
   BakeTimings timings;
   RefinementReport refinement;
+  DisplayReport display;
 };
 
 // What run.json holds (its keys and values are what users and tests read).

@@ -1,5 +1,7 @@
 // The radiosity command: subcommands wire the floors together.
 #include <csignal>
+#include <cmath>
+#include <unistd.h>
 #include <cstdlib>
 #include <cstdio>
 #include <cstring>
@@ -26,7 +28,13 @@ namespace {
 std::atomic<int>& g_stop = rad::stopRequest();
 
 void onSignal(int sig) {
-  g_stop.store(sig);
+  // Said at once (write(2) is async-signal-safe), since the batch in flight may take a while.
+  static const char kStopping[] =
+      "\nradiosity: stopping after the batch in flight, then writing the state reached (a second signal ends it "
+      "at once)\n";
+  if (g_stop.exchange(sig) == 0 && ::write(STDERR_FILENO, kStopping, sizeof kStopping - 1) < 0) {
+    // nothing to do: the stop request stands
+  }
   std::signal(sig, SIG_DFL);  // a second signal ends the process at once
 }
 
@@ -54,7 +62,11 @@ directory: radiance.exr (camera view, linear radiance B/pi, float RGB), preview.
 sRGB), baked.glb and baked.ply (the baked mesh with per-vertex colour and radiance B/pi),
 surfaces.csv (per surface name: area, mean radiosity B, element count), convergence.csv
 (per shot: seconds, unshot fraction) and run.json (settings, device, counts, timings, what
-refinement did). The images need a "camera" in the scene. Progress goes to stderr.
+refinement did), convergence.png (unshot fraction against seconds and shots, drawn by
+gnuplot). The images need a "camera" in the scene. Progress goes to stderr: the stage, unshot
+fraction and tolerance, progress on a log scale, the time left at the measured rate and
+hemicubes per second. The first Ctrl-C stops after the batch in flight and writes the state
+reached; a second ends the bake at once.
 By default (solver.refinement "adaptive") the emitters' rows and every near field are ray-cast
 and images and meshes show a display mesh refined where the direct light changes, the direct
 light evaluated at its vertices; --set solver.refinement=uniform is the plain per-element bake.
@@ -79,6 +91,22 @@ flags:
                            them on the CPU (cpu), or with float atomics (device_float: order-
                            dependent, to measure what determinism costs)
   --ambient                add the ambient term (Cohen et al. 1988) to the images
+  --exposure EV            exposure compensation in stops: linear radiance x 2^EV before the
+                           view transform (default 0), for preview.png, snapshots and baked.glb
+  --fixed-exposure         exposure 2^EV alone instead of one chosen from the image (log-average
+                           luminance to 0.18), so previews of two bakes compare; Reinhard's white
+                           point is then 4 (two stops above display white)
+  --view-transform reinhard|pbr_neutral
+                           radiance to display: extended Reinhard on luminance (default; white
+                           point from the image) or Khronos PBR Neutral; run.json "display"
+                           records the exposure and transform used
+  --snapshot-every S       rewrite preview.png in the output directory every S seconds during
+                           the solve (each complete, renamed into place), so an image viewer that
+                           reloads shows the bake converge; 0: none (default: 2 when stderr is a
+                           terminal, else 0). Snapshots show the per-element vertex averages of
+                           the current solution (the uniform display); the adaptive display is
+                           built at the end. A failed bake puts the old files back.
+  --snapshot-exr           snapshots of radiance.exr too
   --require-converged      exit 3 when the bake stops at max_shots before the tolerance (the
                            outputs are written either way; run.json says "converged": false)
   --quiet                  no progress output
@@ -140,6 +168,42 @@ void takeSharedFlag(const std::vector<std::string>& args, size_t& i, const std::
   }
 }
 
+double numberFlag(const std::string& flag, const std::string& v, double lo, double hi, const char* what) {
+  char* end = nullptr;
+  const double x = std::strtod(v.c_str(), &end);
+  if (v.empty() || *end || !std::isfinite(x) || x < lo || x > hi)
+    throw UsageError(flag + ": expected " + what + ", got '" + v + "'");
+  return x;
+}
+
+// --exposure, --fixed-exposure, --view-transform, --snapshot-every, --snapshot-exr.
+bool takeDisplayFlag(const std::vector<std::string>& args, size_t& i, rad::BakeOptions& o) {
+  const std::string& a = args[i];
+  if (a == "--exposure") {
+    o.display.ev = numberFlag(a, flagValue(args, i), -64, 64, "a number of stops in [-64, 64]");
+  } else if (a == "--fixed-exposure") {
+    o.display.fixedExposure = true;
+  } else if (a == "--view-transform") {
+    const std::string& v = flagValue(args, i);
+    std::string names;
+    for (const rad::ViewTransformName& t : rad::kViewTransforms) {
+      if (v == t.name) {
+        o.display.transform = t.transform;
+        return true;
+      }
+      names += std::string(names.empty() ? "" : " or ") + t.name;
+    }
+    throw UsageError("--view-transform: expected " + names + ", got '" + v + "'");
+  } else if (a == "--snapshot-every") {
+    o.snapshotEvery = numberFlag(a, flagValue(args, i), 0, 86400, "seconds in [0, 86400]");
+  } else if (a == "--snapshot-exr") {
+    o.snapshotExr = true;
+  } else {
+    return false;
+  }
+  return true;
+}
+
 int bake(const std::vector<std::string>& args) {
   rad::BakeOptions o;
   bool requireConverged = false;
@@ -162,6 +226,8 @@ int bake(const std::vector<std::string>& args) {
       o.overrides.emplace_back("solver.accumulation", v);
     } else if (a == "--ambient") {
       o.ambient = true;
+    } else if (takeDisplayFlag(args, i, o)) {
+      continue;
     } else if (a == "--require-converged") {
       requireConverged = true;
     } else {

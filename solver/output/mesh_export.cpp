@@ -87,12 +87,12 @@ void push3(std::vector<float>& out, const glm::dvec3& v) {
 
 }  // namespace
 
-ToneMap toneMapForVertices(const std::vector<glm::dvec3>& vertexRadiance) {
+ToneMap toneMapForVertices(const std::vector<glm::dvec3>& vertexRadiance, const DisplayOptions& display) {
   ImageRGB row;
   row.width = int(vertexRadiance.size());
   row.height = 1;
   for (const glm::dvec3& v : vertexRadiance) row.rgb.insert(row.rgb.end(), {float(v.x), float(v.y), float(v.z)});
-  return chooseToneMap(row);
+  return chooseToneMap(row, display);
 }
 
 void writeGlb(AtomicFile& file, const Scene& scene, const Geometry& g, const std::vector<glm::dvec3>& radiance,

@@ -31,6 +31,6 @@ void writeGlb(AtomicFile& file, const Scene& scene, const Geometry& g, const std
 void writePly(AtomicFile& file, const Geometry& g, const std::vector<glm::dvec3>& vertexRadiance);
 
 // The tone map for the meshes when there is no camera image: chosen from the vertex colours.
-ToneMap toneMapForVertices(const std::vector<glm::dvec3>& vertexRadiance);
+ToneMap toneMapForVertices(const std::vector<glm::dvec3>& vertexRadiance, const DisplayOptions& display = {});
 
 }  // namespace rad

@@ -9,6 +9,7 @@
 #include <OpenEXR/ImfHeader.h>
 #include <OpenEXR/ImfInputFile.h>
 #include <OpenEXR/ImfOutputFile.h>
+#include <OpenEXR/ImfStandardAttributes.h>
 #include <OpenEXR/ImfStdIO.h>
 #include <OpenEXR/ImfThreading.h>
 #include <algorithm>
@@ -23,6 +24,8 @@
 #include <mutex>
 #include <system_error>
 #include <thread>
+
+#include <glm/common.hpp>
 
 #include "base/error.h"
 
@@ -125,6 +128,7 @@ void writeExr(AtomicFile& file, const ImageRGB& image) {
     std::call_once(threads, [] { Imf::setGlobalThreadCount(int(std::max(1u, std::thread::hardware_concurrency()))); });
     Imf::Header header(image.width, image.height);  // INCREASING_Y: first row is the top
     for (const char* c : {"R", "G", "B"}) header.channels().insert(c, Imf::Channel(Imf::FLOAT));
+    Imf::addChromaticities(header, Imf::Chromaticities());  // the default: Rec.709 primaries, D65
     const size_t xs = 3 * sizeof(float), ys = xs * size_t(image.width);
     Imf::FrameBuffer fb;
     const float* base = image.rgb.data();
@@ -178,6 +182,17 @@ ImageRGB readExr(const std::string& path) {
   }
 }
 
+std::vector<float> readExrChromaticities(const std::string& path) {
+  try {
+    Imf::InputFile in(path.c_str());
+    if (!Imf::hasChromaticities(in.header())) return {};
+    const Imf::Chromaticities& c = Imf::chromaticities(in.header());
+    return {c.red.x, c.red.y, c.green.x, c.green.y, c.blue.x, c.blue.y, c.white.x, c.white.y};
+  } catch (const std::exception& e) {
+    throw RuntimeError(path + ": cannot read EXR: " + e.what());
+  }
+}
+
 // ---------------------------------------------------------------------------------------------
 // Tone mapping
 
@@ -215,7 +230,41 @@ ToneMap chooseToneMap(const ImageRGB& image, double exposure) {
   return {exposure, std::max(1.0, lum[whiteIdx] * exposure)};
 }
 
+const char* toString(ViewTransform t) {
+  for (const ViewTransformName& v : kViewTransforms)
+    if (v.transform == t) return v.name;
+  return "unknown";
+}
+
+ToneMap chooseToneMap(const ImageRGB& image, const DisplayOptions& d) {
+  const double scale = std::exp2(d.ev);
+  ToneMap tm = chooseToneMap(image, d.fixedExposure ? scale : 0.0);
+  if (d.fixedExposure) tm.white = kFixedWhite;
+  else if (d.ev != 0.0) tm.exposure *= scale;  // the white point stays where the image put it
+  tm.transform = d.transform;
+  return tm;
+}
+
+glm::vec3 pbrNeutral(glm::vec3 color) {
+  constexpr float startCompression = 0.8f - 0.04f, desaturation = 0.15f;
+  const float x = std::min(color.r, std::min(color.g, color.b));
+  const float offset = x < 0.08f ? x - 6.25f * x * x : 0.04f;
+  color -= offset;
+  const float peak = std::max(color.r, std::max(color.g, color.b));
+  if (peak < startCompression) return glm::clamp(color, 0.0f, 1.0f);
+  constexpr float d = 1.0f - startCompression;
+  const float newPeak = 1.0f - d * d / (peak + d - startCompression);
+  color *= newPeak / peak;
+  const float g = 1.0f - 1.0f / (desaturation * (peak - newPeak) + 1.0f);
+  return glm::clamp(color * (1.0f - g) + glm::vec3(newPeak * g), 0.0f, 1.0f);
+}
+
 glm::vec3 toneMapLinear(const ToneMap& tm, const float* rgb) {
+  if (tm.transform == ViewTransform::PbrNeutral) {
+    glm::vec3 exposed;
+    for (int c = 0; c < 3; ++c) exposed[c] = float(channel(rgb[c]) * tm.exposure);
+    return pbrNeutral(exposed);
+  }
   const double l = luminance(rgb) * tm.exposure;
   if (!(l > 0.0) || !std::isfinite(l)) return glm::vec3(0.0f);
   const double ld = l * (1.0 + l / (tm.white * tm.white)) / (1.0 + l);
@@ -226,7 +275,10 @@ glm::vec3 toneMapLinear(const ToneMap& tm, const float* rgb) {
 }
 
 std::vector<uint8_t> toneMapSrgb8(const ImageRGB& image, double exposure) {
-  const ToneMap tm = chooseToneMap(image, exposure);
+  return toneMapSrgb8(image, chooseToneMap(image, exposure));
+}
+
+std::vector<uint8_t> toneMapSrgb8(const ImageRGB& image, const ToneMap& tm) {
   const size_t n = size_t(std::max(image.width, 0)) * size_t(std::max(image.height, 0));
   std::vector<uint8_t> out(n * 3, 0);
   for (size_t p = 0; p < n; ++p) {

@@ -126,7 +126,50 @@ OutputSet::OutputSet(std::string dirArg) : dir_(dirArg.empty() ? std::string("."
     if (entry.path().filename().string().rfind(stalePrefix, 0) == 0) fs::remove_all(entry.path(), ec);
 }
 
+std::string OutputSet::prepareLive(const std::string& name) {
+  const std::string full = (fs::path(parent_) / name_).string();
+  std::error_code ec;
+  if (live_.empty() && !fs::exists(full, ec)) {
+    if (::mkdir(full.c_str(), 0755) != 0 && errno != EEXIST)
+      throw RuntimeError(dir_ + ": cannot create the output directory for a snapshot: " + errnoText(errno));
+    createdDir_ = true;
+  }
+  const std::string target = finalPath(name);
+  for (const auto& [n, existed] : live_)
+    if (n == name) return target;
+  struct stat st {};
+  const bool existed = ::lstat(target.c_str(), &st) == 0 && S_ISREG(st.st_mode);
+  if (existed) {
+    if (liveBackup_.empty()) {
+      std::string templ = (fs::path(parent_) / ("." + name_ + ".tmp-snap-XXXXXX")).string();
+      if (!::mkdtemp(templ.data()))
+        throw RuntimeError(dir_ + ": cannot create " + templ + " to keep the old outputs: " + errnoText(errno));
+      liveBackup_ = templ;
+    }
+    const fs::path kept = fs::path(liveBackup_) / name;
+    if (::link(target.c_str(), kept.c_str()) != 0) fs::copy_file(target, kept, ec);
+    if (ec) throw RuntimeError(dir_ + ": cannot keep " + target + " aside for a snapshot: " + ec.message());
+  }
+  live_.emplace_back(name, existed);
+  return target;
+}
+
+void OutputSet::restoreLive() {
+  std::error_code ec;
+  for (const auto& [name, existed] : live_) {
+    const std::string target = finalPath(name);
+    if (existed) std::rename((fs::path(liveBackup_) / name).c_str(), target.c_str());
+    else ::unlink(target.c_str());
+  }
+  if (createdDir_) ::rmdir((fs::path(parent_) / name_).c_str());  // only if nothing else is in it
+}
+
 OutputSet::~OutputSet() {
+  if (!committed_) restoreLive();
+  if (!liveBackup_.empty()) {
+    std::error_code ec;
+    fs::remove_all(liveBackup_, ec);
+  }
   if (!stage_.empty()) {
     std::error_code ec;
     fs::remove_all(stage_, ec);

@@ -15,7 +15,10 @@
 // a killed bake is removed by the next bake that takes the lock.
 #pragma once
 #include <string>
+#include <utility>
 #include <vector>
+
+#include "output/output.h"
 
 namespace rad {
 
@@ -38,6 +41,19 @@ class OutputSet {
   // The final path of output `name`: DIR/name.
   std::string finalPath(const std::string& name) const;
 
+  // A snapshot during the bake: `write` fills an AtomicFile at DIR/name (a hidden temporary in
+  // DIR), which is then renamed over DIR/name, so a reader of DIR/name always finds a complete
+  // file. The set contract still holds: DIR/name as it was before the first snapshot is kept
+  // aside (a hard link in ".NAME.tmp-snap-XXXXXX" beside DIR), and if the set is never committed
+  // the destructor puts it back (or removes the snapshot, and DIR if the snapshot created it).
+  // commit() swaps the whole new set in over the snapshots. Throws RuntimeError.
+  template <class Write>
+  void writeLive(const std::string& name, Write&& write) {
+    AtomicFile file(prepareLive(name));
+    write(file);
+    file.commit();
+  }
+
   // Swaps the staged set in. Throws RuntimeError (DIR unchanged) when it cannot.
   // RADIOSITY_FAULT_OUTPUT=swap (a test hook) makes the swap fail as a rename would.
   void commit();
@@ -45,6 +61,12 @@ class OutputSet {
   const std::string& dir() const { return dir_; }
 
  private:
+  std::string prepareLive(const std::string& name);  // keeps DIR/name aside once; returns its path
+  void restoreLive();                                // undoes the snapshots (no commit)
+  std::string liveBackup_;                           // where DIR's files are kept aside, once made
+  std::vector<std::pair<std::string, bool>> live_;   // snapshot names, whether DIR had the file
+  bool createdDir_ = false;                          // the first snapshot created DIR
+
   std::string dir_;      // as given
   std::string parent_;   // DIR's parent directory
   std::string name_;     // DIR's last component

@@ -43,6 +43,27 @@ const char* toString(StopReason r) {
   return "unknown";
 }
 
+double logProgressPercent(double u, double tolerance) {
+  if (!(u < 1.0)) return 0.0;
+  if (!(u > tolerance) || !(tolerance > 0.0) || !(tolerance < 1.0)) return 100.0;
+  return std::clamp(100.0 * std::log(u) / std::log(tolerance), 0.0, 100.0);
+}
+
+double remainingSeconds(const std::vector<Progress>& samples, double tolerance) {
+  if (samples.size() < 2 || !(tolerance > 0.0)) return -1.0;
+  const Progress& last = samples.back();
+  if (!(last.unshotFraction > 0.0)) return -1.0;
+  if (last.unshotFraction <= tolerance) return 0.0;
+  const double half = 0.5 * last.seconds;
+  auto mid = std::lower_bound(samples.begin(), samples.end() - 1, half,
+                              [](const Progress& p, double t) { return p.seconds < t; });
+  const double dt = last.seconds - mid->seconds;
+  if (!(dt > 0.0) || !(mid->unshotFraction > 0.0)) return -1.0;
+  const double slope = (std::log(last.unshotFraction) - std::log(mid->unshotFraction)) / dt;  // per second
+  if (!(slope < 0.0)) return -1.0;
+  return (std::log(tolerance) - std::log(last.unshotFraction)) / slope;
+}
+
 const SparseRow* RowCache::find(uint32_t patch) {
   auto it = map_.find(patch);
   if (it == map_.end()) return nullptr;

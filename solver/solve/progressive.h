@@ -53,6 +53,14 @@ struct Progress {
   bool final = false;          // the last report of the solve
 };
 
+// How far a solve is on a log scale of the unshot fraction, which falls about exponentially
+// (1 at the start, `tolerance` at the end): 100 ln(u) / ln(tolerance), in [0, 100].
+double logProgressPercent(double unshotFraction, double tolerance);
+// Seconds left to the tolerance at the convergence rate measured from `samples` (in time
+// order): the slope of ln(u) between the last sample and the one nearest half its time.
+// Negative when it cannot be told yet (fewer than two samples, no decrease).
+double remainingSeconds(const std::vector<Progress>& samples, double tolerance);
+
 struct SolveOptions {
   double tolerance = 1e-3;
   int64_t maxShots = 200000;

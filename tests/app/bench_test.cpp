@@ -146,6 +146,15 @@ TEST(Bench, TinyExperimentEndToEnd) {
   ASSERT_EQ(run("bench " + (dir / "tiny.json").string() + " --replot --quiet --out " + (dir / "out").string(), &log), 0)
       << log;
   EXPECT_TRUE(isPng(dir / "out" / "error.png"));
+
+  // An experiment that names no plots gets the default ones: time and error against each swept key.
+  std::string noPlots = experimentText(kExperiment);
+  noPlots.erase(noPlots.find(",\n  \"plots\""), noPlots.rfind(']') + 1 - noPlots.find(",\n  \"plots\""));
+  std::ofstream(dir / "tiny.json") << noPlots;
+  ASSERT_EQ(run("bench " + (dir / "tiny.json").string() + " --replot --quiet --out " + (dir / "out").string(), &log), 0)
+      << log << noPlots;
+  EXPECT_TRUE(isPng(dir / "out" / "wall_s_vs_solver_hemicube_resolution.png")) << log;
+  EXPECT_TRUE(isPng(dir / "out" / "error_max_surface_vs_solver_hemicube_resolution.png")) << log;
   fs::remove_all(dir);
 }
 

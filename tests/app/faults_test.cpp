@@ -215,6 +215,7 @@ TEST(Faults, SigintAndSigtermStopTheBakeWithConsistentOutputsMarkedNotConverged)
     ASSERT_TRUE(WIFEXITED(status)) << err;
     EXPECT_EQ(WEXITSTATUS(status), 1) << err;
     EXPECT_NE(err.find("interrupted by signal " + std::to_string(sig)), std::string::npos) << err;
+    EXPECT_NE(err.find("stopping after the batch in flight"), std::string::npos) << "said at once:\n" << err;
     json r = json::parse(std::ifstream(dir / "out" / "run.json"));
     EXPECT_FALSE(r["result"]["converged"].get<bool>());
     EXPECT_EQ(r["result"]["stop_reason"], "interrupted");

@@ -376,3 +376,73 @@ TEST(ToneMap, NonFiniteInputGivesNoGarbage) {
     for (int i = 9; i < 12; ++i) EXPECT_NEAR(int(out[i]), 118, 1) << i;
   }
 }
+
+TEST(Exr, HeaderNamesRec709PrimariesAndD65) {
+  // radiance.exr is linear sRGB: Rec. 709 primaries, D65 white (ITU-R BT.709-6, table 1), within
+  // the float precision of the header's values.
+  const fs::path path = fs::temp_directory_path() / ("radiosity_chroma_" + std::to_string(::getpid()) + ".exr");
+  {
+    rad::AtomicFile f(path.string());
+    rad::writeExr(f, uniform(2, 2, 0.5f));
+    f.commit();
+  }
+  const std::vector<float> c = rad::readExrChromaticities(path.string());
+  ASSERT_EQ(c.size(), 8u);
+  const float rec709[8] = {0.640f, 0.330f, 0.300f, 0.600f, 0.150f, 0.060f, 0.3127f, 0.3290f};
+  for (int i = 0; i < 8; ++i) EXPECT_NEAR(c[i], rec709[i], 1e-4) << i;
+  fs::remove(path);
+}
+
+TEST(ToneMap, DefaultDisplayOptionsAreTheAutoExposureBitForBit) {
+  // The default --exposure 0, auto, reinhard must give exactly the preview the bake always gave.
+  rad::ImageRGB img = uniform(8, 8, 0.1f);
+  for (int i = 0; i < 64 * 3; ++i) img.rgb[i] = float(0.01 + 0.05 * (i % 17));
+  EXPECT_EQ(rad::toneMapSrgb8(img), rad::toneMapSrgb8(img, rad::chooseToneMap(img, rad::DisplayOptions{})));
+}
+
+TEST(ToneMap, PlusOneEvDoublesLinearValuesBeforeTheTransform) {
+  // +1 EV maps x exactly as 0 EV maps 2x: in auto mode (the white point stays the image's) and in
+  // fixed mode, for both view transforms. Tolerance: float rounding of the scaled luminance.
+  rad::ImageRGB img = uniform(16, 1, 0.0f);
+  for (int i = 0; i < 16; ++i) img.rgb[3 * i] = 0.02f * float(i + 1), img.rgb[3 * i + 1] = 0.01f * float(i), img.rgb[3 * i + 2] = 0.03f;
+  for (rad::ViewTransform t : {rad::ViewTransform::Reinhard, rad::ViewTransform::PbrNeutral})
+    for (bool fixed : {false, true}) {
+      const rad::ToneMap tm0 = rad::chooseToneMap(img, rad::DisplayOptions{0.0, fixed, t});
+      const rad::ToneMap tm1 = rad::chooseToneMap(img, rad::DisplayOptions{1.0, fixed, t});
+      EXPECT_DOUBLE_EQ(tm1.exposure, 2.0 * tm0.exposure);
+      EXPECT_EQ(tm1.white, tm0.white);
+      for (int i = 0; i < 16; ++i) {
+        const float* x = &img.rgb[3 * i];
+        const float twice[3] = {2 * x[0], 2 * x[1], 2 * x[2]};
+        const glm::vec3 a = rad::toneMapLinear(tm1, x), b = rad::toneMapLinear(tm0, twice);
+        for (int c = 0; c < 3; ++c) EXPECT_NEAR(a[c], b[c], 1e-6) << "pixel " << i << " fixed " << fixed;
+      }
+    }
+  // Fixed exposure does not depend on the image: 2^EV, white kFixedWhite.
+  const rad::ToneMap fixed = rad::chooseToneMap(img, rad::DisplayOptions{-2.0, true, rad::ViewTransform::Reinhard});
+  EXPECT_EQ(fixed.exposure, 0.25);
+  EXPECT_EQ(fixed.white, rad::kFixedWhite);
+}
+
+TEST(ToneMap, PbrNeutralMatchesKhronosReference) {
+  // The formulas of the Khronos reference (KhronosGroup/ToneMapping, PBR Neutral): below the start of
+  // compression (peak < 0.76) colours only lose the 0.04 offset; black stays black; bright
+  // values approach 1 and stay in order; the result never leaves [0, 1].
+  const glm::vec3 mid = rad::pbrNeutral(glm::vec3(0.5f, 0.3f, 0.2f));
+  EXPECT_NEAR(mid.r, 0.46f, 1e-6);
+  EXPECT_NEAR(mid.g, 0.26f, 1e-6);
+  EXPECT_NEAR(mid.b, 0.16f, 1e-6);
+  EXPECT_EQ(rad::pbrNeutral(glm::vec3(0.0f)), glm::vec3(0.0f));
+  // A small minimum channel: offset x - 6.25 x^2 (0.05 -> 0.034375).
+  EXPECT_NEAR(rad::pbrNeutral(glm::vec3(0.5f, 0.05f, 0.05f)).r, 0.5f - 0.034375f, 1e-6);
+  // Peak 100 - 0.04: newPeak = 1 - 0.24^2 / (99.96 + 0.24 - 0.76), slightly under 1.
+  const glm::vec3 hot = rad::pbrNeutral(glm::vec3(100.0f));
+  EXPECT_NEAR(hot.r, 1.0f - 0.0576f / 99.44f, 1e-6);
+  float prev = 0.0f;
+  for (float v = 0.0f; v < 20.0f; v += 0.05f) {
+    const float out = rad::pbrNeutral(glm::vec3(v, 0.5f * v, 0.1f * v)).r;
+    EXPECT_GE(out, prev - 1e-6f) << v;
+    EXPECT_LE(out, 1.0f);
+    prev = out;
+  }
+}
