@@ -103,9 +103,12 @@ flags:
   --snapshot-every S       rewrite preview.png in the output directory every S seconds during
                            the solve (each complete, renamed into place), so an image viewer that
                            reloads shows the bake converge; 0: none (default: 2 when stderr is a
-                           terminal, else 0). Snapshots show the per-element vertex averages of
-                           the current solution (the uniform display); the adaptive display is
-                           built at the end. A failed bake puts the old files back.
+                           terminal, else 0; spaced out further when one takes over S/9, so
+                           they take at most a tenth of the solve). Snapshots show the
+                           per-element vertex averages of the current solution (the uniform
+                           display), at one sample per pixel; the adaptive display is built at
+                           the end. The final files are the same with or without them; a failed
+                           bake puts the old files back.
   --snapshot-exr           snapshots of radiance.exr too
   --require-converged      exit 3 when the bake stops at max_shots before the tolerance (the
                            outputs are written either way; run.json says "converged": false)

@@ -1,5 +1,6 @@
 #include "watch.h"
 
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <unistd.h>
@@ -69,7 +70,8 @@ void Snapshots::afterShot(const ProgressiveSolver& solver) {
   if (o_.ambient) addAmbient(scene_, geo_, solver.ambient(), shown);
   std::vector<glm::dvec3> vertexL = vertexAverage(geo_, shown);
   for (auto& v : vertexL) v /= M_PI;
-  const ImageRGB image = renderCameraView(ctx_, geo_, vertexL, *scene_.camera);
+  // One sample per pixel (the final view takes 2 x 2): a quarter of the pixels to draw.
+  const ImageRGB image = renderCameraView(ctx_, geo_, vertexL, *scene_.camera, 1);
   if (o_.exr) outputs_->writeLive("radiance.exr", [&](AtomicFile& f) { writeExr(f, image); });
   outputs_->writeLive("preview.png", [&](AtomicFile& f) {
     writePng(f, image.width, image.height, toneMapSrgb8(image, chooseToneMap(image, o_.display)));
@@ -77,7 +79,8 @@ void Snapshots::afterShot(const ProgressiveSolver& solver) {
   ++count_;
   const double t1 = now();
   seconds_ += t1 - t0;
-  next_ = t1 + o_.every;
+  // At most a tenth of the solve goes to snapshots: a slow one spaces the next further out.
+  next_ = t1 + std::max(o_.every, 9.0 * (t1 - t0));
 }
 
 }  // namespace rad

@@ -56,8 +56,9 @@ struct SnapshotOptions {
 
 // Writes snapshots of a running solve: the per-element vertex averages of the current B (the
 // uniform display; the adaptive display is built at the end), drawn by the camera view and
-// tone-mapped as preview.png is, renamed complete into the live output directory
-// (OutputSet::writeLive). The next is due `every` seconds after the previous one was written.
+// tone-mapped as preview.png is, at one sample per pixel, renamed complete into the live output
+// directory (OutputSet::writeLive). The next is due `every` seconds after the previous one was
+// written, or 9 times as long as it took if that is longer: at most a tenth of the solve.
 class Snapshots {
  public:
   Snapshots(const vk::Context& ctx, const Scene& scene, const Geometry& geo, OutputSet* outputs,

@@ -43,14 +43,14 @@ std::string litBox(double emission) {
 }  // namespace
 
 TEST(Watch, SnapshotsAppearDuringTheBakeAndEveryReadDecodesFully) {
-  // The Cornell box (uniform display, a 96 x 96 camera) solves for seconds on lavapipe; a
+  // The Cornell box (uniform display, a 96 x 96 camera, R = 64) solves for seconds on lavapipe; a
   // snapshot every 0.3 s. A reader polls preview.png every few ms while the bake runs: every
   // read must decode as a complete PNG (snapshots are renamed in whole), and it must see the
   // picture change (at least two different snapshots) before the bake ends. The final outputs
   // must be bitwise those of a bake without snapshots.
   const fs::path dir = apptest::freshDir("watch_snap", true), out = dir / "out", plain = dir / "plain";
   const std::string args = "bake " + scenes() + "/cornell_box.json --quiet --set solver.refinement=uniform "
-                           "--set camera.width=96 --set camera.height=96 ";
+                           "--set camera.width=96 --set camera.height=96 --hemicube 64 --tolerance 0.003 ";
   std::atomic<bool> done{false};
   int code = -1;
   std::string log;
