@@ -104,7 +104,8 @@ flags:
                            the solve (each complete, renamed into place), so an image viewer that
                            reloads shows the bake converge; 0: none (default: 2 when stderr is a
                            terminal, else 0; spaced out further when one takes over S/9, so
-                           they take at most a tenth of the solve). Snapshots show the
+                           they take at most a tenth of the solve; at most one per batch of
+                           hemicubes, since they are taken between shots). Snapshots show the
                            per-element vertex averages of the current solution (the uniform
                            display), at one sample per pixel; the adaptive display is built at
                            the end. The final files are the same with or without them; a failed

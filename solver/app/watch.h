@@ -41,9 +41,10 @@ void addAmbient(const Scene& scene, const Geometry& geo, const glm::dvec3& ambie
 // null clears it.
 void printStage(bool enabled, const char* stage);
 
-// One hemicube of R on a CPU device takes about this long per R^2 pixel (lavapipe on 2 cores,
-// the Cornell box: see README "Watching a bake").
-inline constexpr double kCpuSecondsPerHemicubePixel = 1.1e-7;
+// One hemicube of R on a CPU device takes about this long per R^2 pixel: the Cornell box's
+// uniform solve on lavapipe, 2 idle cores, 3.9 s for 626 hemicubes at R = 128 (README). Fixed
+// per-hemicube costs are in it, so it overestimates at large R: the warning comes early.
+inline constexpr double kCpuSecondsPerHemicubePixel = 3.8e-7;
 // A warning ("" when none) when one hemicube is expected to take seconds: R^2 on a CPU device.
 std::string slowHemicubeWarning(int resolution, bool cpuDevice);
 

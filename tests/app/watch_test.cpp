@@ -198,3 +198,20 @@ TEST(Watch, BadDisplayFlagsExitTwoNamingTheFlag) {
     EXPECT_NE(log.find(c.expected), std::string::npos) << c.flags << "\n" << log;
   }
 }
+
+TEST(Watch, HugeHemicubeOnTheCpuIsWarnedAboutBeforeTheSolve) {
+  // R = 2048 on lavapipe: about 1.6 s per hemicube by the measured rate. The warning must come
+  // before the first shot; --max-shots 1 keeps the bake to one batch. R = 1024 (0.4 s) is not warned.
+  const fs::path dir = apptest::freshDir("watch_slow", true);
+  std::ofstream(dir / "s.json") << apptest::kSmallLitBox;
+  std::string log;
+  ASSERT_EQ(run("bake " + (dir / "s.json").string() + " --device cpu --hemicube 2048 --batch 1 --max-shots 1 "
+                "--set camera.width=8 --set camera.height=8 --out " + (dir / "a").string(), &log), 0) << log;
+  const size_t warning = log.find("one hemicube of R = 2048 will take about");
+  ASSERT_NE(warning, std::string::npos) << log;
+  EXPECT_LT(warning, log.find("solve: shot 1")) << log;
+  ASSERT_EQ(run("bake " + (dir / "s.json").string() + " --device cpu --hemicube 1024 --batch 1 --max-shots 1 "
+                "--set camera.width=8 --set camera.height=8 --out " + (dir / "b").string(), &log), 0) << log;
+  EXPECT_EQ(log.find("one hemicube of R"), std::string::npos) << log;
+  fs::remove_all(dir);
+}
