@@ -30,8 +30,8 @@ std::atomic<int>& g_stop = rad::stopRequest();
 void onSignal(int sig) {
   // Said at once (write(2) is async-signal-safe), since the batch in flight may take a while.
   static const char kStopping[] =
-      "\nradiosity: stopping after the batch in flight, then writing the state reached (a second signal ends it "
-      "at once)\n";
+      "\nradiosity: stopping after the batch in flight and writing the state reached (before the solve: nothing); "
+      "a second signal ends it at once\n";
   if (g_stop.exchange(sig) == 0 && ::write(STDERR_FILENO, kStopping, sizeof kStopping - 1) < 0) {
     // nothing to do: the stop request stands
   }
