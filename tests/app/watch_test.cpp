@@ -7,6 +7,7 @@
 #include <cmath>
 #include <filesystem>
 #include <fstream>
+#include <regex>
 #include <set>
 #include <string>
 #include <thread>
@@ -213,5 +214,17 @@ TEST(Watch, HugeHemicubeOnTheCpuIsWarnedAboutBeforeTheSolve) {
   ASSERT_EQ(run("bake " + (dir / "s.json").string() + " --device cpu --hemicube 1024 --batch 1 --max-shots 1 "
                 "--set camera.width=8 --set camera.height=8 --out " + (dir / "b").string(), &log), 0) << log;
   EXPECT_EQ(log.find("one hemicube of R"), std::string::npos) << log;
+  fs::remove_all(dir);
+}
+
+TEST(Watch, TheProgressLineShowsToleranceLogPercentEtaAndRate) {
+  // Off a terminal the line is printed once a second and at the end; the last one reads
+  // "solve: shot N  unshot U (tolerance 1e-03) 100%  done  hemicubes H (R/s)  T s".
+  const fs::path dir = apptest::freshDir("watch_line", true);
+  std::ofstream(dir / "s.json") << apptest::kSmallLitBox;
+  std::string log;
+  ASSERT_EQ(run("bake " + (dir / "s.json").string() + " --out " + (dir / "out").string(), &log), 0) << log;
+  const std::regex last(R"(solve: shot [0-9]+  unshot [0-9.e+-]+ \(tolerance 1e-03\) 100%  done  hemicubes [0-9]+ \([0-9]+/s\)  [0-9.]+ s)");
+  EXPECT_TRUE(std::regex_search(log, last)) << log;
   fs::remove_all(dir);
 }
