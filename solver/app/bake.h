@@ -37,6 +37,11 @@ struct BakeOptions {
   bool writeOutputs = true;
   bool renderImage = false;  // render the camera view into BakeResult::image even without outputs
   const std::atomic<int>* stopSignal = nullptr;  // non-zero: stop after the shot in flight
+  DisplayOptions display;       // exposure and view transform of preview.png and baked.glb
+  // Seconds between snapshots of preview.png during the solve (watch.h); 0: none; negative:
+  // every 2 s when stderr is a terminal and progress is on, else none.
+  double snapshotEvery = -1.0;
+  bool snapshotExr = false;     // snapshots of radiance.exr too
 };
 
 // Per surface name, in order of first appearance: total area, area-weighted mean B, elements.
