@@ -10,5 +10,6 @@ target_include_directories(rad_raster PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(rad_raster PUBLIC rad_compute)
 radiosity_embed_shaders(TARGET rad_raster
   SOURCES shaders/hemicube.vert shaders/hemicube_skirt.vert shaders/hemicube.frag shaders/view.vert shaders/view.frag
-  DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/shaders/raster_layout.h ${PROJECT_SOURCE_DIR}/solver/formfactor/hemicube_layout.h
+          shaders/lit.vert shaders/lit.frag
+  DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/shaders/raster_layout.h ${CMAKE_CURRENT_SOURCE_DIR}/shaders/shade.glsl ${PROJECT_SOURCE_DIR}/solver/formfactor/hemicube_layout.h
   INCLUDE_DIRS ${CMAKE_CURRENT_SOURCE_DIR}/shaders ${PROJECT_SOURCE_DIR}/solver)

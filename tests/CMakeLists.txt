@@ -18,7 +18,7 @@ endfunction()
 radiosity_test_binary(solver_tests solver rad_solver)
 radiosity_test_binary(compute_tests compute rad_compute rad_solver)
 radiosity_test_binary(raster_tests raster rad_raster rad_compute rad_solver)
-radiosity_test_binary(app_tests app rad_solver)
+radiosity_test_binary(app_tests app rad_solver rad_app)
 add_dependencies(app_tests radiosity)
 
 # The floors of ../shared/DESIGN.md: which folder may include which (cmake/FloorsCheck.cmake),

@@ -8,6 +8,7 @@
 #include <glm/vec4.hpp>
 namespace rad::gpu {
 using vec4 = glm::vec4;
+using uvec4 = glm::uvec4;
 #endif
 
 // Back faces are pushed this fraction of their distance farther, so a back face coincident
@@ -21,6 +22,32 @@ struct ViewPush {
   vec4 x;    // right / tan(half fov x)
   vec4 y;    // down / tan(half fov y)
   vec4 w;    // forward
+};
+
+// The terms of a lit view (`radiosity render`'s techniques, docs/render.md), LitPush::flags.x.
+#define RAD_SHADE_COLOUR 1u     // the material colour (reflectance) alone, unlit
+#define RAD_SHADE_AMBIENT 2u    // emission / pi + reflectance x the ambient radiance
+#define RAD_SHADE_DIFFUSE 4u    // + reflectance / pi x each light's irradiance
+#define RAD_SHADE_SPECULAR 8u   // + normalized Phong highlight of each light
+#define RAD_SHADE_RADIOSITY 16u // + the solution's radiance L
+#define RAD_SHADE_PER_PIXEL 32u // lighting in the fragment shader (Phong), else at vertices (Gouraud)
+
+// Kinds of local light source, ViewLight::position.w.
+#define RAD_LIGHT_POINT 0.0       // intensity I (W/sr), isotropic
+#define RAD_LIGHT_SPOT 1.0        // intensity I along direction, smooth edge from cos inner to cos outer
+#define RAD_LIGHT_DIRECTIONAL 2.0 // intensity is the irradiance (W/m^2) facing it; no position
+#define RAD_LIGHT_LOBE 3.0        // an emitter's centroid: intensity I0 x cos to direction (its normal)
+
+struct ViewLight {
+  vec4 position;   // xyz; w the kind
+  vec4 direction;  // xyz the way the light travels (a lobe: its normal); w cos outer (spot)
+  vec4 intensity;  // rgb; w cos inner (spot)
+};
+
+struct LitPush {
+  ViewPush view;
+  vec4 ambient;  // rgb ambient radiance
+  uvec4 flags;   // x RAD_SHADE_* bits, y light count
 };
 
 #ifdef __cplusplus

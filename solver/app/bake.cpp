@@ -29,6 +29,7 @@
 #include "output/mesh_export.h"
 #include "output/output.h"
 #include "output/output_set.h"
+#include "output/render_data.h"
 #include "scene/methods.h"
 #include "solve/adaptive_display.h"
 #include "solve/progressive.h"
@@ -275,7 +276,8 @@ namespace {
 
 // Every file a bake writes (none of them may be an input).
 const std::vector<std::string> kBakeOutputNames = {"radiance.exr", "preview.png", "baked.glb", "baked.ply",
-                                                   "surfaces.csv", "convergence.csv", "run.json"};
+                                                   "surfaces.csv", "convergence.csv", "run.json",
+                                                   "render.bin"};
 
 struct Solved {
   std::unique_ptr<FormFactorSource> source;
@@ -459,6 +461,9 @@ std::vector<std::string> writeFiles(const Prepared& p, const Solved& s, const Pr
   writeGlb(*files.back(), scene, *view.geo, view.vertexL, meshToneMap);
   files.push_back(std::make_unique<AtomicFile>(path("baked.ply")));
   writePly(*files.back(), *view.geo, view.vertexL);
+  // What `radiosity render` draws again (solver/output/render_data.h).
+  files.push_back(std::make_unique<AtomicFile>(path("render.bin")));
+  writeRenderData(*files.back(), makeRenderData(scene, p.geo, *view.geo, view.vertexL, s.solution.B));
   text("surfaces.csv", surfacesCsv(result.surfaces));
   text("convergence.csv", convergenceCsv(s.solution.history));
   BakeTimings& t = result.report.timings;

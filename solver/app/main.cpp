@@ -16,6 +16,7 @@
 #include "bake.h"
 #include "bench.h"
 #include "reference.h"
+#include "render.h"
 #include "base/error.h"
 #include "base/stop.h"
 #include "vk_check.h"
@@ -37,6 +38,8 @@ usage:
   radiosity audit SCENE.json [flags]  visibility audit: hemicube item buffers against Embree rays
   radiosity bench EXPERIMENT.json     benchmark sweep: what accuracy costs in time (bench/README.md)
   radiosity reference SCENE.json      path-traced reference image of the camera view (Embree)
+  radiosity render BAKE_DIR [flags]   draws a bake's saved solution again: another camera, a
+                                      technique of the thesis (C, CA, CAD, CAS, CADS) or R, RS
   radiosity compare IMAGE.exr REF     per-pixel luminance error of an image against a reference
   radiosity --help                    this text
   radiosity --version                 the version
@@ -53,8 +56,8 @@ Bakes SCENE.json (format: docs/scene-format.md) and writes, each atomically, int
 directory: radiance.exr (camera view, linear radiance B/pi, float RGB), preview.png (tone-mapped
 sRGB), baked.glb and baked.ply (the baked mesh with per-vertex colour and radiance B/pi),
 surfaces.csv (per surface name: area, mean radiosity B, element count), convergence.csv
-(per shot: seconds, unshot fraction) and run.json (settings, device, counts, timings, what
-refinement did). The images need a "camera" in the scene. Progress goes to stderr.
+(per shot: seconds, unshot fraction), run.json (settings, device, counts, timings, what
+refinement did) and render.bin (the solution as shown, for radiosity render). The images need a "camera" in the scene. Progress goes to stderr.
 By default (solver.refinement "adaptive") the emitters' rows and every near field are ray-cast
 and images and meshes show a display mesh refined where the direct light changes, the direct
 light evaluated at its vertices; --set solver.refinement=uniform is the plain per-element bake.
@@ -312,6 +315,7 @@ int main(int argc, char** argv) {
     }
     if (args[0] == "bake") return bake({args.begin() + 1, args.end()});
     if (args[0] == "audit") return audit({args.begin() + 1, args.end()});
+    if (args[0] == "render") return rad::renderCommand({args.begin() + 1, args.end()});
     if (args[0] == "reference") return rad::referenceCommand({args.begin() + 1, args.end()});
     if (args[0] == "compare") return rad::compareCommand({args.begin() + 1, args.end()});
     if (args[0] == "bench") return rad::bench::command({args.begin() + 1, args.end()});

@@ -2,6 +2,7 @@
 // every key through a small helper layer that carries the JSON pointer of the value at hand,
 // so that each message names the file, the path, what was expected and what was found.
 #include "scene/scene.h"
+#include "scene/camera_json.h"
 
 #include <algorithm>
 #include <cerrno>
@@ -158,12 +159,17 @@ void applyOverride(Json& doc, const Override& override, const std::string& file)
 
 Material parseMaterial(const Node& n, const std::string& name) {
   if (name.empty()) n.fail("material names must not be empty");
-  expectKeys(n, {"reflectance", "emission"}, {"reflectance"});
+  expectKeys(n, {"reflectance", "emission", "specular", "shininess"}, {"reflectance"});
   Material m;
   m.name = name;
   m.reflectance = vec3(n["reflectance"], "a number in [0, 1)", [](double x) { return x >= 0 && x < 1; });
   if (auto e = n.find("emission"))
     m.emission = vec3(*e, "a finite number >= 0", [](double x) { return x >= 0; });
+  // The Phong highlight of renders (`radiosity render`); the solve never sees it.
+  if (auto s = n.find("specular"))
+    m.specular = vec3(*s, "a number in [0, 1]", [](double x) { return x >= 0 && x <= 1; });
+  if (auto s = n.find("shininess"))
+    m.shininess = number(*s, "a finite number >= 0", [](double x) { return x >= 0; });
   return m;
 }
 
@@ -533,6 +539,17 @@ nlohmann::json settingsJson(const Scene& scene) {
   if (const auto& c = scene.camera) camera = writeSettings<Camera>(cameraTable(), *c);
   return {{"solver", solver}, {"camera", camera}};
 }
+
+Camera parseCameraJson(const nlohmann::json& camera, const std::string& file, const std::vector<Override>& overrides) {
+  Json doc = Json::object();
+  doc["camera"] = Json::parse(camera.dump());
+  for (const Override& o : overrides) applyOverride(doc, o, file);
+  Node root{doc, "", file};
+  expectKeys(root, {"camera"});
+  return parseCamera(root["camera"]);
+}
+
+nlohmann::json cameraJson(const Camera& camera) { return writeSettings<Camera>(cameraTable(), camera); }
 
 std::vector<SettingDoc> solverSettingDocs() { return describeSettings<SolverSettings>(solverTable()); }
 std::vector<SettingDoc> cameraSettingDocs() { return describeSettings<Camera>(cameraTable()); }
