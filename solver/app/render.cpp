@@ -189,12 +189,13 @@ RenderResult runRender(const RenderOptions& o) {
   if (o.progress) std::fprintf(stderr, "device: %s\n", ctx->description().c_str());
   RenderResult r;
   r.deviceName = ctx->deviceName;
-  r.technique = std::string(t.name) + (perPixel ? " per-pixel" : " per-vertex");
+  const bool radiosityOnly = t.flags == RAD_SHADE_RADIOSITY;  // nothing lit: no variant
+  r.technique = std::string(t.name) + (radiosityOnly ? "" : perPixel ? " per-pixel" : " per-vertex");
   r.width = camera.width, r.height = camera.height;
   ViewFrames frames{o.frames};
   // R is the bake's own camera view of the same data, so it reproduces radiance.exr exactly.
   const ImageRGB image =
-      t.flags == RAD_SHADE_RADIOSITY
+      radiosityOnly
           ? renderCameraView(*ctx, viewGeometry(data), data.radiance, camera, o.supersample, &frames)
           : renderLitView(*ctx, litView(data, t.flags | (perPixel ? RAD_SHADE_PER_PIXEL : 0u)), camera, o.supersample,
                           &frames);
