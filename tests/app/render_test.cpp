@@ -90,6 +90,42 @@ TEST(Render, EveryTechniqueRendersTheBake) {
     }
 }
 
+// --camera FILE takes the file's "camera" (keys not given: the defaults), --size sets its size,
+// and --exposure EV scales what render.png shows by 2^EV.
+TEST(Render, CameraFileSizeAndExposure) {
+  const fs::path dir = apptest::freshDir("render_camera", true);
+  std::ofstream(dir / "view.json") << R"({"camera": {"position": [0.5, 0.6, -1.2], "look_at": [0.5, 0.3, 1],
+                                          "width": 30, "height": 20}})";
+  std::string log;
+  ASSERT_EQ(runRadiosity("render " + bakedBox().string() + " --technique CAD --camera " + (dir / "view.json").string() +
+                             " --quiet --out " + (dir / "a").string(),
+                         &log),
+            0)
+      << log;
+  rad::ImageRGB img = rad::readExr((dir / "a" / "render.exr").string());
+  EXPECT_EQ(img.width, 30);
+  EXPECT_EQ(img.height, 20);
+  std::ofstream(dir / "bad.json") << R"({"camera": {"width": 0}})";
+  EXPECT_EQ(runRadiosity("render " + bakedBox().string() + " --camera " + (dir / "bad.json").string(), &log), 2);
+  EXPECT_NE(log.find((dir / "bad.json").string() + ": /camera/width: "), std::string::npos) << log;
+  std::ofstream(dir / "none.json") << R"({"position": [0, 0, 0]})";
+  EXPECT_EQ(runRadiosity("render " + bakedBox().string() + " --camera " + (dir / "none.json").string(), &log), 2);
+  EXPECT_NE(log.find("expected an object with a \"camera\" key"), std::string::npos) << log;
+  double mean[2] = {0, 0};
+  for (int k = 0; k < 2; ++k) {
+    const fs::path out = dir / (k ? "bright" : "dark");
+    ASSERT_EQ(runRadiosity("render " + bakedBox().string() + " --size 24x24 --exposure " + (k ? "2" : "-2") +
+                               " --quiet --out " + out.string(),
+                           &log),
+              0)
+        << log;
+    int w = 0, h = 0;
+    for (uint8_t v : rad::readPng((out / "render.png").string(), w, h)) mean[k] += v;
+    EXPECT_EQ(w, 24);
+  }
+  EXPECT_GT(mean[1], 1.5 * mean[0]) << "4 EV apart";
+}
+
 // ---- Closed forms: a 2 x 2 square at z = 0 facing +z, reflectance 0.5, seen from (0, 0, 3) ----
 
 rad::vk::Context& device() {
