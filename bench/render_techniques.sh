@@ -4,7 +4,8 @@
 #   bench/render_techniques.sh [--bin RADIOSITY] [--device auto|cpu|gpu|N] [--frames N] [--bake DIR] [OUT.md]
 # Bakes scenes/cornell_box_specular.json first (into out/render_bench/bake) unless --bake names
 # a bake directory. Each cell: one image drawn (the warm-up), then N frames each recorded,
-# submitted and waited for, no supersampling, no readback; wall clock per frame
+# submitted and waited for, no supersampling, no readback: frames per second of the wall clock,
+# and in brackets the device's milliseconds between timestamps around the draw
 # (`radiosity render --frames`). The technique's lighting per vertex (Gouraud) or per pixel.
 set -euo pipefail
 here=$(cd "$(dirname "$0")" && pwd)
@@ -28,11 +29,13 @@ scratch=$(mktemp -d)
 trap 'rm -rf "$scratch"' EXIT
 fps() {  # technique variant size -> frames per second, from the command's summary line
   "$bin" render "$bake" --technique "$1" "$2" --size "$3" --supersample 1 --frames "$frames" \
-    --device "$device" --quiet --out "$scratch" | sed -n 's/.*: \([0-9.]*\) frames\/s.*/\1/p'
+    --device "$device" --quiet --out "$scratch" |
+    sed -n -e 's/.*: \([0-9.]*\) frames\/s.*, \([0-9.]*\) ms of it drawing.*/\1 (\2 ms)/p' \
+      -e 't' -e 's/.*: \([0-9.]*\) frames\/s.*/\1/p'
 }
 devname=$("$bin" render "$bake" --technique R --size 8x8 --supersample 1 --frames 1 --device "$device" --quiet \
   --out "$scratch" | sed -n 's/.* on \(.*\)$/\1/p')
-table="Frames per second of \`radiosity render\` on $devname, $(date -u '+%Y-%m-%d %H:%M UTC'), $frames frames a cell,
+table="Frames per second (device ms a frame) of \`radiosity render\` on $devname, $(date -u '+%Y-%m-%d %H:%M UTC'), $frames frames a cell,
 scene \`scenes/cornell_box_specular.json\` ($(stat -c %s "$bake/render.bin") bytes of render.bin).
 
 | technique | variant | 512 x 512 | 1920 x 1080 |

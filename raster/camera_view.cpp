@@ -178,13 +178,20 @@ ImageRGB drawView(const vk::Context& ctx, const ViewPipeline& p, const std::vect
   vk::invalidate(ctx, readback);
   ImageRGB image = boxFilter(static_cast<const float*>(readback.mapped), cam, W, supersample);
   if (timing && timing->frames > 0) {  // the frame above was the warm-up
+    const vk::Timestamps marks = vk::createTimestamps(ctx, 2);
+    double deviceSeconds = 0.0;
     const double start = now();
     for (int f = 0; f < timing->frames; ++f) {
       vk::begin(ctx, sub);
+      vk::reset(sub.cmd, marks);
+      vk::write(sub.cmd, marks, 0, VK_PIPELINE_STAGE_TOP_OF_PIPE_BIT);
       recordView(sub.cmd, targets);
+      vk::write(sub.cmd, marks, 1, VK_PIPELINE_STAGE_COLOR_ATTACHMENT_OUTPUT_BIT);
       vk::submitAndWait(ctx, sub);
+      deviceSeconds += vk::intervals(ctx, marks)[0];
     }
     timing->secondsPerFrame = (now() - start) / timing->frames;
+    timing->deviceSecondsPerFrame = marks.enabled ? deviceSeconds / timing->frames : -1.0;
   }
   return image;
 }

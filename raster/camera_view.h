@@ -15,10 +15,12 @@
 namespace rad {
 
 // Frames to time after the image is drawn (`radiosity render --frames`): each frame is recorded,
-// submitted and waited for, without reading back; secondsPerFrame is their wall clock mean.
+// submitted and waited for, without reading back; secondsPerFrame is their wall clock mean,
+// deviceSecondsPerFrame the mean between timestamps around the draw (-1: no timestamps).
 struct ViewFrames {
   int frames = 0;
   double secondsPerFrame = 0.0;
+  double deviceSecondsPerFrame = -1.0;
 };
 
 // vertexRadiance: one value per Geometry::vertices entry (L = B / pi).

@@ -30,7 +30,8 @@ camera or another, with one of the techniques of the seed thesis (docs/render.md
   CAD   CA + diffuse from the local lights: reflectance / pi x irradiance
   CAS   CA + normalized Phong specular: specular x (n + 2) / (2 pi) x max(0, r.v)^n x irradiance
   CADS  CA + diffuse + specular
-  R     the radiosity solution (the bake's radiance.exr, bit for bit, from its camera)
+  R     the radiosity solution (the bake's radiance.exr, bit for bit, from its camera; not
+        lit, so --per-pixel and --per-vertex change nothing)
   RS    R + the Phong specular highlights, per pixel
 The local lights are the scene's lights and each emitting surface's centroid (a point with a
 cosine lobe, its power emission x area); no shadows. Writes render.exr (linear radiance, float
@@ -48,7 +49,8 @@ flags:
                          the image, as the bake's preview.png)
   --supersample S        samples per pixel along each axis, box-filtered (default 2, as the bake)
   --frames N             then draw N more frames (after the image, which warms up) and print
-                         frames per second: wall clock per frame, each submitted and waited for
+                         frames per second: wall clock per frame, each submitted and waited for,
+                         and the device time between timestamps around the draw
   --device auto|cpu|gpu|N  Vulkan device, as for bake (default auto)
   --out DIR              output directory (default BAKE_DIR/render)
   --quiet                no device line on stderr
@@ -200,6 +202,7 @@ RenderResult runRender(const RenderOptions& o) {
           : renderLitView(*ctx, litView(data, t.flags | (perPixel ? RAD_SHADE_PER_PIXEL : 0u)), camera, o.supersample,
                           &frames);
   r.secondsPerFrame = frames.secondsPerFrame;
+  r.deviceSecondsPerFrame = frames.deviceSecondsPerFrame;
   try {
     r.files = writeImages(o.outDir.empty() ? (fs::path(o.bakeDir) / "render").string() : o.outDir, image,
                           o.exposureEv);
@@ -290,9 +293,12 @@ int renderCommand(const std::vector<std::string>& args) {
   if (!parseRenderArgs(args, o)) return 0;
   const RenderResult r = runRender(o);
   std::printf("%s %dx%d", r.technique.c_str(), r.width, r.height);
-  if (o.frames > 0)
-    std::printf(": %.1f frames/s (%.3f ms a frame over %d frames) on %s", 1.0 / r.secondsPerFrame,
-                1e3 * r.secondsPerFrame, o.frames, r.deviceName.c_str());
+  if (o.frames > 0) {
+    std::printf(": %.1f frames/s (%.3f ms a frame over %d frames", 1.0 / r.secondsPerFrame, 1e3 * r.secondsPerFrame,
+                o.frames);
+    if (r.deviceSecondsPerFrame >= 0) std::printf(", %.3f ms of it drawing", 1e3 * r.deviceSecondsPerFrame);
+    std::printf(") on %s", r.deviceName.c_str());
+  }
   std::printf("\n");
   for (const std::string& f : r.files) std::printf("  %s\n", f.c_str());
   return 0;

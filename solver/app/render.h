@@ -33,7 +33,8 @@ struct RenderResult {
   std::string deviceName;
   std::string technique;  // "CADS per-pixel"
   int width = 0, height = 0;
-  double secondsPerFrame = 0.0;  // with frames > 0
+  double secondsPerFrame = 0.0;  // with frames > 0: wall clock
+  double deviceSecondsPerFrame = -1.0;  // timestamps around the draw; -1: none
 };
 
 // Throws InputError (exit 2: a bad flag, a missing, corrupt or foreign render.bin) or
