@@ -10,6 +10,7 @@ target_include_directories(rad_raster PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(rad_raster PUBLIC rad_compute)
 radiosity_embed_shaders(TARGET rad_raster
   SOURCES shaders/hemicube.vert shaders/hemicube_skirt.vert shaders/hemicube.frag shaders/view.vert shaders/view.frag
-          shaders/lit.vert shaders/lit.frag
-  DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/shaders/raster_layout.h ${CMAKE_CURRENT_SOURCE_DIR}/shaders/shade.glsl ${PROJECT_SOURCE_DIR}/solver/formfactor/hemicube_layout.h
+          shaders/lit_vertex.vert shaders/lit_pixel.vert shaders/lit_pixel.frag
+  DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/shaders/raster_layout.h ${CMAKE_CURRENT_SOURCE_DIR}/shaders/shade.glsl
+          ${CMAKE_CURRENT_SOURCE_DIR}/shaders/lit_inputs.glsl ${PROJECT_SOURCE_DIR}/solver/formfactor/hemicube_layout.h
   INCLUDE_DIRS ${CMAKE_CURRENT_SOURCE_DIR}/shaders ${PROJECT_SOURCE_DIR}/solver)

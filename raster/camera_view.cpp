@@ -9,8 +9,9 @@
 
 #include "resources.h"
 #include "base/clock.h"
-#include "lit_frag.spv.h"
-#include "lit_vert.spv.h"
+#include "lit_pixel_frag.spv.h"
+#include "lit_pixel_vert.spv.h"
+#include "lit_vertex_vert.spv.h"
 #include "view_frag.spv.h"
 #include "view_vert.spv.h"
 #include "vk_check.h"
@@ -224,7 +225,12 @@ ImageRGB renderLitView(const vk::Context& ctx, const LitView& view, const Camera
     return VkVertexInputAttributeDescription{location, 0, format, uint32_t(floatOffset * sizeof(float))};
   };
   const VkFormat f3 = VK_FORMAT_R32G32B32_SFLOAT;
-  const ViewPipeline p{k_lit_vert, sizeof(k_lit_vert), k_lit_frag, sizeof(k_lit_frag),
+  // Per pixel: lit_pixel's pair; per vertex: lit_vertex.vert and view.frag (the colour alone).
+  const bool perPixel = (view.flags & RAD_SHADE_PER_PIXEL) != 0;
+  const ViewPipeline p{perPixel ? k_lit_pixel_vert : k_lit_vertex_vert,
+                       perPixel ? sizeof(k_lit_pixel_vert) : sizeof(k_lit_vertex_vert),
+                       perPixel ? k_lit_pixel_frag : k_view_frag,
+                       perPixel ? sizeof(k_lit_pixel_frag) : sizeof(k_view_frag),
                        {attr(0, f3, 0), attr(1, f3, 3), attr(2, f3, 6), attr(3, f3, 9), attr(4, f3, 12),
                         attr(5, VK_FORMAT_R32_SFLOAT, 15), attr(6, f3, 16)},
                        kLitVertexFloats * sizeof(float), &push, sizeof(push),

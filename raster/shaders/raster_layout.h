@@ -30,7 +30,7 @@ struct ViewPush {
 #define RAD_SHADE_DIFFUSE 4u    // + reflectance / pi x each light's irradiance
 #define RAD_SHADE_SPECULAR 8u   // + normalized Phong highlight of each light
 #define RAD_SHADE_RADIOSITY 16u // + the solution's radiance L
-#define RAD_SHADE_PER_PIXEL 32u // lighting in the fragment shader (Phong), else at vertices (Gouraud)
+#define RAD_SHADE_PER_PIXEL 32u // lit_pixel's shaders (Phong shading), else lit_vertex.vert (Gouraud)
 
 // Kinds of local light source, ViewLight::position.w.
 #define RAD_LIGHT_POINT 0.0       // intensity I (W/sr), isotropic

@@ -1,5 +1,6 @@
-// The local lighting of `radiosity render`'s techniques (docs/render.md), shared by lit.vert
-// (per vertex, Gouraud) and lit.frag (per pixel, Phong). Needs `pc` (LitPush) and `lights`.
+// The local lighting of `radiosity render`'s techniques (docs/render.md), shared by
+// lit_vertex.vert (per vertex, Gouraud) and lit_pixel.frag (per pixel, Phong shading). Needs
+// `pc` (LitPush) and `lights`.
 const float kPi = 3.14159265358979;
 
 // The irradiance light `s` delivers at p on a surface facing it, and the unit direction l to it.
