@@ -30,6 +30,7 @@
 #include "output/mesh_export.h"
 #include "output/output.h"
 #include "output/output_set.h"
+#include "output/render_data.h"
 #include "scene/methods.h"
 #include "solve/adaptive_display.h"
 #include "solve/progressive.h"
@@ -255,7 +256,7 @@ namespace {
 // Every file a bake writes (none of them may be an input).
 const std::vector<std::string> kBakeOutputNames = {"radiance.exr", "preview.png",     "baked.glb",
                                                    "baked.ply",    "surfaces.csv",    "convergence.csv",
-                                                   "convergence.png", "run.json"};
+                                                   "convergence.png", "run.json",     "render.bin"};
 
 struct Solved {
   std::unique_ptr<FormFactorSource> source;
@@ -490,6 +491,9 @@ std::vector<std::string> writeFiles(const Prepared& p, const Solved& s, const Pr
   writeGlb(*files.back(), scene, *view.geo, view.vertexL, view.toneMap);
   files.push_back(std::make_unique<AtomicFile>(path("baked.ply")));
   writePly(*files.back(), *view.geo, view.vertexL);
+  // What `radiosity render` draws again (solver/output/render_data.h).
+  files.push_back(std::make_unique<AtomicFile>(path("render.bin")));
+  writeRenderData(*files.back(), makeRenderData(scene, p.geo, *view.geo, view.vertexL, s.solution.B));
   text("surfaces.csv", surfacesCsv(result.surfaces));
   text("convergence.csv", convergenceCsv(s.solution.history));
   const bool plotted = drawConvergence(s.solution, scene, path("convergence.png"), result.report.warnings);

@@ -18,6 +18,7 @@
 #include "bake.h"
 #include "bench.h"
 #include "reference.h"
+#include "render.h"
 #include "base/error.h"
 #include "base/stop.h"
 #include "vk_check.h"
@@ -45,6 +46,8 @@ usage:
   radiosity audit SCENE.json [flags]  visibility audit: hemicube item buffers against Embree rays
   radiosity bench EXPERIMENT.json     benchmark sweep: what accuracy costs in time (bench/README.md)
   radiosity reference SCENE.json      path-traced reference image of the camera view (Embree)
+  radiosity render BAKE_DIR [flags]   draws a bake's saved solution again: another camera, a
+                                      technique of the thesis (C, CA, CAD, CAS, CADS) or R, RS
   radiosity compare IMAGE.exr REF     per-pixel luminance error of an image against a reference
   radiosity --help                    this text
   radiosity --version                 the version
@@ -61,8 +64,8 @@ Bakes SCENE.json (format: docs/scene-format.md) and writes, each atomically, int
 directory: radiance.exr (camera view, linear radiance B/pi, float RGB), preview.png (tone-mapped
 sRGB), baked.glb and baked.ply (the baked mesh with per-vertex colour and radiance B/pi),
 surfaces.csv (per surface name: area, mean radiosity B, element count), convergence.csv
-(per shot: seconds, unshot fraction) and run.json (settings, device, counts, timings, what
-refinement did), convergence.png (unshot fraction against seconds and shots, drawn by
+(per shot: seconds, unshot fraction), run.json (settings, device, counts, timings, what
+refinement did), render.bin (the solution as shown, for radiosity render), convergence.png (unshot fraction against seconds and shots, drawn by
 gnuplot). The images need a "camera" in the scene. Progress goes to stderr: the stage, unshot
 fraction and tolerance, progress on a log scale, the time left at the measured rate and
 hemicubes per second. The first Ctrl-C stops after the batch in flight and writes the state
@@ -382,6 +385,7 @@ int main(int argc, char** argv) {
     }
     if (args[0] == "bake") return bake({args.begin() + 1, args.end()});
     if (args[0] == "audit") return audit({args.begin() + 1, args.end()});
+    if (args[0] == "render") return rad::renderCommand({args.begin() + 1, args.end()});
     if (args[0] == "reference") return rad::referenceCommand({args.begin() + 1, args.end()});
     if (args[0] == "compare") return rad::compareCommand({args.begin() + 1, args.end()});
     if (args[0] == "bench") return rad::bench::command({args.begin() + 1, args.end()});
