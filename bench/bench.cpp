@@ -11,6 +11,7 @@
 #include <unistd.h>
 
 #include "bake.h"
+#include "base/utc_time.h"
 #include "context.h"
 #include "base/error.h"
 #include "experiment.h"
@@ -28,13 +29,6 @@ std::atomic<int> g_stop{0};
 void onSignal(int sig) {
   g_stop.store(sig);
   std::signal(sig, SIG_DFL);  // a second signal ends the process at once
-}
-
-std::string utcNow() {
-  std::time_t t = std::time(nullptr);
-  char buf[32];
-  std::strftime(buf, sizeof buf, "%Y-%m-%dT%H:%M:%SZ", std::gmtime(&t));
-  return buf;
 }
 
 std::string hostName() {
@@ -121,7 +115,13 @@ flags:
                            (after editing the experiment's "plots", or when the runs were made
                            where gnuplot is not installed)
   --dry-run                run nothing: check the experiment (every point's scene loads with its
-                           values), list the runs it would make on stdout, open no device
+                           values), list the runs it would make on stdout, and estimate its time
+                           from a short calibration: each point (and the reference run) baked
+                           once for at most 8 shots, nothing written; a full run is estimated as
+                           the calibration's time outside the solve plus one row per patch at
+                           the calibration's seconds per row (a converged bake computes each
+                           patch's row about once)
+  --no-calibration         with --dry-run: only check and list, open no device
   --quiet                  no progress lines
   --help                   this text
 
@@ -323,6 +323,42 @@ std::vector<std::pair<int, size_t>> schedule(const Sweep& s, const std::vector<P
   return order;
 }
 
+// --dry-run's estimate of one run from a calibration bake of at most kCalibrationShots shots:
+// its time outside the solve, plus one row per patch at its seconds per row.
+constexpr int64_t kCalibrationShots = 8;
+double estimateRun(const Sweep& s, const std::vector<Override>& values) {
+  std::vector<Override> v = values;
+  v.emplace_back("solver.max_shots", kCalibrationShots);
+  const BakeResult r = s.bake(v);
+  const double solve = r.report.timings.stages[BakeStage::Solve];
+  const double perRow = solve / double(std::max<uint64_t>(1, r.report.result.rows));
+  return (r.report.timings.total - solve) + double(r.report.counts.patches) * perRow;
+}
+
+int estimateTime(const Experiment& e, const BenchOptions& o) {
+  Sweep s{e, o, "", nullptr, {}};
+  s.context = vk::createContext(o.device);
+  std::printf("calibration on %s (at most %lld shots per point):\n", s.context->description().c_str(),
+              (long long)kCalibrationShots);
+  const std::vector<Point> points = expand(e);
+  double total = 0.0, first = -1.0;
+  for (size_t i = 0; i < points.size(); ++i) {
+    const double t = estimateRun(s, points[i].values);
+    if (first < 0 && s.usesDevice(points[i].values)) first = t;
+    std::printf("  %zu: about %s per run\n", i + 1, seconds(t).c_str());
+    total += t * e.repeat;
+  }
+  if (e.reference.kind == Reference::Kind::Run) {
+    const double t = estimateRun(s, e.reference.overrides);
+    std::printf("  reference run: about %s\n", seconds(t).c_str());
+    total += t;
+  }
+  if (e.warmup) total += std::max(first, 0.0);  // at least one warm-up run, more until the device settles
+  std::printf("estimated time: %s (%zu runs%s)\n", seconds(total).c_str(), points.size() * size_t(e.repeat),
+              e.warmup ? " and a warm-up run" : "");
+  return 0;
+}
+
 // One measured run, appended to the results (which are rewritten at once). Returns its
 // progress line; counts a failure in `failed` and sets `interrupted` when the bake was.
 std::string measuredRun(Sweep& s, const Point& point, size_t p, int rep, size_t index, const ReferenceData& ref,
@@ -365,7 +401,10 @@ std::string measuredRun(Sweep& s, const Point& point, size_t p, int rep, size_t 
 int runBench(const BenchOptions& o) {
   Experiment e = loadExperiment(o.experimentPath);
   if (o.repeat) e.repeat = *o.repeat;
-  if (o.dryRun) return listRuns(e);
+  if (o.dryRun) {
+    listRuns(e);
+    return o.calibrate ? estimateTime(e, o) : 0;
+  }
   const std::string outDir = o.outDir.empty() ? (fs::path("out") / "bench" / e.name).string() : o.outDir;
   try {
     ensureWritableDirectory(outDir);
@@ -455,6 +494,8 @@ int command(const std::vector<std::string>& args) {
       o.replot = true;
     } else if (a == "--dry-run") {
       o.dryRun = true;
+    } else if (a == "--no-calibration") {
+      o.calibrate = false;
     } else if (a == "--quiet" || a == "-q") {
       o.quiet = true;
     } else if (!a.empty() && a[0] == '-') {

@@ -16,7 +16,9 @@ struct BenchOptions {
   std::optional<int> repeat;      // overrides the experiment's "repeat"
   bool quiet = false;             // no progress lines on stderr
   bool replot = false;            // only redraw summary.md and the plots from outDir/results.json
-  bool dryRun = false;            // only check the experiment and list its runs on stdout
+  bool dryRun = false;            // only check the experiment and list its runs on stdout, and
+                                  // estimate its time from a short calibration bake per point
+  bool calibrate = true;          // --no-calibration: a dry run opens no device, estimates nothing
   std::string command;            // the command line, recorded in results.json
 };
 

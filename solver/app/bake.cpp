@@ -1,5 +1,6 @@
 #include "bake.h"
 #include "base/clock.h"
+#include "base/utc_time.h"
 #include "base/version.h"
 
 #include <algorithm>
@@ -32,6 +33,7 @@
 #include "scene/methods.h"
 #include "solve/adaptive_display.h"
 #include "solve/progressive.h"
+#include "solve/solver_state.h"
 #include "formfactor/raycast_source.h"
 #include "vk_check.h"
 
@@ -266,7 +268,8 @@ Prepared prepare(const PrepareOptions& o, StageClock& clock) {
   p.geo = buildGeometry(scene, maxElements(memory));
   p.warnings = sceneWarnings(scene);
   for (const std::string& w : p.geo.warnings) p.warnings.push_back(scene.file + ": " + w);
-  for (const std::string& w : p.warnings) std::fprintf(stderr, "warning: %s\n", w.c_str());
+  if (!o.quiet)
+    for (const std::string& w : p.warnings) std::fprintf(stderr, "warning: %s\n", w.c_str());
   clock.lap(BakeStage::Mesh);
   return p;
 }
@@ -275,20 +278,34 @@ namespace {
 
 // Every file a bake writes (none of them may be an input).
 const std::vector<std::string> kBakeOutputNames = {"radiance.exr", "preview.png", "baked.glb", "baked.ply",
-                                                   "surfaces.csv", "convergence.csv", "run.json"};
+                                                   "surfaces.csv", "convergence.csv", "run.json", "state.bin"};
 
 struct Solved {
   std::unique_ptr<FormFactorSource> source;
   Solution solution;
   glm::dvec3 ambient{0.0};  // the ambient term at the end (Cohen et al. 1988), with --ambient
   std::vector<std::string> warnings;  // what the solve found (lost emitters, openings, max_shots), printed
+  SolverState state;                  // state.bin: where the solve ended, to resume from
 };
 
+// The state of --resume DIR, read and checked as a file (before any work: a bad one is refused
+// at once); its key is checked against the mesh once there is one (checkStateKey).
+std::optional<SolverState> readResumeState(const BakeOptions& o) {
+  if (o.resumeDir.empty()) return std::nullopt;
+  const std::string path = (std::filesystem::path(o.resumeDir) / "state.bin").string();
+  if (!std::filesystem::is_regular_file(path))
+    throw InputError("--resume: " + path + ": no state file there (every bake writes state.bin into its output "
+                     "directory; give that directory)");
+  return readState(path, RADIOSITY_VERSION);
+}
+
 // Laps SourceSetup and Solve.
-Solved solve(const Prepared& p, const BakeOptions& o, StageClock& clock) {
+Solved solve(const Prepared& p, const BakeOptions& o, const SolverState* resume, StageClock& clock) {
   const Scene& scene = p.scene;
   Solved s;
   s.source = makeFormFactorSource(*p.ctx, scene, p.geo);
+  auto* direct = dynamic_cast<DirectFirstSource*>(s.source.get());
+  if (direct && resume) direct->restoreEmitterRows(resume->directRows);
   clock.lap(BakeStage::SourceSetup);
   if (o.progress)
     std::fprintf(stderr, "scene: %zu surfaces, %zu patches, %zu elements, %zu triangles; hemicube %d, batch %zu\n",
@@ -303,9 +320,16 @@ Solved solve(const Prepared& p, const BakeOptions& o, StageClock& clock) {
   so.seed = scene.solver.seed;
   so.onShot = [&](const Progress& pr) { printer(pr); };
   so.stop = o.stopSignal;
+  so.resume = resume;
   ProgressiveSolver solver(scene, p.geo, *s.source, so);
   s.solution = solver.solve();
   if (o.ambient) s.ambient = solver.ambient();
+  s.state = solver.saveState(s.solution.reason);
+  s.state.version = RADIOSITY_VERSION;
+  s.state.scenePath = o.scenePath;
+  s.state.keySettings = stateKeySettings(scene);
+  s.state.meshHash = stateMeshHash(scene, p.geo);
+  if (direct) s.state.directRows = direct->emitterRows();
   clock.lap(BakeStage::Solve);
   const Solution& sol = s.solution;
   s.warnings = sol.warnings;
@@ -314,7 +338,8 @@ Solved solve(const Prepared& p, const BakeOptions& o, StageClock& clock) {
                                 "stopped at max_shots " + std::to_string(sol.shots) + " before the tolerance " +
                                     fmt(scene.solver.tolerance) + " (unshot fraction " + fmt(sol.unshotFraction) +
                                     "): not converged"));
-  for (const std::string& w : s.warnings) std::fprintf(stderr, "warning: %s\n", w.c_str());
+  if (!o.quiet)
+    for (const std::string& w : s.warnings) std::fprintf(stderr, "warning: %s\n", w.c_str());
   return s;
 }
 
@@ -400,6 +425,8 @@ void fillReport(BakeReport& r, const Prepared& p, const BakeOptions& o, const So
   r.version = RADIOSITY_VERSION;
   r.gitRevision = RADIOSITY_GIT_REVISION;
   r.scenePath = o.scenePath;
+  r.commandLine = o.commandLine;
+  for (const std::string& f : scene.inputFiles) r.inputFiles.push_back(std::filesystem::absolute(f).lexically_normal().string());
   r.settings = settingsJson(scene);
   r.settings["ambient_in_images"] = o.ambient;
   r.device = {ctx.deviceName, vk::typeName(ctx.props.deviceType), ctx.driverName, ctx.driverInfo, ctx.deviceIndex};
@@ -461,6 +488,7 @@ std::vector<std::string> writeFiles(const Prepared& p, const Solved& s, const Pr
   writePly(*files.back(), *view.geo, view.vertexL);
   text("surfaces.csv", surfacesCsv(result.surfaces));
   text("convergence.csv", convergenceCsv(s.solution.history));
+  text("state.bin", encodeState(s.state));
   BakeTimings& t = result.report.timings;
   t.stages.set(BakeStage::Write, clock.sinceLap());
   t.total = clock.sinceStart();
@@ -478,14 +506,24 @@ std::vector<std::string> writeFiles(const Prepared& p, const Solved& s, const Pr
 
 BakeResult runBake(const BakeOptions& o) {
   BakeResult result;
+  result.report.startTimeUtc = utcNow();
   StageClock clock(result.report.timings.stages);
   // The output directory is locked before any work and replaced as a set (output/output_set.h).
   std::optional<OutputSet> outputs;
   if (o.writeOutputs) outputs.emplace(resolveOutDir(o.scenePath, o.outDir, false));
-  const Prepared p = prepare({o.scenePath, o.overrides, o.device, o.context, o.outDir, false, o.progress}, clock);
+  const std::optional<SolverState> resume = readResumeState(o);
+  const Prepared p = prepare({o.scenePath, o.overrides, o.device, o.context, o.outDir, false, o.progress, o.quiet}, clock);
   if (outputs) outputs->checkInputs(p.scene.inputFiles, kBakeOutputNames);
   result.outDir = p.outDir;
-  const Solved s = solve(p, o, clock);
+  if (resume) {
+    const std::string path =
+        std::filesystem::absolute(std::filesystem::path(o.resumeDir) / "state.bin").lexically_normal().string();
+    checkStateKey(*resume, path, stateKeySettings(p.scene), stateMeshHash(p.scene, p.geo), p.geo);
+    result.report.resume = ResumeReport{path, resume->shots,
+                                        resume->history.empty() ? 1.0 : resume->history.back().unshotFraction,
+                                        resume->reason};
+  }
+  const Solved s = solve(p, o, resume ? &*resume : nullptr, clock);
   result.converged = s.solution.reason == StopReason::Converged;
   result.interrupted = s.solution.reason == StopReason::Interrupted;
   result.surfaces = summarize(p.scene, p.geo, s.solution.B);

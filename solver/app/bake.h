@@ -32,9 +32,13 @@ struct BakeOptions {
   vk::Context* context = nullptr;
   std::string outDir;       // empty: out/<scene file stem>
   bool progress = true;     // live convergence on stderr
+  bool quiet = false;       // print nothing but errors (no progress, no warnings: run.json has them)
   bool ambient = false;     // add the ambient term to the images
   bool writeOutputs = true;
   const std::atomic<int>* stopSignal = nullptr;  // non-zero: stop after the shot in flight
+  // Non-empty: go on from DIR/state.bin (solve/solver_state.h) instead of from the emission.
+  std::string resumeDir;
+  std::string commandLine;  // for run.json: the command as given
 };
 
 // Per surface name, in order of first appearance: total area, area-weighted mean B, elements.
@@ -82,6 +86,7 @@ struct PrepareOptions {
   std::string outDir;              // empty: out/<scene file stem>
   bool checkOutDir = true;         // create and probe the output directory (resolveOutDir)
   bool progress = true;            // the device line on stderr
+  bool quiet = false;              // no warnings on stderr either
 };
 struct Prepared {
   Scene scene;

@@ -7,6 +7,13 @@ nlohmann::json toJson(const BakeReport& r) {
   run["radiosity_version"] = r.version;
   run["git_revision"] = r.gitRevision;
   run["scene"] = r.scenePath;
+  run["command_line"] = r.commandLine;
+  run["start_time_utc"] = r.startTimeUtc;
+  run["input_files"] = r.inputFiles;
+  run["resumed_from"] = nullptr;
+  if (const auto& s = r.resume)
+    run["resumed_from"] = {{"state", s->state}, {"shots", s->shots}, {"unshot_fraction", s->unshotFraction},
+                           {"stop_reason", toString(s->stopReason)}};
   run["settings"] = r.settings;
   run["device"] = {{"name", r.device.name},
                    {"type", r.device.type},

@@ -148,8 +148,19 @@ struct RefinementReport {
   std::vector<Surface> surfaces;
 };
 
+// run.json "resumed_from": the state a --resume bake went on from.
+struct ResumeReport {
+  std::string state;  // absolute path of state.bin
+  int64_t shots = 0;
+  double unshotFraction = 0.0;
+  StopReason stopReason = StopReason::Converged;
+};
+
 struct BakeReport {
   std::string version, gitRevision, scenePath;
+  std::string commandLine, startTimeUtc;  // "radiosity bake ...", "2026-12-17T18:35:00Z"
+  std::vector<std::string> inputFiles;    // the scene and each OBJ file, absolute
+  std::optional<ResumeReport> resume;
   // settingsJson(scene) plus "ambient_in_images": the scene's settings table serialises itself.
   nlohmann::json settings;
   BakeDevice device;

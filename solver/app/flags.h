@@ -3,6 +3,7 @@
 #include <cctype>
 #include <optional>
 #include <string>
+#include <vector>
 
 #include <nlohmann/json.hpp>
 
@@ -19,6 +20,22 @@ inline std::optional<nlohmann::json> parseFlagValue(const std::string& text) {
       return nlohmann::json(text);
     return std::nullopt;
   }
+}
+
+// "--flag=value" as "--flag" "value", so every command takes both spellings; the first '='
+// splits ("--set=solver.seed=2" is "--set" "solver.seed=2"). Words that are not flags stay.
+inline std::vector<std::string> splitFlagValues(const std::vector<std::string>& args) {
+  std::vector<std::string> out;
+  for (const std::string& a : args) {
+    const size_t eq = a.find('=');
+    if (a.starts_with("--") && eq != std::string::npos && eq > 2) {
+      out.push_back(a.substr(0, eq));
+      out.push_back(a.substr(eq + 1));
+    } else {
+      out.push_back(a);
+    }
+  }
+  return out;
 }
 
 }  // namespace rad

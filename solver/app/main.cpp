@@ -18,12 +18,16 @@
 #include "reference.h"
 #include "base/error.h"
 #include "base/stop.h"
+#include "scene/override_check.h"
 #include "vk_check.h"
 
 namespace {
 
 // The process's stop request (base/stop.h): loading and meshing poll it too, not only shooting.
 std::atomic<int>& g_stop = rad::stopRequest();
+
+// The command line as given, for run.json.
+std::string g_commandLine;
 
 void onSignal(int sig) {
   g_stop.store(sig);
@@ -59,11 +63,27 @@ By default (solver.refinement "adaptive") the emitters' rows and every near fiel
 and images and meshes show a display mesh refined where the direct light changes, the direct
 light evaluated at its vertices; --set solver.refinement=uniform is the plain per-element bake.
 
-flags:
+Every bake also writes state.bin, the solver's state, which --resume goes on from.
+
+flags (each also as --flag=value):
   --device auto|cpu|gpu|N  Vulkan device: auto prefers a discrete GPU, then an integrated one,
                            then the CPU driver (lavapipe); cpu and gpu insist; N picks by index
                            (default auto)
   --out DIR                output directory (default out/<scene file stem>)
+  --resume DIR             go on from DIR/state.bin (an earlier bake of this scene, e.g. with a
+                           smaller --tolerance, or one interrupted): the shots it made are not
+                           made again, only the form-factor rows it still needs are recomputed;
+                           refused (exit 2) when the scene, mesh, form-factor settings or the
+                           radiosity version differ, or the file is truncated or corrupt
+  --form-factors hemicube|raycast|hybrid
+                           solver.form_factors: hemicube (one device render of 5 faces per
+                           shooter: cheapest on a GPU, R^2 pixels whatever the scene), raycast
+                           (Embree on the CPU: elements x raycast.shadow_rays rays per shooter,
+                           exact factors, slow for large meshes), hybrid (hemicube plus the
+                           shooter's near field ray-cast: a little more than hemicube); the
+                           adaptive default turns hemicube into hybrid and ray-casts emitters
+  --samples S              hemicubes per shooter, solver.hemicube_samples (S times the hemicube
+                           cost, less hemicube noise)
   --hemicube R             hemicube resolution, solver.hemicube_resolution (even)
   --patch-size X           shooter patch edge, solver.patch_size (scene units)
   --element-size X         receiver element edge, solver.element_size (scene units)
@@ -81,7 +101,8 @@ flags:
   --ambient                add the ambient term (Cohen et al. 1988) to the images
   --require-converged      exit 3 when the bake stops at max_shots before the tolerance (the
                            outputs are written either way; run.json says "converged": false)
-  --quiet                  no progress output
+  --quiet                  print nothing but errors (no progress, warnings or summary; run.json
+                           holds the warnings)
   --help                   this text
 
 Exit codes: 0 ok; 1 runtime failure (device, I/O, interrupted, non-finite radiosity); 2 bad
@@ -110,13 +131,16 @@ bool takeSceneFlag(const std::vector<std::string>& args, size_t& i,
   for (auto [flag, key] : keyed)
     if (a == flag) {
       out.emplace_back(key, parseValue(a, flagValue(args, i)));
+      rad::checkSolverOverride(out.back(), a);  // a bad value blames the flag, not the scene file
       return true;
     }
   if (a != "--set") return false;
   const std::string& kv = flagValue(args, i);
   size_t eq = kv.find('=');
   if (eq == std::string::npos || eq == 0) throw UsageError("--set: expected KEY=JSON, got '" + kv + "'");
-  out.emplace_back(kv.substr(0, eq), parseValue("--set " + kv.substr(0, eq), kv.substr(eq + 1)));
+  const std::string source = "--set " + kv.substr(0, eq);
+  out.emplace_back(kv.substr(0, eq), parseValue(source, kv.substr(eq + 1)));
+  rad::checkSolverOverride(out.back(), source);
   return true;
 }
 
@@ -131,6 +155,7 @@ void takeSharedFlag(const std::vector<std::string>& args, size_t& i, const std::
     o.outDir = flagValue(args, i);
   } else if (a == "--quiet" || a == "-q") {
     o.progress = false;
+    if constexpr (requires { o.quiet; }) o.quiet = true;
   } else if (!a.empty() && a[0] == '-') {
     throw UsageError(command + ": unknown flag '" + a + "' (see radiosity " + command + " --help)");
   } else if (o.scenePath.empty()) {
@@ -148,7 +173,8 @@ int bake(const std::vector<std::string>& args) {
       {"--hemicube", "solver.hemicube_resolution"}, {"--patch-size", "solver.patch_size"},
       {"--element-size", "solver.element_size"},   {"--tolerance", "solver.tolerance"},
       {"--max-shots", "solver.max_shots"},         {"--seed", "solver.seed"},
-      {"--batch", "solver.batch"},                 {"--matrix-budget-mb", "solver.matrix_budget_mb"}};
+      {"--batch", "solver.batch"},                 {"--matrix-budget-mb", "solver.matrix_budget_mb"},
+      {"--form-factors", "solver.form_factors"},   {"--samples", "solver.hemicube_samples"}};
   for (size_t i = 0; i < args.size(); ++i) {
     if (takeSceneFlag(args, i, keyed, o.overrides)) continue;
     const std::string& a = args[i];
@@ -160,6 +186,8 @@ int bake(const std::vector<std::string>& args) {
       if (v != "device" && v != "cpu" && v != "device_float")
         throw UsageError("--accumulate: expected device, cpu or device_float, got '" + v + "'");
       o.overrides.emplace_back("solver.accumulation", v);
+    } else if (a == "--resume") {
+      o.resumeDir = value(i);
     } else if (a == "--ambient") {
       o.ambient = true;
     } else if (a == "--require-converged") {
@@ -170,17 +198,20 @@ int bake(const std::vector<std::string>& args) {
   }
   if (o.scenePath.empty()) throw UsageError("bake: expected a scene file (see radiosity bake --help)");
   o.stopSignal = &g_stop;
+  o.commandLine = g_commandLine;
   std::signal(SIGINT, onSignal);
   std::signal(SIGTERM, onSignal);
   rad::BakeResult r = rad::runBake(o);
   const rad::BakeOutcome& res = r.report.result;
   const std::string_view rows = rad::methodInfo(res.method).rowName;
-  std::printf("%s after %lld shots, %llu %.*s, %.2f s (unshot fraction %.3g)\n",
-              r.interrupted ? "interrupted" : r.converged ? "converged" : "stopped at max_shots",
-              (long long)res.shots, (unsigned long long)res.rows, int(rows.size()), rows.data(),
-              r.report.timings.total, res.unshotFraction);
-  std::printf("results in %s/\n", r.outDir.c_str());
-  for (const std::string& f : r.files) std::printf("  %s\n", f.c_str());
+  if (!o.quiet) {
+    std::printf("%s after %lld shots, %llu %.*s, %.2f s (unshot fraction %.3g)\n",
+                r.interrupted ? "interrupted" : r.converged ? "converged" : "stopped at max_shots",
+                (long long)res.shots, (unsigned long long)res.rows, int(rows.size()), rows.data(),
+                r.report.timings.total, res.unshotFraction);
+    std::printf("results in %s/\n", r.outDir.c_str());
+    for (const std::string& f : r.files) std::printf("  %s\n", f.c_str());
+  }
   if (r.interrupted) {
     std::fprintf(stderr, "radiosity: interrupted by signal %d; outputs hold the state reached (not converged)\n",
                  g_stop.load());
@@ -296,7 +327,12 @@ int audit(const std::vector<std::string>& args) {
 }  // namespace
 
 int main(int argc, char** argv) {
-  std::vector<std::string> args(argv + 1, argv + argc);
+  for (int i = 0; i < argc; ++i) {
+    const std::string a = i == 0 ? "radiosity" : argv[i];
+    const bool quote = a.empty() || a.find_first_of(" \t\"'\\$") != std::string::npos;
+    g_commandLine += (i ? " " : "") + (quote ? "'" + a + "'" : a);
+  }
+  const std::vector<std::string> args = rad::splitFlagValues({argv + 1, argv + argc});
   try {
     if (args.empty()) {
       std::fputs(kUsage, stderr);

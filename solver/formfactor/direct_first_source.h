@@ -18,6 +18,7 @@
 #pragma once
 #include <map>
 #include <memory>
+#include <utility>
 #include <vector>
 
 #include <glm/vec3.hpp>
@@ -49,6 +50,10 @@ class DirectFirstSource final : public FormFactorSource {
   // Per element, the irradiance its emitters' first shots delivered: sum over emitter patches
   // e of E_e F(e -> i) A_e / A_i, from the rows those shots used.
   std::vector<glm::dvec3> directIrradiance() const;
+  // The first row each emitter patch shot with, for a saved state (solve/solver_state.h); a
+  // resumed bake puts them back, so directIrradiance is the straight bake's.
+  const std::map<uint32_t, SparseRow>& emitterRows() const { return emitterRows_; }
+  void restoreEmitterRows(std::map<uint32_t, SparseRow> rows) { emitterRows_ = std::move(rows); }
 
  private:
   const Geometry& geo_;

@@ -39,6 +39,7 @@ struct Scan {
   std::vector<dvec3> positions;
   std::vector<size_t> faceLines;  // lines of the faces of 3 or more vertices, in order
   std::vector<std::string> materialNames;
+  std::vector<std::string> mtlLibs;  // the files mtllib lines name
   size_t shortFaces = 0;          // faces of fewer than 3 vertices
 };
 
@@ -112,6 +113,8 @@ struct Reader {
         }
         if (t.size() >= 3) s.faceLines.push_back(lineNo);
         else ++s.shortFaces;
+      } else if (is("mtllib")) {
+        for (const std::string& t : tokens(line, at + 6)) s.mtlLibs.push_back(t);
       } else if (line.compare(at, 6, "usemtl") == 0) {
         std::vector<std::string> t = tokens(line, at + 6);
         if (!t.empty() && names.insert(t[0]).second) s.materialNames.push_back(t[0]);
@@ -177,8 +180,9 @@ bool earClip(std::vector<dvec3> p, std::vector<std::vector<dvec3>>& out) {
   return true;
 }
 
-// The .mtl is never read: a made-up one names every usemtl material, so that tinyobjloader
-// keeps the names (it drops those its .mtl lacks). Lines keep their numbers but one.
+// tinyobjloader does not read the .mtl (importObj does): a made-up one names every usemtl
+// material, so that it keeps the names (it drops those its .mtl lacks). Lines keep their
+// numbers but one.
 void parseWithNames(const Reader& reader, const std::string& text, const Scan& scan, tinyobj::ObjReader& parser) {
   std::string mtl, obj = "mtllib radiosity-names.mtl\n";
   for (const std::string& name : scan.materialNames) mtl += "newmtl " + name + "\n";
@@ -228,20 +232,30 @@ struct FaceNames {
 struct FaceCounts {
   size_t faceNo = 0, degenerate = 0, split = 0, unsplittable = 0, firstDegenerate = 0;
   std::set<std::string> usedNames;
-  std::map<std::string, size_t> unmapped;  // usemtl name without a mesh.materials entry -> faces
+  std::map<std::string, size_t> unmapped;  // usemtl name without a mesh.materials or .mtl entry -> faces
+  const std::map<std::string, Material>* mtl = nullptr;
+  std::map<std::string, uint32_t> fromMtl;  // usemtl name -> scene index of its .mtl material
 };
 
-// The mesh.materials entry of face f's usemtl name, else the surface's material.
+// The mesh.materials entry of face f's usemtl name, else its .mtl material, else the surface's.
 uint32_t faceMaterial(const ObjImport& o, const tinyobj::shape_t& shape, size_t f,
-                      const std::vector<tinyobj::material_t>& materials, FaceCounts& c) {
-  uint32_t material = o.material;
+                      const std::vector<tinyobj::material_t>& materials, FaceCounts& c, ObjMesh& mesh) {
   int id = f < shape.mesh.material_ids.size() ? shape.mesh.material_ids[f] : -1;
-  if (id >= 0 && size_t(id) < materials.size()) {
-    auto it = o.byName.find(materials[size_t(id)].name);
-    if (it != o.byName.end()) material = it->second, c.usedNames.insert(it->first);
-    else if (!materials[size_t(id)].name.empty()) ++c.unmapped[materials[size_t(id)].name];
+  if (id < 0 || size_t(id) >= materials.size()) return o.material;
+  const std::string& name = materials[size_t(id)].name;
+  if (auto it = o.byName.find(name); it != o.byName.end()) {
+    c.usedNames.insert(it->first);
+    return it->second;
   }
-  return material;
+  if (auto it = c.fromMtl.find(name); it != c.fromMtl.end()) return it->second;
+  if (auto it = c.mtl->find(name); it != c.mtl->end()) {
+    const uint32_t index = o.firstNewMaterial + uint32_t(mesh.materials.size());
+    mesh.materials.push_back(it->second);
+    mesh.materials.back().name = o.shownName + ":" + name;
+    return c.fromMtl[name] = index;
+  }
+  if (!name.empty()) ++c.unmapped[name];
+  return o.material;
 }
 
 // Cleans face c.faceNo (mirrored, repeated vertices dropped) and adds it as facets: whole when
@@ -288,7 +302,7 @@ void addFaces(const Reader& reader, const tinyobj::ObjReader& parser, const std:
         p.push_back(world[size_t(vi)]);
       }
       offset += count;
-      const uint32_t material = faceMaterial(o, shape, f, materials, c);
+      const uint32_t material = faceMaterial(o, shape, f, materials, c, mesh);
       if ((c.faceNo & 0xffff) == 0) throwIfStopped("loading an OBJ mesh");
       addFace(std::move(p), material, mirror, c, mesh);
     }
@@ -309,7 +323,7 @@ void importWarnings(const ObjImport& o, const Scan& scan, const FaceCounts& c, c
     if (!c.usedNames.count(name)) warn("no face uses the OBJ material '" + name + "' that mesh.materials maps");
   for (const auto& [name, faces] : c.unmapped)
     warn(std::to_string(faces) + " faces use the OBJ material '" + name +
-         "' (usemtl), which mesh.materials does not map: they take the surface's material");
+         "' (usemtl), which neither mesh.materials maps nor a .mtl defines: they take the surface's material");
 
   std::vector<double> longest;
   for (const Facet& f : mesh.facets) {
@@ -332,7 +346,7 @@ void importWarnings(const ObjImport& o, const Scan& scan, const FaceCounts& c, c
 
 }  // namespace
 
-ObjMesh importObjText(const std::string& text, const ObjImport& o) {
+ObjMesh importObjText(const std::string& text, const ObjImport& o, const std::map<std::string, Material>& mtl) {
   Reader reader{o};
   Scan scan = reader.scan(text);
   tinyobj::ObjReader parser;
@@ -347,6 +361,7 @@ ObjMesh importObjText(const std::string& text, const ObjImport& o) {
   for (const tinyobj::shape_t& shape : parser.GetShapes()) faceTotal += shape.mesh.num_face_vertices.size();
   const FaceNames faceName{scan, faceTotal == scan.faceLines.size()};
   FaceCounts counts;
+  counts.mtl = &mtl;
   addFaces(reader, parser, world, faceName, counts, mesh);
   if (counts.faceNo == 0) reader.fail("has no faces");
   if (mesh.facets.empty())
@@ -357,8 +372,66 @@ ObjMesh importObjText(const std::string& text, const ObjImport& o) {
   return mesh;
 }
 
+std::map<std::string, Material> parseMtl(const std::string& text, const std::string& sceneFile,
+                                         const std::string& where, std::vector<std::string>& warnings) {
+  std::map<std::string, Material> out;
+  Material* current = nullptr;
+  std::istringstream in(text);
+  std::string line;
+  for (size_t lineNo = 1; std::getline(in, line); ++lineNo) {
+    std::vector<std::string> t = tokens(line, 0);
+    if (t.empty() || t[0][0] == '#') continue;
+    const std::string at = where + " line " + std::to_string(lineNo) + ": ";
+    auto fail = [&](const std::string& what) { throw InputError(sceneFile + ": " + at + what); };
+    if (t[0] == "newmtl") {
+      if (t.size() < 2) fail("newmtl without a name");
+      current = &out[t[1]];
+      current->name = t[1];
+      continue;
+    }
+    if (t[0] != "Kd" && t[0] != "Ke") continue;
+    if (!current) fail(t[0] + " before the first newmtl");
+    glm::dvec3 v(0.0);
+    for (int k = 0; k < 3; ++k) {
+      char* stop = nullptr;
+      const char* text = size_t(k + 1) < t.size() ? t[size_t(k + 1)].c_str() : "";
+      v[k] = std::strtod(text, &stop);
+      if (stop == text || *stop != '\0' || !std::isfinite(v[k]) || v[k] < 0)
+        fail(t[0] + ": expected 3 finite numbers >= 0 (r g b)");
+    }
+    if (t[0] == "Ke") {
+      current->emission = v;
+      continue;
+    }
+    if (v.x >= 1 || v.y >= 1 || v.z >= 1)
+      warnings.push_back(at + "Kd of material '" + current->name + "' has components of 1 or more, taken as 0.99 (a "
+                         "reflectance is below 1, or the light would never settle)");
+    current->reflectance = glm::min(v, glm::dvec3(0.99));
+  }
+  return out;
+}
+
 ObjMesh importObj(const std::string& path, const ObjImport& o) {
-  return importObjText(readInputFile(path, locate(o.sceneFile, o.jsonPath, ""), o.shownName), o);
+  const std::string where = locate(o.sceneFile, o.jsonPath, "");
+  const std::string text = readInputFile(path, where, o.shownName);
+  std::map<std::string, Material> mtl;
+  std::vector<std::string> warnings, read;
+  for (const std::string& lib : Reader{o}.scan(text).mtlLibs) {
+    const std::filesystem::path file = std::filesystem::path(path).parent_path() / lib;
+    if (!std::filesystem::exists(file)) {
+      warnings.push_back(o.jsonPath + ": '" + o.shownName + "': mtllib '" + lib + "' not found beside it (" +
+                         file.string() + "): its materials are not used");
+      continue;
+    }
+    const std::string shown = o.jsonPath + ": '" + o.shownName + "': mtllib '" + lib + "'";
+    for (auto& [name, m] : parseMtl(readInputFile(file.string(), where, lib), o.sceneFile, shown, warnings))
+      mtl.try_emplace(name, m);  // the first library that defines a name wins
+    read.push_back(file.string());
+  }
+  ObjMesh mesh = importObjText(text, o, mtl);
+  mesh.warnings.insert(mesh.warnings.begin(), warnings.begin(), warnings.end());
+  mesh.inputFiles = read;
+  return mesh;
 }
 
 }  // namespace rad

@@ -2,6 +2,7 @@
 // every key through a small helper layer that carries the JSON pointer of the value at hand,
 // so that each message names the file, the path, what was expected and what was found.
 #include "scene/scene.h"
+#include "scene/override_check.h"
 
 #include <algorithm>
 #include <cerrno>
@@ -310,12 +311,21 @@ Surface parseSurface(const Node& n, const std::map<std::string, uint32_t>& mater
     }
     std::filesystem::path file(o.shownName);
     if (file.is_relative()) file = std::filesystem::path(directoryOf(scene.file)) / file;
+    o.firstNewMaterial = uint32_t(scene.materials.size());
     ObjMesh imported = importObj(file.string(), o);
     scene.inputFiles.push_back(file.string());
+    scene.inputFiles.insert(scene.inputFiles.end(), imported.inputFiles.begin(), imported.inputFiles.end());
+    scene.materials.insert(scene.materials.end(), imported.materials.begin(), imported.materials.end());
     s.facets = std::move(imported.facets);
     scene.warnings.insert(scene.warnings.end(), imported.warnings.begin(), imported.warnings.end());
   } else {
-    pending.push_back({scene.surfaces.size(), parseShape(n[s.type], s.type, s.material, transform)});
+    ShapeSpec spec = parseShape(n[s.type], s.type, s.material, transform);
+    if (!spec.faceMaterialNames.empty())  // box "materials": the faces it names, the others the surface's
+      for (const char* face : kBoxFaces)
+        spec.faceMaterials.push_back(spec.faceMaterialNames.count(face)
+                                         ? lookupMaterial(n[s.type]["materials"][face], materials)
+                                         : s.material);
+    pending.push_back({scene.surfaces.size(), std::move(spec)});
   }
   return s;
 }
@@ -517,6 +527,15 @@ Scene parseScene(const std::string& text, const std::string& file, const std::ve
   expectObject(root);
   for (const Override& o : overrides) applyOverride(doc, o, file);
   return parseDocument(root);
+}
+
+void checkSolverOverride(const Override& override, const std::string& source) {
+  if (!override.first.starts_with("solver.")) return;
+  Json doc = Json::object();
+  applyOverride(doc, override, source);
+  Scene scene;
+  scene.file = source;
+  parseSolver(Node{doc, "", source}["solver"], scene);
 }
 
 Scene loadScene(const std::string& path, const std::vector<Override>& overrides) {

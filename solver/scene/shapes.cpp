@@ -91,6 +91,28 @@ Setting<ShapeSpec> segmentsRow(const std::string& shape, int minU, int minV, con
       "derived (below)");
 }
 
+// box "materials": an object of face -> material name; the names are resolved with the scene's
+// materials (scene.cpp), the faces checked here.
+Setting<ShapeSpec> boxMaterialsRow() {
+  std::string faces;
+  for (const char* f : kBoxFaces) faces += (faces.empty() ? "`\"" : ", `\"") + std::string(f) + "\"`";
+  return Rows::custom(
+      "box.materials", "object", "keys among " + faces + ", each a material name",
+      [](const Node& n, ShapeSpec& s) {
+        expectObject(n);
+        for (const auto& [face, value] : n.value.items()) {
+          if (std::find_if(std::begin(kBoxFaces), std::end(kBoxFaces), [&](const char* f) { return face == f; }) ==
+              std::end(kBoxFaces))
+            unknownKey(n, face, "-x, +x, -y, +y, -z, +z");
+          s.faceMaterialNames[face] = string(n[face], false);
+        }
+      },
+      [](const ShapeSpec& s) { return nlohmann::json(s.faceMaterialNames); },
+      "a material per face, by the side of the box it faces (before `transform`); faces not named take the "
+      "surface's `material`",
+      "`{}`: every face the surface's `material`");
+}
+
 // The keys of "box", "sphere" and "torus", once: parsing, the unknown-key check, the docs
 // table and the fuzz dictionary come from here.
 const std::vector<Setting<ShapeSpec>>& shapeTable() {
@@ -99,6 +121,7 @@ const std::vector<Setting<ShapeSpec>>& shapeTable() {
   static const std::vector<Setting<S>> table = {
       Rows::reals3("box.size", member(&S::size), positive, "edge lengths along x, y, z"),
       Rows::boolean("box.inward", member(&S::inward), "`true`: the faces point into the box (a room)"),
+      boxMaterialsRow(),
       Rows::real("sphere.radius", member(&S::radius), positive, "centred on the origin"),
       segmentsRow("sphere", 3, 2, "around the y axis, and pole to pole"),
       Rows::real("torus.major_radius", member(&S::majorRadius), positive, "the tube's centre circle, in the xz-plane"),
@@ -116,7 +139,7 @@ struct FacetMaker {
   std::vector<Facet> out;
 
   template <class Inside>
-  void add(std::vector<dvec3> local, Inside inside) {
+  void add(std::vector<dvec3> local, Inside inside, uint32_t material) {
     local.erase(std::unique(local.begin(), local.end()), local.end());
     while (local.size() > 3 && local.back() == local.front()) local.pop_back();
     if (local.size() < 3) return;
@@ -124,7 +147,7 @@ struct FacetMaker {
     for (const dvec3& p : local) c += p / double(local.size());
     if (glm::dot(newellNormal(local), c - inside(c)) < 0) std::reverse(local.begin() + 1, local.end());
     Facet f;
-    f.material = s.material;
+    f.material = material;
     for (const dvec3& p : local) f.polygon.push_back(applyTransform(s.transform, p));
     if (mirrors(s.transform)) std::reverse(f.polygon.begin() + 1, f.polygon.end());
     out.push_back(std::move(f));
@@ -195,7 +218,9 @@ std::vector<Facet> tessellate(const ShapeSpec& s, double facetSize) {
         std::vector<dvec3> q(4, dvec3(0.0));
         const double du[4] = {-1, 1, 1, -1}, dv[4] = {-1, -1, 1, 1};
         for (int i = 0; i < 4; ++i) q[i][axis] = sign * h[axis], q[i][u] = du[i] * h[u], q[i][v] = dv[i] * h[v];
-        m.add(q, [&](const dvec3& c) { return s.inward ? 2.0 * c : dvec3(0.0); });
+        const size_t face = size_t(2 * axis + (sign > 0));
+        m.add(q, [&](const dvec3& c) { return s.inward ? 2.0 * c : dvec3(0.0); },
+              face < s.faceMaterials.size() ? s.faceMaterials[face] : s.material);
       }
     return m.out;  // box faces plan from their own edges, which neighbouring faces share
   }
@@ -211,7 +236,8 @@ std::vector<Facet> tessellate(const ShapeSpec& s, double facetSize) {
     };
     for (int j = 0; j < nv; ++j)
       for (int i = 0; i < nu; ++i)
-        m.add({at(i, j), at(i + 1, j), at(i + 1, j + 1), at(i, j + 1)}, [](const dvec3&) { return dvec3(0.0); });
+        m.add({at(i, j), at(i + 1, j), at(i + 1, j + 1), at(i, j + 1)}, [](const dvec3&) { return dvec3(0.0); },
+              s.material);
   } else {
     const double R = s.majorRadius, r = s.minorRadius;
     const int nu = s.segmentsU ? s.segmentsU : derived(2 * pi * (R + r) * k, facetSize, kMinCircleSegments);
@@ -225,7 +251,8 @@ std::vector<Facet> tessellate(const ShapeSpec& s, double facetSize) {
       return len > 0 ? dvec3(R * c.x / len, 0, R * c.z / len) : dvec3(R, 0, 0);
     };
     for (int j = 0; j < nv; ++j)
-      for (int i = 0; i < nu; ++i) m.add({at(i, j), at(i + 1, j), at(i + 1, j + 1), at(i, j + 1)}, axisPoint);
+      for (int i = 0; i < nu; ++i)
+        m.add({at(i, j), at(i + 1, j), at(i + 1, j + 1), at(i, j + 1)}, axisPoint, s.material);
   }
   planUniformly(m.out);
   return m.out;

@@ -3,6 +3,7 @@
 // (docs/scene-format.md) and turns them into Facets, which geometry.cpp meshes.
 #pragma once
 #include <cstdint>
+#include <map>
 #include <string>
 #include <vector>
 
@@ -29,11 +30,19 @@ struct ShapeSpec {
   glm::dmat4 transform{1.0};
   glm::dvec3 size{1.0};  // box: edge lengths along x, y, z, centred on the origin
   bool inward = false;   // box: faces point into the box (a room)
+  // box "materials": face ("-x", "+x", "-y", "+y", "-z", "+z") -> material name, as written;
+  // faceMaterials: the scene's index per face in kBoxFaces' order once resolved (empty: all
+  // faces take `material`).
+  std::map<std::string, std::string> faceMaterialNames;
+  std::vector<uint32_t> faceMaterials;
   double radius = 1.0;   // sphere, centred on the origin
   double majorRadius = 1.0, minorRadius = 0.25;  // torus: around the y axis, in the xz-plane
   int segmentsU = 0, segmentsV = 0;              // sphere: around, pole to pole; torus: around
                                                  // the axis, around the tube. 0: derived
 };
+
+// A box's faces, in the order tessellate makes them (axis x, y, z; the negative side first).
+inline constexpr const char* kBoxFaces[] = {"-x", "+x", "-y", "+y", "-z", "+z"};
 
 // n is the value of the "box", "sphere" or "torus" key.
 ShapeSpec parseShape(const scene_json::Node& n, const std::string& type, uint32_t material,

@@ -9,6 +9,7 @@
 #include <numeric>
 
 #include "base/error.h"
+#include "solve/solver_state.h"
 
 namespace rad {
 
@@ -130,25 +131,53 @@ uint32_t ProgressiveSolver::pickShooter() const {
   return best;
 }
 
-const SparseRow& ProgressiveSolver::rowFor(uint32_t patch, SparseRow& scratch) {
-  if (const SparseRow* r = cache_.find(patch)) return *r;
-  // Not cached: compute a batch of the patches with the most unshot power that have no row yet,
-  // so the device renders many hemicubes per submission.
+// The shooter and, so that the device renders many hemicubes per submission, the patches with
+// the most unshot power that have no row yet (nor one to restore), each with the next seed.
+std::vector<ShooterRequest> ProgressiveSolver::newRequests(uint32_t patch) {
   size_t batch = std::max<size_t>(1, opt_.batch ? opt_.batch : source_.preferredBatch());
   std::vector<uint32_t> order;
   order.reserve(geo_.patches.size());
   for (uint32_t p = 0; p < geo_.patches.size(); ++p)
-    if (p != patch && patchUnshotPower_[p] > 0.0 && !cache_.contains(p)) order.push_back(p);
+    if (p != patch && patchUnshotPower_[p] > 0.0 && !cache_.contains(p) && !pending_.count(p)) order.push_back(p);
   size_t extra = std::min(order.size(), batch - 1);
   std::partial_sort(order.begin(), order.begin() + extra, order.end(),
                     [&](uint32_t a, uint32_t b) { return patchUnshotPower_[a] > patchUnshotPower_[b]; });
   std::vector<ShooterRequest> req;
   req.push_back({patch, opt_.seed * 0x100000001B3ull + rowRequests_++});
   for (size_t i = 0; i < extra; ++i) req.push_back({order[i], opt_.seed * 0x100000001B3ull + rowRequests_++});
+  return req;
+}
+
+// A row the saved solve had cached, with the others of those with the most unshot power, each
+// with the seed it had then: the rows come out as they were.
+std::vector<ShooterRequest> ProgressiveSolver::restoredRequests(uint32_t patch) {
+  size_t batch = std::max<size_t>(1, opt_.batch ? opt_.batch : source_.preferredBatch());
+  std::vector<uint32_t> order;
+  for (const auto& [p, seed] : pending_)
+    if (p != patch) order.push_back(p);
+  size_t extra = std::min(order.size(), batch - 1);
+  std::partial_sort(order.begin(), order.begin() + extra, order.end(), [&](uint32_t a, uint32_t b) {
+    return patchUnshotPower_[a] != patchUnshotPower_[b] ? patchUnshotPower_[a] > patchUnshotPower_[b] : a < b;
+  });
+  order.resize(extra);
+  order.insert(order.begin(), patch);
+  std::vector<ShooterRequest> req;
+  for (uint32_t p : order) {
+    req.push_back({p, pending_.at(p)});
+    pending_.erase(p);
+  }
+  return req;
+}
+
+const SparseRow& ProgressiveSolver::rowFor(uint32_t patch, SparseRow& scratch) {
+  if (const SparseRow* r = cache_.find(patch)) return *r;
+  // Not cached: compute a batch of rows with it.
+  std::vector<ShooterRequest> req = pending_.count(patch) ? restoredRequests(patch) : newRequests(patch);
   std::vector<SparseRow> rows(req.size());
   double t = now();
   source_.computeRows(req, rows);
   rowSeconds_ += now() - t;
+  for (const ShooterRequest& r : req) rowSeed_[r.patch] = r.seed;
   // Insert the others first, the shooter's own row last, so it is the most recently used.
   for (size_t i = rows.size(); i-- > 1;) cache_.insert(req[i].patch, std::move(rows[i]));
   scratch = rows[0];
@@ -217,7 +246,7 @@ bool ProgressiveSolver::step() {
   double t = now();
   shoot(patch, row);
   shootSeconds_ += now() - t;
-  Progress pr{shots_, source_.rowsComputed(), unshotFraction(), now() - t0_, false};
+  Progress pr{shots_, rowsBase_ + source_.rowsComputed(), unshotFraction(), now() - t0_, false};
   history_.push_back(pr);
   if (opt_.onShot) opt_.onShot(pr);
   return true;
@@ -251,12 +280,54 @@ Solution ProgressiveSolver::finish(StopReason reason) {
                          "% of the emitted power leaves the scene through openings (1 - absorbed/emitted = " +
                          g3(1.0 - absorbed / emitted_) + "); is the room closed?");
   }
-  if (opt_.onShot) opt_.onShot(Progress{shots_, s.rowsComputed, s.unshotFraction, now() - t0_, true});
+  if (opt_.onShot) opt_.onShot(Progress{shots_, rowsBase_ + s.rowsComputed, s.unshotFraction, now() - t0_, true});
   return s;
 }
 
-Solution ProgressiveSolver::solve() {
+void ProgressiveSolver::restore(const SolverState& st) {
   begin();
+  if (st.B.size() != B_.size() || st.unshot.size() != B_.size() || st.patchUnshotPower.size() != geo_.patches.size() ||
+      st.emitterShot.size() != emitterShot_.size() || st.emitterReaches.size() != emitterReaches_.size())
+    throw InputError(scene_.file + ": the state to resume from holds another mesh (" + std::to_string(st.B.size()) +
+                     " elements, " + std::to_string(B_.size()) + " here)");
+  B_ = st.B;
+  unshot_ = st.unshot;
+  patchUnshotPower_ = st.patchUnshotPower;
+  shots_ = st.shots;
+  rowRequests_ = st.rowRequests;
+  rowsBase_ = st.rowsComputed;
+  escaped_ = st.escaped;
+  history_ = st.history;
+  for (size_t i = 0; i < emitterShot_.size(); ++i) emitterShot_[i] = st.emitterShot[i], emitterReaches_[i] = st.emitterReaches[i];
+  for (const auto& [patch, seed] : st.rowSeeds)
+    if (patch < geo_.patches.size()) pending_[patch] = seed;
+  // Times go on from where the saved solve stopped, so convergence.csv reads as one solve.
+  if (!history_.empty()) t0_ = now() - history_.back().seconds;
+}
+
+SolverState ProgressiveSolver::saveState(StopReason reason) const {
+  SolverState st;
+  st.B = B_;
+  st.unshot = unshot_;
+  st.patchUnshotPower = patchUnshotPower_;
+  st.shots = shots_;
+  st.rowRequests = rowRequests_;
+  st.rowsComputed = rowsBase_ + source_.rowsComputed();
+  st.escaped = escaped_;
+  st.reason = reason;
+  st.history = history_;
+  st.emitterShot.assign(emitterShot_.begin(), emitterShot_.end());
+  st.emitterReaches.assign(emitterReaches_.begin(), emitterReaches_.end());
+  // Least recently used first, the order a cache refilled in order keeps them.
+  std::vector<uint32_t> cached = cache_.patches();
+  for (auto it = cached.rbegin(); it != cached.rend(); ++it) st.rowSeeds.emplace_back(*it, rowSeed_.at(*it));
+  for (const auto& [patch, seed] : pending_) st.rowSeeds.emplace_back(patch, seed);  // not needed again yet
+  return st;
+}
+
+Solution ProgressiveSolver::solve() {
+  if (opt_.resume) restore(*opt_.resume);
+  else begin();
   if (emitted_ <= 0.0) return finish(StopReason::NoEnergy);
   while (true) {
     if (opt_.stop && opt_.stop->load()) return finish(StopReason::Interrupted);

@@ -20,6 +20,8 @@
 
 namespace rad {
 
+struct SolverState;  // solve/solver_state.h
+
 // Sparse rows under a byte budget, least recently used evicted first.
 class RowCache {
  public:
@@ -32,6 +34,7 @@ class RowCache {
   size_t peakBytes() const { return peak_; }
   size_t size() const { return map_.size(); }
   uint64_t evictions() const { return evictions_; }
+  std::vector<uint32_t> patches() const { return {lru_.begin(), lru_.end()}; }  // most recent first
 
  private:
   struct Entry {
@@ -61,6 +64,10 @@ struct SolveOptions {
   size_t batch = 0;  // 0: the source's preferred batch
   std::function<void(const Progress&)> onShot;  // called after every shot and at the end
   const std::atomic<int>* stop = nullptr;       // non-zero (set by a signal handler): stop early
+  // Set: solve() goes on from this state (solve/solver_state.h, checked against the scene by
+  // the caller) instead of from the emission; rows it had cached are recomputed with the
+  // seeds they had, so the shots that follow are those the straight solve would have made.
+  const SolverState* resume = nullptr;
 };
 
 enum class StopReason { Converged, MaxShots, Interrupted, NoEnergy };
@@ -105,10 +112,16 @@ class ProgressiveSolver {
   // for showing intermediate solutions: B_shown = B + rho * ambient.
   glm::dvec3 ambient() const;
   Solution finish(StopReason reason);
+  // begin(), then the state's solution, counts and row seeds in place of the emission.
+  void restore(const SolverState& state);
+  // The solve part of a state (the caller fills the key); after finish(), as it ended.
+  SolverState saveState(StopReason reason) const;
 
  private:
   uint32_t pickShooter() const;
   const SparseRow& rowFor(uint32_t patch, SparseRow& scratch);
+  std::vector<ShooterRequest> newRequests(uint32_t patch);
+  std::vector<ShooterRequest> restoredRequests(uint32_t patch);
   void shoot(uint32_t patch, const SparseRow& row);
 
   const Scene& scene_;
@@ -132,6 +145,9 @@ class ProgressiveSolver {
   double escaped_ = 0.0;
   std::vector<bool> emitterShot_;     // per surface: an emitting patch of it has shot
   std::vector<bool> emitterReaches_;  // per surface: one of its emitting patches' rows sums > 0
+  std::unordered_map<uint32_t, uint64_t> rowSeed_;  // per patch with a row: the seed it was computed with
+  std::unordered_map<uint32_t, uint64_t> pending_;  // restored: rows cached when the state was saved
+  uint64_t rowsBase_ = 0;                           // rows computed before a restore
 };
 
 }  // namespace rad

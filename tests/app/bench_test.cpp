@@ -179,7 +179,7 @@ TEST(Bench, BadExperimentExitsWithCode2AndNamesThePath) {
 
 TEST(Bench, EveryShippedExperimentPassesADryRun) {
   // bench/experiments/*.json as shipped: each loads, every point's scene loads with its values,
-  // and --dry-run lists the runs without opening a device or writing anything.
+  // and --dry-run --no-calibration lists the runs without opening a device or writing anything.
   const fs::path dir = fs::path(RADIOSITY_SCENES_DIR).parent_path() / "bench" / "experiments";
   size_t checked = 0;
   for (const auto& entry : fs::directory_iterator(dir)) {
@@ -187,13 +187,36 @@ TEST(Bench, EveryShippedExperimentPassesADryRun) {
     fs::path out = tempDir("dry_" + entry.path().stem().string());
     fs::remove_all(out);
     std::string log;
-    EXPECT_EQ(run("bench " + entry.path().string() + " --dry-run --out " + out.string(), &log), 0) << log;
+    EXPECT_EQ(run("bench " + entry.path().string() + " --dry-run --no-calibration --out " + out.string(), &log), 0)
+        << log;
+    EXPECT_EQ(log.find("calibration"), std::string::npos) << log;
     EXPECT_NE(log.find(" points x "), std::string::npos) << log;
     EXPECT_NE(log.find("  1: "), std::string::npos) << log;
     EXPECT_FALSE(fs::exists(out)) << "a dry run writes nothing";
     ++checked;
   }
   EXPECT_GE(checked, 9u) << "the shipped experiments are in " << dir;
+}
+
+TEST(Bench, ADryRunEstimatesTheTimeFromAShortCalibrationAndWritesNothing) {
+  // Two points of 2 repeats; each is calibrated by one bake of at most 8 shots, and the
+  // estimate counts the four runs and the warm-up.
+  fs::path dir = tempDir("estimate");
+  std::ofstream(dir / "e.json") << experimentText(R"({
+    "scene": "SCENES/parallel_squares.json",
+    "base": {"solver.patch_size": 0.25, "solver.element_size": 0.25},
+    "sweep": {"solver.hemicube_resolution": [8, 16]},
+    "repeat": 2})");
+  std::string log;
+  ASSERT_EQ(run("bench " + (dir / "e.json").string() + " --dry-run --out " + (dir / "out").string(), &log), 0) << log;
+  EXPECT_NE(log.find("calibration on "), std::string::npos) << log;
+  EXPECT_NE(log.find("  2: about "), std::string::npos) << log;
+  const size_t at = log.find("estimated time: ");
+  ASSERT_NE(at, std::string::npos) << log;
+  const double estimate = std::stod(log.substr(at + 16));
+  EXPECT_GT(estimate, 0.0) << log;
+  EXPECT_NE(log.find("(4 runs and a warm-up run)"), std::string::npos) << log;
+  EXPECT_FALSE(fs::exists(dir / "out")) << "a dry run writes nothing";
 }
 
 TEST(Bench, DevicePointsRunFirstThenHostOnlyPointsAfterOneWarmUp) {
