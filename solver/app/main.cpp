@@ -71,10 +71,11 @@ flags (each also as --flag=value):
                            (default auto)
   --out DIR                output directory (default out/<scene file stem>)
   --resume DIR             go on from DIR/state.bin (an earlier bake of this scene, e.g. with a
-                           smaller --tolerance, or one interrupted): the shots it made are not
-                           made again, only the form-factor rows it still needs are recomputed;
-                           refused (exit 2) when the scene, mesh, form-factor settings or the
-                           radiosity version differ, or the file is truncated or corrupt
+                           larger --tolerance, or one interrupted): neither the shots it made nor
+                           the form-factor rows it kept are made again, so it costs only what the
+                           new tolerance adds; refused (exit 2) when the scene, mesh, form-factor
+                           settings or the radiosity version differ, or the file is truncated or
+                           corrupt
   --form-factors hemicube|raycast|hybrid
                            solver.form_factors: hemicube (one device render of 5 faces per
                            shooter: cheapest on a GPU, R^2 pixels whatever the scene), raycast

@@ -39,7 +39,6 @@ struct Scan {
   std::vector<dvec3> positions;
   std::vector<size_t> faceLines;  // lines of the faces of 3 or more vertices, in order
   std::vector<std::string> materialNames;
-  std::vector<std::string> mtlLibs;  // the files mtllib lines name
   size_t shortFaces = 0;          // faces of fewer than 3 vertices
 };
 
@@ -113,8 +112,6 @@ struct Reader {
         }
         if (t.size() >= 3) s.faceLines.push_back(lineNo);
         else ++s.shortFaces;
-      } else if (is("mtllib")) {
-        for (const std::string& t : tokens(line, at + 6)) s.mtlLibs.push_back(t);
       } else if (line.compare(at, 6, "usemtl") == 0) {
         std::vector<std::string> t = tokens(line, at + 6);
         if (!t.empty() && names.insert(t[0]).second) s.materialNames.push_back(t[0]);
@@ -411,18 +408,35 @@ std::map<std::string, Material> parseMtl(const std::string& text, const std::str
   return out;
 }
 
+namespace {
+
+// The files the mtllib lines name, in order (a quick pass: the full scan comes later).
+std::vector<std::string> mtlLibs(const std::string& text) {
+  std::vector<std::string> out;
+  for (size_t at = text.find("mtllib"); at != std::string::npos; at = text.find("mtllib", at + 6)) {
+    const size_t lineStart = text.rfind('\n', at) == std::string::npos ? 0 : text.rfind('\n', at) + 1;
+    if (text.find_first_not_of(" \t", lineStart) != at) continue;  // not the line's first word
+    const size_t end = std::min(text.find('\n', at), text.size());
+    for (std::string& t : tokens(text.substr(at, end - at), 6)) {
+      if (!t.empty() && t.back() == '\r') t.pop_back();
+      if (!t.empty()) out.push_back(t);
+    }
+  }
+  return out;
+}
+
+}  // namespace
+
 ObjMesh importObj(const std::string& path, const ObjImport& o) {
   const std::string where = locate(o.sceneFile, o.jsonPath, "");
   const std::string text = readInputFile(path, where, o.shownName);
   std::map<std::string, Material> mtl;
   std::vector<std::string> warnings, read;
-  for (const std::string& lib : Reader{o}.scan(text).mtlLibs) {
+  for (const std::string& lib : mtlLibs(text)) {
     const std::filesystem::path file = std::filesystem::path(path).parent_path() / lib;
-    if (!std::filesystem::exists(file)) {
-      warnings.push_back(o.jsonPath + ": '" + o.shownName + "': mtllib '" + lib + "' not found beside it (" +
-                         file.string() + "): its materials are not used");
-      continue;
-    }
+    // A missing .mtl is common and harmless: its names fall to the surface's material, and
+    // those faces are counted in the unmapped-name warning.
+    if (!std::filesystem::exists(file)) continue;
     const std::string shown = o.jsonPath + ": '" + o.shownName + "': mtllib '" + lib + "'";
     for (auto& [name, m] : parseMtl(readInputFile(file.string(), where, lib), o.sceneFile, shown, warnings))
       mtl.try_emplace(name, m);  // the first library that defines a name wins

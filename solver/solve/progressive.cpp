@@ -51,6 +51,11 @@ const SparseRow* RowCache::find(uint32_t patch) {
   return &it->second.row;
 }
 
+const SparseRow* RowCache::peek(uint32_t patch) const {
+  auto it = map_.find(patch);
+  return it == map_.end() ? nullptr : &it->second.row;
+}
+
 void RowCache::insert(uint32_t patch, SparseRow row) {
   size_t b = row.bytes();
   if (b > budget_) return;
@@ -131,53 +136,25 @@ uint32_t ProgressiveSolver::pickShooter() const {
   return best;
 }
 
-// The shooter and, so that the device renders many hemicubes per submission, the patches with
-// the most unshot power that have no row yet (nor one to restore), each with the next seed.
-std::vector<ShooterRequest> ProgressiveSolver::newRequests(uint32_t patch) {
+const SparseRow& ProgressiveSolver::rowFor(uint32_t patch, SparseRow& scratch) {
+  if (const SparseRow* r = cache_.find(patch)) return *r;
+  // Not cached: compute a batch of the patches with the most unshot power that have no row yet,
+  // so the device renders many hemicubes per submission.
   size_t batch = std::max<size_t>(1, opt_.batch ? opt_.batch : source_.preferredBatch());
   std::vector<uint32_t> order;
   order.reserve(geo_.patches.size());
   for (uint32_t p = 0; p < geo_.patches.size(); ++p)
-    if (p != patch && patchUnshotPower_[p] > 0.0 && !cache_.contains(p) && !pending_.count(p)) order.push_back(p);
+    if (p != patch && patchUnshotPower_[p] > 0.0 && !cache_.contains(p)) order.push_back(p);
   size_t extra = std::min(order.size(), batch - 1);
   std::partial_sort(order.begin(), order.begin() + extra, order.end(),
                     [&](uint32_t a, uint32_t b) { return patchUnshotPower_[a] > patchUnshotPower_[b]; });
   std::vector<ShooterRequest> req;
   req.push_back({patch, opt_.seed * 0x100000001B3ull + rowRequests_++});
   for (size_t i = 0; i < extra; ++i) req.push_back({order[i], opt_.seed * 0x100000001B3ull + rowRequests_++});
-  return req;
-}
-
-// A row the saved solve had cached, with the others of those with the most unshot power, each
-// with the seed it had then: the rows come out as they were.
-std::vector<ShooterRequest> ProgressiveSolver::restoredRequests(uint32_t patch) {
-  size_t batch = std::max<size_t>(1, opt_.batch ? opt_.batch : source_.preferredBatch());
-  std::vector<uint32_t> order;
-  for (const auto& [p, seed] : pending_)
-    if (p != patch) order.push_back(p);
-  size_t extra = std::min(order.size(), batch - 1);
-  std::partial_sort(order.begin(), order.begin() + extra, order.end(), [&](uint32_t a, uint32_t b) {
-    return patchUnshotPower_[a] != patchUnshotPower_[b] ? patchUnshotPower_[a] > patchUnshotPower_[b] : a < b;
-  });
-  order.resize(extra);
-  order.insert(order.begin(), patch);
-  std::vector<ShooterRequest> req;
-  for (uint32_t p : order) {
-    req.push_back({p, pending_.at(p)});
-    pending_.erase(p);
-  }
-  return req;
-}
-
-const SparseRow& ProgressiveSolver::rowFor(uint32_t patch, SparseRow& scratch) {
-  if (const SparseRow* r = cache_.find(patch)) return *r;
-  // Not cached: compute a batch of rows with it.
-  std::vector<ShooterRequest> req = pending_.count(patch) ? restoredRequests(patch) : newRequests(patch);
   std::vector<SparseRow> rows(req.size());
   double t = now();
   source_.computeRows(req, rows);
   rowSeconds_ += now() - t;
-  for (const ShooterRequest& r : req) rowSeed_[r.patch] = r.seed;
   // Insert the others first, the shooter's own row last, so it is the most recently used.
   for (size_t i = rows.size(); i-- > 1;) cache_.insert(req[i].patch, std::move(rows[i]));
   scratch = rows[0];
@@ -299,8 +276,7 @@ void ProgressiveSolver::restore(const SolverState& st) {
   escaped_ = st.escaped;
   history_ = st.history;
   for (size_t i = 0; i < emitterShot_.size(); ++i) emitterShot_[i] = st.emitterShot[i], emitterReaches_[i] = st.emitterReaches[i];
-  for (const auto& [patch, seed] : st.rowSeeds)
-    if (patch < geo_.patches.size()) pending_[patch] = seed;
+  for (const auto& [patch, row] : st.rows) cache_.insert(patch, row);  // least recently used first
   // Times go on from where the saved solve stopped, so convergence.csv reads as one solve.
   if (!history_.empty()) t0_ = now() - history_.back().seconds;
 }
@@ -318,10 +294,9 @@ SolverState ProgressiveSolver::saveState(StopReason reason) const {
   st.history = history_;
   st.emitterShot.assign(emitterShot_.begin(), emitterShot_.end());
   st.emitterReaches.assign(emitterReaches_.begin(), emitterReaches_.end());
-  // Least recently used first, the order a cache refilled in order keeps them.
-  std::vector<uint32_t> cached = cache_.patches();
-  for (auto it = cached.rbegin(); it != cached.rend(); ++it) st.rowSeeds.emplace_back(*it, rowSeed_.at(*it));
-  for (const auto& [patch, seed] : pending_) st.rowSeeds.emplace_back(patch, seed);  // not needed again yet
+  // Least recently used first: inserted in this order, a cache is in the same order again.
+  const std::vector<uint32_t> cached = cache_.patches();
+  for (auto it = cached.rbegin(); it != cached.rend(); ++it) st.rows.emplace_back(*it, *cache_.peek(*it));
   return st;
 }
 

@@ -35,6 +35,7 @@ class RowCache {
   size_t size() const { return map_.size(); }
   uint64_t evictions() const { return evictions_; }
   std::vector<uint32_t> patches() const { return {lru_.begin(), lru_.end()}; }  // most recent first
+  const SparseRow* peek(uint32_t patch) const;  // without marking it used
 
  private:
   struct Entry {
@@ -65,8 +66,8 @@ struct SolveOptions {
   std::function<void(const Progress&)> onShot;  // called after every shot and at the end
   const std::atomic<int>* stop = nullptr;       // non-zero (set by a signal handler): stop early
   // Set: solve() goes on from this state (solve/solver_state.h, checked against the scene by
-  // the caller) instead of from the emission; rows it had cached are recomputed with the
-  // seeds they had, so the shots that follow are those the straight solve would have made.
+  // the caller) instead of from the emission, with the rows it had cached, so the shots that
+  // follow are those the straight solve would have made, and none of its rows is made again.
   const SolverState* resume = nullptr;
 };
 
@@ -112,7 +113,7 @@ class ProgressiveSolver {
   // for showing intermediate solutions: B_shown = B + rho * ambient.
   glm::dvec3 ambient() const;
   Solution finish(StopReason reason);
-  // begin(), then the state's solution, counts and row seeds in place of the emission.
+  // begin(), then the state's solution, counts and cached rows in place of the emission.
   void restore(const SolverState& state);
   // The solve part of a state (the caller fills the key); after finish(), as it ended.
   SolverState saveState(StopReason reason) const;
@@ -120,8 +121,6 @@ class ProgressiveSolver {
  private:
   uint32_t pickShooter() const;
   const SparseRow& rowFor(uint32_t patch, SparseRow& scratch);
-  std::vector<ShooterRequest> newRequests(uint32_t patch);
-  std::vector<ShooterRequest> restoredRequests(uint32_t patch);
   void shoot(uint32_t patch, const SparseRow& row);
 
   const Scene& scene_;
@@ -145,9 +144,7 @@ class ProgressiveSolver {
   double escaped_ = 0.0;
   std::vector<bool> emitterShot_;     // per surface: an emitting patch of it has shot
   std::vector<bool> emitterReaches_;  // per surface: one of its emitting patches' rows sums > 0
-  std::unordered_map<uint32_t, uint64_t> rowSeed_;  // per patch with a row: the seed it was computed with
-  std::unordered_map<uint32_t, uint64_t> pending_;  // restored: rows cached when the state was saved
-  uint64_t rowsBase_ = 0;                           // rows computed before a restore
+  uint64_t rowsBase_ = 0;  // rows computed before a restore
 };
 
 }  // namespace rad

@@ -116,14 +116,16 @@ void encodePayload(Writer& w, const SolverState& s) {
   for (const Progress& p : s.history) w.put(p.shots), w.put(p.rowsComputed), w.put(p.unshotFraction), w.put(p.seconds);
   w.vec(s.emitterShot);
   w.vec(s.emitterReaches);
-  w.put(uint64_t(s.rowSeeds.size()));
-  for (const auto& [patch, seed] : s.rowSeeds) w.put(patch), w.put(seed);
-  w.put(uint64_t(s.directRows.size()));
-  for (const auto& [patch, row] : s.directRows) {
-    w.put(patch);
-    w.vec(row.element);
-    w.vec(row.factor);
-  }
+  auto rows = [&](const auto& list) {
+    w.put(uint64_t(list.size()));
+    for (const auto& [patch, row] : list) {
+      w.put(patch);
+      w.vec(row.element);
+      w.vec(row.factor);
+    }
+  };
+  rows(s.rows);
+  rows(s.directRows);
 }
 
 void decodePayload(Reader& r, SolverState& s) {
@@ -150,23 +152,22 @@ void decodePayload(Reader& r, SolverState& s) {
   }
   s.emitterShot = r.vec<uint8_t>();
   s.emitterReaches = r.vec<uint8_t>();
-  const uint64_t seeds = r.get<uint64_t>();
-  r.needCount(seeds, 12);
-  for (uint64_t k = 0; k < seeds; ++k) {
-    const uint32_t patch = r.get<uint32_t>();
-    s.rowSeeds.emplace_back(patch, r.get<uint64_t>());
-  }
-  const uint64_t rows = r.get<uint64_t>();
-  for (uint64_t k = 0; k < rows; ++k) {
-    const uint32_t patch = r.get<uint32_t>();
-    SparseRow row;
-    row.element = r.vec<uint32_t>();
-    row.factor = r.vec<float>();
-    if (row.element.size() != row.factor.size() || patch >= s.patchUnshotPower.size() ||
-        std::any_of(row.element.begin(), row.element.end(), [&](uint32_t e) { return e >= s.B.size(); }))
-      r.fail("corrupt: a direct row names a patch or element the state does not have");
-    s.directRows[patch] = std::move(row);
-  }
+  auto rows = [&](auto add) {
+    const uint64_t count = r.get<uint64_t>();
+    r.needCount(count, 20);
+    for (uint64_t k = 0; k < count; ++k) {
+      const uint32_t patch = r.get<uint32_t>();
+      SparseRow row;
+      row.element = r.vec<uint32_t>();
+      row.factor = r.vec<float>();
+      if (row.element.size() != row.factor.size() || patch >= s.patchUnshotPower.size() ||
+          std::any_of(row.element.begin(), row.element.end(), [&](uint32_t e) { return e >= s.B.size(); }))
+        r.fail("corrupt: a row names a patch or element the state does not have");
+      add(patch, std::move(row));
+    }
+  };
+  rows([&](uint32_t patch, SparseRow row) { s.rows.emplace_back(patch, std::move(row)); });
+  rows([&](uint32_t patch, SparseRow row) { s.directRows[patch] = std::move(row); });
   if (r.at != r.in.size()) r.fail("corrupt: " + std::to_string(r.in.size() - r.at) + " bytes after the end");
 }
 

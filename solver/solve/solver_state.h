@@ -1,8 +1,8 @@
 // state.bin: what a progressive solve needs to go on from where it stopped (`radiosity bake
 // --resume DIR`): per-element B and unshot B, per-patch unshot power, the shot count and
-// history, the seed each cached row was computed with (so a resumed bake recomputes the rows it
-// needs bitwise as the straight bake had them) and the emitters' direct rows of the adaptive
-// bake (DirectFirstSource), plus a key: the program version, a hash of the mesh and materials,
+// history, the form-factor rows it had cached (rows are nearly all of a bake's time, and the
+// patches that shoot again need theirs again: about run.json's matrix_bytes, 22 MB for the
+// Cornell box) and the emitters' direct rows of the adaptive bake (DirectFirstSource), plus a key: the program version, a hash of the mesh and materials,
 // and the settings that shape the mesh and the form factors. A state whose key differs from the
 // bake's is refused (InputError, exit 2) naming what differs; a truncated or corrupt file too.
 //
@@ -43,7 +43,7 @@ struct SolverState {
   StopReason reason = StopReason::Converged;
   std::vector<Progress> history;
   std::vector<uint8_t> emitterShot, emitterReaches;       // per surface
-  std::vector<std::pair<uint32_t, uint64_t>> rowSeeds;    // patch, seed of a row it had cached
+  std::vector<std::pair<uint32_t, SparseRow>> rows;       // the cached rows, least recently used first
   std::map<uint32_t, SparseRow> directRows;               // DirectFirstSource::emitterRows
 };
 

@@ -1,5 +1,5 @@
 // radiosity bake --resume: a bake stopped early (a looser tolerance, or a signal) and resumed
-// to a tolerance ends where a straight bake to that tolerance ends; a state that is not this
+// to a tolerance ends where a straight bake to that tolerance ends, computing fewer rows; a state that is not this
 // bake's (another scene, a setting that changes the mesh, another version, a truncated or
 // corrupt file) is refused, exit 2, with the file named and what differs.
 #include <gtest/gtest.h>
@@ -103,6 +103,8 @@ TEST(Resume, GoesOnToTheSameAnswerAsAStraightBakeInLessTime) {
     EXPECT_GT(early.shots, 0);
     EXPECT_EQ(rb["resumed_from"]["shots"], early.shots);
     EXPECT_GT(b.shots, early.shots);
+    // The rows the early bake kept are not made again.
+    EXPECT_LT(rb["result"]["hemicubes"].get<uint64_t>(), ra["result"]["hemicubes"].get<uint64_t>());
     EXPECT_TRUE(rb["result"]["converged"].get<bool>());
     EXPECT_LT(rb["result"]["unshot_fraction"].get<double>(), 1e-4);
     ASSERT_EQ(a.B.size(), b.B.size());

@@ -308,8 +308,8 @@ TEST(MeshObj, AGoodFileBecomesFacetsWithItsMaterials) {
   EXPECT_EQ(copiesAt(g, {0, 1, 0}), 1);
   // The one warning: usemtl 'other' has no mapping (issue 12: it took the surface's material silently).
   const std::vector<std::string> unmapped = {"/surfaces/0/mesh/file: 'models/m.obj': 2 faces use the OBJ material "
-                                             "'other' (usemtl), which mesh.materials does not map: they take the "
-                                             "surface's material"};
+                                             "'other' (usemtl), which neither mesh.materials maps nor a .mtl "
+                                             "defines: they take the surface's material"};
   EXPECT_EQ(g.warnings, unmapped);
   EXPECT_EQ(s.warnings, unmapped);
 }
