@@ -324,12 +324,14 @@ Solved solve(const Prepared& p, const BakeOptions& o, const SolverState* resume,
   ProgressiveSolver solver(scene, p.geo, *s.source, so);
   s.solution = solver.solve();
   if (o.ambient) s.ambient = solver.ambient();
-  s.state = solver.saveState(s.solution.reason);
-  s.state.version = RADIOSITY_VERSION;
-  s.state.scenePath = o.scenePath;
-  s.state.keySettings = stateKeySettings(scene);
-  s.state.meshHash = stateMeshHash(scene, p.geo);
-  if (direct) s.state.directRows = direct->emitterRows();
+  if (o.writeOutputs) {  // a copy of the cached rows: not for bench's runs, which write nothing
+    s.state = solver.saveState(s.solution.reason);
+    s.state.version = RADIOSITY_VERSION;
+    s.state.scenePath = o.scenePath;
+    s.state.keySettings = stateKeySettings(scene);
+    s.state.meshHash = stateMeshHash(scene, p.geo);
+    if (direct) s.state.directRows = direct->emitterRows();
+  }
   clock.lap(BakeStage::Solve);
   const Solution& sol = s.solution;
   s.warnings = sol.warnings;

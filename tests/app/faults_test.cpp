@@ -253,6 +253,8 @@ TEST(Determinism, TheSameInputGivesBitwiseIdenticalOutputs) {
   json ra = json::parse(std::ifstream(dir / "a" / "run.json")), rb = json::parse(std::ifstream(dir / "b" / "run.json"));
   for (json* r : {&ra, &rb}) {
     r->erase("timings");
+    r->erase("command_line");    // names the --out, which differs
+    r->erase("start_time_utc");
     (*r)["result"].erase("hemicubes_per_second");
   }
   EXPECT_EQ(ra, rb) << ra.dump(1) << "\n" << rb.dump(1);

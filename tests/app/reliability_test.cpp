@@ -259,13 +259,14 @@ TEST(Warnings, SuspiciousScenesWarnOnceEachWithTheirJsonPath) {
                            {"polygon", {{0.25, -0.5, 0.25}, {0.25, -0.5, 0.75}, {0.75, -0.5, 0.75}, {0.75, -0.5, 0.25}}}});
   s["surfaces"].push_back({{"name", "obj"}, {"material", "white"}, {"mesh", {{"file", "tri.obj"}}}});
   fs::path scene = writeScene(dir, "s.json", s);
-  Timed t = bake(scene.string() + " --quiet --out " + (dir / "out").string() + " --max-shots 3");
+  // Not --quiet: that prints nothing but errors, and warnings are not errors.
+  Timed t = bake(scene.string() + " --out " + (dir / "out").string() + " --max-shots 3");
   EXPECT_EQ(t.code, 0) << t.log;
   const std::string f = scene.string() + ": ";
   for (std::string w : {f + "/surfaces/2/name: surface name 'floor' is also the name of /surfaces/0, not next to it",
                         f + "/materials/unused: material 'unused' is used by no surface",
                         f + "/surfaces/5/mesh/file: 'tri.obj': 1 faces use the OBJ material 'brass' (usemtl), which "
-                            "mesh.materials does not map",
+                            "neither mesh.materials maps nor a .mtl defines",
                         f + "/surfaces/4: emitter surface 'lost lamp' reaches no receiver",
                         f + "/surfaces: ",  // the openings: most of the light leaves the open box
                         f + "/solver/max_shots: stopped at max_shots 3 before the tolerance"})
