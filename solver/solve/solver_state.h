@@ -2,8 +2,9 @@
 // --resume DIR`): per-element B and unshot B, per-patch unshot power, the shot count and
 // history, the form-factor rows it had cached (rows are nearly all of a bake's time, and the
 // patches that shoot again need theirs again: about run.json's matrix_bytes, 22 MB for the
-// Cornell box) and the emitters' direct rows of the adaptive bake (DirectFirstSource), plus a key: the program version, a hash of the mesh and materials,
-// and the settings that shape the mesh and the form factors. A state whose key differs from the
+// Cornell box) and the emitters' direct rows of the adaptive bake (DirectFirstSource), plus a
+// key: the program version, a hash of the mesh and materials, and the settings that shape the
+// mesh and the form factors. A state whose key differs from the
 // bake's is refused (InputError, exit 2) naming what differs; a truncated or corrupt file too.
 //
 // Layout (little-endian): "RADSTATE", u32 format version, u32 n + n bytes of the program
