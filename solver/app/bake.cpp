@@ -1,5 +1,6 @@
 #include "bake.h"
 #include "base/clock.h"
+#include "base/utc_time.h"
 #include "base/version.h"
 
 #include <algorithm>
@@ -34,6 +35,7 @@
 #include "scene/methods.h"
 #include "solve/adaptive_display.h"
 #include "solve/progressive.h"
+#include "solve/solver_state.h"
 #include "formfactor/raycast_source.h"
 #include "vk_check.h"
 #include "watch.h"
@@ -246,7 +248,8 @@ Prepared prepare(const PrepareOptions& o, StageClock& clock) {
   p.geo = buildGeometry(scene, maxElements(memory));
   p.warnings = sceneWarnings(scene);
   for (const std::string& w : p.geo.warnings) p.warnings.push_back(scene.file + ": " + w);
-  for (const std::string& w : p.warnings) std::fprintf(stderr, "warning: %s\n", w.c_str());
+  if (!o.quiet)
+    for (const std::string& w : p.warnings) std::fprintf(stderr, "warning: %s\n", w.c_str());
   clock.lap(BakeStage::Mesh);
   return p;
 }
@@ -256,7 +259,8 @@ namespace {
 // Every file a bake writes (none of them may be an input).
 const std::vector<std::string> kBakeOutputNames = {"radiance.exr", "preview.png",     "baked.glb",
                                                    "baked.ply",    "surfaces.csv",    "convergence.csv",
-                                                   "convergence.png", "run.json",     "render.bin"};
+                                                   "convergence.png", "run.json",     "render.bin",
+                                                   "state.bin"};
 
 struct Solved {
   std::unique_ptr<FormFactorSource> source;
@@ -266,13 +270,28 @@ struct Solved {
   double snapshotEvery = 0.0;
   uint64_t snapshots = 0;
   double snapshotSeconds = 0.0;
+  SolverState state;                  // state.bin: where the solve ended, to resume from
 };
 
+// The state of --resume DIR, read and checked as a file (before any work: a bad one is refused
+// at once); its key is checked against the mesh once there is one (checkStateKey).
+std::optional<SolverState> readResumeState(const BakeOptions& o) {
+  if (o.resumeDir.empty()) return std::nullopt;
+  const std::string path = (std::filesystem::path(o.resumeDir) / "state.bin").string();
+  if (!std::filesystem::is_regular_file(path))
+    throw InputError("--resume: " + path + ": no state file there (every bake writes state.bin into its output "
+                     "directory; give that directory)");
+  return readState(path, RADIOSITY_VERSION);
+}
+
 // Laps SourceSetup and Solve. Snapshots go into `outputs` (null: none).
-Solved solve(const Prepared& p, const BakeOptions& o, StageClock& clock, OutputSet* outputs) {
+Solved solve(const Prepared& p, const BakeOptions& o, const SolverState* resume, StageClock& clock,
+             OutputSet* outputs) {
   const Scene& scene = p.scene;
   Solved s;
   s.source = makeFormFactorSource(*p.ctx, scene, p.geo);
+  auto* direct = dynamic_cast<DirectFirstSource*>(s.source.get());
+  if (direct && resume) direct->restoreEmitterRows(resume->directRows);
   clock.lap(BakeStage::SourceSetup);
   if (o.progress)
     std::fprintf(stderr, "scene: %zu surfaces, %zu patches, %zu elements, %zu triangles; hemicube %d, batch %zu\n",
@@ -283,7 +302,7 @@ Solved solve(const Prepared& p, const BakeOptions& o, StageClock& clock, OutputS
     if (std::string w = slowHemicubeWarning(scene.solver.hemicube_resolution,
                                             p.ctx->props.deviceType == VK_PHYSICAL_DEVICE_TYPE_CPU);
         !w.empty()) {
-      std::fprintf(stderr, "warning: %s\n", w.c_str());
+      if (!o.quiet) std::fprintf(stderr, "warning: %s\n", w.c_str());
       s.warnings.push_back(w);
     }
   ProgressPrinter printer(o.progress, methodInfo(scene.solver.form_factors).rowName, scene.solver.tolerance);
@@ -300,12 +319,21 @@ Solved solve(const Prepared& p, const BakeOptions& o, StageClock& clock, OutputS
     if (running && !pr.final) snapshots.afterShot(*running);
   };
   so.stop = o.stopSignal;
+  so.resume = resume;
   ProgressiveSolver solver(scene, p.geo, *s.source, so);
   running = &solver;
   s.solution = solver.solve();
   s.snapshots = snapshots.count();
   s.snapshotSeconds = snapshots.seconds();
   if (o.ambient) s.ambient = solver.ambient();
+  if (o.writeOutputs) {  // a copy of the cached rows: not for bench's runs, which write nothing
+    s.state = solver.saveState(s.solution.reason);
+    s.state.version = RADIOSITY_VERSION;
+    s.state.scenePath = o.scenePath;
+    s.state.keySettings = stateKeySettings(scene);
+    s.state.meshHash = stateMeshHash(scene, p.geo);
+    if (direct) s.state.directRows = direct->emitterRows();
+  }
   clock.lap(BakeStage::Solve);
   const Solution& sol = s.solution;
   s.warnings.insert(s.warnings.end(), sol.warnings.begin(), sol.warnings.end());
@@ -314,8 +342,10 @@ Solved solve(const Prepared& p, const BakeOptions& o, StageClock& clock, OutputS
                                 "stopped at max_shots " + std::to_string(sol.shots) + " before the tolerance " +
                                     fmt(scene.solver.tolerance) + " (unshot fraction " + fmt(sol.unshotFraction) +
                                     "): not converged"));
-  for (const std::string& w : sol.warnings) std::fprintf(stderr, "warning: %s\n", w.c_str());
-  if (sol.reason == StopReason::MaxShots) std::fprintf(stderr, "warning: %s\n", s.warnings.back().c_str());
+  if (!o.quiet) {
+    for (const std::string& w : sol.warnings) std::fprintf(stderr, "warning: %s\n", w.c_str());
+    if (sol.reason == StopReason::MaxShots) std::fprintf(stderr, "warning: %s\n", s.warnings.back().c_str());
+  }
   return s;
 }
 
@@ -403,6 +433,8 @@ void fillReport(BakeReport& r, const Prepared& p, const BakeOptions& o, const So
   r.version = RADIOSITY_VERSION;
   r.gitRevision = RADIOSITY_GIT_REVISION;
   r.scenePath = o.scenePath;
+  r.commandLine = o.commandLine;
+  for (const std::string& f : scene.inputFiles) r.inputFiles.push_back(std::filesystem::absolute(f).lexically_normal().string());
   r.settings = settingsJson(scene);
   r.settings["ambient_in_images"] = o.ambient;
   r.device = {ctx.deviceName, vk::typeName(ctx.props.deviceType), ctx.driverName, ctx.driverInfo, ctx.deviceIndex};
@@ -497,6 +529,7 @@ std::vector<std::string> writeFiles(const Prepared& p, const Solved& s, const Pr
   text("surfaces.csv", surfacesCsv(result.surfaces));
   text("convergence.csv", convergenceCsv(s.solution.history));
   const bool plotted = drawConvergence(s.solution, scene, path("convergence.png"), result.report.warnings);
+  text("state.bin", encodeState(s.state));
   BakeTimings& t = result.report.timings;
   t.stages.set(BakeStage::Write, clock.sinceLap());
   t.total = clock.sinceStart();
@@ -515,14 +548,24 @@ std::vector<std::string> writeFiles(const Prepared& p, const Solved& s, const Pr
 
 BakeResult runBake(const BakeOptions& o) {
   BakeResult result;
+  result.report.startTimeUtc = utcNow();
   StageClock clock(result.report.timings.stages);
   // The output directory is locked before any work and replaced as a set (output/output_set.h).
   std::optional<OutputSet> outputs;
   if (o.writeOutputs) outputs.emplace(resolveOutDir(o.scenePath, o.outDir, false));
-  const Prepared p = prepare({o.scenePath, o.overrides, o.device, o.context, o.outDir, false, o.progress}, clock);
+  const std::optional<SolverState> resume = readResumeState(o);
+  const Prepared p = prepare({o.scenePath, o.overrides, o.device, o.context, o.outDir, false, o.progress, o.quiet}, clock);
   if (outputs) outputs->checkInputs(p.scene.inputFiles, kBakeOutputNames);
   result.outDir = p.outDir;
-  const Solved s = solve(p, o, clock, outputs ? &*outputs : nullptr);
+  if (resume) {
+    const std::string path =
+        std::filesystem::absolute(std::filesystem::path(o.resumeDir) / "state.bin").lexically_normal().string();
+    checkStateKey(*resume, path, stateKeySettings(p.scene), stateMeshHash(p.scene, p.geo), p.geo);
+    result.report.resume = ResumeReport{path, resume->shots,
+                                        resume->history.empty() ? 1.0 : resume->history.back().unshotFraction,
+                                        resume->reason};
+  }
+  const Solved s = solve(p, o, resume ? &*resume : nullptr, clock, outputs ? &*outputs : nullptr);
   result.converged = s.solution.reason == StopReason::Converged;
   result.interrupted = s.solution.reason == StopReason::Interrupted;
   result.surfaces = summarize(p.scene, p.geo, s.solution.B);

@@ -33,6 +33,7 @@ struct BakeOptions {
   vk::Context* context = nullptr;
   std::string outDir;       // empty: out/<scene file stem>
   bool progress = true;     // live convergence on stderr
+  bool quiet = false;       // print nothing but errors (no progress, no warnings: run.json has them)
   bool ambient = false;     // add the ambient term to the images
   bool writeOutputs = true;
   bool renderImage = false;  // render the camera view into BakeResult::image even without outputs
@@ -42,6 +43,9 @@ struct BakeOptions {
   // every 2 s when stderr is a terminal and progress is on, else none.
   double snapshotEvery = -1.0;
   bool snapshotExr = false;     // snapshots of radiance.exr too
+  // Non-empty: go on from DIR/state.bin (solve/solver_state.h) instead of from the emission.
+  std::string resumeDir;
+  std::string commandLine;  // for run.json: the command as given
 };
 
 // Per surface name, in order of first appearance: total area, area-weighted mean B, elements.
@@ -91,6 +95,7 @@ struct PrepareOptions {
   std::string outDir;              // empty: out/<scene file stem>
   bool checkOutDir = true;         // create and probe the output directory (resolveOutDir)
   bool progress = true;            // the device line on stderr
+  bool quiet = false;              // no warnings on stderr either
 };
 struct Prepared {
   Scene scene;

@@ -9,6 +9,7 @@
 #include <numeric>
 
 #include "base/error.h"
+#include "solve/solver_state.h"
 
 namespace rad {
 
@@ -69,6 +70,11 @@ const SparseRow* RowCache::find(uint32_t patch) {
   if (it == map_.end()) return nullptr;
   lru_.splice(lru_.begin(), lru_, it->second.lru);
   return &it->second.row;
+}
+
+const SparseRow* RowCache::peek(uint32_t patch) const {
+  auto it = map_.find(patch);
+  return it == map_.end() ? nullptr : &it->second.row;
 }
 
 void RowCache::insert(uint32_t patch, SparseRow row) {
@@ -249,7 +255,7 @@ bool ProgressiveSolver::step() {
   double t = now();
   shoot(patch, row);
   shootSeconds_ += now() - t;
-  Progress pr{shots_, source_.rowsComputed(), unshotFraction(), now() - t0_, false};
+  Progress pr{shots_, rowsBase_ + source_.rowsComputed(), unshotFraction(), now() - t0_, false};
   history_.push_back(pr);
   if (opt_.onShot) opt_.onShot(pr);
   return true;
@@ -283,12 +289,52 @@ Solution ProgressiveSolver::finish(StopReason reason) {
                          "% of the emitted power leaves the scene through openings (1 - absorbed/emitted = " +
                          g3(1.0 - absorbed / emitted_) + "); is the room closed?");
   }
-  if (opt_.onShot) opt_.onShot(Progress{shots_, s.rowsComputed, s.unshotFraction, now() - t0_, true});
+  if (opt_.onShot) opt_.onShot(Progress{shots_, rowsBase_ + s.rowsComputed, s.unshotFraction, now() - t0_, true});
   return s;
 }
 
-Solution ProgressiveSolver::solve() {
+void ProgressiveSolver::restore(const SolverState& st) {
   begin();
+  if (st.B.size() != B_.size() || st.unshot.size() != B_.size() || st.patchUnshotPower.size() != geo_.patches.size() ||
+      st.emitterShot.size() != emitterShot_.size() || st.emitterReaches.size() != emitterReaches_.size())
+    throw InputError(scene_.file + ": the state to resume from holds another mesh (" + std::to_string(st.B.size()) +
+                     " elements, " + std::to_string(B_.size()) + " here)");
+  B_ = st.B;
+  unshot_ = st.unshot;
+  patchUnshotPower_ = st.patchUnshotPower;
+  shots_ = st.shots;
+  rowRequests_ = st.rowRequests;
+  rowsBase_ = st.rowsComputed;
+  escaped_ = st.escaped;
+  history_ = st.history;
+  for (size_t i = 0; i < emitterShot_.size(); ++i) emitterShot_[i] = st.emitterShot[i], emitterReaches_[i] = st.emitterReaches[i];
+  for (const auto& [patch, row] : st.rows) cache_.insert(patch, row);  // least recently used first
+  // Times go on from where the saved solve stopped, so convergence.csv reads as one solve.
+  if (!history_.empty()) t0_ = now() - history_.back().seconds;
+}
+
+SolverState ProgressiveSolver::saveState(StopReason reason) const {
+  SolverState st;
+  st.B = B_;
+  st.unshot = unshot_;
+  st.patchUnshotPower = patchUnshotPower_;
+  st.shots = shots_;
+  st.rowRequests = rowRequests_;
+  st.rowsComputed = rowsBase_ + source_.rowsComputed();
+  st.escaped = escaped_;
+  st.reason = reason;
+  st.history = history_;
+  st.emitterShot.assign(emitterShot_.begin(), emitterShot_.end());
+  st.emitterReaches.assign(emitterReaches_.begin(), emitterReaches_.end());
+  // Least recently used first: inserted in this order, a cache is in the same order again.
+  const std::vector<uint32_t> cached = cache_.patches();
+  for (auto it = cached.rbegin(); it != cached.rend(); ++it) st.rows.emplace_back(*it, *cache_.peek(*it));
+  return st;
+}
+
+Solution ProgressiveSolver::solve() {
+  if (opt_.resume) restore(*opt_.resume);
+  else begin();
   if (emitted_ <= 0.0) return finish(StopReason::NoEnergy);
   while (true) {
     if (opt_.stop && opt_.stop->load()) return finish(StopReason::Interrupted);
