@@ -217,14 +217,15 @@ struct Sweep {
   }
   BakeResult bake(const std::vector<Override>& extra) const {
     BakeOptions b;
-    b.scenePath = e.scenePath;
+    std::vector<Override> all = e.base;
+    all.insert(all.end(), extra.begin(), extra.end());
+    b.scenePath = scenePathOf(e, all);  // a sweep of "scene" picks the file
     b.device = o.device;
     b.context = context.get();
     b.progress = false;
     b.writeOutputs = false;
     b.stopSignal = &g_stop;
-    b.overrides = e.base;
-    b.overrides.insert(b.overrides.end(), extra.begin(), extra.end());
+    b.overrides = sceneOverrides(all);
     return runBake(b);
   }
   // Whether a point's form factors come from the device (hemicube, hybrid) or the host alone
@@ -232,7 +233,7 @@ struct Sweep {
   bool usesDevice(const std::vector<Override>& values) const {
     std::vector<Override> all = e.base;
     all.insert(all.end(), values.begin(), values.end());
-    return methodInfo(loadScene(e.scenePath, all).solver.form_factors).needsDevice;
+    return methodInfo(loadScene(scenePathOf(e, all), sceneOverrides(all)).solver.form_factors).needsDevice;
   }
   // results.json names the device of the first run measured.
   void noteDevice(const OJson& m) {

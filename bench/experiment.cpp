@@ -93,13 +93,15 @@ std::string pointerOf(const std::string& dotted) {  // "solver.seed" -> "/solver
 std::optional<SceneProblem> tryLoad(const Experiment& e, const std::vector<Override>& extra) {
   std::vector<Override> all = e.base;
   all.insert(all.end(), extra.begin(), extra.end());
+  std::string path = e.scenePath;
   try {
-    loadScene(e.scenePath, all);
+    path = scenePathOf(e, all);
+    loadScene(path, sceneOverrides(all));
     return std::nullopt;
   } catch (const InputError& err) {
     SceneProblem p{"", err.what()};
-    if (p.what.starts_with(e.scenePath + ": ")) {
-      p.what.erase(0, e.scenePath.size() + 2);
+    if (p.what.starts_with(path + ": ")) {
+      p.what.erase(0, path.size() + 2);
       if (size_t at = p.what.find(": "); at != std::string::npos && p.what[0] == '/') {
         p.where = p.what.substr(0, at);
         p.what.erase(0, at + 2);
@@ -292,15 +294,33 @@ const std::vector<std::string>& metricNames() {
   static const std::vector<std::string> names = {
       "wall_s", "solve_s", "process_cpu_s", "time_per_vertex_s", "cull_gpu_s", "raster_gpu_s", "accumulate_gpu_s", "compact_gpu_s",
       "readback_gpu_s", "device_wait_s", "readback_cpu_s", "accumulate_cpu_s", "shooting_s", "rows_s",
-      "gpu_s", "cpu_s", "gpu_cpu_ratio", "hemicubes", "hemicubes_per_s", "triangles_drawn_fraction", "shots", "unshot_fraction",
-      "patches", "elements", "vertices", "triangles", "matrix_bytes", "matrix_peak_bytes", "device_bytes",
-      "peak_rss_bytes", "error_max_surface", "error_mean_surface", "error_rms"};
+      "gpu_s", "cpu_s", "gpu_cpu_ratio", "hemicubes", "hemicubes_per_s", "triangles_drawn_fraction", "triangles_per_face", "shots", "unshot_fraction",
+      "patches", "elements", "vertices", "triangles", "matrix_bytes", "matrix_peak_bytes", "row_evictions", "device_bytes",
+      "peak_device_bytes", "peak_rss_bytes", "error_max_surface", "error_mean_surface", "error_rms"};
   return names;
 }
 
 bool isMetric(const std::string& name) {
   const auto& m = metricNames();
   return std::find(m.begin(), m.end(), name) != m.end();
+}
+
+std::string scenePathOf(const Experiment& e, const std::vector<Override>& values) {
+  for (const auto& [k, v] : values) {
+    if (k != kSceneKey) continue;
+    if (!v.is_string() || v.get<std::string>().empty())
+      throw InputError("expected a scene file name (relative to the experiment file), got " + v.dump());
+    fs::path scene = v.get<std::string>();
+    return scene.is_absolute() ? scene.string() : (fs::path(e.file).parent_path() / scene).lexically_normal().string();
+  }
+  return e.scenePath;
+}
+
+std::vector<Override> sceneOverrides(const std::vector<Override>& values) {
+  std::vector<Override> out;
+  for (const Override& o : values)
+    if (o.first != kSceneKey) out.push_back(o);
+  return out;
 }
 
 std::string Point::label() const {

@@ -4,6 +4,7 @@
 #pragma once
 #include <optional>
 #include <string>
+#include <string_view>
 #include <vector>
 
 #include <glm/vec3.hpp>
@@ -69,6 +70,15 @@ bool isMetric(const std::string& name);
 // in the experiment file.
 Experiment loadExperiment(const std::string& path);
 Experiment parseExperiment(const std::string& text, const std::string& file);
+
+// A sweep may have the key "scene": its values are scene files (relative to the experiment
+// file's directory, like "scene"), each run with the other keys; the top-level "scene" is then
+// the reference's and any point's that does not sweep it.
+inline constexpr std::string_view kSceneKey = "scene";
+// The scene a point's values name (resolved), else e.scenePath; InputError for a non-string.
+std::string scenePathOf(const Experiment& e, const std::vector<Override>& values);
+// The values without "scene": the overrides applied to that scene.
+std::vector<Override> sceneOverrides(const std::vector<Override>& values);
 
 // Every point of every product, products in order, each product's first key outermost.
 std::vector<Point> expand(const Experiment& e);

@@ -9,21 +9,6 @@
 
 namespace rad::bench {
 
-bool resetPeakRss() {
-  std::FILE* f = std::fopen("/proc/self/clear_refs", "w");
-  if (!f) return false;
-  bool ok = std::fputs("5", f) >= 0;
-  return std::fclose(f) == 0 && ok;
-}
-
-uint64_t peakRssBytes() {
-  std::ifstream f("/proc/self/status");
-  std::string line;
-  while (std::getline(f, line))
-    if (line.rfind("VmHWM:", 0) == 0) return uint64_t(std::stoull(line.substr(6))) * 1024;  // kB
-  return 0;
-}
-
 double processCpuSeconds() {
   rusage u{};
   if (getrusage(RUSAGE_SELF, &u) != 0) return 0.0;
@@ -148,6 +133,11 @@ OJson measure(const BakeResult& r, uint64_t peakRss, double processCpu) {
   const double unculled = double(res.counters[SourceCounter::TrianglesUnculled]);
   m["triangles_drawn_fraction"] =
       unculled > 0 ? OJson(double(res.counters[SourceCounter::TrianglesDrawn]) / unculled) : OJson(nullptr);
+  // Triangles (skirts included) one face drew, on average; empty for the ray caster.
+  const double faces = 5.0 * double(res.rows);
+  m["triangles_per_face"] = unculled > 0 && faces > 0
+                                ? OJson(double(res.counters[SourceCounter::TrianglesDrawn]) / faces)
+                                : OJson(nullptr);
   m["hemicubes_per_s"] = res.rowsPerSecond;
   m["shots"] = res.shots;
   m["unshot_fraction"] = res.unshotFraction;
@@ -157,7 +147,9 @@ OJson measure(const BakeResult& r, uint64_t peakRss, double processCpu) {
   m["triangles"] = rep.counts.triangles;
   m["matrix_bytes"] = res.matrixBytes;
   m["matrix_peak_bytes"] = res.matrixPeakBytes;
+  m["row_evictions"] = res.rowEvictions;
   m["device_bytes"] = res.deviceBytes;
+  m["peak_device_bytes"] = res.peakDeviceBytes;
   m["peak_rss_bytes"] = peakRss > 0 ? OJson(peakRss) : OJson(nullptr);
   m["device"] = rep.device.name;
   m["driver"] = rep.device.driver + " " + rep.device.driverInfo;

@@ -9,15 +9,12 @@
 #include <glm/vec3.hpp>
 
 #include "bake.h"
+#include "base/process_memory.h"
 #include "experiment.h"
 
 namespace rad::bench {
 
-// Peak resident memory of this process since the last reset (Linux: VmHWM, reset by writing
-// 5 to /proc/self/clear_refs). resetPeakRss returns false where the kernel does not allow it;
-// peakRssBytes returns 0 where /proc is missing.
-bool resetPeakRss();
-uint64_t peakRssBytes();
+// resetPeakRss and peakRssBytes: base/process_memory.h.
 // User + system CPU time of this process, all threads (the driver's too), in seconds. Unlike
 // wall time it hardly changes when other programs share the cores.
 double processCpuSeconds();

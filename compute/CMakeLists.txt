@@ -5,6 +5,7 @@ add_library(rad_compute STATIC
   unique.cpp
   ff_kernels.cpp
   cull_kernel.cpp
+  pipeline_cache.cpp
 )
 target_include_directories(rad_compute PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(rad_compute PUBLIC rad_solver Vulkan::Vulkan)

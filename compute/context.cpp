@@ -5,6 +5,7 @@
 #include <cstring>
 #include <sstream>
 
+#include "pipeline_cache.h"
 #include "vk_check.h"
 
 namespace rad::vk {
@@ -201,6 +202,7 @@ Probe probe(VkPhysicalDevice pd) {
 Context::~Context() {
   if (device) {
     vkDeviceWaitIdle(device);
+    if (pipelineCache) vkDestroyPipelineCache(device, pipelineCache, nullptr);
     vkDestroyDevice(device, nullptr);
   }
   if (instance) vkDestroyInstance(instance, nullptr);
@@ -327,6 +329,7 @@ std::unique_ptr<Context> createContext(const std::string& request) {
   createInstance(*ctx);
   const Probe p = pickDevice(*ctx, request);
   createDevice(*ctx, p);
+  openPipelineCache(*ctx);
   return ctx;
 }
 

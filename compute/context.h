@@ -39,6 +39,11 @@ struct Context {
   // multiDrawIndirect, drawIndirectFirstInstance and drawIndirectCount enabled: hemicube faces
   // can draw only the triangle clusters a compute pass found in their frustum.
   bool indirectCulling = false;
+  // Every pipeline is created through this cache (compute/pipeline_cache.h), kept on disk
+  // between runs; state: "off", "none" (no file yet), "loaded" or "ignored: WHY".
+  VkPipelineCache pipelineCache = VK_NULL_HANDLE;
+  std::string pipelineCachePath, pipelineCacheState = "off";
+  uint64_t pipelineCacheHash = 0;  // of the driver data last read or written; saves only what changed
 
   Context() = default;
   Context(const Context&) = delete;

@@ -50,6 +50,7 @@ static Unique<VkDeviceMemory> allocate(const Context& ctx, const VkMemoryRequire
   ai.memoryTypeIndex = type;
   VkDeviceMemory mem = VK_NULL_HANDLE;
   VK_CREATE(vkAllocateMemory(ctx.device, &ai, nullptr, &mem));
+  detail::memoryAllocated(mem, ai.allocationSize);
   return {ctx.device, mem};
 }
 
@@ -205,7 +206,7 @@ Unique<VkPipeline> createComputePipeline(const Context& ctx, VkPipelineLayout la
   ci.stage.pName = "main";
   ci.layout = layout;
   VkPipeline p = VK_NULL_HANDLE;
-  VK_CREATE(vkCreateComputePipelines(ctx.device, VK_NULL_HANDLE, 1, &ci, nullptr, &p));
+  VK_CREATE(vkCreateComputePipelines(ctx.device, ctx.pipelineCache, 1, &ci, nullptr, &p));
   return {ctx.device, p};
 }
 
@@ -428,7 +429,7 @@ Unique<VkPipeline> createGraphicsPipeline(const Context& ctx, VkPipelineLayout l
   ci.pDynamicState = &dy;
   ci.layout = layout;
   VkPipeline p = VK_NULL_HANDLE;
-  VK_CREATE(vkCreateGraphicsPipelines(ctx.device, VK_NULL_HANDLE, 1, &ci, nullptr, &p));
+  VK_CREATE(vkCreateGraphicsPipelines(ctx.device, ctx.pipelineCache, 1, &ci, nullptr, &p));
   return {ctx.device, p};
 }
 

@@ -36,9 +36,17 @@ const char* kindName(Kind k);
 int64_t liveObjects(Kind k);
 int64_t liveObjects();
 
+// Device memory allocated through compute/ and not yet freed, in bytes, and the most held at
+// once since the last reset (run.json "peak_device_bytes"); process-wide, over all devices.
+uint64_t deviceMemoryBytes();
+uint64_t peakDeviceMemoryBytes();
+void resetPeakDeviceMemory();  // the peak starts again from what is held now
+
 namespace detail {
 void countCreated(Kind k);
 void countDestroyed(Kind k);
+void memoryAllocated(VkDeviceMemory m, uint64_t bytes);
+void memoryFreed(VkDeviceMemory m);
 }  // namespace detail
 
 // Test hook: the n-th object creation from now on (counted from 1, any kind) fails with
@@ -62,7 +70,10 @@ inline Kind kindOf(VkQueryPool) { return Kind::QueryPool; }
 inline Kind kindOf(VkSampler) { return Kind::Sampler; }
 
 inline void destroyHandle(VkDevice d, VkBuffer h) { vkDestroyBuffer(d, h, nullptr); }
-inline void destroyHandle(VkDevice d, VkDeviceMemory h) { vkFreeMemory(d, h, nullptr); }
+inline void destroyHandle(VkDevice d, VkDeviceMemory h) {
+  detail::memoryFreed(h);
+  vkFreeMemory(d, h, nullptr);
+}
 inline void destroyHandle(VkDevice d, VkImage h) { vkDestroyImage(d, h, nullptr); }
 inline void destroyHandle(VkDevice d, VkImageView h) { vkDestroyImageView(d, h, nullptr); }
 inline void destroyHandle(VkDevice d, VkShaderModule h) { vkDestroyShaderModule(d, h, nullptr); }

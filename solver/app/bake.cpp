@@ -1,5 +1,7 @@
 #include "bake.h"
 #include "base/clock.h"
+#include "base/parallel.h"
+#include "base/process_memory.h"
 #include "base/version.h"
 
 #include <algorithm>
@@ -9,6 +11,8 @@
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
+#include <functional>
+#include <future>
 #include <map>
 #include <optional>
 #include <iterator>
@@ -29,10 +33,12 @@
 #include "output/mesh_export.h"
 #include "output/output.h"
 #include "output/output_set.h"
+#include "pipeline_cache.h"
 #include "scene/methods.h"
 #include "solve/adaptive_display.h"
 #include "solve/progressive.h"
 #include "formfactor/raycast_source.h"
+#include "unique.h"
 #include "vk_check.h"
 
 #include "git_revision.h"  // generated at build time: cmake/GitRevision.cmake
@@ -227,12 +233,26 @@ void requireLight(const Scene& scene) {
                             "no surface has a material with emission > 0: there is no light to bake"));
 }
 
-void requireDrawableHemicube(const Scene& scene, const vk::Context& ctx) {
+std::string mib(double bytes) { return fmt(std::ceil(bytes / 1048576.0)) + " MiB"; }
+
+// The least a hemicube bake allocates on the device: one hemicube's item and depth images (5
+// faces of R x R, 4 bytes each) and the per-element buffers at a batch of one; refused before
+// any of it is allocated when the device's largest heap cannot hold it.
+void requireDrawableHemicube(const Scene& scene, const vk::Context& ctx, double elements) {
   const uint32_t R = uint32_t(scene.solver.hemicube_resolution), limit = HemicubeSource::maxResolution(ctx);
   if (R > limit)
     throw InputError(locate(scene.file, "/solver/hemicube_resolution",
                             "expected at most " + std::to_string(limit) + " (the device's image limit), got " +
                                 std::to_string(R)));
+  const uint64_t heap = vk::largestDeviceLocalHeap(ctx);
+  if (!methodInfo(scene.solver.form_factors).needsDevice || heap == 0) return;
+  const double images = 5.0 * double(R) * R * 8, perElement = elements * double(kDeviceBytesPerElement);
+  if (images + perElement > double(heap))
+    throw InputError(locate(scene.file, "/solver/hemicube_resolution",
+                            "one hemicube's item and depth images at R = " + std::to_string(R) + " (" + mib(images) +
+                                ") and the buffers of " + fmt(elements) + " elements (" + mib(perElement) +
+                                ") need more than the device's largest memory heap (" + mib(double(heap)) +
+                                "): use a smaller hemicube_resolution or a larger element_size"));
 }
 
 }  // namespace
@@ -260,7 +280,7 @@ Prepared prepare(const PrepareOptions& o, StageClock& clock) {
   memory.deviceBufferRange = p.ctx->props.limits.maxStorageBufferRange;
   memory.deviceBytes = vk::largestDeviceLocalHeap(*p.ctx);
   checkElementBudget(scene, estimatedElements, memory);
-  requireDrawableHemicube(scene, *p.ctx);
+  requireDrawableHemicube(scene, *p.ctx, estimatedElements);
   clock.lap(BakeStage::Device);
 
   p.geo = buildGeometry(scene, maxElements(memory));
@@ -402,7 +422,8 @@ void fillReport(BakeReport& r, const Prepared& p, const BakeOptions& o, const So
   r.scenePath = o.scenePath;
   r.settings = settingsJson(scene);
   r.settings["ambient_in_images"] = o.ambient;
-  r.device = {ctx.deviceName, vk::typeName(ctx.props.deviceType), ctx.driverName, ctx.driverInfo, ctx.deviceIndex};
+  r.device = {ctx.deviceName, vk::typeName(ctx.props.deviceType), ctx.driverName, ctx.driverInfo, ctx.deviceIndex,
+              ctx.pipelineCacheState};
   r.warnings = p.warnings;
   r.warnings.insert(r.warnings.end(), s.warnings.begin(), s.warnings.end());
   r.counts = {scene.surfaces.size(),  p.geo.patches.size(),  p.geo.elements.size(),
@@ -423,6 +444,8 @@ void fillReport(BakeReport& r, const Prepared& p, const BakeOptions& o, const So
   out.method = scene.solver.form_factors;
   out.source = source.name();
   out.deviceBytes = source.deviceBytes();
+  out.peakHostBytes = peakRssBytes();
+  out.peakDeviceBytes = vk::peakDeviceMemoryBytes();
   for (const auto& [n, count] : source.counters()) out.counters.set(n, count);
 
   r.timings.rows = sol.rowSeconds;
@@ -430,41 +453,64 @@ void fillReport(BakeReport& r, const Prepared& p, const BakeOptions& o, const So
   for (const auto& [stage, seconds] : source.stageTimes()) r.timings.source.set(stage, seconds);
 }
 
+// Runs the tasks on parallelFor's workers; the first exception (in task order) is rethrown
+// once all have finished, so no task is left running on a failure.
+void runAll(const std::vector<std::function<void()>>& tasks) {
+  std::vector<std::exception_ptr> errors(tasks.size());
+  parallelFor(tasks.size(), [&](size_t i) {
+    try {
+      tasks[i]();
+    } catch (...) {
+      errors[i] = std::current_exception();
+    }
+  });
+  for (const std::exception_ptr& e : errors)
+    if (e) std::rethrow_exception(e);
+}
+
 // Writes every output file into the output set's stage (output/output_set.h), each complete
 // before the set is swapped in as a whole, so a reader sees the old set or the new one and a
-// failure leaves the old one as it was. Laps Write before run.json, which holds it. Returns the
-// final paths.
+// failure leaves the old one as it was. The writers are independent (each reads the solution
+// and writes its own file), so they run in parallel; the bytes are those of writing them one
+// by one. Laps Write before run.json, which holds it. Returns the final paths.
 std::vector<std::string> writeFiles(const Prepared& p, const Solved& s, const Presented& view, BakeResult& result,
                                     StageClock& clock, OutputSet& outputs) {
   namespace fs = std::filesystem;
   const Scene& scene = p.scene;
-  auto path = [&](const char* name) { return outputs.stagePath(name); };
   std::vector<std::unique_ptr<AtomicFile>> files;
-  auto text = [&](const char* name, const std::string& body) {
-    files.push_back(std::make_unique<AtomicFile>(path(name)));
-    std::ofstream f(files.back()->tmpPath(), std::ios::binary);
-    f << body;
-    f.close();
-    if (!f) throw RuntimeError(path(name) + ": cannot write: " + std::strerror(errno ? errno : EIO));
+  std::vector<std::function<void()>> tasks;
+  auto add = [&](const char* name, std::function<void(AtomicFile&)> write) {
+    files.push_back(std::make_unique<AtomicFile>(outputs.stagePath(name)));
+    tasks.push_back([f = files.back().get(), write = std::move(write)] { write(*f); });
+  };
+  auto text = [](const std::string& body) {
+    return [body](AtomicFile& f) {
+      std::ofstream os(f.tmpPath(), std::ios::binary);
+      os << body;
+      os.close();
+      if (!os) throw RuntimeError(f.path() + ": cannot write: " + std::strerror(errno ? errno : EIO));
+    };
   };
   if (scene.camera) {
-    files.push_back(std::make_unique<AtomicFile>(path("radiance.exr")));
-    writeExr(*files.back(), view.image);
-    files.push_back(std::make_unique<AtomicFile>(path("preview.png")));
-    writePng(*files.back(), view.image.width, view.image.height, toneMapSrgb8(view.image));
+    add("radiance.exr", [&](AtomicFile& f) { writeExr(f, view.image); });
+    add("preview.png", [&](AtomicFile& f) {
+      writePng(f, view.image.width, view.image.height, toneMapSrgb8(view.image));
+    });
   }
   // Meshes for viewers (solver/output/mesh_export.h), coloured as preview.png when there is one.
-  const ToneMap meshToneMap = scene.camera ? chooseToneMap(view.image) : toneMapForVertices(view.vertexL);
-  files.push_back(std::make_unique<AtomicFile>(path("baked.glb")));
-  writeGlb(*files.back(), scene, *view.geo, view.vertexL, meshToneMap);
-  files.push_back(std::make_unique<AtomicFile>(path("baked.ply")));
-  writePly(*files.back(), *view.geo, view.vertexL);
-  text("surfaces.csv", surfacesCsv(result.surfaces));
-  text("convergence.csv", convergenceCsv(s.solution.history));
+  add("baked.glb", [&](AtomicFile& f) {
+    const ToneMap meshToneMap = scene.camera ? chooseToneMap(view.image) : toneMapForVertices(view.vertexL);
+    writeGlb(f, scene, *view.geo, view.vertexL, meshToneMap);
+  });
+  add("baked.ply", [&](AtomicFile& f) { writePly(f, *view.geo, view.vertexL); });
+  add("surfaces.csv", text(surfacesCsv(result.surfaces)));
+  add("convergence.csv", text(convergenceCsv(s.solution.history)));
+  runAll(tasks);
   BakeTimings& t = result.report.timings;
   t.stages.set(BakeStage::Write, clock.sinceLap());
   t.total = clock.sinceStart();
-  text("run.json", toJson(result.report).dump(2) + "\n");
+  add("run.json", text(toJson(result.report).dump(2) + "\n"));
+  tasks.back()();
   std::vector<std::string> written;
   for (auto& f : files) {
     f->commit();
@@ -479,6 +525,7 @@ std::vector<std::string> writeFiles(const Prepared& p, const Solved& s, const Pr
 BakeResult runBake(const BakeOptions& o) {
   BakeResult result;
   StageClock clock(result.report.timings.stages);
+  vk::resetPeakDeviceMemory();
   // The output directory is locked before any work and replaced as a set (output/output_set.h).
   std::optional<OutputSet> outputs;
   if (o.writeOutputs) outputs.emplace(resolveOutDir(o.scenePath, o.outDir, false));
@@ -494,7 +541,10 @@ BakeResult runBake(const BakeOptions& o) {
   const Presented view = present(p, o, s, clock);
   fillReport(result.report, p, o, s);
   result.report.refinement = view.refinement;
+  // Every pipeline is built by now; the cache file is written beside the outputs.
+  std::future<void> cacheSaved = std::async(std::launch::async, [&] { vk::savePipelineCache(*p.ctx); });
   if (outputs) result.files = writeFiles(p, s, view, result, clock, *outputs);
+  cacheSaved.get();
   result.report.timings.total = clock.sinceStart();
   return result;
 }

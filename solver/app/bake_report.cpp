@@ -12,7 +12,8 @@ nlohmann::json toJson(const BakeReport& r) {
                    {"type", r.device.type},
                    {"driver", r.device.driver},
                    {"driver_info", r.device.driverInfo},
-                   {"index", r.device.index}};
+                   {"index", r.device.index},
+                   {"pipeline_cache", r.device.pipelineCache}};
   run["warnings"] = r.warnings;
   const RefinementReport& rf = r.refinement;
   run["refinement"] = {{"mode", rf.mode}};
@@ -42,7 +43,9 @@ nlohmann::json toJson(const BakeReport& r) {
                    {"matrix_peak_bytes", o.matrixPeakBytes},
                    {"row_evictions", o.rowEvictions},
                    {"source", o.source},
-                   {"device_bytes", o.deviceBytes}};
+                   {"device_bytes", o.deviceBytes},
+                   {"peak_host_bytes", o.peakHostBytes},
+                   {"peak_device_bytes", o.peakDeviceBytes}};
   o.counters.forEach([&](const std::string& n, uint64_t v) { run["result"][n] = v; });
 
   const BakeTimings& t = r.timings;

@@ -100,6 +100,7 @@ struct ByKey {
 struct BakeDevice {
   std::string name, type, driver, driverInfo;
   uint32_t index = 0;
+  std::string pipelineCache;  // "off", "none", "loaded" or "ignored: WHY" (compute/pipeline_cache.h)
 };
 
 struct BakeCounts {
@@ -123,6 +124,9 @@ struct BakeOutcome {
   FormFactorMethod method = FormFactorMethod::Hemicube;
   std::string source;  // the source's own name(); "source"
   size_t deviceBytes = 0;
+  // The process's peak resident memory (VmHWM), and the most device memory held at once
+  // during the bake (every allocation through compute/: sources, camera view, staging).
+  uint64_t peakHostBytes = 0, peakDeviceBytes = 0;
   ByKey<SourceCounter, uint64_t> counters;
 };
 
