@@ -119,8 +119,8 @@ std::vector<uint8_t> decodePipelineCache(const PipelineCacheKey& key, const std:
     return reject(why, "made for another device");
   if (h.driverVersion != key.driverVersion) return reject(why, "made by another driver version");
   if (h.payloadBytes != file.size() - sizeof h)
-    return reject(why, "truncated (" + std::to_string(file.size() - sizeof h) + " of " + std::to_string(h.payloadBytes) +
-                 " bytes)");
+    return reject(why, "truncated or padded (" + std::to_string(file.size() - sizeof h) +
+                           " bytes of data, the header says " + std::to_string(h.payloadBytes) + ")");
   const uint8_t* p = file.data() + sizeof h;
   if (fnv1a(p, h.payloadBytes) != h.checksum) return reject(why, "checksum mismatch (corrupt)");
   // The driver's own header (VkPipelineCacheHeaderVersionOne): length, version, vendor, device, UUID.

@@ -233,26 +233,15 @@ void requireLight(const Scene& scene) {
                             "no surface has a material with emission > 0: there is no light to bake"));
 }
 
-std::string mib(double bytes) { return fmt(std::ceil(bytes / 1048576.0)) + " MiB"; }
-
-// The least a hemicube bake allocates on the device: one hemicube's item and depth images (5
-// faces of R x R, 4 bytes each) and the per-element buffers at a batch of one; refused before
-// any of it is allocated when the device's largest heap cannot hold it.
 void requireDrawableHemicube(const Scene& scene, const vk::Context& ctx, double elements) {
   const uint32_t R = uint32_t(scene.solver.hemicube_resolution), limit = HemicubeSource::maxResolution(ctx);
   if (R > limit)
     throw InputError(locate(scene.file, "/solver/hemicube_resolution",
                             "expected at most " + std::to_string(limit) + " (the device's image limit), got " +
                                 std::to_string(R)));
-  const uint64_t heap = vk::largestDeviceLocalHeap(ctx);
-  if (!methodInfo(scene.solver.form_factors).needsDevice || heap == 0) return;
-  const double images = 5.0 * double(R) * R * 8, perElement = elements * double(kDeviceBytesPerElement);
-  if (images + perElement > double(heap))
-    throw InputError(locate(scene.file, "/solver/hemicube_resolution",
-                            "one hemicube's item and depth images at R = " + std::to_string(R) + " (" + mib(images) +
-                                ") and the buffers of " + fmt(elements) + " elements (" + mib(perElement) +
-                                ") need more than the device's largest memory heap (" + mib(double(heap)) +
-                                "): use a smaller hemicube_resolution or a larger element_size"));
+  // Refused before anything is allocated when even one shooter's buffers cannot fit.
+  if (methodInfo(scene.solver.form_factors).needsDevice)
+    checkHemicubeMinimum(scene, elements, vk::largestDeviceLocalHeap(ctx));
 }
 
 }  // namespace

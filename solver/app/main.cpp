@@ -84,6 +84,10 @@ flags:
   --quiet                  no progress output
   --help                   this text
 
+Compiled pipelines are cached in $XDG_CACHE_HOME/radiosity (else ~/.cache/radiosity), one
+file per device and driver; a corrupt or stale file is ignored with a note.
+RADIOSITY_PIPELINE_CACHE=0 turns the cache off.
+
 Exit codes: 0 ok; 1 runtime failure (device, I/O, interrupted, non-finite radiosity); 2 bad
 input or usage (also: another bake holds --out); 3 not converged with --require-converged.
 )";

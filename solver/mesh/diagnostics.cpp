@@ -473,6 +473,22 @@ void checkElementBudget(const Scene& scene, double elements, const MemoryLimits&
                               ", " + why + "; use a larger element_size"));
 }
 
+uint64_t minimumHemicubeDeviceBytes(uint32_t R, double elements) {
+  return uint64_t(5.0 * double(R) * R * 8 + elements * double(kDeviceBytesPerElement));
+}
+
+void checkHemicubeMinimum(const Scene& scene, double elements, uint64_t heap) {
+  const uint32_t R = uint32_t(scene.solver.hemicube_resolution);
+  const double images = 5.0 * double(R) * R * 8;
+  if (heap == 0 || double(minimumHemicubeDeviceBytes(R, elements)) <= double(heap)) return;
+  throw InputError(locate(scene.file, "/solver/hemicube_resolution",
+                          "one shooter's item and depth images at R = " + std::to_string(R) + " (" +
+                              bytesText(images) + ") and the buffers of " + g4(elements) + " elements (" +
+                              bytesText(elements * kDeviceBytesPerElement) +
+                              ") need more than the device's largest memory heap (" + bytesText(double(heap)) +
+                              "); use a smaller hemicube_resolution or a larger element_size"));
+}
+
 uint64_t availableHostMemory() {
   std::ifstream meminfo("/proc/meminfo");
   std::string key;

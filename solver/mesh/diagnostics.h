@@ -68,6 +68,13 @@ void checkPatchBudget(const Scene& scene);
 // which limit it exceeds.
 void checkElementBudget(const Scene& scene, double elements, const MemoryLimits& limits);
 
+// The least a hemicube bake allocates on the device: one shooter's item and depth images (5
+// faces of R x R, 4 bytes each) plus kDeviceBytesPerElement per element (the batch shrinks to
+// fit everything else). Throws InputError at /solver/hemicube_resolution, with both parts and
+// the heap, when they exceed `deviceHeapBytes` (0: not known, no check).
+uint64_t minimumHemicubeDeviceBytes(uint32_t resolution, double elements);
+void checkHemicubeMinimum(const Scene& scene, double elements, uint64_t deviceHeapBytes);
+
 // MemAvailable from /proc/meminfo, else physical memory; 0 when neither is known.
 uint64_t availableHostMemory();
 

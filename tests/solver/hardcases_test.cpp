@@ -351,6 +351,28 @@ TEST(ElementBudget, TheLimitFollowsHostAndDeviceMemoryAndTheBufferRange) {
   EXPECT_NO_THROW(checkElementBudget(scene, 1000, device));
 }
 
+// The least a hemicube bake allocates (one shooter's 5 x R^2 item and depth texels, 8 bytes,
+// and 208 bytes per element): a heap one byte short of it refuses the scene at
+// /solver/hemicube_resolution naming both parts; a heap that holds it exactly passes.
+TEST(ElementBudget, AHemicubeWhoseMinimumBuffersExceedTheDeviceHeapIsRefused) {
+  Scene scene = parseScene(closedBox(0.5, false), "box.json", {{"solver.hemicube_resolution", 4096}});
+  const double elements = estimateElementCount(scene);
+  const uint64_t need = minimumHemicubeDeviceBytes(4096, elements);
+  EXPECT_EQ(need, uint64_t(5) * 4096 * 4096 * 8 + uint64_t(elements) * kDeviceBytesPerElement);
+  EXPECT_NO_THROW(checkHemicubeMinimum(scene, elements, need));
+  EXPECT_NO_THROW(checkHemicubeMinimum(scene, elements, 0));  // heap not known
+  try {
+    checkHemicubeMinimum(scene, elements, need - 1);
+    FAIL() << "no InputError";
+  } catch (const InputError& e) {
+    const std::string m = e.what();
+    EXPECT_TRUE(m.starts_with("box.json: /solver/hemicube_resolution: one shooter's item and depth images at R = 4096 "
+                              "(640 MiB)"))
+        << m;
+    EXPECT_NE(m.find("use a smaller hemicube_resolution"), std::string::npos) << m;
+  }
+}
+
 TEST(FuzzRegression, AnElementSizeThatOverflowsTheMeshersCountsIsRefusedBeforeCounting) {
   // Found by tests/fuzz (tests/fuzz/corpus/regress_countmesh_overflow.json): element_size
   // 0.51e-300 makes countMesh convert ~1e300 cells to int (undefined behaviour, geometry.cpp).
