@@ -107,6 +107,11 @@ std::optional<SceneProblem> tryLoad(const Experiment& e, const std::vector<Overr
         p.what.erase(0, at + 2);
       }
     }
+    // A swept scene file that cannot be read or parsed at all: the sweep's value is to blame.
+    if (p.where.empty() && path != e.scenePath) {
+      p.where = pointerOf(std::string(kSceneKey));
+      p.what = path + ": " + p.what;
+    }
     return p;
   }
 }

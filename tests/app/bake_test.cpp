@@ -120,7 +120,8 @@ TEST(Bake, EveryStageAndCounterASourceReportsIsOneTheReportKnows) {
   // What run.json's "result" holds besides the sources' counters (bake_report.cpp).
   const std::set<std::string> fixed = {"converged", "stop_reason", "shots", "hemicubes", "hemicubes_per_second",
                                        "unshot_fraction", "emitted_power", "matrix_bytes", "matrix_peak_bytes",
-                                       "row_evictions", "source", "device_bytes"};
+                                       "row_evictions", "source", "device_bytes", "peak_host_bytes",
+                                       "peak_device_bytes"};
   for (const char* v : variants) {
     std::string log;
     // A coarse mesh and a few shots: the names, not the answer, are checked.

@@ -6,6 +6,7 @@
 // "error falls as R grows" is a real check here, not luck in the noise.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <cstdlib>
 #include <filesystem>
@@ -223,4 +224,37 @@ TEST(Bench, DevicePointsRunFirstThenHostOnlyPointsAfterOneWarmUp) {
   EXPECT_EQ(rows[2][ff], "hemicube");
   EXPECT_EQ(rows[3][ff], "raycast");
   EXPECT_EQ(rows[4][ff], "raycast");
+}
+
+TEST(Bench, SceneIsASweepKeyWhoseFilesAreRelativeToTheExperiment) {
+  // Two scenes beside the experiment, the second cut into 4 x the elements: each point bakes
+  // its own file (the element counts in results.csv differ by that factor), and a scene that
+  // does not exist is refused at its place in the sweep before anything runs.
+  fs::path dir = tempDir("scenes");
+  std::string fine = apptest::kSmallLitBox;
+  fine.replace(fine.find("\"element_size\": 0.125"), 21, "\"element_size\": 0.0625");
+  std::ofstream(dir / "coarse.json") << apptest::kSmallLitBox;
+  std::ofstream(dir / "fine.json") << fine;
+  auto experiment = [&](const std::string& second) {
+    std::ofstream(dir / "e.json") << R"({"scene": "coarse.json", "warmup": false,
+      "sweep": {"scene": ["coarse.json", ")" + second + R"("]}})";
+  };
+  experiment("fine.json");
+  std::string log;
+  ASSERT_EQ(run("bench " + (dir / "e.json").string() + " --quiet --out " + (dir / "out").string(), &log), 0) << log;
+  auto rows = readCsv(dir / "out" / "results.csv");
+  ASSERT_EQ(rows.size(), 3u) << log;
+  auto col = [&](const std::string& name) {
+    return size_t(std::find(rows[0].begin(), rows[0].end(), name) - rows[0].begin());
+  };
+  ASSERT_LT(col("scene"), rows[0].size());
+  ASSERT_LT(col("elements"), rows[0].size());
+  EXPECT_EQ(rows[1][col("scene")], "coarse.json");
+  EXPECT_EQ(rows[2][col("scene")], "fine.json");
+  EXPECT_EQ(std::stoll(rows[2][col("elements")]), 4 * std::stoll(rows[1][col("elements")]));
+
+  experiment("missing.json");
+  EXPECT_EQ(run("bench " + (dir / "e.json").string() + " --dry-run", &log), 2) << log;
+  EXPECT_NE(log.find("e.json: /sweep/scene/1: "), std::string::npos) << log;
+  fs::remove_all(dir);
 }

@@ -254,6 +254,8 @@ TEST(Determinism, TheSameInputGivesBitwiseIdenticalOutputs) {
   for (json* r : {&ra, &rb}) {
     r->erase("timings");
     (*r)["result"].erase("hemicubes_per_second");
+    (*r)["result"].erase("peak_host_bytes");       // measured, like the timings
+    (*r)["device"].erase("pipeline_cache");        // the second bake loads what the first wrote
   }
   EXPECT_EQ(ra, rb) << ra.dump(1) << "\n" << rb.dump(1);
   std::printf("two bakes: %zu shots, outputs identical\n", ca.size() - 1);
