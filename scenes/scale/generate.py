@@ -3,7 +3,7 @@
 by a ceiling panel and furnished, seeded, with boxes (tables, shelves, beds), spheres, tori and
 chairs from an OBJ (chair.obj, written here too). The sizes are fixed at what a user would
 choose for rooms in metres: patches 0.4 m, elements 0.05 m; only the number of rooms grows, so
-the triangle count does (about 1.1e5 per room).
+the triangle count does (about 1.0e5 per room).
 
     scenes/scale/generate.py            # rewrites scale_100k.json, scale_300k.json, scale_1m.json, chair.obj
 
@@ -171,14 +171,26 @@ def scene(nx, nz, seed):
     }
 
 
+def dump(doc):
+    """JSON with one material and one surface per line."""
+    one = lambda v: json.dumps(v, separators=(", ", ": "))
+    lines = ["{", '  "version": 1,', '  "materials": {']
+    mats = list(doc["materials"].items())
+    lines += ["    %s: %s%s" % (json.dumps(k), one(v), "," if i + 1 < len(mats) else "") for i, (k, v) in enumerate(mats)]
+    lines += ["  },", '  "surfaces": [']
+    surf = doc["surfaces"]
+    lines += ["    %s%s" % (one(v), "," if i + 1 < len(surf) else "") for i, v in enumerate(surf)]
+    lines += ["  ],", '  "camera": ' + one(doc["camera"]) + ",", '  "solver": ' + one(doc["solver"]), "}"]
+    return "\n".join(lines) + "\n"
+
+
 def main():
     here = os.path.dirname(os.path.abspath(__file__))
     with open(os.path.join(here, "chair.obj"), "w") as f:
         f.write(chair_obj())
     for name, (nx, nz, seed) in SCENES.items():
         with open(os.path.join(here, name + ".json"), "w") as f:
-            json.dump(scene(nx, nz, seed), f, indent=1)
-            f.write("\n")
+            f.write(dump(scene(nx, nz, seed)))
     return 0
 
 
