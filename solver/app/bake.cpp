@@ -1,6 +1,8 @@
 #include "bake.h"
 #include "base/clock.h"
 #include "base/utc_time.h"
+#include "base/parallel.h"
+#include "base/process_memory.h"
 #include "base/version.h"
 
 #include <algorithm>
@@ -10,6 +12,8 @@
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
+#include <functional>
+#include <future>
 #include <map>
 #include <optional>
 #include <iterator>
@@ -32,11 +36,13 @@
 #include "output/output.h"
 #include "output/output_set.h"
 #include "output/render_data.h"
+#include "pipeline_cache.h"
 #include "scene/methods.h"
 #include "solve/adaptive_display.h"
 #include "solve/progressive.h"
 #include "solve/solver_state.h"
 #include "formfactor/raycast_source.h"
+#include "unique.h"
 #include "vk_check.h"
 #include "watch.h"
 
@@ -209,12 +215,15 @@ void requireLight(const Scene& scene) {
                             "no surface has a material with emission > 0: there is no light to bake"));
 }
 
-void requireDrawableHemicube(const Scene& scene, const vk::Context& ctx) {
+void requireDrawableHemicube(const Scene& scene, const vk::Context& ctx, double elements) {
   const uint32_t R = uint32_t(scene.solver.hemicube_resolution), limit = HemicubeSource::maxResolution(ctx);
   if (R > limit)
     throw InputError(locate(scene.file, "/solver/hemicube_resolution",
                             "expected at most " + std::to_string(limit) + " (the device's image limit), got " +
                                 std::to_string(R)));
+  // Refused before anything is allocated when even one shooter's buffers cannot fit.
+  if (methodInfo(scene.solver.form_factors).needsDevice)
+    checkHemicubeMinimum(scene, elements, vk::largestDeviceLocalHeap(ctx));
 }
 
 }  // namespace
@@ -242,7 +251,7 @@ Prepared prepare(const PrepareOptions& o, StageClock& clock) {
   memory.deviceBufferRange = p.ctx->props.limits.maxStorageBufferRange;
   memory.deviceBytes = vk::largestDeviceLocalHeap(*p.ctx);
   checkElementBudget(scene, estimatedElements, memory);
-  requireDrawableHemicube(scene, *p.ctx);
+  requireDrawableHemicube(scene, *p.ctx, estimatedElements);
   clock.lap(BakeStage::Device);
 
   p.geo = buildGeometry(scene, maxElements(memory));
@@ -437,7 +446,8 @@ void fillReport(BakeReport& r, const Prepared& p, const BakeOptions& o, const So
   for (const std::string& f : scene.inputFiles) r.inputFiles.push_back(std::filesystem::absolute(f).lexically_normal().string());
   r.settings = settingsJson(scene);
   r.settings["ambient_in_images"] = o.ambient;
-  r.device = {ctx.deviceName, vk::typeName(ctx.props.deviceType), ctx.driverName, ctx.driverInfo, ctx.deviceIndex};
+  r.device = {ctx.deviceName, vk::typeName(ctx.props.deviceType), ctx.driverName, ctx.driverInfo, ctx.deviceIndex,
+              ctx.pipelineCacheState};
   r.warnings = p.warnings;
   r.warnings.insert(r.warnings.end(), s.warnings.begin(), s.warnings.end());
   r.counts = {scene.surfaces.size(),  p.geo.patches.size(),  p.geo.elements.size(),
@@ -458,6 +468,8 @@ void fillReport(BakeReport& r, const Prepared& p, const BakeOptions& o, const So
   out.method = scene.solver.form_factors;
   out.source = source.name();
   out.deviceBytes = source.deviceBytes();
+  out.peakHostBytes = peakRssBytes();
+  out.peakDeviceBytes = vk::peakDeviceMemoryBytes();
   for (const auto& [n, count] : source.counters()) out.counters.set(n, count);
 
   r.timings.rows = sol.rowSeconds;
@@ -495,45 +507,67 @@ DisplayReport displayReport(const BakeOptions& o, const Solved& s, const Present
   return d;
 }
 
+// Runs the tasks on parallelFor's workers; the first exception (in task order) is rethrown
+// once all have finished, so no task is left running on a failure.
+void runAll(const std::vector<std::function<void()>>& tasks) {
+  std::vector<std::exception_ptr> errors(tasks.size());
+  parallelFor(tasks.size(), [&](size_t i) {
+    try {
+      tasks[i]();
+    } catch (...) {
+      errors[i] = std::current_exception();
+    }
+  });
+  for (const std::exception_ptr& e : errors)
+    if (e) std::rethrow_exception(e);
+}
+
 // Writes every output file into the output set's stage (output/output_set.h), each complete
 // before the set is swapped in as a whole, so a reader sees the old set or the new one and a
-// failure leaves the old one as it was. Laps Write before run.json, which holds it. Returns the
-// final paths.
+// failure leaves the old one as it was. The writers are independent (each reads the solution
+// and writes its own file), so they run in parallel; the bytes are those of writing them one
+// by one. Laps Write before run.json, which holds it. Returns the final paths.
 std::vector<std::string> writeFiles(const Prepared& p, const Solved& s, const Presented& view, BakeResult& result,
                                     StageClock& clock, OutputSet& outputs) {
   namespace fs = std::filesystem;
   const Scene& scene = p.scene;
-  auto path = [&](const char* name) { return outputs.stagePath(name); };
   std::vector<std::unique_ptr<AtomicFile>> files;
-  auto text = [&](const char* name, const std::string& body) {
-    files.push_back(std::make_unique<AtomicFile>(path(name)));
-    std::ofstream f(files.back()->tmpPath(), std::ios::binary);
-    f << body;
-    f.close();
-    if (!f) throw RuntimeError(path(name) + ": cannot write: " + std::strerror(errno ? errno : EIO));
+  std::vector<std::function<void()>> tasks;
+  auto add = [&](const char* name, std::function<void(AtomicFile&)> write) {
+    files.push_back(std::make_unique<AtomicFile>(outputs.stagePath(name)));
+    tasks.push_back([f = files.back().get(), write = std::move(write)] { write(*f); });
+  };
+  auto text = [](const std::string& body) {
+    return [body](AtomicFile& f) {
+      std::ofstream os(f.tmpPath(), std::ios::binary);
+      os << body;
+      os.close();
+      if (!os) throw RuntimeError(f.path() + ": cannot write: " + std::strerror(errno ? errno : EIO));
+    };
   };
   if (scene.camera) {
-    files.push_back(std::make_unique<AtomicFile>(path("radiance.exr")));
-    writeExr(*files.back(), view.image);
-    files.push_back(std::make_unique<AtomicFile>(path("preview.png")));
-    writePng(*files.back(), view.image.width, view.image.height, toneMapSrgb8(view.image, view.toneMap));
+    add("radiance.exr", [&](AtomicFile& f) { writeExr(f, view.image); });
+    add("preview.png", [&](AtomicFile& f) {
+      writePng(f, view.image.width, view.image.height, toneMapSrgb8(view.image, view.toneMap));
+    });
   }
   // Meshes for viewers (solver/output/mesh_export.h), coloured as preview.png when there is one.
-  files.push_back(std::make_unique<AtomicFile>(path("baked.glb")));
-  writeGlb(*files.back(), scene, *view.geo, view.vertexL, view.toneMap);
-  files.push_back(std::make_unique<AtomicFile>(path("baked.ply")));
-  writePly(*files.back(), *view.geo, view.vertexL);
+  add("baked.glb", [&](AtomicFile& f) { writeGlb(f, scene, *view.geo, view.vertexL, view.toneMap); });
+  add("baked.ply", [&](AtomicFile& f) { writePly(f, *view.geo, view.vertexL); });
   // What `radiosity render` draws again (solver/output/render_data.h).
-  files.push_back(std::make_unique<AtomicFile>(path("render.bin")));
-  writeRenderData(*files.back(), makeRenderData(scene, p.geo, *view.geo, view.vertexL, s.solution.B));
-  text("surfaces.csv", surfacesCsv(result.surfaces));
-  text("convergence.csv", convergenceCsv(s.solution.history));
-  const bool plotted = drawConvergence(s.solution, scene, path("convergence.png"), result.report.warnings);
-  text("state.bin", encodeState(s.state));
+  add("render.bin", [&](AtomicFile& f) {
+    writeRenderData(f, makeRenderData(scene, p.geo, *view.geo, view.vertexL, s.solution.B));
+  });
+  add("surfaces.csv", text(surfacesCsv(result.surfaces)));
+  add("convergence.csv", text(convergenceCsv(s.solution.history)));
+  add("state.bin", text(encodeState(s.state)));
+  runAll(tasks);
+  const bool plotted = drawConvergence(s.solution, scene, outputs.stagePath("convergence.png"), result.report.warnings);
   BakeTimings& t = result.report.timings;
   t.stages.set(BakeStage::Write, clock.sinceLap());
   t.total = clock.sinceStart();
-  text("run.json", toJson(result.report).dump(2) + "\n");
+  add("run.json", text(toJson(result.report).dump(2) + "\n"));
+  tasks.back()();
   std::vector<std::string> written;
   for (auto& f : files) {
     f->commit();
@@ -550,6 +584,7 @@ BakeResult runBake(const BakeOptions& o) {
   BakeResult result;
   result.report.startTimeUtc = utcNow();
   StageClock clock(result.report.timings.stages);
+  vk::resetPeakDeviceMemory();
   // The output directory is locked before any work and replaced as a set (output/output_set.h).
   std::optional<OutputSet> outputs;
   if (o.writeOutputs) outputs.emplace(resolveOutDir(o.scenePath, o.outDir, false));
@@ -576,7 +611,10 @@ BakeResult runBake(const BakeOptions& o) {
   result.report.refinement = view.refinement;
   result.report.display = displayReport(o, s, view);
   printStage(o.progress, "write: the outputs");
+  // Every pipeline is built by now; the cache file is written beside the outputs.
+  std::future<void> cacheSaved = std::async(std::launch::async, [&] { vk::savePipelineCache(*p.ctx); });
   if (outputs) result.files = writeFiles(p, s, view, result, clock, *outputs);
+  cacheSaved.get();
   printStage(o.progress, nullptr);
   result.report.timings.total = clock.sinceStart();
   result.image = std::move(view.image);

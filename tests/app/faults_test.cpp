@@ -257,6 +257,8 @@ TEST(Determinism, TheSameInputGivesBitwiseIdenticalOutputs) {
     r->erase("command_line");    // names the --out, which differs
     r->erase("start_time_utc");
     (*r)["result"].erase("hemicubes_per_second");
+    (*r)["result"].erase("peak_host_bytes");       // measured, like the timings
+    (*r)["device"].erase("pipeline_cache");        // the second bake loads what the first wrote
   }
   EXPECT_EQ(ra, rb) << ra.dump(1) << "\n" << rb.dump(1);
   std::printf("two bakes: %zu shots, outputs identical\n", ca.size() - 1);
