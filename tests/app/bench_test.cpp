@@ -295,6 +295,8 @@ TEST(Bench, ImageErrorIsMeasuredAgainstAReferenceDirectory) {
   EXPECT_EQ(run("bench " + (dir / "wrong.json").string() + " --out " + (dir / "out2").string(), &log), 2) << log;
   EXPECT_NE(log.find("/image_reference"), std::string::npos) << log;
   EXPECT_NE(log.find("32x32"), std::string::npos) << log;
+  fs::remove_all(dir);
+}
 
 TEST(Bench, SceneIsASweepKeyWhoseFilesAreRelativeToTheExperiment) {
   // Two scenes beside the experiment, the second cut into 4 x the elements: each point bakes
