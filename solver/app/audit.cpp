@@ -50,6 +50,9 @@ struct FaceCounts {
   double weight = 0.0;
   uint64_t kindPixels[kKinds] = {};
   double kindWeight[kKinds] = {};
+  // (element, weight) of each mismatch other than between neighbours: the raster's element, or
+  // the ray's where the raster has none (the leaks debug view).
+  std::vector<std::pair<uint32_t, double>> harmful;
 };
 
 // One face of one hemicube: a ray from the eye through each pixel centre, along the direction
@@ -90,6 +93,7 @@ FaceCounts auditFace(const EmbreeScene& embree, const Geometry& geo, const Hemic
       ++out.mismatched;
       ++out.kindPixels[size_t(kind)];
       out.kindWeight[size_t(kind)] += w;
+      if (kind != MismatchKind::Neighbour) out.harmful.push_back({raster != kNoElement ? raster : ray, w});
     }
   }
   return out;
@@ -111,7 +115,7 @@ struct Sampled {
 };
 Sampled auditShooters(HemicubeSource& source, const EmbreeScene& embree, const Geometry& geo,
                       const HemicubeOptions& ho, const std::vector<ShooterRequest>& requests,
-                      std::vector<AuditShooter>& shooters) {
+                      std::vector<AuditShooter>& shooters, std::vector<double>& elementMismatch) {
   const size_t N = requests.size();
   const int R = int(ho.resolution);
   const double nearPlane = ho.nearPlane * geo.diagonal;
@@ -141,6 +145,8 @@ Sampled auditShooters(HemicubeSource& source, const EmbreeScene& embree, const G
       const size_t frame = frames - kept + task / kHemicubeFaces;
       AuditShooter& s = shooters[first + frame / ho.samples];
       const FaceCounts& c = counts[task];
+      for (const auto& [element, w] : c.harmful)
+        if (element < elementMismatch.size()) elementMismatch[element] += w;
       if (task % kHemicubeFaces == 0) ++s.hemicubes;
       s.pixels += c.pixels;
       s.mismatchedPixels += c.mismatched;
@@ -226,13 +232,23 @@ nlohmann::json auditJson(const AuditOptions& o, const Prepared& p, const Hemicub
 }  // namespace
 
 AuditResult runAudit(const AuditOptions& o) {
-  AuditResult result;
   if (o.shooters < 1) throw InputError("--shooters: expected at least 1, got " + std::to_string(o.shooters));
   // The same checks and mesh as a bake (prepare): the audit accepts exactly the scenes bake does.
   BakeTimings unused;
   StageClock clock(unused.stages);
   const Prepared p = prepare({o.scenePath, o.overrides, o.device, nullptr, o.outDir, o.writeOutputs, o.progress},
                              clock);
+  AuditResult result = auditPrepared(p, o, clock);
+  if (o.writeOutputs) {
+    std::string path = (std::filesystem::path(result.outDir) / "audit.json").string();
+    writeTextAtomic(path, result.report.dump(2) + "\n");
+    result.files.push_back(path);
+  }
+  return result;
+}
+
+AuditResult auditPrepared(const Prepared& p, const AuditOptions& o, const StageClock& clock) {
+  AuditResult result;
   result.outDir = p.outDir;
   const Geometry& geo = p.geo;
   if (geo.patches.empty()) throw InputError(locate(p.scene.file, "/surfaces", "no patches to audit"));
@@ -252,7 +268,8 @@ AuditResult runAudit(const AuditOptions& o) {
   for (size_t k = 0; k < N; ++k)
     requests.push_back({uint32_t((k * P + P / 2) / N), p.scene.solver.seed * 0x100000001B3ull + k});
   result.shooters.resize(N);
-  const Sampled time = auditShooters(source, embree, geo, ho, requests, result.shooters);
+  result.elementMismatch.assign(geo.elements.size(), 0.0);
+  const Sampled time = auditShooters(source, embree, geo, ho, requests, result.shooters, result.elementMismatch);
   for (size_t k = 0; k < N; ++k) {
     AuditShooter& s = result.shooters[k];
     s.patch = requests[k].patch;
@@ -269,12 +286,6 @@ AuditResult runAudit(const AuditOptions& o) {
   result.report["timings"] = {{"setup_s", tSetup}, {"embree_build_s", tEmbree - tSetup},
                               {"raster_s", time.rasterSeconds}, {"rays_s", time.raySeconds},
                               {"total_s", clock.sinceStart()}};
-
-  if (o.writeOutputs) {
-    std::string path = (std::filesystem::path(result.outDir) / "audit.json").string();
-    writeTextAtomic(path, result.report.dump(2) + "\n");
-    result.files.push_back(path);
-  }
   return result;
 }
 

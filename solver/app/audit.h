@@ -60,9 +60,18 @@ struct AuditResult {
   double harmfulMismatch = 0.0;  // the same, less the neighbour kind
   bool passed = true;            // harmfulMismatch <= failAbove (always, without a pass mark)
   std::vector<AuditShooter> shooters;
+  // Per element: the form-factor weight mismatched at it other than between neighbours (the
+  // raster's element, or the ray's where the raster has none), summed over the hemicubes.
+  std::vector<double> elementMismatch;
 };
 
 // Throws InputError (exit 2) or RuntimeError (exit 1).
 AuditResult runAudit(const AuditOptions& options);
+
+// The audit of a prepared scene (app/bake.h), on its device, writing nothing (the leaks debug
+// view); options' scene, device and output fields are not used. `clock` started the prepare.
+struct Prepared;
+class StageClock;
+AuditResult auditPrepared(const Prepared& prepared, const AuditOptions& options, const StageClock& clock);
 
 }  // namespace rad

@@ -18,14 +18,17 @@
 
 #include <glm/geometric.hpp>
 
+#include "audit.h"
 #include "camera_view.h"
 #include "context.h"
+#include "debug_views.h"
 #include "mesh/diagnostics.h"
 #include "base/error.h"
 #include "mesh/geometry.h"
 #include "hemicube_source.h"
 #include "formfactor/direct_first_source.h"
 #include "formfactor/hybrid_source.h"
+#include "output/lightmap.h"
 #include "output/mesh_export.h"
 #include "output/output.h"
 #include "output/output_set.h"
@@ -273,9 +276,14 @@ Prepared prepare(const PrepareOptions& o, StageClock& clock) {
 
 namespace {
 
-// Every file a bake writes (none of them may be an input).
-const std::vector<std::string> kBakeOutputNames = {"radiance.exr", "preview.png", "baked.glb", "baked.ply",
-                                                   "surfaces.csv", "convergence.csv", "run.json"};
+// Every file a bake writes (none of them may be an input), with --lightmap and --debug-view too.
+std::vector<std::string> bakeOutputNames() {
+  std::vector<std::string> names = {"radiance.exr", "preview.png",  "baked.glb",          "baked.ply",
+                                    "surfaces.csv", "convergence.csv", "run.json",        "lightmap.exr",
+                                    "lightmap.png", "baked_lightmap.glb", "debug_shots.csv"};
+  for (const std::string& v : debugViewNames()) names.push_back(debugViewFile(v));
+  return names;
+}
 
 struct Solved {
   std::unique_ptr<FormFactorSource> source;
@@ -324,6 +332,7 @@ struct Presented {
   std::vector<glm::dvec3> vertexL;  // radiance L = B / pi per vertex of *geo
   ImageRGB image;                   // the camera view; empty without a camera or outputs
   RefinementReport refinement;
+  std::vector<std::pair<std::string, ImageRGB>> debugViews;  // --debug-view: name, image
 };
 
 AdaptiveDisplayOptions adaptiveOptions(const Scene& scene, const Geometry& geo) {
@@ -365,6 +374,21 @@ RefinementReport refinementReport(const Scene& scene, const Geometry& geo, const
   return r;
 }
 
+// The --debug-view images (app/debug_views.h); leaks runs the visibility audit on the bake's mesh.
+std::vector<std::pair<std::string, ImageRGB>> renderDebugViews(const Prepared& p, const BakeOptions& o,
+                                                                const Solved& s, const StageClock& clock) {
+  std::vector<std::pair<std::string, ImageRGB>> out;
+  std::optional<AuditResult> audit;
+  if (std::find(o.debugViews.begin(), o.debugViews.end(), "leaks") != o.debugViews.end()) {
+    AuditOptions ao;
+    ao.progress = false;
+    audit = auditPrepared(p, ao, clock);
+  }
+  const DebugInputs in{p.scene, p.geo, *p.ctx, s.solution.patchShots, audit ? &audit->elementMismatch : nullptr};
+  for (const std::string& name : o.debugViews) out.emplace_back(name, renderDebugView(name, in));
+  return out;
+}
+
 // Images show radiance L = B / pi, per vertex, optionally with the ambient estimate of the
 // light not yet shot. Laps RenderView.
 Presented present(const Prepared& p, const BakeOptions& o, const Solved& s, StageClock& clock) {
@@ -387,6 +411,7 @@ Presented present(const Prepared& p, const BakeOptions& o, const Solved& s, Stag
   }
   for (auto& v : out.vertexL) v /= M_PI;
   if (p.scene.camera && o.writeOutputs) out.image = renderCameraView(*p.ctx, *out.geo, out.vertexL, *p.scene.camera);
+  if (o.writeOutputs) out.debugViews = renderDebugViews(p, o, s, clock);
   clock.lap(BakeStage::RenderView);
   return out;
 }
@@ -430,12 +455,26 @@ void fillReport(BakeReport& r, const Prepared& p, const BakeOptions& o, const So
   for (const auto& [stage, seconds] : source.stageTimes()) r.timings.source.set(stage, seconds);
 }
 
+// Texels as fine as the display's finest cells: element_size / 2^adaptive.max_depth.
+LightmapOptions lightmapOptions(const Scene& scene) {
+  LightmapOptions lo;
+  lo.texel = scene.solver.element_size / double(1 << std::clamp(scene.solver.adaptive.max_depth, 0, 16));
+  return lo;
+}
+
+LightmapReport lightmapReport(const Scene& scene, const Lightmap& map) {
+  LightmapReport r;
+  r.width = map.image.width, r.height = map.image.height, r.texel = map.texel, r.gutter = map.gutter;
+  for (const LightmapChart& c : map.charts) r.charts.push_back({scene.surfaces[c.surface].name, c.x, c.y, c.width, c.height});
+  return r;
+}
+
 // Writes every output file into the output set's stage (output/output_set.h), each complete
 // before the set is swapped in as a whole, so a reader sees the old set or the new one and a
 // failure leaves the old one as it was. Laps Write before run.json, which holds it. Returns the
 // final paths.
-std::vector<std::string> writeFiles(const Prepared& p, const Solved& s, const Presented& view, BakeResult& result,
-                                    StageClock& clock, OutputSet& outputs) {
+std::vector<std::string> writeFiles(const Prepared& p, const BakeOptions& o, const Solved& s, const Presented& view,
+                                    BakeResult& result, StageClock& clock, OutputSet& outputs) {
   namespace fs = std::filesystem;
   const Scene& scene = p.scene;
   auto path = [&](const char* name) { return outputs.stagePath(name); };
@@ -459,6 +498,18 @@ std::vector<std::string> writeFiles(const Prepared& p, const Solved& s, const Pr
   writeGlb(*files.back(), scene, *view.geo, view.vertexL, meshToneMap);
   files.push_back(std::make_unique<AtomicFile>(path("baked.ply")));
   writePly(*files.back(), *view.geo, view.vertexL);
+  auto add = [&](const std::string& name) -> AtomicFile& {
+    files.push_back(std::make_unique<AtomicFile>(outputs.stagePath(name)));
+    return *files.back();
+  };
+  if (o.lightmap) {
+    const LightmapFiles lm{add("lightmap.exr"), add("lightmap.png"), add("baked_lightmap.glb")};
+    result.report.lightmap = lightmapReport(scene, writeLightmapFiles(lm, scene, *view.geo, view.vertexL, meshToneMap,
+                                                                      lightmapOptions(scene)));
+  }
+  for (const auto& [name, image] : view.debugViews)
+    writePng(add(debugViewFile(name)), image.width, image.height, debugViewSrgb8(image));
+  if (!view.debugViews.empty()) text("debug_shots.csv", patchShotsCsv(scene, p.geo, s.solution.patchShots));
   text("surfaces.csv", surfacesCsv(result.surfaces));
   text("convergence.csv", convergenceCsv(s.solution.history));
   BakeTimings& t = result.report.timings;
@@ -483,7 +534,9 @@ BakeResult runBake(const BakeOptions& o) {
   std::optional<OutputSet> outputs;
   if (o.writeOutputs) outputs.emplace(resolveOutDir(o.scenePath, o.outDir, false));
   const Prepared p = prepare({o.scenePath, o.overrides, o.device, o.context, o.outDir, false, o.progress}, clock);
-  if (outputs) outputs->checkInputs(p.scene.inputFiles, kBakeOutputNames);
+  if (outputs) outputs->checkInputs(p.scene.inputFiles, bakeOutputNames());
+  if (!o.debugViews.empty() && !p.scene.camera)
+    throw InputError(locate(p.scene.file, "/camera", "--debug-view needs a camera, and the scene has none"));
   result.outDir = p.outDir;
   const Solved s = solve(p, o, clock);
   result.converged = s.solution.reason == StopReason::Converged;
@@ -494,7 +547,7 @@ BakeResult runBake(const BakeOptions& o) {
   const Presented view = present(p, o, s, clock);
   fillReport(result.report, p, o, s);
   result.report.refinement = view.refinement;
-  if (outputs) result.files = writeFiles(p, s, view, result, clock, *outputs);
+  if (outputs) result.files = writeFiles(p, o, s, view, result, clock, *outputs);
   result.report.timings.total = clock.sinceStart();
   return result;
 }

@@ -34,6 +34,8 @@ struct BakeOptions {
   bool progress = true;     // live convergence on stderr
   bool ambient = false;     // add the ambient term to the images
   bool writeOutputs = true;
+  bool lightmap = false;                // lightmap.exr, lightmap.png, baked_lightmap.glb (output/lightmap.h)
+  std::vector<std::string> debugViews;  // debug_NAME.png each (app/debug_views.h); needs a camera
   const std::atomic<int>* stopSignal = nullptr;  // non-zero: stop after the shot in flight
 };
 

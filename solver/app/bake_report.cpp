@@ -27,6 +27,13 @@ nlohmann::json toJson(const BakeReport& r) {
                               {"direct_rays", rf.directRays}, {"evaluations", rf.evaluations},
                               {"indirect_smoothing", rf.indirectSmoothing}, {"surfaces", surfaces}});
   }
+  if (const auto& lm = r.lightmap) {
+    nlohmann::json charts = nlohmann::json::array();
+    for (const auto& c : lm->charts)
+      charts.push_back({{"surface", c.surface}, {"x", c.x}, {"y", c.y}, {"width", c.width}, {"height", c.height}});
+    run["lightmap"] = {{"width", lm->width}, {"height", lm->height}, {"texel", lm->texel}, {"gutter", lm->gutter},
+                       {"charts", charts}};
+  }
   const BakeCounts& c = r.counts;
   run["counts"] = {{"surfaces", c.surfaces}, {"patches", c.patches},   {"elements", c.elements},
                    {"triangles", c.triangles}, {"vertices", c.vertices}, {"batch", c.batch}};

@@ -148,6 +148,18 @@ struct RefinementReport {
   std::vector<Surface> surfaces;
 };
 
+// run.json "lightmap", with --lightmap (output/lightmap.h): the atlas and its charts' rectangles
+// (in texels, gutters included), each named by its surface.
+struct LightmapReport {
+  int width = 0, height = 0, gutter = 0;
+  double texel = 0.0;  // scene units
+  struct Chart {
+    std::string surface;
+    int x = 0, y = 0, width = 0, height = 0;
+  };
+  std::vector<Chart> charts;
+};
+
 struct BakeReport {
   std::string version, gitRevision, scenePath;
   // settingsJson(scene) plus "ambient_in_images": the scene's settings table serialises itself.
@@ -158,6 +170,7 @@ struct BakeReport {
   BakeOutcome result;
   BakeTimings timings;
   RefinementReport refinement;
+  std::optional<LightmapReport> lightmap;
 };
 
 // What run.json holds (its keys and values are what users and tests read).

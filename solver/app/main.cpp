@@ -1,4 +1,5 @@
 // The radiosity command: subcommands wire the floors together.
+#include <algorithm>
 #include <csignal>
 #include <cstdlib>
 #include <cstdio>
@@ -15,6 +16,7 @@
 #include "base/version.h"
 #include "bake.h"
 #include "bench.h"
+#include "debug_views.h"
 #include "reference.h"
 #include "base/error.h"
 #include "base/stop.h"
@@ -55,6 +57,8 @@ sRGB), baked.glb and baked.ply (the baked mesh with per-vertex colour and radian
 surfaces.csv (per surface name: area, mean radiosity B, element count), convergence.csv
 (per shot: seconds, unshot fraction) and run.json (settings, device, counts, timings, what
 refinement did). The images need a "camera" in the scene. Progress goes to stderr.
+With --lightmap also lightmap.exr, lightmap.png and baked_lightmap.glb; with --debug-view,
+debug_NAME.png and debug_shots.csv.
 By default (solver.refinement "adaptive") the emitters' rows and every near field are ray-cast
 and images and meshes show a display mesh refined where the direct light changes, the direct
 light evaluated at its vertices; --set solver.refinement=uniform is the plain per-element bake.
@@ -79,6 +83,15 @@ flags:
                            them on the CPU (cpu), or with float atomics (device_float: order-
                            dependent, to measure what determinism costs)
   --ambient                add the ambient term (Cohen et al. 1988) to the images
+  --lightmap               also write the lightmap atlas: lightmap.exr (linear radiance B/pi,
+                           float RGB; one chart per planar surface piece, texels element_size /
+                           2^solver.adaptive.max_depth, gutters dilated), lightmap.png (tone-mapped
+                           as preview.png) and baked_lightmap.glb (the mesh with TEXCOORD_1
+                           showing the atlas); run.json "lightmap" lists the charts
+  --debug-view V[,V...]    false-colour camera views, debug_V.png each (needs a camera):
+                           elements, patches (the grids, edges dark), shots (how often each patch
+                           shot, also debug_shots.csv), leaks (where the visibility audit finds
+                           raster and rays disagreeing, 64 shooters); repeatable
   --require-converged      exit 3 when the bake stops at max_shots before the tolerance (the
                            outputs are written either way; run.json says "converged": false)
   --quiet                  no progress output
@@ -162,6 +175,16 @@ int bake(const std::vector<std::string>& args) {
       o.overrides.emplace_back("solver.accumulation", v);
     } else if (a == "--ambient") {
       o.ambient = true;
+    } else if (a == "--lightmap") {
+      o.lightmap = true;
+    } else if (a == "--debug-view") {
+      std::string list = value(i) + ",";
+      for (size_t at = 0, comma; (comma = list.find(',', at)) != std::string::npos; at = comma + 1) {
+        const std::string v = list.substr(at, comma - at);
+        if (!rad::isDebugView(v))
+          throw UsageError("--debug-view: expected elements, patches, shots or leaks, got '" + v + "'");
+        if (std::find(o.debugViews.begin(), o.debugViews.end(), v) == o.debugViews.end()) o.debugViews.push_back(v);
+      }
     } else if (a == "--require-converged") {
       requireConverged = true;
     } else {

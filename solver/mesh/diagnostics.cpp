@@ -341,6 +341,60 @@ void farFromOriginWarning(const Pieces& ps, std::vector<std::string>& out) {
                              " of its size; move it near the origin"));
 }
 
+// The nearest hit of a ray on a convex polygon (fanned into triangles, Moller-Trumbore, both
+// sides): the distance, or infinity.
+double hitPolygon(const dvec3& o, const dvec3& d, const std::vector<dvec3>& poly) {
+  double best = std::numeric_limits<double>::infinity();
+  for (size_t k = 1; k + 1 < poly.size(); ++k) {
+    const dvec3 e1 = poly[k] - poly[0], e2 = poly[k + 1] - poly[0], pv = glm::cross(d, e2);
+    const double det = glm::dot(e1, pv);
+    if (det == 0.0) continue;
+    const dvec3 tv = o - poly[0];
+    const double u = glm::dot(tv, pv) / det;
+    if (u < 0.0 || u > 1.0) continue;
+    const dvec3 qv = glm::cross(tv, e1);
+    const double v = glm::dot(d, qv) / det, t = glm::dot(e2, qv) / det;
+    if (v < 0.0 || u + v > 1.0 || t <= 0.0) continue;
+    best = std::min(best, t);
+  }
+  return best;
+}
+
+// A camera that sees surfaces only from behind (outside a closed room) shows nothing a bake
+// lights: polygons are one-sided. Rays through a grid of the image, nearest hits only.
+void cameraWarning(const Pieces& ps, std::vector<std::string>& out) {
+  const Scene& scene = ps.scene;
+  if (!scene.camera) return;
+  const Camera& c = *scene.camera;
+  const dvec3 forward = glm::normalize(c.look_at - c.position), right = glm::normalize(glm::cross(forward, c.up));
+  const dvec3 up = glm::cross(right, forward);
+  const double h = std::tan(c.fov_y_deg * M_PI / 360.0), w = h * double(c.width) / double(c.height);
+  // About 2e7 ray-triangle tests at most: 24 x 24 rays, fewer for a huge mesh.
+  const int n = std::clamp(int(std::sqrt(2e7 / double(std::max<size_t>(ps.size(), 1)))), 8, 24);
+  int front = 0, back = 0;
+  for (int j = 0; j < n; ++j)
+    for (int i = 0; i < n; ++i) {
+      const dvec3 d = forward + (2.0 * (i + 0.5) / n - 1.0) * w * right + (1.0 - 2.0 * (j + 0.5) / n) * h * up;
+      double nearest = std::numeric_limits<double>::infinity();
+      bool facing = false;
+      for (size_t k = 0; k < ps.size(); ++k) {
+        const std::vector<dvec3>& poly = *ps.pieces[k].polygon;
+        const double t = hitPolygon(c.position, d, poly);
+        if (!(t < nearest)) continue;
+        nearest = t;
+        facing = scene.surfaces[ps.pieces[k].surface].twoSided ||
+                 glm::dot(glm::cross(poly[1] - poly[0], poly[2] - poly[0]), d) < 0.0;
+      }
+      if (nearest < std::numeric_limits<double>::infinity()) ++(facing ? front : back);
+    }
+  if (back > 0 && front == 0)
+    out.push_back(locate(scene.file, "/camera",
+                         "the camera sees only back faces (" + std::to_string(back) + " of " + std::to_string(n * n) +
+                             " rays through its image hit the back of a surface, none a front): it is outside the "
+                             "scene's surfaces, which are one-sided (the front is where the vertices run "
+                             "counter-clockwise), so its images show no light; move it inside"));
+}
+
 }  // namespace
 
 std::vector<std::string> sceneWarnings(const Scene& scene, size_t limit) {
@@ -352,6 +406,7 @@ std::vector<std::string> sceneWarnings(const Scene& scene, size_t limit) {
   nameWarnings(scene, out, limit);
   unusedMaterialWarnings(scene, out);
   farFromOriginWarning(ps, out);
+  cameraWarning(ps, out);
   return out;
 }
 

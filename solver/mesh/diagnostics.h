@@ -1,7 +1,8 @@
 // Checks a validated scene gets before it is baked: what scene.cpp's per-surface rules cannot
 // see (surfaces against each other, the scene against float precision and memory).
 //   - Warnings for degenerate geometry that bakes, but badly: sliver polygons, duplicate
-//     polygons and coplanar overlapping ones. Each names the file and the JSON path.
+//     polygons and coplanar overlapping ones. Each names the file and the JSON path. And a
+//     camera that sees only back faces (outside a closed room): its images would show no light.
 //   - Input errors for a scene the device cannot represent (coordinates beyond what float
 //     vertices hold) and for a mesh that would not fit in memory, refused from the counts
 //     before anything is allocated, saying how many elements it would have been.

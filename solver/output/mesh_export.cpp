@@ -50,19 +50,20 @@ int addView(tinygltf::Model& m, const std::vector<T>& values, int target) {
   return int(m.bufferViews.size() - 1);
 }
 
-// A tightly packed buffer view and its accessor; returns the accessor's index.
+// A tightly packed buffer view and its accessor (float VEC2 or VEC3); returns the accessor's index.
 int addAccessor(tinygltf::Model& m, const std::vector<float>& data, int type, int target, bool minMax) {
   tinygltf::Accessor a;
   a.bufferView = addView(m, data, target);
   a.componentType = TINYGLTF_COMPONENT_TYPE_FLOAT;
   a.type = type;
-  a.count = data.size() / 3;
+  const size_t n = type == TINYGLTF_TYPE_VEC2 ? 2 : 3;
+  a.count = data.size() / n;
   if (minMax) {  // required for POSITION
-    a.minValues = {INFINITY, INFINITY, INFINITY};
-    a.maxValues = {-INFINITY, -INFINITY, -INFINITY};
+    a.minValues.assign(n, INFINITY);
+    a.maxValues.assign(n, -INFINITY);
     for (size_t i = 0; i < data.size(); ++i) {
-      a.minValues[i % 3] = std::min(a.minValues[i % 3], double(data[i]));
-      a.maxValues[i % 3] = std::max(a.maxValues[i % 3], double(data[i]));
+      a.minValues[i % n] = std::min(a.minValues[i % n], double(data[i]));
+      a.maxValues[i % n] = std::max(a.maxValues[i % n], double(data[i]));
     }
   }
   m.accessors.push_back(a);
@@ -85,6 +86,43 @@ void push3(std::vector<float>& out, const glm::dvec3& v) {
   out.insert(out.end(), {float(v.x), float(v.y), float(v.z)});
 }
 
+tinygltf::Material unlitMaterial() {
+  tinygltf::Material material;
+  material.name = "baked";
+  material.pbrMetallicRoughness.baseColorFactor = {1.0, 1.0, 1.0, 1.0};
+  material.pbrMetallicRoughness.metallicFactor = 0.0;
+  material.pbrMetallicRoughness.roughnessFactor = 1.0;
+  material.extensions["KHR_materials_unlit"] = tinygltf::Value(tinygltf::Value::Object{});
+  return material;
+}
+
+// The atlas image, embedded as the last buffer view (after every accessor's, so their
+// alignment holds), as the material's base colour through TEXCOORD_1.
+void embedAtlas(tinygltf::Model& m, const GlbAtlas& atlas) {
+  tinygltf::BufferView view;
+  view.buffer = 0;
+  view.byteOffset = m.buffers[0].data.size();
+  view.byteLength = atlas.png.size();
+  m.buffers[0].data.insert(m.buffers[0].data.end(), atlas.png.begin(), atlas.png.end());
+  m.bufferViews.push_back(view);
+  tinygltf::Image image;
+  image.name = "lightmap";
+  image.bufferView = int(m.bufferViews.size() - 1);
+  image.mimeType = "image/png";
+  m.images.push_back(image);
+  tinygltf::Sampler sampler;
+  sampler.magFilter = TINYGLTF_TEXTURE_FILTER_LINEAR;
+  sampler.minFilter = TINYGLTF_TEXTURE_FILTER_LINEAR;
+  sampler.wrapS = sampler.wrapT = TINYGLTF_TEXTURE_WRAP_CLAMP_TO_EDGE;
+  m.samplers.push_back(sampler);
+  tinygltf::Texture texture;
+  texture.source = 0;
+  texture.sampler = 0;
+  m.textures.push_back(texture);
+  m.materials[0].pbrMetallicRoughness.baseColorTexture.index = 0;
+  m.materials[0].pbrMetallicRoughness.baseColorTexture.texCoord = 1;
+}
+
 }  // namespace
 
 ToneMap toneMapForVertices(const std::vector<glm::dvec3>& vertexRadiance) {
@@ -96,7 +134,7 @@ ToneMap toneMapForVertices(const std::vector<glm::dvec3>& vertexRadiance) {
 }
 
 void writeGlb(AtomicFile& file, const Scene& scene, const Geometry& g, const std::vector<glm::dvec3>& radiance,
-              const ToneMap& toneMap) {
+              const ToneMap& toneMap, const GlbAtlas* atlas) {
   if (radiance.size() != g.vertices.size()) throw RuntimeError(file.path() + ": radiance per vertex does not match the mesh");
   const std::vector<glm::dvec3> normals = vertexNormals(g);
   tinygltf::Model m;
@@ -110,13 +148,9 @@ void writeGlb(AtomicFile& file, const Scene& scene, const Geometry& g, const std
   m.extensionsUsed = {"KHR_materials_unlit"};
   m.buffers.resize(1);
 
-  tinygltf::Material material;
-  material.name = "baked";
-  material.pbrMetallicRoughness.baseColorFactor = {1.0, 1.0, 1.0, 1.0};
-  material.pbrMetallicRoughness.metallicFactor = 0.0;
-  material.pbrMetallicRoughness.roughnessFactor = 1.0;
-  material.extensions["KHR_materials_unlit"] = tinygltf::Value(tinygltf::Value::Object{});
-  m.materials.push_back(material);
+  m.materials.push_back(unlitMaterial());
+  if (atlas && atlas->uv.size() != g.vertices.size())
+    throw RuntimeError(file.path() + ": atlas coordinates per vertex do not match the mesh");
 
   // Triangles per surface, in the geometry's order.
   std::vector<std::vector<uint32_t>> trianglesOf(scene.surfaces.size());
@@ -128,7 +162,7 @@ void writeGlb(AtomicFile& file, const Scene& scene, const Geometry& g, const std
   tinygltf::Scene gltfScene;
   std::vector<int32_t> local(g.vertices.size(), -1);
   for (const std::vector<uint32_t>& group : surfacesByName(scene)) {
-    std::vector<float> position, normal, colour, linear;
+    std::vector<float> position, normal, colour, linear, uv;
     std::vector<uint32_t> indices;
     uint32_t count = 0;
     for (uint32_t s : group)
@@ -137,6 +171,7 @@ void writeGlb(AtomicFile& file, const Scene& scene, const Geometry& g, const std
         push3(position, g.vertices[v]);
         push3(normal, normals[v]);
         push3(linear, radiance[v]);
+        if (atlas) uv.insert(uv.end(), {float(atlas->uv[v].x), float(atlas->uv[v].y)});
         const float rgb[3] = {float(radiance[v].x), float(radiance[v].y), float(radiance[v].z)};
         const glm::vec3 display = toneMapLinear(toneMap, rgb);
         colour.insert(colour.end(), {display.r, display.g, display.b});
@@ -150,7 +185,9 @@ void writeGlb(AtomicFile& file, const Scene& scene, const Geometry& g, const std
     prim.material = 0;
     prim.attributes["POSITION"] = addAccessor(m, position, TINYGLTF_TYPE_VEC3, TINYGLTF_TARGET_ARRAY_BUFFER, true);
     prim.attributes["NORMAL"] = addAccessor(m, normal, TINYGLTF_TYPE_VEC3, TINYGLTF_TARGET_ARRAY_BUFFER, false);
-    prim.attributes["COLOR_0"] = addAccessor(m, colour, TINYGLTF_TYPE_VEC3, TINYGLTF_TARGET_ARRAY_BUFFER, false);
+    // With an atlas the texture is the colour (COLOR_0 would multiply it).
+    if (atlas) prim.attributes["TEXCOORD_1"] = addAccessor(m, uv, TINYGLTF_TYPE_VEC2, TINYGLTF_TARGET_ARRAY_BUFFER, false);
+    else prim.attributes["COLOR_0"] = addAccessor(m, colour, TINYGLTF_TYPE_VEC3, TINYGLTF_TARGET_ARRAY_BUFFER, false);
     prim.attributes["_RADIANCE"] = addAccessor(m, linear, TINYGLTF_TYPE_VEC3, TINYGLTF_TARGET_ARRAY_BUFFER, false);
     prim.indices = addIndices(m, indices, count - 1);
     tinygltf::Mesh mesh;
@@ -163,6 +200,7 @@ void writeGlb(AtomicFile& file, const Scene& scene, const Geometry& g, const std
     m.nodes.push_back(node);
     gltfScene.nodes.push_back(int(m.nodes.size() - 1));
   }
+  if (atlas) embedAtlas(m, *atlas);
   m.scenes.push_back(gltfScene);
   m.defaultScene = 0;
 

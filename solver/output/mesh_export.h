@@ -17,6 +17,7 @@
 #include <string>
 #include <vector>
 
+#include <glm/vec2.hpp>
 #include <glm/vec3.hpp>
 
 #include "mesh/geometry.h"
@@ -25,9 +26,17 @@
 
 namespace rad {
 
+// A lightmap atlas for writeGlb (baked_lightmap.glb, output/lightmap.h): TEXCOORD_1 per vertex
+// of the mesh, and the tone-mapped atlas (lightmap.png's bytes), embedded in the binary chunk as
+// the unlit material's base colour texture (linear filtering, clamped); COLOR_0 is left out.
+struct GlbAtlas {
+  const std::vector<glm::dvec2>& uv;
+  std::vector<unsigned char> png;
+};
+
 // vertexRadiance: L per vertex of g. Throws RuntimeError naming the file when it cannot write.
 void writeGlb(AtomicFile& file, const Scene& scene, const Geometry& g, const std::vector<glm::dvec3>& vertexRadiance,
-              const ToneMap& toneMap);
+              const ToneMap& toneMap, const GlbAtlas* atlas = nullptr);
 void writePly(AtomicFile& file, const Geometry& g, const std::vector<glm::dvec3>& vertexRadiance);
 
 // The tone map for the meshes when there is no camera image: chosen from the vertex colours.

@@ -226,8 +226,12 @@ glm::vec3 toneMapLinear(const ToneMap& tm, const float* rgb) {
 }
 
 std::vector<uint8_t> toneMapSrgb8(const ImageRGB& image, double exposure) {
-  const ToneMap tm = chooseToneMap(image, exposure);
+  return toneMapSrgb8(image, chooseToneMap(image, exposure));
+}
+
+std::vector<uint8_t> toneMapSrgb8(const ImageRGB& image, const ToneMap& tm) {
   const size_t n = size_t(std::max(image.width, 0)) * size_t(std::max(image.height, 0));
+  if (image.rgb.size() < n * 3) throw RuntimeError("toneMapSrgb8: image data smaller than its size");
   std::vector<uint8_t> out(n * 3, 0);
   for (size_t p = 0; p < n; ++p) {
     const glm::vec3 mapped = toneMapLinear(tm, &image.rgb[3 * p]);

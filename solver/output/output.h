@@ -47,6 +47,8 @@ struct ToneMap {
 };
 ToneMap chooseToneMap(const ImageRGB& image, double exposure = 0.0);
 glm::vec3 toneMapLinear(const ToneMap& tm, const float* rgb);
+// The image through a given tone map (the lightmap uses the camera view's), to 8-bit sRGB.
+std::vector<uint8_t> toneMapSrgb8(const ImageRGB& image, const ToneMap& tm);
 void writePng(AtomicFile& file, int width, int height, const std::vector<uint8_t>& rgb8);
 // The sRGB transfer function (IEC 61966-2-1), linear [0,1] -> encoded [0,1]; input clamped.
 float linearToSrgb(float linear);

@@ -84,6 +84,7 @@ void ProgressiveSolver::begin() {
   area_.resize(N);
   patchOf_.resize(N);
   patchUnshotPower_.assign(geo_.patches.size(), 0.0);
+  patchShots_.assign(geo_.patches.size(), 0);
   emitted_ = 0.0;
   double rhoArea = 0.0;
   for (size_t i = 0; i < N; ++i) {
@@ -168,6 +169,7 @@ void ProgressiveSolver::shoot(uint32_t patchId, const SparseRow& row) {
     emits = emits || sum3(scene_.materials[geo_.elements[e].material].emission) > 0.0;
   }
   patchUnshotPower_[patchId] = 0.0;
+  ++patchShots_[patchId];
   // Element j receives rho_j * dB_i * F_ij * A_i / A_j.
   double rowSum = 0.0;
   size_t bad = SIZE_MAX;
@@ -238,6 +240,7 @@ Solution ProgressiveSolver::finish(StopReason reason) {
   s.matrixPeakBytes = cache_.peakBytes();
   s.rowEvictions = cache_.evictions();
   s.history = history_;
+  s.patchShots = patchShots_;
   s.escapedPower = escaped_;
   for (size_t i = 0; i < scene_.surfaces.size(); ++i)
     if (emitterShot_[i] && !emitterReaches_[i])

@@ -79,6 +79,7 @@ struct Solution {
   size_t matrixBytes = 0, matrixPeakBytes = 0;
   uint64_t rowEvictions = 0;
   std::vector<Progress> history;  // one entry per shot
+  std::vector<uint32_t> patchShots;  // per patch: how often it shot (they sum to shots)
   // Power that left the scene: shot at no element (sum over the row's factors short of 1).
   double escapedPower = 0.0;
   // "FILE: /surfaces/i: ..." for what the solve found suspicious (an emitter that reaches no
@@ -122,6 +123,7 @@ class ProgressiveSolver {
   std::vector<double> area_;
   std::vector<uint32_t> patchOf_;
   std::vector<double> patchUnshotPower_;  // sum over channels of unshot B * A, per patch
+  std::vector<uint32_t> patchShots_;
   double emitted_ = 0.0;
   double meanReflectance_ = 0.0;  // area-weighted, averaged over channels
   int64_t shots_ = 0;

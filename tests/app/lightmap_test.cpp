@@ -1,0 +1,268 @@
+// `radiosity bake --lightmap` from the command, read back as a viewer would: baked_lightmap.glb
+// by tinygltf and a structural check written here (buffer views inside the buffer, accessors
+// inside their views, indices and TEXCOORD_1 in range, the atlas embedded as a PNG), and the
+// atlas sampled bilinearly at points over every triangle, area-weighted per surface name, against
+// surfaces.csv. Where node and the Khronos glTF validator (npm gltf-validator) are installed,
+// the validator checks the file too.
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <cstdlib>
+#include <cstring>
+#include <filesystem>
+#include <fstream>
+#include <map>
+
+#include <glm/geometric.hpp>
+#include <glm/vec2.hpp>
+#include <glm/vec3.hpp>
+#include <nlohmann/json.hpp>
+#include <tiny_gltf.h>
+
+#include "output/output.h"
+
+#include "app/run_radiosity.h"
+
+namespace fs = std::filesystem;
+using nlohmann::json;
+
+namespace {
+
+using apptest::readFile;
+using apptest::runRadiosity;
+
+struct TempDir {
+  fs::path path;
+  explicit TempDir(const std::string& name)
+      : path(fs::temp_directory_path() / ("radiosity_lightmap_" + name + "_" + std::to_string(::getpid()))) {
+    fs::remove_all(path);
+    fs::create_directories(path);
+  }
+  ~TempDir() { fs::remove_all(path); }
+};
+
+// The closed room of mesh_export_test: an inward box (a primitive: six charts) with a sphere
+// (a chart per facet) and a polygon light.
+const char* kRoom = R"({
+    "materials": { "white": { "reflectance": [0.7, 0.7, 0.7] },
+                   "light": { "reflectance": [0.5, 0.5, 0.5], "emission": [100.4, 96.8, 90.0] } },
+    "surfaces": [
+      { "name": "room", "material": "white", "box": { "size": [2, 2, 2], "inward": true },
+        "transform": { "translate": [0, 1, 0] } },
+      { "name": "light", "material": "light",
+        "polygon": [[-0.3, 1.99, 0.3], [-0.3, 1.99, -0.3], [0.3, 1.99, -0.3], [0.3, 1.99, 0.3]] },
+      { "name": "ball", "material": "white", "sphere": { "radius": 0.4, "segments": [12, 6] },
+        "transform": { "translate": [0, 0.4, 0] } } ],
+    "camera": { "position": [0, 1.2, 0.95], "look_at": [0, 0.5, 0], "width": 64, "height": 64 },
+    "solver": { "hemicube_resolution": 64, "patch_size": 0.5, "element_size": 0.25, "tolerance": 0.01 } })";
+
+fs::path bake(const TempDir& dir, const std::string& scene, const std::string& flags) {
+  const fs::path out = dir.path / "out";
+  std::string log;
+  EXPECT_EQ(runRadiosity("bake " + scene + " --quiet --out " + out.string() + " " + flags, &log), 0) << log;
+  return out;
+}
+
+// surfaces.csv: name -> B (radiosity).
+std::map<std::string, glm::dvec3> surfaceB(const fs::path& csv) {
+  std::map<std::string, glm::dvec3> out;
+  const auto rows = apptest::readCsv(csv);
+  for (size_t r = 1; r < rows.size(); ++r) out[rows[r][0]] = {std::stod(rows[r][2]), std::stod(rows[r][3]), std::stod(rows[r][4])};
+  return out;
+}
+
+// The accessor's elements as doubles, after checking it lies inside its view and buffer.
+std::vector<double> readFloats(const tinygltf::Model& m, int index, int components) {
+  const tinygltf::Accessor& a = m.accessors.at(size_t(index));
+  EXPECT_EQ(tinygltf::GetNumComponentsInType(uint32_t(a.type)), components);
+  const tinygltf::BufferView& v = m.bufferViews.at(size_t(a.bufferView));
+  const tinygltf::Buffer& b = m.buffers.at(size_t(v.buffer));
+  const size_t size = size_t(tinygltf::GetComponentSizeInBytes(uint32_t(a.componentType))) * size_t(components);
+  const size_t stride = v.byteStride ? v.byteStride : size;
+  EXPECT_LE(v.byteOffset + v.byteLength, b.data.size());
+  EXPECT_LE(a.byteOffset + (a.count ? (a.count - 1) * stride + size : 0), v.byteLength);
+  EXPECT_EQ(v.byteOffset % 4, 0u);
+  std::vector<double> out;
+  if (a.componentType == TINYGLTF_COMPONENT_TYPE_FLOAT) {
+    for (size_t i = 0; i < a.count; ++i)
+      for (int c = 0; c < components; ++c) {
+        float f;
+        std::memcpy(&f, b.data.data() + v.byteOffset + a.byteOffset + i * stride + size_t(c) * 4, 4);
+        out.push_back(f);
+      }
+  } else {
+    EXPECT_EQ(a.componentType, TINYGLTF_COMPONENT_TYPE_UNSIGNED_INT);
+    for (size_t i = 0; i < a.count; ++i) {
+      uint32_t u;
+      std::memcpy(&u, b.data.data() + v.byteOffset + a.byteOffset + i * stride, 4);
+      out.push_back(u);
+    }
+  }
+  if (!a.minValues.empty())
+    for (size_t i = 0; i < out.size(); ++i) {
+      EXPECT_GE(out[i], a.minValues[i % size_t(components)] - 1e-6);
+      EXPECT_LE(out[i], a.maxValues[i % size_t(components)] + 1e-6);
+    }
+  return out;
+}
+
+glm::dvec3 bilinear(const rad::ImageRGB& im, glm::dvec2 uv, bool& black) {
+  const double x = uv.x * im.width - 0.5, y = uv.y * im.height - 0.5;
+  const int x0 = int(std::floor(x)), y0 = int(std::floor(y));
+  glm::dvec3 out(0.0);
+  for (int dy = 0; dy < 2; ++dy)
+    for (int dx = 0; dx < 2; ++dx) {
+      const int cx = std::clamp(x0 + dx, 0, im.width - 1), cy = std::clamp(y0 + dy, 0, im.height - 1);
+      const float* t = &im.rgb[3 * (size_t(cy) * im.width + cx)];
+      black = black || (t[0] == 0.0f && t[1] == 0.0f && t[2] == 0.0f);
+      const double w = (dx ? x - x0 : 1 - (x - x0)) * (dy ? y - y0 : 1 - (y - y0));
+      out += w * glm::dvec3(t[0], t[1], t[2]);
+    }
+  return out;
+}
+
+// Structural checks of baked_lightmap.glb, then per node (surface name) the area mean of the
+// atlas sampled at 28 symmetric barycentric points of every triangle (their mean is the
+// triangle's mean for a linear field); checks no lookup reads a black texel.
+std::map<std::string, glm::dvec3> atlasMeans(const fs::path& out) {
+  tinygltf::Model m;
+  tinygltf::TinyGLTF loader;
+  std::string err, warn;
+  EXPECT_TRUE(loader.LoadBinaryFromFile(&m, &err, &warn, (out / "baked_lightmap.glb").string())) << err;
+  const rad::ImageRGB atlas = rad::readExr((out / "lightmap.exr").string());
+  EXPECT_EQ(m.images.size(), 1u);
+  EXPECT_EQ(m.textures.size(), 1u);
+  if (m.images.size() != 1 || m.materials.size() != 1) return {};
+  const tinygltf::Image& image = m.images[0];
+  EXPECT_GE(image.bufferView, 0);
+  EXPECT_EQ(image.mimeType, "image/png");
+  EXPECT_TRUE(image.uri.empty());
+  EXPECT_EQ(image.width, atlas.width);
+  EXPECT_EQ(image.height, atlas.height);
+  const tinygltf::BufferView& iv = m.bufferViews.at(size_t(image.bufferView));
+  EXPECT_EQ(std::string(reinterpret_cast<const char*>(m.buffers[0].data.data() + iv.byteOffset), 4), "\x89PNG");
+  EXPECT_EQ(readFile(out / "lightmap.png").size(), iv.byteLength);
+  EXPECT_EQ(m.materials[0].pbrMetallicRoughness.baseColorTexture.index, 0);
+  EXPECT_EQ(m.materials[0].pbrMetallicRoughness.baseColorTexture.texCoord, 1);
+  std::map<std::string, glm::dvec3> means;
+  size_t blackLookups = 0;
+  for (const tinygltf::Node& node : m.nodes) {
+    const tinygltf::Primitive& prim = m.meshes.at(size_t(node.mesh)).primitives.at(0);
+    EXPECT_EQ(prim.attributes.count("COLOR_0"), 0u);
+    EXPECT_EQ(prim.attributes.count("TEXCOORD_1"), 1u);
+    const std::vector<double> pos = readFloats(m, prim.attributes.at("POSITION"), 3);
+    const std::vector<double> uv = readFloats(m, prim.attributes.at("TEXCOORD_1"), 2);
+    const std::vector<double> idx = readFloats(m, prim.indices, 1);
+    EXPECT_EQ(uv.size() / 2, pos.size() / 3);
+    for (double c : uv) EXPECT_TRUE(c >= 0.0 && c <= 1.0) << c;
+    glm::dvec3 sum(0.0);
+    double area = 0.0;
+    for (size_t t = 0; t + 2 < idx.size(); t += 3) {
+      glm::dvec3 p[3];
+      glm::dvec2 q[3];
+      for (int k = 0; k < 3; ++k) {
+        const size_t v = size_t(idx[t + k]);
+        EXPECT_LT(v, pos.size() / 3);
+        p[k] = {pos[3 * v], pos[3 * v + 1], pos[3 * v + 2]}, q[k] = {uv[2 * v], uv[2 * v + 1]};
+      }
+      const double A = 0.5 * glm::length(glm::cross(p[1] - p[0], p[2] - p[0]));
+      glm::dvec3 mean(0.0);
+      int n = 0;
+      for (int i = 0; i <= 6; ++i)
+        for (int j = 0; i + j <= 6; ++j, ++n) {
+          bool black = false;
+          mean += bilinear(atlas, (double(6 - i - j) * q[0] + double(i) * q[1] + double(j) * q[2]) / 6.0, black);
+          blackLookups += black;
+        }
+      sum += A * mean / double(n), area += A;
+    }
+    means[node.name] = sum / area;
+  }
+  EXPECT_EQ(blackLookups, 0u) << "bilinear lookups on triangles that read a black texel";
+  return means;
+}
+
+void expectMeansMatchSurfaces(const fs::path& out) {
+  const auto B = surfaceB(out / "surfaces.csv");
+  const auto means = atlasMeans(out);
+  EXPECT_EQ(means.size(), B.size());
+  for (const auto& [name, b] : B) {
+    ASSERT_TRUE(means.count(name)) << name;
+    for (int c = 0; c < 3; ++c) {
+      const double want = b[c] / M_PI;  // the atlas holds radiance L = B / pi
+      EXPECT_NEAR(means.at(name)[c], want, 0.005 * want) << name << " channel " << c;
+    }
+  }
+}
+
+void expectChartsApart(const fs::path& out) {
+  const json run = json::parse(readFile(out / "run.json"));
+  ASSERT_TRUE(run.contains("lightmap"));
+  const json& charts = run["lightmap"]["charts"];
+  ASSERT_GT(charts.size(), 0u);
+  for (size_t a = 0; a < charts.size(); ++a)
+    for (size_t b = 0; b < a; ++b) {
+      const json &A = charts[a], &B = charts[b];
+      const int ax = A["x"], ay = A["y"], aw = A["width"], ah = A["height"];
+      const int bx = B["x"], by = B["y"], bw = B["width"], bh = B["height"];
+      EXPECT_TRUE(ax + aw <= bx || bx + bw <= ax || ay + ah <= by || by + bh <= ay) << a << " and " << b << " overlap";
+    }
+}
+
+TEST(LightmapBake, CornellAtlasMeansMatchSurfacesCsv) {
+  TempDir dir("cornell");
+  const fs::path out = bake(dir, std::string(RADIOSITY_SCENES_DIR) + "/cornell_box.json", "--lightmap");
+  expectChartsApart(out);
+  expectMeansMatchSurfaces(out);
+}
+
+TEST(LightmapBake, UniformCornellAtlasMeansMatchSurfacesCsv) {
+  TempDir dir("uniform");
+  const fs::path out =
+      bake(dir, std::string(RADIOSITY_SCENES_DIR) + "/cornell_box.json", "--lightmap --set solver.refinement=uniform");
+  expectMeansMatchSurfaces(out);
+}
+
+TEST(LightmapBake, PrimitiveRoomAtlasMeansMatchSurfacesCsv) {
+  TempDir dir("room");
+  std::ofstream(dir.path / "room.json") << kRoom;
+  const fs::path out = bake(dir, (dir.path / "room.json").string(), "--lightmap");
+  expectChartsApart(out);
+  expectMeansMatchSurfaces(out);
+  const json run = json::parse(readFile(out / "run.json"));
+  EXPECT_GT(run["lightmap"]["charts"].size(), 6u + 1u + 6u);  // six room faces, the light, the sphere's facets
+}
+
+TEST(LightmapBake, NoLightmapFilesWithoutTheFlag) {
+  TempDir dir("none");
+  std::ofstream(dir.path / "room.json") << kRoom;
+  const fs::path out = bake(dir, (dir.path / "room.json").string(), "");
+  EXPECT_TRUE(fs::exists(out / "baked.glb"));
+  for (const char* f : {"lightmap.exr", "lightmap.png", "baked_lightmap.glb", "debug_shots.csv"}) EXPECT_FALSE(fs::exists(out / f)) << f;
+  EXPECT_FALSE(json::parse(readFile(out / "run.json")).contains("lightmap"));
+}
+
+// The Khronos glTF validator, where it is installed: RADIOSITY_GLTF_VALIDATOR names a directory
+// holding node_modules/gltf-validator (npm install gltf-validator there), default /tmp/gltfv.
+TEST(LightmapBake, KhronosValidatorFindsNoErrors) {
+  const char* env = std::getenv("RADIOSITY_GLTF_VALIDATOR");
+  const fs::path dir = env ? env : "/tmp/gltfv";
+  if (!fs::exists(dir / "node_modules/gltf-validator") || apptest::runCommand("node --version") != 0)
+    GTEST_SKIP() << "node or gltf-validator not installed in " << dir;
+  TempDir tmp("validator");
+  std::ofstream(tmp.path / "room.json") << kRoom;
+  const fs::path out = bake(tmp, (tmp.path / "room.json").string(), "--lightmap");
+  std::ofstream(tmp.path / "validate.js") << "const v = require('" << (dir / "node_modules/gltf-validator").string()
+                                          << "');\nconst fs = require('fs');\n"
+                                             "v.validateBytes(new Uint8Array(fs.readFileSync(process.argv[2])))"
+                                             ".then(r => { console.log(JSON.stringify(r.issues)); "
+                                             "process.exit(r.issues.numErrors > 0 ? 1 : 0); })"
+                                             ".catch(e => { console.log(e); process.exit(2); });\n";
+  for (const char* f : {"baked_lightmap.glb", "baked.glb"}) {
+    std::string log;
+    EXPECT_EQ(apptest::runCommand("node " + (tmp.path / "validate.js").string() + " " + (out / f).string(), &log), 0)
+        << f << ": " << log;
+  }
+}
+
+}  // namespace
