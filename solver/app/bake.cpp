@@ -167,14 +167,7 @@ std::string surfacesCsv(const std::vector<SurfaceSummary>& rows) {
   std::ostringstream s;
   s << "surface,area,B_r,B_g,B_b,elements\n";
   for (const auto& r : rows) {
-    // Quote names that need it (RFC 4180).
-    std::string name = r.name;
-    if (name.find_first_of(",\"\n") != std::string::npos) {
-      std::string q = "\"";
-      for (char ch : name) q += ch == '"' ? std::string("\"\"") : std::string(1, ch);
-      name = q + "\"";
-    }
-    s << name << ',' << fmt(r.area) << ',' << fmt(r.B[0]) << ',' << fmt(r.B[1]) << ',' << fmt(r.B[2]) << ','
+    s << csvField(r.name) << ',' << fmt(r.area) << ',' << fmt(r.B[0]) << ',' << fmt(r.B[1]) << ',' << fmt(r.B[2]) << ','
       << r.elements << '\n';
   }
   return s.str();
@@ -333,6 +326,9 @@ struct Presented {
   ImageRGB image;                   // the camera view; empty without a camera or outputs
   RefinementReport refinement;
   std::vector<std::pair<std::string, ImageRGB>> debugViews;  // --debug-view: name, image
+  // --lightmap, adaptive: per display triangle on an element nothing can light, the solution's L
+  // there (output/lightmap.h: the display interpolates light into them).
+  std::vector<std::optional<glm::dvec3>> lightmapFlat;
 };
 
 AdaptiveDisplayOptions adaptiveOptions(const Scene& scene, const Geometry& geo) {
@@ -405,6 +401,9 @@ Presented present(const Prepared& p, const BakeOptions& o, const Solved& s, Stag
     out.refinement = refinementReport(p.scene, p.geo, *out.adaptive, *direct, ao);
     out.vertexL = out.adaptive->radiosity;
     out.geo = &out.adaptive->mesh.geometry;
+    if (o.lightmap)
+      for (uint32_t e : out.adaptive->mesh.sourceElement)
+        out.lightmapFlat.push_back(direct->hidden()[e] ? std::optional<glm::dvec3>(shown[e] / M_PI) : std::nullopt);
     clock.lap(BakeStage::Refine);
   } else {
     out.vertexL = vertexAverage(p.geo, shown);
@@ -505,7 +504,7 @@ std::vector<std::string> writeFiles(const Prepared& p, const BakeOptions& o, con
   if (o.lightmap) {
     const LightmapFiles lm{add("lightmap.exr"), add("lightmap.png"), add("baked_lightmap.glb")};
     result.report.lightmap = lightmapReport(scene, writeLightmapFiles(lm, scene, *view.geo, view.vertexL, meshToneMap,
-                                                                      lightmapOptions(scene)));
+                                                                      lightmapOptions(scene), view.lightmapFlat));
   }
   for (const auto& [name, image] : view.debugViews)
     writePng(add(debugViewFile(name)), image.width, image.height, debugViewSrgb8(image));

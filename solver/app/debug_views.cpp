@@ -138,6 +138,7 @@ OutlinedMesh outlined(const std::vector<Cell>& cells, double diagonal) {
                                                at(ring + 1, k + 1), at(ring + 1, k)});
   }
   g.triangleElement.assign(g.triangles.size() / 3, 0);
+  g.diagonal = diagonal;  // the camera view's near plane is relative to it
   return m;
 }
 
@@ -175,7 +176,7 @@ std::string patchShotsCsv(const Scene& scene, const Geometry& geo, const std::ve
   std::ostringstream s;
   s << "patch,surface,shots\n";
   for (uint32_t p = 0; p < geo.patches.size(); ++p)
-    s << p << ',' << scene.surfaces[geo.patches[p].surface].name << ',' << (p < patchShots.size() ? patchShots[p] : 0)
+    s << p << ',' << csvField(scene.surfaces[geo.patches[p].surface].name) << ',' << (p < patchShots.size() ? patchShots[p] : 0)
       << '\n';
   return s.str();
 }

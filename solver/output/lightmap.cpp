@@ -229,9 +229,11 @@ glm::dvec2 atlasPoint(const Lightmap& map, uint32_t chart, const glm::dvec3& p) 
   return {c.x + map.gutter + glm::dot(d, c.u) / map.texel, c.y + map.gutter + glm::dot(d, c.v) / map.texel};
 }
 
-Lightmap buildLightmap(const Geometry& g, const std::vector<glm::dvec3>& vertexL, const LightmapOptions& o) {
+Lightmap buildLightmap(const Geometry& g, const std::vector<glm::dvec3>& vertexL, const LightmapOptions& o,
+                       const std::vector<std::optional<glm::dvec3>>& flat) {
   if (!(o.texel > 0.0) || o.gutter < 1 || o.maxSize < 16) throw RuntimeError("lightmap: bad texel, gutter or size");
-  if (vertexL.size() != g.vertices.size()) throw RuntimeError("lightmap: radiance per vertex does not match the mesh");
+  if (vertexL.size() != g.vertices.size() || (!flat.empty() && flat.size() != g.triangleCount()))
+    throw RuntimeError("lightmap: radiance per vertex or per triangle does not match the mesh");
   Lightmap map;
   map.gutter = o.gutter;
   uint32_t count = 0;
@@ -262,7 +264,7 @@ Lightmap buildLightmap(const Geometry& g, const std::vector<glm::dvec3>& vertexL
     for (int k = 0; k < 3; ++k) {
       const uint32_t v = g.triangles[3 * t + k];
       p[k] = atlasPoint(map, map.triangleChart[t], g.vertices[v]);
-      L[k] = vertexL[v];
+      L[k] = !flat.empty() && flat[t] ? *flat[t] : vertexL[v];
     }
     r.triangle(map.charts[map.triangleChart[t]], p, L);
   }
@@ -304,8 +306,8 @@ ChartedMesh chartedMesh(const Geometry& g, const std::vector<glm::dvec3>& vertex
 
 Lightmap writeLightmapFiles(const LightmapFiles& files, const Scene& scene, const Geometry& g,
                             const std::vector<glm::dvec3>& vertexL, const ToneMap& toneMap,
-                            const LightmapOptions& options) {
-  Lightmap map = buildLightmap(g, vertexL, options);
+                            const LightmapOptions& options, const std::vector<std::optional<glm::dvec3>>& flat) {
+  Lightmap map = buildLightmap(g, vertexL, options, flat);
   writeExr(files.exr, map.image);
   writePng(files.png, map.image.width, map.image.height, toneMapSrgb8(map.image, toneMap));
   // The GLB embeds lightmap.png's own bytes.

@@ -18,6 +18,7 @@
 // shelves, tallest first, each in its own rectangle with the gutter inside: charts never overlap.
 #pragma once
 #include <cstdint>
+#include <optional>
 #include <vector>
 
 #include <glm/vec2.hpp>
@@ -54,8 +55,13 @@ struct Lightmap {
   std::vector<TexelKind> texelKind;     // per texel
 };
 
-// vertexL: radiance per vertex of g. Throws RuntimeError when the options are not usable.
-Lightmap buildLightmap(const Geometry& g, const std::vector<glm::dvec3>& vertexL, const LightmapOptions& options);
+// vertexL: radiance per vertex of g. flat (empty, or one per triangle of g): a triangle with a
+// value is filled with it instead of its vertices' interpolation (the bake passes the solution's
+// value for display triangles on elements nothing can light, such as a floor under a block:
+// the display interpolates light into them from their lit neighbours, which no view shows but
+// an atlas would). Throws RuntimeError when the options are not usable.
+Lightmap buildLightmap(const Geometry& g, const std::vector<glm::dvec3>& vertexL, const LightmapOptions& options,
+                       const std::vector<std::optional<glm::dvec3>>& flat = {});
 
 // A point of chart `chart` in atlas pixel coordinates (x right, y down; texel (i, j) spans
 // [i, i + 1) x [j, j + 1)).
@@ -78,6 +84,6 @@ struct LightmapFiles {
 };
 Lightmap writeLightmapFiles(const LightmapFiles& files, const Scene& scene, const Geometry& g,
                             const std::vector<glm::dvec3>& vertexL, const ToneMap& toneMap,
-                            const LightmapOptions& options);
+                            const LightmapOptions& options, const std::vector<std::optional<glm::dvec3>>& flat = {});
 
 }  // namespace rad

@@ -185,8 +185,11 @@ void writeGlb(AtomicFile& file, const Scene& scene, const Geometry& g, const std
     prim.material = 0;
     prim.attributes["POSITION"] = addAccessor(m, position, TINYGLTF_TYPE_VEC3, TINYGLTF_TARGET_ARRAY_BUFFER, true);
     prim.attributes["NORMAL"] = addAccessor(m, normal, TINYGLTF_TYPE_VEC3, TINYGLTF_TARGET_ARRAY_BUFFER, false);
-    // With an atlas the texture is the colour (COLOR_0 would multiply it).
-    if (atlas) prim.attributes["TEXCOORD_1"] = addAccessor(m, uv, TINYGLTF_TYPE_VEC2, TINYGLTF_TARGET_ARRAY_BUFFER, false);
+    // With an atlas the texture is the colour (COLOR_0 would multiply it). TEXCOORD_1 needs a
+    // TEXCOORD_0 (glTF's semantic continuity): both name the one accessor.
+    if (atlas)
+      prim.attributes["TEXCOORD_0"] = prim.attributes["TEXCOORD_1"] =
+          addAccessor(m, uv, TINYGLTF_TYPE_VEC2, TINYGLTF_TARGET_ARRAY_BUFFER, false);
     else prim.attributes["COLOR_0"] = addAccessor(m, colour, TINYGLTF_TYPE_VEC3, TINYGLTF_TARGET_ARRAY_BUFFER, false);
     prim.attributes["_RADIANCE"] = addAccessor(m, linear, TINYGLTF_TYPE_VEC3, TINYGLTF_TARGET_ARRAY_BUFFER, false);
     prim.indices = addIndices(m, indices, count - 1);

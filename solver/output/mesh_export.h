@@ -26,8 +26,8 @@
 
 namespace rad {
 
-// A lightmap atlas for writeGlb (baked_lightmap.glb, output/lightmap.h): TEXCOORD_1 per vertex
-// of the mesh, and the tone-mapped atlas (lightmap.png's bytes), embedded in the binary chunk as
+// A lightmap atlas for writeGlb (baked_lightmap.glb, output/lightmap.h): TEXCOORD_1 (and
+// TEXCOORD_0, the same accessor: glTF wants set 0 before set 1) per vertex of the mesh, and the tone-mapped atlas (lightmap.png's bytes), embedded in the binary chunk as
 // the unlit material's base colour texture (linear filtering, clamped); COLOR_0 is left out.
 struct GlbAtlas {
   const std::vector<glm::dvec2>& uv;

@@ -225,6 +225,13 @@ glm::vec3 toneMapLinear(const ToneMap& tm, const float* rgb) {
   return out;
 }
 
+std::string csvField(const std::string& text) {
+  if (text.find_first_of(",\"\n") == std::string::npos) return text;
+  std::string q = "\"";
+  for (char ch : text) q += ch == '"' ? std::string("\"\"") : std::string(1, ch);
+  return q + "\"";
+}
+
 std::vector<uint8_t> toneMapSrgb8(const ImageRGB& image, double exposure) {
   return toneMapSrgb8(image, chooseToneMap(image, exposure));
 }

@@ -53,6 +53,9 @@ void writePng(AtomicFile& file, int width, int height, const std::vector<uint8_t
 // The sRGB transfer function (IEC 61966-2-1), linear [0,1] -> encoded [0,1]; input clamped.
 float linearToSrgb(float linear);
 
+// A CSV cell: quoted (RFC 4180) when it holds a comma, a quote or a newline.
+std::string csvField(const std::string& text);
+
 // Readers, for tests and tools.
 ImageRGB readExr(const std::string& path);
 std::vector<uint8_t> readPng(const std::string& path, int& width, int& height);

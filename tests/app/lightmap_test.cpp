@@ -8,6 +8,7 @@
 
 #include <cmath>
 #include <cstdlib>
+#include <cstdio>
 #include <cstring>
 #include <filesystem>
 #include <fstream>
@@ -42,7 +43,9 @@ struct TempDir {
 };
 
 // The closed room of mesh_export_test: an inward box (a primitive: six charts) with a sphere
-// (a chart per facet) and a polygon light.
+// (a chart per facet) and a polygon light. The sphere is finer here: at 12 x 6 facets the
+// adaptive display itself (baked.glb) is 2.2% darker on it than surfaces.csv (its direct light
+// evaluated at facet corners), at 48 x 24 0.1%.
 const char* kRoom = R"({
     "materials": { "white": { "reflectance": [0.7, 0.7, 0.7] },
                    "light": { "reflectance": [0.5, 0.5, 0.5], "emission": [100.4, 96.8, 90.0] } },
@@ -51,7 +54,7 @@ const char* kRoom = R"({
         "transform": { "translate": [0, 1, 0] } },
       { "name": "light", "material": "light",
         "polygon": [[-0.3, 1.99, 0.3], [-0.3, 1.99, -0.3], [0.3, 1.99, -0.3], [0.3, 1.99, 0.3]] },
-      { "name": "ball", "material": "white", "sphere": { "radius": 0.4, "segments": [12, 6] },
+      { "name": "ball", "material": "white", "sphere": { "radius": 0.4, "segments": [48, 24] },
         "transform": { "translate": [0, 0.4, 0] } } ],
     "camera": { "position": [0, 1.2, 0.95], "look_at": [0, 0.5, 0], "width": 64, "height": 64 },
     "solver": { "hemicube_resolution": 64, "patch_size": 0.5, "element_size": 0.25, "tolerance": 0.01 } })";
@@ -121,10 +124,18 @@ glm::dvec3 bilinear(const rad::ImageRGB& im, glm::dvec2 uv, bool& black) {
   return out;
 }
 
+// Per surface name: the area mean of the atlas as a viewer samples it, and of the display's own
+// per-vertex radiance (_RADIANCE, linear over each triangle).
+struct Means {
+  glm::dvec3 atlas{0.0}, display{0.0};
+};
+
 // Structural checks of baked_lightmap.glb, then per node (surface name) the area mean of the
 // atlas sampled at 28 symmetric barycentric points of every triangle (their mean is the
-// triangle's mean for a linear field); checks no lookup reads a black texel.
-std::map<std::string, glm::dvec3> atlasMeans(const fs::path& out) {
+// triangle's mean for a linear field). With `noBlack`, checks that no lookup on a triangle whose
+// corners are all lit reads a black texel (an unset one bleeding in); not for adaptive bakes,
+// whose atlas is black, as the solution, on elements nothing can light.
+std::map<std::string, Means> atlasMeans(const fs::path& out, bool noBlack) {
   tinygltf::Model m;
   tinygltf::TinyGLTF loader;
   std::string err, warn;
@@ -144,26 +155,31 @@ std::map<std::string, glm::dvec3> atlasMeans(const fs::path& out) {
   EXPECT_EQ(readFile(out / "lightmap.png").size(), iv.byteLength);
   EXPECT_EQ(m.materials[0].pbrMetallicRoughness.baseColorTexture.index, 0);
   EXPECT_EQ(m.materials[0].pbrMetallicRoughness.baseColorTexture.texCoord, 1);
-  std::map<std::string, glm::dvec3> means;
+  std::map<std::string, Means> means;
   size_t blackLookups = 0;
   for (const tinygltf::Node& node : m.nodes) {
     const tinygltf::Primitive& prim = m.meshes.at(size_t(node.mesh)).primitives.at(0);
     EXPECT_EQ(prim.attributes.count("COLOR_0"), 0u);
     EXPECT_EQ(prim.attributes.count("TEXCOORD_1"), 1u);
+    EXPECT_EQ(prim.attributes.count("TEXCOORD_0"), 1u);  // glTF: set 1 needs set 0
     const std::vector<double> pos = readFloats(m, prim.attributes.at("POSITION"), 3);
     const std::vector<double> uv = readFloats(m, prim.attributes.at("TEXCOORD_1"), 2);
+    const std::vector<double> L = readFloats(m, prim.attributes.at("_RADIANCE"), 3);
     const std::vector<double> idx = readFloats(m, prim.indices, 1);
     EXPECT_EQ(uv.size() / 2, pos.size() / 3);
     for (double c : uv) EXPECT_TRUE(c >= 0.0 && c <= 1.0) << c;
-    glm::dvec3 sum(0.0);
+    glm::dvec3 sum(0.0), display(0.0);
     double area = 0.0;
     for (size_t t = 0; t + 2 < idx.size(); t += 3) {
-      glm::dvec3 p[3];
+      glm::dvec3 p[3], corner(0.0);
       glm::dvec2 q[3];
+      bool lit = true;
       for (int k = 0; k < 3; ++k) {
         const size_t v = size_t(idx[t + k]);
         EXPECT_LT(v, pos.size() / 3);
         p[k] = {pos[3 * v], pos[3 * v + 1], pos[3 * v + 2]}, q[k] = {uv[2 * v], uv[2 * v + 1]};
+        corner += glm::dvec3(L[3 * v], L[3 * v + 1], L[3 * v + 2]) / 3.0;
+        lit = lit && L[3 * v] + L[3 * v + 1] + L[3 * v + 2] > 0.0;
       }
       const double A = 0.5 * glm::length(glm::cross(p[1] - p[0], p[2] - p[0]));
       glm::dvec3 mean(0.0);
@@ -172,26 +188,36 @@ std::map<std::string, glm::dvec3> atlasMeans(const fs::path& out) {
         for (int j = 0; i + j <= 6; ++j, ++n) {
           bool black = false;
           mean += bilinear(atlas, (double(6 - i - j) * q[0] + double(i) * q[1] + double(j) * q[2]) / 6.0, black);
-          blackLookups += black;
+          blackLookups += black && lit;
         }
-      sum += A * mean / double(n), area += A;
+      sum += A * mean / double(n), display += A * corner, area += A;
     }
-    means[node.name] = sum / area;
+    means[node.name] = {sum / area, display / area};
   }
-  EXPECT_EQ(blackLookups, 0u) << "bilinear lookups on triangles that read a black texel";
+  if (noBlack) EXPECT_EQ(blackLookups, 0u) << "bilinear lookups on triangles that read a black texel";
   return means;
 }
 
-void expectMeansMatchSurfaces(const fs::path& out) {
+// The atlas's mean per surface within 0.5% of surfaces.csv (the solution's area-weighted B / pi)
+// and, with `display`, of the display's own (what baked.glb and radiance.exr show). The adaptive
+// display interpolates light into elements nothing can light (a floor under a block: 1.3% of
+// the Cornell floor's mean), where the atlas holds the solution's value instead, so there the
+// two differ (printed, not checked).
+void expectMeansMatch(const fs::path& out, bool display) {
   const auto B = surfaceB(out / "surfaces.csv");
-  const auto means = atlasMeans(out);
+  const auto means = atlasMeans(out, display);
   EXPECT_EQ(means.size(), B.size());
   for (const auto& [name, b] : B) {
     ASSERT_TRUE(means.count(name)) << name;
+    const Means& m = means.at(name);
     for (int c = 0; c < 3; ++c) {
       const double want = b[c] / M_PI;  // the atlas holds radiance L = B / pi
-      EXPECT_NEAR(means.at(name)[c], want, 0.005 * want) << name << " channel " << c;
+      if (display) EXPECT_NEAR(m.atlas[c], m.display[c], 0.005 * m.display[c]) << name << " channel " << c;
+      EXPECT_NEAR(m.atlas[c], want, 0.005 * want) << name << " channel " << c;
     }
+    std::printf("%-12s atlas/display %+.3f%%  atlas/surfaces.csv %+.3f%%  display/surfaces.csv %+.3f%% (green)\n",
+                name.c_str(), 100 * (m.atlas[1] / m.display[1] - 1), 100 * (m.atlas[1] * M_PI / b[1] - 1),
+                100 * (m.display[1] * M_PI / b[1] - 1));
   }
 }
 
@@ -213,14 +239,15 @@ TEST(LightmapBake, CornellAtlasMeansMatchSurfacesCsv) {
   TempDir dir("cornell");
   const fs::path out = bake(dir, std::string(RADIOSITY_SCENES_DIR) + "/cornell_box.json", "--lightmap");
   expectChartsApart(out);
-  expectMeansMatchSurfaces(out);
+  expectMeansMatch(out, false);
 }
 
 TEST(LightmapBake, UniformCornellAtlasMeansMatchSurfacesCsv) {
   TempDir dir("uniform");
   const fs::path out =
       bake(dir, std::string(RADIOSITY_SCENES_DIR) + "/cornell_box.json", "--lightmap --set solver.refinement=uniform");
-  expectMeansMatchSurfaces(out);
+  expectChartsApart(out);
+  expectMeansMatch(out, true);
 }
 
 TEST(LightmapBake, PrimitiveRoomAtlasMeansMatchSurfacesCsv) {
@@ -228,9 +255,15 @@ TEST(LightmapBake, PrimitiveRoomAtlasMeansMatchSurfacesCsv) {
   std::ofstream(dir.path / "room.json") << kRoom;
   const fs::path out = bake(dir, (dir.path / "room.json").string(), "--lightmap");
   expectChartsApart(out);
-  expectMeansMatchSurfaces(out);
+  expectMeansMatch(out, false);
   const json run = json::parse(readFile(out / "run.json"));
   EXPECT_GT(run["lightmap"]["charts"].size(), 6u + 1u + 6u);  // six room faces, the light, the sphere's facets
+}
+
+TEST(LightmapBake, UniformPrimitiveRoomAtlasMeansMatchSurfacesCsv) {
+  TempDir dir("roomu");
+  std::ofstream(dir.path / "room.json") << kRoom;
+  expectMeansMatch(bake(dir, (dir.path / "room.json").string(), "--lightmap --set solver.refinement=uniform"), true);
 }
 
 TEST(LightmapBake, NoLightmapFilesWithoutTheFlag) {

@@ -6,6 +6,7 @@
 
 #include <cmath>
 #include <map>
+#include <optional>
 
 #include <glm/geometric.hpp>
 
@@ -198,6 +199,33 @@ TEST(Lightmap, ChartedMeshSplitsVerticesPerChartWithCoordinatesInside) {
       EXPECT_NEAR(m.uv[v].x, want.x, 1e-12);
       EXPECT_NEAR(m.uv[v].y, want.y, 1e-12);
     }
+}
+
+TEST(Lightmap, FlatTrianglesHoldTheirValue) {
+  // The bake's hidden elements: their display triangles filled with one value. The box's
+  // triangles get a constant; every texel they cover holds it, the floor keeps its gradient.
+  Fixture f;
+  std::vector<std::optional<dvec3>> flat(f.geo.triangleCount());
+  for (uint32_t t = 0; t < f.geo.triangleCount(); ++t)
+    if (f.scene.surfaces[f.geo.elements[f.geo.triangleElement[t]].surface].name == "box") flat[t] = dvec3(7.0, 8.0, 9.0);
+  rad::LightmapOptions o;
+  o.texel = f.map.texel;
+  const Lightmap m = rad::buildLightmap(f.geo, f.L, o, flat);
+  size_t boxTexels = 0, floorDiffers = 0;
+  for (size_t texel = 0; texel < m.texelKind.size(); ++texel) {
+    if (m.texelKind[texel] != TexelKind::Covered) continue;
+    const uint32_t surface = m.charts[size_t(m.texelChart[texel])].surface;
+    const std::string& name = f.scene.surfaces[surface].name;
+    if (name == "box") {
+      ++boxTexels;
+      EXPECT_EQ(m.image.rgb[3 * texel], 7.0f);
+      EXPECT_EQ(m.image.rgb[3 * texel + 2], 9.0f);
+    } else if (name == "floor") {
+      floorDiffers += m.image.rgb[3 * texel] != f.map.image.rgb[3 * texel];
+    }
+  }
+  EXPECT_GT(boxTexels, 100u);
+  EXPECT_EQ(floorDiffers, 0u);
 }
 
 TEST(Lightmap, GrowsTheTexelToFitTheLargestSide) {
