@@ -65,9 +65,9 @@ std::vector<uint32_t> groupCharts(const Geometry& g, uint32_t& charts) {
   return chartOf;
 }
 
-// A unit vector along the first non-degenerate edge of the chart's first triangle, in its plane.
-dvec3 chartAxis(const Geometry& g, uint32_t t, const dvec3& n) {
-  for (int k = 0; k < 3; ++k) {
+// A unit vector along edge k of triangle t (or the next non-degenerate one), in its plane.
+dvec3 chartAxis(const Geometry& g, uint32_t t, const dvec3& n, int k) {
+  for (int i = 0; i < 3; ++i, k = (k + 1) % 3) {
     dvec3 e = g.vertices[g.triangles[3 * t + (k + 1) % 3]] - g.vertices[g.triangles[3 * t + k]];
     e -= glm::dot(e, n) * n;
     if (glm::dot(e, e) > 0.0) return glm::normalize(e);
@@ -82,7 +82,9 @@ struct ChartFrame {
   dvec3 origin{0.0}, u{0.0}, v{0.0};
   double extentU = 0.0, extentV = 0.0;
 };
-std::vector<ChartFrame> chartFrames(const Geometry& g, const std::vector<uint32_t>& chartOf, uint32_t charts) {
+
+// The frame along edge k of each chart's seed (its first triangle), with its bounding box.
+std::vector<ChartFrame> framesAlongEdge(const Geometry& g, const std::vector<uint32_t>& chartOf, uint32_t charts, int k) {
   std::vector<ChartFrame> f(charts);
   std::vector<bool> started(charts, false);
   std::vector<dvec2> lo(charts), hi(charts);
@@ -93,13 +95,13 @@ std::vector<ChartFrame> chartFrames(const Geometry& g, const std::vector<uint32_
       dvec3 n = triangleNormal(g, t);
       if (glm::dot(n, n) == 0.0) n = dvec3(0, 0, 1);
       f[c].surface = g.elements[g.triangleElement[t]].surface;
-      f[c].u = chartAxis(g, t, n);
+      f[c].u = chartAxis(g, t, n, k);
       f[c].v = glm::cross(n, f[c].u);
       f[c].origin = g.vertices[g.triangles[3 * t]];
       lo[c] = dvec2(std::numeric_limits<double>::infinity()), hi[c] = -lo[c];
     }
-    for (int k = 0; k < 3; ++k) {
-      const dvec3 d = g.vertices[g.triangles[3 * t + k]] - f[c].origin;
+    for (int j = 0; j < 3; ++j) {
+      const dvec3 d = g.vertices[g.triangles[3 * t + j]] - f[c].origin;
       const dvec2 st(glm::dot(d, f[c].u), glm::dot(d, f[c].v));
       lo[c] = glm::min(lo[c], st), hi[c] = glm::max(hi[c], st);
     }
@@ -109,6 +111,18 @@ std::vector<ChartFrame> chartFrames(const Geometry& g, const std::vector<uint32_
     f[c].extentU = hi[c].x - lo[c].x, f[c].extentV = hi[c].y - lo[c].y;
   }
   return f;
+}
+
+// Per chart, the seed edge whose frame has the smallest bounding box: a grid's cell side rather
+// than a fan's diagonal, so a square floor is a square chart, not a diamond in one.
+std::vector<ChartFrame> chartFrames(const Geometry& g, const std::vector<uint32_t>& chartOf, uint32_t charts) {
+  std::vector<ChartFrame> best = framesAlongEdge(g, chartOf, charts, 0);
+  for (int k = 1; k < 3; ++k) {
+    const std::vector<ChartFrame> f = framesAlongEdge(g, chartOf, charts, k);
+    for (uint32_t c = 0; c < charts; ++c)
+      if (f[c].extentU * f[c].extentV < best[c].extentU * best[c].extentV * (1.0 - 1e-9)) best[c] = f[c];
+  }
+  return best;
 }
 
 int texelsFor(double extent, double texel, int gutter) {
