@@ -23,8 +23,10 @@
 
 #include <glm/geometric.hpp>
 
+#include "audit.h"
 #include "camera_view.h"
 #include "context.h"
+#include "debug_views.h"
 #include "mesh/diagnostics.h"
 #include "base/error.h"
 #include "mesh/geometry.h"
@@ -32,6 +34,7 @@
 #include "formfactor/direct_first_source.h"
 #include "formfactor/hybrid_source.h"
 #include "output/gnuplot.h"
+#include "output/lightmap.h"
 #include "output/mesh_export.h"
 #include "output/output.h"
 #include "output/output_set.h"
@@ -152,14 +155,7 @@ std::string surfacesCsv(const std::vector<SurfaceSummary>& rows) {
   std::ostringstream s;
   s << "surface,area,B_r,B_g,B_b,elements\n";
   for (const auto& r : rows) {
-    // Quote names that need it (RFC 4180).
-    std::string name = r.name;
-    if (name.find_first_of(",\"\n") != std::string::npos) {
-      std::string q = "\"";
-      for (char ch : name) q += ch == '"' ? std::string("\"\"") : std::string(1, ch);
-      name = q + "\"";
-    }
-    s << name << ',' << fmt(r.area) << ',' << fmt(r.B[0]) << ',' << fmt(r.B[1]) << ',' << fmt(r.B[2]) << ','
+    s << csvField(r.name) << ',' << fmt(r.area) << ',' << fmt(r.B[0]) << ',' << fmt(r.B[1]) << ',' << fmt(r.B[2]) << ','
       << r.elements << '\n';
   }
   return s.str();
@@ -265,11 +261,15 @@ Prepared prepare(const PrepareOptions& o, StageClock& clock) {
 
 namespace {
 
-// Every file a bake writes (none of them may be an input).
-const std::vector<std::string> kBakeOutputNames = {"radiance.exr", "preview.png",     "baked.glb",
-                                                   "baked.ply",    "surfaces.csv",    "convergence.csv",
-                                                   "convergence.png", "run.json",     "render.bin",
-                                                   "state.bin"};
+// Every file a bake writes (none of them may be an input), with --lightmap and --debug-view too.
+std::vector<std::string> bakeOutputNames() {
+  std::vector<std::string> names = {"radiance.exr",    "preview.png",  "baked.glb",    "baked.ply",
+                                    "surfaces.csv",    "convergence.csv", "convergence.png", "run.json",
+                                    "render.bin",      "state.bin",    "lightmap.exr", "lightmap.png",
+                                    "baked_lightmap.glb", "debug_shots.csv"};
+  for (const std::string& v : debugViewNames()) names.push_back(debugViewFile(v));
+  return names;
+}
 
 struct Solved {
   std::unique_ptr<FormFactorSource> source;
@@ -365,6 +365,10 @@ struct Presented {
   ImageRGB image;                   // the camera view; empty without a camera or outputs
   ToneMap toneMap;                  // of preview.png and baked.glb
   RefinementReport refinement;
+  std::vector<std::pair<std::string, ImageRGB>> debugViews;  // --debug-view: name, image
+  // --lightmap, adaptive: per display triangle on an element nothing can light, the solution's L
+  // there (output/lightmap.h: the display interpolates light into them).
+  std::vector<std::optional<glm::dvec3>> lightmapFlat;
 };
 
 AdaptiveDisplayOptions adaptiveOptions(const Scene& scene, const Geometry& geo) {
@@ -406,6 +410,21 @@ RefinementReport refinementReport(const Scene& scene, const Geometry& geo, const
   return r;
 }
 
+// The --debug-view images (app/debug_views.h); leaks runs the visibility audit on the bake's mesh.
+std::vector<std::pair<std::string, ImageRGB>> renderDebugViews(const Prepared& p, const BakeOptions& o,
+                                                                const Solved& s, const StageClock& clock) {
+  std::vector<std::pair<std::string, ImageRGB>> out;
+  std::optional<AuditResult> audit;
+  if (std::find(o.debugViews.begin(), o.debugViews.end(), "leaks") != o.debugViews.end()) {
+    AuditOptions ao;
+    ao.progress = false;
+    audit = auditPrepared(p, ao, clock);
+  }
+  const DebugInputs in{p.scene, p.geo, *p.ctx, s.solution.patchShots, audit ? &audit->elementMismatch : nullptr};
+  for (const std::string& name : o.debugViews) out.emplace_back(name, renderDebugView(name, in));
+  return out;
+}
+
 // Images show radiance L = B / pi, per vertex, optionally with the ambient estimate of the
 // light not yet shot. Laps RenderView.
 Presented present(const Prepared& p, const BakeOptions& o, const Solved& s, StageClock& clock) {
@@ -421,6 +440,9 @@ Presented present(const Prepared& p, const BakeOptions& o, const Solved& s, Stag
     out.refinement = refinementReport(p.scene, p.geo, *out.adaptive, *direct, ao);
     out.vertexL = out.adaptive->radiosity;
     out.geo = &out.adaptive->mesh.geometry;
+    if (o.lightmap)
+      for (uint32_t e : out.adaptive->mesh.sourceElement)
+        out.lightmapFlat.push_back(direct->hidden()[e] ? std::optional<glm::dvec3>(shown[e] / M_PI) : std::nullopt);
     clock.lap(BakeStage::Refine);
   } else {
     out.vertexL = vertexAverage(p.geo, shown);
@@ -429,6 +451,7 @@ Presented present(const Prepared& p, const BakeOptions& o, const Solved& s, Stag
   printStage(o.progress, "render: the camera view");
   if (p.scene.camera && (o.writeOutputs || o.renderImage)) out.image = renderCameraView(*p.ctx, *out.geo, out.vertexL, *p.scene.camera);
   out.toneMap = p.scene.camera ? chooseToneMap(out.image, o.display) : toneMapForVertices(out.vertexL, o.display);
+  if (o.writeOutputs) out.debugViews = renderDebugViews(p, o, s, clock);
   clock.lap(BakeStage::RenderView);
   return out;
 }
@@ -522,13 +545,27 @@ void runAll(const std::vector<std::function<void()>>& tasks) {
     if (e) std::rethrow_exception(e);
 }
 
+// Texels as fine as the display's finest cells: element_size / 2^adaptive.max_depth.
+LightmapOptions lightmapOptions(const Scene& scene) {
+  LightmapOptions lo;
+  lo.texel = scene.solver.element_size / double(1 << std::clamp(scene.solver.adaptive.max_depth, 0, 16));
+  return lo;
+}
+
+LightmapReport lightmapReport(const Scene& scene, const Lightmap& map) {
+  LightmapReport r;
+  r.width = map.image.width, r.height = map.image.height, r.texel = map.texel, r.gutter = map.gutter;
+  for (const LightmapChart& c : map.charts) r.charts.push_back({scene.surfaces[c.surface].name, c.x, c.y, c.width, c.height});
+  return r;
+}
+
 // Writes every output file into the output set's stage (output/output_set.h), each complete
 // before the set is swapped in as a whole, so a reader sees the old set or the new one and a
 // failure leaves the old one as it was. The writers are independent (each reads the solution
 // and writes its own file), so they run in parallel; the bytes are those of writing them one
 // by one. Laps Write before run.json, which holds it. Returns the final paths.
-std::vector<std::string> writeFiles(const Prepared& p, const Solved& s, const Presented& view, BakeResult& result,
-                                    StageClock& clock, OutputSet& outputs) {
+std::vector<std::string> writeFiles(const Prepared& p, const BakeOptions& o, const Solved& s, const Presented& view,
+                                    BakeResult& result, StageClock& clock, OutputSet& outputs) {
   namespace fs = std::filesystem;
   const Scene& scene = p.scene;
   std::vector<std::unique_ptr<AtomicFile>> files;
@@ -563,6 +600,18 @@ std::vector<std::string> writeFiles(const Prepared& p, const Solved& s, const Pr
   add("state.bin", text(encodeState(s.state)));
   runAll(tasks);
   const bool plotted = drawConvergence(s.solution, scene, outputs.stagePath("convergence.png"), result.report.warnings);
+  auto file = [&](const std::string& name) -> AtomicFile& {
+    files.push_back(std::make_unique<AtomicFile>(outputs.stagePath(name)));
+    return *files.back();
+  };
+  if (o.lightmap) {
+    const LightmapFiles lm{file("lightmap.exr"), file("lightmap.png"), file("baked_lightmap.glb")};
+    result.report.lightmap = lightmapReport(scene, writeLightmapFiles(lm, scene, *view.geo, view.vertexL, view.toneMap,
+                                                                      lightmapOptions(scene), view.lightmapFlat));
+  }
+  for (const auto& [name, image] : view.debugViews)
+    writePng(file(debugViewFile(name)), image.width, image.height, debugViewSrgb8(image));
+  if (!view.debugViews.empty()) text(patchShotsCsv(scene, p.geo, s.solution.patchShots))(file("debug_shots.csv"));
   BakeTimings& t = result.report.timings;
   t.stages.set(BakeStage::Write, clock.sinceLap());
   t.total = clock.sinceStart();
@@ -590,7 +639,9 @@ BakeResult runBake(const BakeOptions& o) {
   if (o.writeOutputs) outputs.emplace(resolveOutDir(o.scenePath, o.outDir, false));
   const std::optional<SolverState> resume = readResumeState(o);
   const Prepared p = prepare({o.scenePath, o.overrides, o.device, o.context, o.outDir, false, o.progress, o.quiet}, clock);
-  if (outputs) outputs->checkInputs(p.scene.inputFiles, kBakeOutputNames);
+  if (outputs) outputs->checkInputs(p.scene.inputFiles, bakeOutputNames());
+  if (!o.debugViews.empty() && !p.scene.camera)
+    throw InputError(locate(p.scene.file, "/camera", "--debug-view needs a camera, and the scene has none"));
   result.outDir = p.outDir;
   if (resume) {
     const std::string path =
@@ -613,7 +664,7 @@ BakeResult runBake(const BakeOptions& o) {
   printStage(o.progress, "write: the outputs");
   // Every pipeline is built by now; the cache file is written beside the outputs.
   std::future<void> cacheSaved = std::async(std::launch::async, [&] { vk::savePipelineCache(*p.ctx); });
-  if (outputs) result.files = writeFiles(p, s, view, result, clock, *outputs);
+  if (outputs) result.files = writeFiles(p, o, s, view, result, clock, *outputs);
   cacheSaved.get();
   printStage(o.progress, nullptr);
   result.report.timings.total = clock.sinceStart();

@@ -37,6 +37,8 @@ struct BakeOptions {
   bool ambient = false;     // add the ambient term to the images
   bool writeOutputs = true;
   bool renderImage = false;  // render the camera view into BakeResult::image even without outputs
+  bool lightmap = false;                // lightmap.exr, lightmap.png, baked_lightmap.glb (output/lightmap.h)
+  std::vector<std::string> debugViews;  // debug_NAME.png each (app/debug_views.h); needs a camera
   const std::atomic<int>* stopSignal = nullptr;  // non-zero: stop after the shot in flight
   DisplayOptions display;       // exposure and view transform of preview.png and baked.glb
   // Seconds between snapshots of preview.png during the solve (watch.h); 0: none; negative:

@@ -40,6 +40,13 @@ nlohmann::json toJson(const BakeReport& r) {
                     {"view_transform", d.viewTransform}, {"exposure_scale", d.exposure},
                     {"white", d.white},             {"snapshot_every_s", d.snapshotEvery},
                     {"snapshots", d.snapshots},     {"snapshot_s", d.snapshotSeconds}};
+  if (const auto& lm = r.lightmap) {
+    nlohmann::json charts = nlohmann::json::array();
+    for (const auto& c : lm->charts)
+      charts.push_back({{"surface", c.surface}, {"x", c.x}, {"y", c.y}, {"width", c.width}, {"height", c.height}});
+    run["lightmap"] = {{"width", lm->width}, {"height", lm->height}, {"texel", lm->texel}, {"gutter", lm->gutter},
+                       {"charts", charts}};
+  }
   const BakeCounts& c = r.counts;
   run["counts"] = {{"surfaces", c.surfaces}, {"patches", c.patches},   {"elements", c.elements},
                    {"triangles", c.triangles}, {"vertices", c.vertices}, {"batch", c.batch}};

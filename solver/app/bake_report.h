@@ -172,6 +172,18 @@ struct ResumeReport {
   StopReason stopReason = StopReason::Converged;
 };
 
+// run.json "lightmap", with --lightmap (output/lightmap.h): the atlas and its charts' rectangles
+// (in texels, gutters included), each named by its surface.
+struct LightmapReport {
+  int width = 0, height = 0, gutter = 0;
+  double texel = 0.0;  // scene units
+  struct Chart {
+    std::string surface;
+    int x = 0, y = 0, width = 0, height = 0;
+  };
+  std::vector<Chart> charts;
+};
+
 struct BakeReport {
   std::string version, gitRevision, scenePath;
   std::string commandLine, startTimeUtc;  // "radiosity bake ...", "2026-12-17T18:35:00Z"
@@ -186,6 +198,7 @@ struct BakeReport {
   BakeTimings timings;
   RefinementReport refinement;
   DisplayReport display;
+  std::optional<LightmapReport> lightmap;
 };
 
 // What run.json holds (its keys and values are what users and tests read).

@@ -274,12 +274,20 @@ glm::vec3 toneMapLinear(const ToneMap& tm, const float* rgb) {
   return out;
 }
 
+std::string csvField(const std::string& text) {
+  if (text.find_first_of(",\"\n") == std::string::npos) return text;
+  std::string q = "\"";
+  for (char ch : text) q += ch == '"' ? std::string("\"\"") : std::string(1, ch);
+  return q + "\"";
+}
+
 std::vector<uint8_t> toneMapSrgb8(const ImageRGB& image, double exposure) {
   return toneMapSrgb8(image, chooseToneMap(image, exposure));
 }
 
 std::vector<uint8_t> toneMapSrgb8(const ImageRGB& image, const ToneMap& tm) {
   const size_t n = size_t(std::max(image.width, 0)) * size_t(std::max(image.height, 0));
+  if (image.rgb.size() < n * 3) throw RuntimeError("toneMapSrgb8: image data smaller than its size");
   std::vector<uint8_t> out(n * 3, 0);
   for (size_t p = 0; p < n; ++p) {
     const glm::vec3 mapped = toneMapLinear(tm, &image.rgb[3 * p]);

@@ -122,6 +122,9 @@ void encodePayload(Writer& w, const SolverState& s) {
       w.put(patch);
       w.vec(row.element);
       w.vec(row.factor);
+      w.vec(row.nearAt);
+      w.vec(row.nearWeight);
+      w.put(row.shooterElements);
     }
   };
   rows(s.rows);
@@ -154,15 +157,21 @@ void decodePayload(Reader& r, SolverState& s) {
   s.emitterReaches = r.vec<uint8_t>();
   auto rows = [&](auto add) {
     const uint64_t count = r.get<uint64_t>();
-    r.needCount(count, 20);
+    r.needCount(count, 40);
     for (uint64_t k = 0; k < count; ++k) {
       const uint32_t patch = r.get<uint32_t>();
       SparseRow row;
       row.element = r.vec<uint32_t>();
       row.factor = r.vec<float>();
+      row.nearAt = r.vec<uint32_t>();
+      row.nearWeight = r.vec<float>();
+      row.shooterElements = r.get<uint32_t>();
       if (row.element.size() != row.factor.size() || patch >= s.patchUnshotPower.size() ||
           std::any_of(row.element.begin(), row.element.end(), [&](uint32_t e) { return e >= s.B.size(); }))
         r.fail("corrupt: a row names a patch or element the state does not have");
+      if (uint64_t(row.nearAt.size()) * row.shooterElements != row.nearWeight.size() ||
+          std::any_of(row.nearAt.begin(), row.nearAt.end(), [&](uint32_t k) { return k >= row.element.size(); }))
+        r.fail("corrupt: a row's near-field weights do not fit it");
       add(patch, std::move(row));
     }
   };
