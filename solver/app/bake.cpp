@@ -26,6 +26,7 @@
 #include "hemicube_source.h"
 #include "formfactor/direct_first_source.h"
 #include "formfactor/hybrid_source.h"
+#include "formfactor/light_irradiance.h"
 #include "output/mesh_export.h"
 #include "output/output.h"
 #include "output/output_set.h"
@@ -41,7 +42,7 @@ namespace rad {
 
 namespace {
 
-std::unique_ptr<FormFactorSource> makeHemicube(const vk::Context& ctx, const Scene& scene, const Geometry& geo) {
+std::unique_ptr<FormFactorSource> makeHemicube(const vk::Context& ctx, const Scene& scene, const Geometry& geo, bool) {
   const SolverSettings& s = scene.solver;
   HemicubeOptions ho;
   ho.resolution = uint32_t(s.hemicube_resolution);
@@ -58,25 +59,29 @@ std::unique_ptr<FormFactorSource> makeHemicube(const vk::Context& ctx, const Sce
 }
 
 // The ray caster runs on the CPU (Embree); the device still draws the camera view.
-std::unique_ptr<RaycastSource> makeRaycastSource(const Scene& scene, const Geometry& geo) {
+// occlusion false (the effect plan: nothing can block anything): no shadow rays.
+std::unique_ptr<RaycastSource> makeRaycastSource(const Scene& scene, const Geometry& geo, bool occlusion) {
   RaycastOptions ro;
   ro.shadowRays = scene.solver.raycast.shadow_rays;
+  ro.occlusion = occlusion;
   return std::make_unique<RaycastSource>(geo, ro);
 }
 
-std::unique_ptr<FormFactorSource> makeRaycast(const vk::Context&, const Scene& scene, const Geometry& geo) {
-  return makeRaycastSource(scene, geo);
+std::unique_ptr<FormFactorSource> makeRaycast(const vk::Context&, const Scene& scene, const Geometry& geo,
+                                              bool occlusion) {
+  return makeRaycastSource(scene, geo, occlusion);
 }
 
-std::unique_ptr<FormFactorSource> makeHybrid(const vk::Context& ctx, const Scene& scene, const Geometry& geo) {
-  return std::make_unique<HybridSource>(makeHemicube(ctx, scene, geo), makeRaycastSource(scene, geo), geo,
+std::unique_ptr<FormFactorSource> makeHybrid(const vk::Context& ctx, const Scene& scene, const Geometry& geo,
+                                             bool occlusion) {
+  return std::make_unique<HybridSource>(makeHemicube(ctx, scene, geo, occlusion), makeRaycastSource(scene, geo, occlusion), geo,
                                         scene.solver.hybrid.near_field);
 }
 
 // One row per method of scene/methods.h, in its order.
 struct SourceFactory {
   FormFactorMethod method;
-  std::unique_ptr<FormFactorSource> (*make)(const vk::Context&, const Scene&, const Geometry&);
+  std::unique_ptr<FormFactorSource> (*make)(const vk::Context&, const Scene&, const Geometry&, bool occlusion);
 };
 constexpr SourceFactory kSourceFactories[] = {
     {FormFactorMethod::Hemicube, makeHemicube},
@@ -94,7 +99,7 @@ static_assert(factoriesMatchMethods(), "one factory row per form-factor method, 
 }  // namespace
 
 std::unique_ptr<FormFactorSource> makeFormFactorSource(const vk::Context& ctx, const Scene& scene,
-                                                      const Geometry& geo) {
+                                                      const Geometry& geo, bool occlusion) {
   FormFactorMethod method = scene.solver.form_factors;
   const bool adaptive = scene.solver.refinement == Refinement::Adaptive;
   // The adaptive bake (formfactor/direct_first_source.h): the emitters' rows from the ray caster,
@@ -102,9 +107,9 @@ std::unique_ptr<FormFactorSource> makeFormFactorSource(const vk::Context& ctx, c
   if (adaptive && method == FormFactorMethod::Hemicube) method = FormFactorMethod::Hybrid;
   for (const SourceFactory& f : kSourceFactories) {
     if (f.method != method) continue;
-    std::unique_ptr<FormFactorSource> source = f.make(ctx, scene, geo);
+    std::unique_ptr<FormFactorSource> source = f.make(ctx, scene, geo, occlusion);
     if (!adaptive) return source;
-    return std::make_unique<DirectFirstSource>(scene, geo, std::move(source), makeRaycastSource(scene, geo));
+    return std::make_unique<DirectFirstSource>(scene, geo, std::move(source), makeRaycastSource(scene, geo, occlusion));
   }
   throw InputError(locate(scene.file, "/solver/form_factors", "unknown form-factor method"));
 }
@@ -222,9 +227,11 @@ void requireLight(const Scene& scene) {
     emitted += glm::length(scene.materials[s.material].emission);
     for (const Facet& f : s.facets) emitted += glm::length(scene.materials[f.material].emission);  // OBJ materials
   }
+  for (const Light& l : scene.lights) emitted += glm::length(l.power) + glm::length(l.irradiance);
   if (!(emitted > 0.0))
     throw InputError(locate(scene.file, "/surfaces",
-                            "no surface has a material with emission > 0: there is no light to bake"));
+                            "no surface has a material with emission > 0 and no light has power or irradiance > 0: "
+                            "there is no light to bake"));
 }
 
 void requireDrawableHemicube(const Scene& scene, const vk::Context& ctx) {
@@ -264,6 +271,7 @@ Prepared prepare(const PrepareOptions& o, StageClock& clock) {
   clock.lap(BakeStage::Device);
 
   p.geo = buildGeometry(scene, maxElements(memory));
+  p.effects = planEffects(scene);
   p.warnings = sceneWarnings(scene);
   for (const std::string& w : p.geo.warnings) p.warnings.push_back(scene.file + ": " + w);
   for (const std::string& w : p.warnings) std::fprintf(stderr, "warning: %s\n", w.c_str());
@@ -282,18 +290,52 @@ struct Solved {
   Solution solution;
   glm::dvec3 ambient{0.0};  // the ambient term at the end (Cohen et al. 1988), with --ambient
   std::vector<std::string> warnings;  // what the solve found (lost emitters, openings, max_shots), printed
+  std::unique_ptr<EmbreeScene> lightEmbree;  // for the lights, when the source has no ray caster
+  std::unique_ptr<LightIrradiance> lights;   // null without lights
+  std::vector<glm::dvec3> lightE;            // per element, what the lights' first shots delivered
+  LightReport lightReport;
+  std::vector<std::string> lightWarnings;    // lights that light nothing
 };
+
+// The lights' first shots (formfactor/light_irradiance.h), ray-cast on the source's Embree
+// scene (the adaptive bake's) or one of their own.
+void shootLights(const Prepared& p, Solved& s) {
+  if (p.scene.lights.empty()) return;
+  const double t0 = now();
+  const EmbreeScene* embree = nullptr;
+  if (const auto* direct = dynamic_cast<const DirectFirstSource*>(s.source.get())) embree = &direct->raycast().embree();
+  if (!embree) embree = (s.lightEmbree = std::make_unique<EmbreeScene>(p.geo)).get();
+  s.lights = std::make_unique<LightIrradiance>(p.scene, p.geo, *embree, p.effects.occlusion.simulated);
+  s.lightE = s.lights->perElement();
+  for (size_t k : lightsReachingNothing(p.scene, p.geo)) {
+    const Light& l = p.scene.lights[k];
+    s.lightWarnings.push_back(locate(p.scene.file, l.jsonPath,
+                                     "light '" + l.name + "' reaches the front of no surface (it faces away from "
+                                     "every surface, or lies behind the walls): its light is lost"));
+  }
+  double received = 0.0;
+  for (size_t i = 0; i < s.lightE.size(); ++i) received += (s.lightE[i].x + s.lightE[i].y + s.lightE[i].z) * p.geo.elements[i].area;
+  const double sent = lightPower(p.scene, p.geo);
+  if (!(received > 0.0) && sent > 0.0 && s.lightWarnings.empty())
+    s.lightWarnings.push_back(locate(p.scene.file, "/lights",
+                                     "the lights reach no surface: everything they shine on is shadowed or faces away "
+                                     "(a room lit through a window needs an opening in its wall)"));
+  s.lightReport = {p.scene.lights.size(), s.lights->raysCast(), sent, 0.0, now() - t0};
+}
 
 // Laps SourceSetup and Solve.
 Solved solve(const Prepared& p, const BakeOptions& o, StageClock& clock) {
   const Scene& scene = p.scene;
   Solved s;
-  s.source = makeFormFactorSource(*p.ctx, scene, p.geo);
+  s.source = makeFormFactorSource(*p.ctx, scene, p.geo, p.effects.occlusion.simulated);
   clock.lap(BakeStage::SourceSetup);
-  if (o.progress)
+  if (o.progress) {
     std::fprintf(stderr, "scene: %zu surfaces, %zu patches, %zu elements, %zu triangles; hemicube %d, batch %zu\n",
                  scene.surfaces.size(), p.geo.patches.size(), p.geo.elements.size(), p.geo.triangleCount(),
                  scene.solver.hemicube_resolution, s.source->preferredBatch());
+    std::fprintf(stderr, "%s\n", effectSummary(p.effects).c_str());
+  }
+  shootLights(p, s);
 
   ProgressPrinter printer(o.progress, methodInfo(scene.solver.form_factors).rowName);
   SolveOptions so;
@@ -303,12 +345,16 @@ Solved solve(const Prepared& p, const BakeOptions& o, StageClock& clock) {
   so.seed = scene.solver.seed;
   so.onShot = [&](const Progress& pr) { printer(pr); };
   so.stop = o.stopSignal;
+  so.lightIrradiance = s.lightE;
+  so.interreflection = p.effects.interreflection.simulated;
   ProgressiveSolver solver(scene, p.geo, *s.source, so);
   s.solution = solver.solve();
   if (o.ambient) s.ambient = solver.ambient();
   clock.lap(BakeStage::Solve);
   const Solution& sol = s.solution;
-  s.warnings = sol.warnings;
+  s.warnings = s.lightWarnings;
+  s.warnings.insert(s.warnings.end(), sol.warnings.begin(), sol.warnings.end());
+  s.lightReport.received = sol.lightPower;
   if (sol.reason == StopReason::MaxShots)
     s.warnings.push_back(locate(scene.file, "/solver/max_shots",
                                 "stopped at max_shots " + std::to_string(sol.shots) + " before the tolerance " +
@@ -375,9 +421,12 @@ Presented present(const Prepared& p, const BakeOptions& o, const Solved& s, Stag
   Presented out;
   out.geo = &p.geo;
   if (const auto* direct = dynamic_cast<const DirectFirstSource*>(s.source.get())) {
-    const AdaptiveDisplayOptions ao = adaptiveOptions(p.scene, p.geo);
-    out.adaptive = buildAdaptiveDisplay(p.scene, p.geo, direct->raycast().embree(), shown, direct->directIrradiance(),
-                                         direct->hidden(), ao);
+    AdaptiveDisplayOptions ao = adaptiveOptions(p.scene, p.geo);
+    ao.lights = s.lights.get();
+    ao.occlusion = p.effects.occlusion.simulated;
+    std::vector<glm::dvec3> direct0 = direct->directIrradiance();
+    for (size_t i = 0; i < s.lightE.size(); ++i) direct0[i] += s.lightE[i];
+    out.adaptive = buildAdaptiveDisplay(p.scene, p.geo, direct->raycast().embree(), shown, direct0, direct->hidden(), ao);
     out.refinement = refinementReport(p.scene, p.geo, *out.adaptive, *direct, ao);
     out.vertexL = out.adaptive->radiosity;
     out.geo = &out.adaptive->mesh.geometry;
@@ -404,6 +453,8 @@ void fillReport(BakeReport& r, const Prepared& p, const BakeOptions& o, const So
   r.settings["ambient_in_images"] = o.ambient;
   r.device = {ctx.deviceName, vk::typeName(ctx.props.deviceType), ctx.driverName, ctx.driverInfo, ctx.deviceIndex};
   r.warnings = p.warnings;
+  r.effects = p.effects;
+  r.lights = s.lightReport;
   r.warnings.insert(r.warnings.end(), s.warnings.begin(), s.warnings.end());
   r.counts = {scene.surfaces.size(),  p.geo.patches.size(),  p.geo.elements.size(),
               p.geo.triangleCount(), p.geo.vertices.size(), source.preferredBatch()};

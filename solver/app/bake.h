@@ -89,6 +89,7 @@ struct Prepared {
   std::unique_ptr<vk::Context> ownedContext;  // null when the caller lent one
   vk::Context* ctx = nullptr;
   Geometry geo;
+  EffectPlan effects;                 // scene/effect_plan.h: what the scene calls for
   std::vector<std::string> warnings;  // "FILE: ...", printed already
   Prepared();
   Prepared(Prepared&&) noexcept;
@@ -99,8 +100,10 @@ Prepared prepare(const PrepareOptions& options, StageClock& clock);
 
 // The form-factor source that scene.solver.form_factors names, on `ctx` (one factory row per
 // method, solver/app/bake.cpp).
+// occlusion false (the effect plan found nothing can block anything): the ray casters cast no
+// shadow rays.
 std::unique_ptr<FormFactorSource> makeFormFactorSource(const vk::Context& ctx, const Scene& scene,
-                                                      const Geometry& geo);
+                                                      const Geometry& geo, bool occlusion = true);
 
 // The output directory: `outDir`, or out/<scene file stem> when empty. With `check`, it is
 // created and probed for writing before any work, failing as InputError naming --out.

@@ -14,6 +14,10 @@ nlohmann::json toJson(const BakeReport& r) {
                    {"driver_info", r.device.driverInfo},
                    {"index", r.device.index}};
   run["warnings"] = r.warnings;
+  for (const auto& [n, e] : r.effects.entries()) run["effects"][n] = {{"simulated", e->simulated}, {"reason", e->reason}};
+  if (r.lights.lights > 0)
+    run["lights"] = {{"count", r.lights.lights}, {"shadow_rays", r.lights.rays}, {"power", r.lights.power},
+                     {"received_power", r.lights.received}, {"seconds", r.lights.seconds}};
   const RefinementReport& rf = r.refinement;
   run["refinement"] = {{"mode", rf.mode}};
   if (rf.mode == "adaptive") {

@@ -17,6 +17,7 @@
 
 #include <nlohmann/json.hpp>
 
+#include "scene/effect_plan.h"
 #include "scene/methods.h"
 #include "solve/progressive.h"
 
@@ -148,6 +149,15 @@ struct RefinementReport {
   std::vector<Surface> surfaces;
 };
 
+// run.json "lights": what the lights' first shots did (absent without lights).
+struct LightReport {
+  size_t lights = 0;
+  uint64_t rays = 0;         // shadow rays of the first shots
+  double power = 0.0;        // W, channels summed: what they send into the scene's bounding sphere
+  double received = 0.0;     // W, channels summed: what the scene's surfaces received of it
+  double seconds = 0.0;
+};
+
 struct BakeReport {
   std::string version, gitRevision, scenePath;
   // settingsJson(scene) plus "ambient_in_images": the scene's settings table serialises itself.
@@ -158,6 +168,8 @@ struct BakeReport {
   BakeOutcome result;
   BakeTimings timings;
   RefinementReport refinement;
+  EffectPlan effects;  // run.json "effects"
+  LightReport lights;
 };
 
 // What run.json holds (its keys and values are what users and tests read).

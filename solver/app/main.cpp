@@ -54,7 +54,10 @@ directory: radiance.exr (camera view, linear radiance B/pi, float RGB), preview.
 sRGB), baked.glb and baked.ply (the baked mesh with per-vertex colour and radiance B/pi),
 surfaces.csv (per surface name: area, mean radiosity B, element count), convergence.csv
 (per shot: seconds, unshot fraction) and run.json (settings, device, counts, timings, what
-refinement did). The images need a "camera" in the scene. Progress goes to stderr.
+refinement did, the effect plan, what the lights delivered). The images need a "camera" in the
+scene. Progress goes to stderr, with the effect plan ("effects: interreflection yes, occlusion
+no, ..."): effects the scene cannot show (no reflective surface lit, nothing that can block
+anything) are not simulated.
 By default (solver.refinement "adaptive") the emitters' rows and every near field are ray-cast
 and images and meshes show a display mesh refined where the direct light changes, the direct
 light evaluated at its vertices; --set solver.refinement=uniform is the plain per-element bake.

@@ -11,7 +11,9 @@ DirectFirstSource::DirectFirstSource(const Scene& scene, const Geometry& geometr
   emitter_.assign(geometry.patches.size(), 0);
   rayCast_.assign(geometry.patches.size(), 0);
   patchExitance_ = patchExitance(scene, geometry);
-  hidden_ = hiddenElements(geometry, raycast_->embree());
+  // Without occlusion nothing is hidden (and no rays are cast to find out).
+  hidden_ = raycast_->occlusion() ? hiddenElements(geometry, raycast_->embree())
+                                  : std::vector<uint8_t>(geometry.elements.size(), 0);
   raycast_->setHidden(hidden_);
   for (uint32_t p = 0; p < geometry.patches.size(); ++p) {
     const Patch& patch = geometry.patches[p];

@@ -75,7 +75,9 @@ glm::dvec3 DirectLight::irradiance(const glm::dvec3& x, const glm::dvec3& n, uin
       weight.push_back(kw);
     }
     if (!(total > 0.0)) continue;  // the visible sliver of the patch got no sample: negligible
-    if (!rays.empty()) {
+    if (!opt_.occlusion) {
+      for (double w : weight) visible += w;
+    } else if (!rays.empty()) {
       blocked.resize(rays.size());
       embree_.occluded(rays, blocked);
       rays_.fetch_add(rays.size(), std::memory_order_relaxed);

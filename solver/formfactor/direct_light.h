@@ -23,6 +23,7 @@ std::vector<glm::dvec3> patchExitance(const Scene& scene, const Geometry& geomet
 struct DirectLightOptions {
   int shadowRays = 16;  // per emitter patch and point
   uint64_t seed = 1;
+  bool occlusion = true;  // false: no shadow rays (nothing can block anything)
 };
 
 class DirectLight {

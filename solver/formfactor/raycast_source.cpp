@@ -220,7 +220,9 @@ double RaycastSource::factor(const Shooter& s, uint32_t j, std::vector<WorldRay>
     weight.push_back(1.0);
     total = 1.0;
   }
-  if (!rays.empty()) {
+  if (!opt_.occlusion) {
+    for (double w : weight) visible += w;
+  } else if (!rays.empty()) {
     blocked.resize(rays.size());
     embree_->occluded(rays, blocked, opt_.batching);
     for (size_t k = 0; k < rays.size(); ++k)

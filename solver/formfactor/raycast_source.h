@@ -37,6 +37,8 @@ struct RaycastOptions {
   int shadowRays = 16;  // shadow rays per receiver, between stratified points of it and the shooter
   unsigned threads = 0;  // 0: every core
   RayBatching batching = RayBatching::Packet16;
+  // false (the effect plan: nothing can block anything): no shadow rays, visibility 1.
+  bool occlusion = true;
 };
 
 class RaycastSource final : public FormFactorSource {
@@ -56,6 +58,7 @@ class RaycastSource final : public FormFactorSource {
                std::span<std::vector<float>> out);
 
   const EmbreeScene& embree() const { return *embree_; }
+  bool occlusion() const { return opt_.occlusion; }
   // Elements nothing can light (formfactor/hidden_elements.h): a patch with some shoots from its
   // other elements only, its power spread over their area (their union is the shooter).
   void setHidden(std::vector<uint8_t> hidden) { hidden_ = std::move(hidden); }

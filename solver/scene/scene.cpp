@@ -23,6 +23,7 @@
 #include "base/error.h"
 #include "base/input_file.h"
 #include "base/stop.h"
+#include "scene/lights.h"
 #include "scene/obj_import.h"
 #include "scene/scene_json.h"
 #include "scene/setting_table.h"
@@ -473,7 +474,7 @@ void resolveDefaults(Scene& scene, std::vector<PendingShape>& pending) {
 }
 
 Scene parseDocument(const Node& root) {
-  expectKeys(root, {"version", "materials", "surfaces", "camera", "solver"}, {"materials", "surfaces"});
+  expectKeys(root, {"version", "materials", "surfaces", "lights", "camera", "solver"}, {"materials", "surfaces"});
   Scene scene;
   scene.file = root.file;
   if (auto v = root.find("version"); v && integer<int64_t>(*v, 0, std::numeric_limits<int64_t>::max()) != kSceneVersion)
@@ -499,6 +500,7 @@ Scene parseDocument(const Node& root) {
     scene.surfaces.push_back(parseSurface(surfaces[i], materialIndex, scene, pending));
   }
 
+  if (auto lights = root.find("lights")) scene.lights = parseLights(*lights);
   if (auto camera = root.find("camera")) scene.camera = parseCamera(*camera);
   if (auto solver = root.find("solver")) parseSolver(*solver, scene);
   resolveDefaults(scene, pending);
@@ -531,7 +533,7 @@ nlohmann::json settingsJson(const Scene& scene) {
   solver["element_size_derived"] = !scene.elementSizeGiven;
   nlohmann::json camera = nullptr;
   if (const auto& c = scene.camera) camera = writeSettings<Camera>(cameraTable(), *c);
-  return {{"solver", solver}, {"camera", camera}};
+  return {{"solver", solver}, {"camera", camera}, {"lights", lightsJson(scene.lights)}};
 }
 
 std::vector<SettingDoc> solverSettingDocs() { return describeSettings<SolverSettings>(solverTable()); }

@@ -163,5 +163,6 @@ struct SettingDoc {
 std::vector<SettingDoc> solverSettingDocs();  // the keys of "solver"
 std::vector<SettingDoc> cameraSettingDocs();  // the keys of "camera"
 std::vector<SettingDoc> shapeSettingDocs();   // the keys of "box", "sphere" and "torus"
+std::vector<SettingDoc> lightSettingDocs();   // the keys of a light (scene/lights.cpp)
 
 }  // namespace rad

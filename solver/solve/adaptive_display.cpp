@@ -97,7 +97,8 @@ AdaptiveDisplay buildAdaptiveDisplay(const Scene& scene, const Geometry& g, cons
                                      const std::vector<dvec3>& elementB, const std::vector<dvec3>& elementDirect,
                                      const std::vector<uint8_t>& hidden, const AdaptiveDisplayOptions& o) {
   const double t0 = now();
-  DirectLight direct(scene, g, embree, {o.shadowRays, o.seed});
+  DirectLight direct(scene, g, embree, {o.shadowRays, o.seed, o.occlusion});
+  const uint64_t lightRays0 = o.lights ? o.lights->raysCast() : 0;
   // Indirect irradiance per element, then per grid vertex (the average Gouraud shows).
   std::vector<dvec3> indirect(g.elements.size(), dvec3(0.0));
   double meanB = 0.0, area = 0.0;
@@ -133,7 +134,8 @@ AdaptiveDisplay buildAdaptiveDisplay(const Scene& scene, const Geometry& g, cons
     // A hair inside the element: a vertex on the line where a wall meets the floor is the
     // limit of the floor's values, not a point of both.
     const dvec3 x = p.position + 1e-4 * (e.centroid - p.position);
-    const dvec3 hd = direct.irradiance(x, n, e.surface, pointKey(p.position));
+    dvec3 hd = direct.irradiance(x, n, e.surface, pointKey(p.position));
+    if (o.lights) hd += o.lights->at(x, n);
     return m.emission + m.reflectance * (hd + hi);
   };
   DisplayRefineOptions ro;
@@ -149,7 +151,7 @@ AdaptiveDisplay buildAdaptiveDisplay(const Scene& scene, const Geometry& g, cons
   AdaptiveDisplay d;
   d.mesh = refineDisplayMesh(g, ro, evaluate);
   d.radiosity = d.mesh.values;
-  d.directRays = direct.raysCast();
+  d.directRays = direct.raysCast() + (o.lights ? o.lights->raysCast() - lightRays0 : 0);
   d.seconds = now() - t0;
   return d;
 }

@@ -18,6 +18,7 @@
 #include <glm/vec3.hpp>
 
 #include "formfactor/embree_scene.h"
+#include "formfactor/light_irradiance.h"
 #include "mesh/display_mesh.h"
 #include "mesh/geometry.h"
 #include "scene/scene.h"
@@ -36,6 +37,10 @@ struct AdaptiveDisplayOptions {
   // finer than the hemicube can tell apart take their indirect light from their neighbourhood.
   double indirectSmoothing = 0.0;
   double elementSize = 0.0;  // the mesh's element size, to turn the length into steps
+  // The scene's lights, evaluated at each display point like the emitters (one shadow ray
+  // each, exact); null: none. elementDirect must then include what they gave each element.
+  const LightIrradiance* lights = nullptr;
+  bool occlusion = true;  // false (the effect plan): the emitters' direct light casts no shadow rays
 };
 
 struct AdaptiveDisplay {

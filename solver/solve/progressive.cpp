@@ -6,6 +6,7 @@
 #include <chrono>
 #include <cmath>
 #include <cstdio>
+#include <limits>
 #include <numeric>
 
 #include "base/error.h"
@@ -98,6 +99,7 @@ void ProgressiveSolver::begin() {
     rhoArea += sum3(m.reflectance) / 3.0 * e.area;
   }
   meanReflectance_ = geo_.totalArea > 0 ? rhoArea / geo_.totalArea : 0.0;
+  addLightShots();
   shots_ = 0;
   history_.clear();
   escaped_ = 0.0;
@@ -107,6 +109,28 @@ void ProgressiveSolver::begin() {
     throw RuntimeError(scene_.file + ": /surfaces: the emitted power (emission x area summed) is " + g3(emitted_) +
                        ", beyond what the solver can hold; scale the emission or the scene down");
   t0_ = now();
+}
+
+// The lights shoot first: their irradiance is given per element, so a light's shot is the
+// update B_j += rho_j E_j, unshot_j += rho_j E_j; the scene received E_j A_j of its power.
+void ProgressiveSolver::addLightShots() {
+  lightReceived_ = 0.0;
+  emitterPatch_.assign(geo_.patches.size(), 0);
+  for (size_t i = 0; i < geo_.elements.size(); ++i)
+    if (sum3(scene_.materials[geo_.elements[i].material].emission) > 0.0) emitterPatch_[patchOf_[i]] = 1;
+  if (opt_.lightIrradiance.empty()) return;
+  if (opt_.lightIrradiance.size() != geo_.elements.size())
+    throw RuntimeError("light irradiance has " + std::to_string(opt_.lightIrradiance.size()) + " values for " +
+                       std::to_string(geo_.elements.size()) + " elements");
+  for (size_t i = 0; i < geo_.elements.size(); ++i) {
+    const glm::dvec3& E = opt_.lightIrradiance[i];
+    const glm::dvec3 dB = rho_[i] * E;
+    B_[i] += dB;
+    unshot_[i] += dB;
+    patchUnshotPower_[patchOf_[i]] += sum3(dB) * area_[i];
+    lightReceived_ += sum3(E) * area_[i];
+  }
+  emitted_ += lightReceived_;
 }
 
 double ProgressiveSolver::unshotFraction() const {
@@ -124,9 +148,11 @@ glm::dvec3 ProgressiveSolver::ambient() const {
 }
 
 uint32_t ProgressiveSolver::pickShooter() const {
+  // The first of the largest; without interreflection, among the emitting patches only.
   uint32_t best = 0;
-  for (uint32_t p = 1; p < patchUnshotPower_.size(); ++p)
-    if (patchUnshotPower_[p] > patchUnshotPower_[best]) best = p;
+  double most = -std::numeric_limits<double>::infinity();
+  for (uint32_t p = 0; p < patchUnshotPower_.size(); ++p)
+    if (patchUnshotPower_[p] > most && (opt_.interreflection || emitterPatch_[p])) best = p, most = patchUnshotPower_[p];
   return best;
 }
 
@@ -212,6 +238,7 @@ bool ProgressiveSolver::step() {
   if (emitted_ <= 0.0 || geo_.patches.empty()) return false;
   if (unshotFraction() < opt_.tolerance || shots_ >= opt_.maxShots) return false;
   uint32_t patch = pickShooter();
+  if (!opt_.interreflection && !(emitterPatch_[patch] && patchUnshotPower_[patch] > 0.0)) return false;
   SparseRow scratch;
   const SparseRow& row = rowFor(patch, scratch);
   double t = now();
@@ -231,6 +258,7 @@ Solution ProgressiveSolver::finish(StopReason reason) {
   s.rowsComputed = source_.rowsComputed();
   s.unshotFraction = unshotFraction();
   s.emittedPower = emitted_;
+  s.lightPower = lightReceived_;
   s.reason = reason;
   s.shootSeconds = shootSeconds_;
   s.rowSeconds = rowSeconds_;

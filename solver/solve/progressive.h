@@ -61,6 +61,13 @@ struct SolveOptions {
   size_t batch = 0;  // 0: the source's preferred batch
   std::function<void(const Progress&)> onShot;  // called after every shot and at the end
   const std::atomic<int>* stop = nullptr;       // non-zero (set by a signal handler): stop early
+  // Per element, the irradiance E_j the lights' first shots delivered (formfactor/
+  // light_irradiance.h); empty: no lights. B_j and unshot_j start with rho_j E_j added, and
+  // the emitted power counts E_j A_j: what the scene received, not what missed it.
+  std::vector<glm::dvec3> lightIrradiance;
+  // false (the effect plan: no reflective surface receives light): only emitting patches
+  // shoot, so the solve stops after the direct transport.
+  bool interreflection = true;
 };
 
 enum class StopReason { Converged, MaxShots, Interrupted, NoEnergy };
@@ -72,7 +79,8 @@ struct Solution {
   int64_t shots = 0;
   uint64_t rowsComputed = 0;
   double unshotFraction = 0.0;
-  double emittedPower = 0.0;  // sum over elements and channels of E * A
+  double emittedPower = 0.0;  // sum over elements and channels of E * A, plus lightPower
+  double lightPower = 0.0;    // what the scene received from the lights: sum of E_light A
   StopReason reason = StopReason::Converged;
   double shootSeconds = 0.0;  // CPU time in the shooting updates
   double rowSeconds = 0.0;    // wall time waiting for rows from the source
@@ -107,6 +115,7 @@ class ProgressiveSolver {
   Solution finish(StopReason reason);
 
  private:
+  void addLightShots();
   uint32_t pickShooter() const;
   const SparseRow& rowFor(uint32_t patch, SparseRow& scratch);
   void shoot(uint32_t patch, const SparseRow& row);
@@ -123,6 +132,8 @@ class ProgressiveSolver {
   std::vector<uint32_t> patchOf_;
   std::vector<double> patchUnshotPower_;  // sum over channels of unshot B * A, per patch
   double emitted_ = 0.0;
+  double lightReceived_ = 0.0;
+  std::vector<uint8_t> emitterPatch_;  // per patch: one of its elements emits
   double meanReflectance_ = 0.0;  // area-weighted, averaged over channels
   int64_t shots_ = 0;
   uint64_t rowRequests_ = 0;

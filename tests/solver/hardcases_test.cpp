@@ -11,6 +11,8 @@
 #include <glm/geometric.hpp>
 #include <nlohmann/json.hpp>
 
+#include "formfactor/embree_scene.h"
+#include "formfactor/light_irradiance.h"
 #include "mesh/diagnostics.h"
 #include "base/error.h"
 #include "mesh/geometry.h"
@@ -152,6 +154,38 @@ glm::dvec3 emitted(const Scene& s, const Geometry& g) {
 }
 
 }  // namespace
+
+TEST(HardCases, PointLightInAClosedBoxConvergesWithTheEnergyInvariant) {
+  // A dark closed box (rho 0.9, no emitter) lit only by a point light of 3 W per channel
+  // inside: the walls receive all of it (sum E_j A_j = 3 W within 1%: the lights' first shot
+  // loses nothing in a closed room), the invariant holds after every shot with the lights' shot
+  // as the start (sum A E_light rho / (1 - rho) on the right), within 1e-3, and the solve
+  // converges to sum A B = rho P / (1 - rho) (every bounce kept, rows summing to 1).
+  nlohmann::json doc = nlohmann::json::parse(closedBox(0.9, false));
+  doc["materials"]["lit"]["emission"] = {0, 0, 0};
+  doc["lights"] = {{{"type", "point"}, {"position", {0.3, 0.6, 0.4}}, {"power", {3, 3, 3}}}};
+  Scene scene = parseScene(doc.dump(), "box.json");
+  Geometry g = buildGeometry(scene);
+  EmbreeScene embree(g);
+  SolveOptions so;
+  so.tolerance = 1e-4;
+  so.lightIrradiance = LightIrradiance(scene, g, embree).perElement();
+  glm::dvec3 received(0.0);
+  for (size_t i = 0; i < g.elements.size(); ++i) received += so.lightIrradiance[i] * g.elements[i].area;
+  EXPECT_NEAR(received.x, 3.0, 0.03);
+  AnalyticSource src(g);
+  ProgressiveSolver solver(scene, g, src, so);
+  Energy e = checkEnergyEveryShot(solver, g, 0.9, 0.9 * received);
+  std::printf("point light in a closed box: received %.4f W of 3, %lld shots, worst energy-invariant error %.2e\n",
+              received.x, (long long)e.shots, e.worst);
+  EXPECT_LT(e.worst, 1e-3);
+  Solution sol = solver.finish(StopReason::Converged);
+  EXPECT_LT(sol.unshotFraction, 1e-4);
+  EXPECT_NEAR(sol.lightPower, 3.0 * received.x, 1e-9);
+  double sumAB = 0.0;
+  for (size_t i = 0; i < g.elements.size(); ++i) sumAB += sol.B[i].x * g.elements[i].area;
+  EXPECT_NEAR(sumAB, 0.9 * received.x / 0.1, 0.01 * 0.9 * received.x / 0.1);
+}
 
 TEST(HardCases, EnergyInvariantHoldsAfterEveryShotInAClosedBox) {
   // Exact rows (sphere interior) at rho 0.5 and 0.99, and analytic point-to-polygon rows of a

@@ -73,6 +73,11 @@ TEST(SceneFormat, DocsCameraTableIsTheSettingsTable) {
                   "<!-- end generated: camera settings -->", keyTable(cameraSettingDocs()));
 }
 
+TEST(SceneFormat, DocsLightTableIsTheSettingsTable) {
+  expectGenerated("docs/scene-format.md", "<!-- begin generated: light settings (solver/scene/lights.cpp) -->",
+                  "<!-- end generated: light settings -->", keyTable(lightSettingDocs()));
+}
+
 TEST(SceneFormat, DocsShapeTableIsTheSettingsTable) {
   std::string table = cells({"shape", "key", "type", "range", "default", "meaning"}) +
                       "|-------|-----|------|-------|---------|---------|\n";
@@ -92,7 +97,7 @@ TEST(SceneFormat, FuzzDictionaryHasEveryTableKeyAndChoice) {
   auto add = [&](const std::string& w) {
     if (std::find(words.begin(), words.end(), w) == words.end()) words.push_back(w);
   };
-  for (const auto& docs : {solverSettingDocs(), cameraSettingDocs(), shapeSettingDocs()})
+  for (const auto& docs : {solverSettingDocs(), cameraSettingDocs(), shapeSettingDocs(), lightSettingDocs()})
     for (const SettingDoc& s : docs) {
       for (size_t start = 0; start <= s.key.size();) {
         size_t dot = std::min(s.key.find('.', start), s.key.size());
