@@ -130,6 +130,9 @@ EffectPlan planEffects(const Scene& scene) {
   EffectPlan plan;
   plan.interreflection = planInterreflection(scene, fs, eps);
   plan.occlusion = planOcclusion(scene, fs, eps);
+  if (scene.solver.effects == "all")
+    for (Effect* e : {&plan.interreflection, &plan.occlusion})
+      if (!e->simulated) *e = {true, "simulated anyway (solver.effects \"all\"), though " + e->reason};
   const size_t n = scene.lights.size();
   plan.lights = n ? Effect{true, std::to_string(n) + (n == 1 ? " light" : " lights") +
                                      " (\"lights\"), shot first with one shadow ray per point"}

@@ -35,6 +35,7 @@ struct EffectPlan {
   }
 };
 
+// With solver.effects "all", interreflection and occlusion are simulated whatever the scene.
 EffectPlan planEffects(const Scene& scene);
 
 // "effects: interreflection yes, occlusion no (one convex enclosure ...), ...": the bake summary.

@@ -86,8 +86,8 @@ Light parseLight(const Node& n, size_t index) {
     l.direction = glm::normalize(l.direction);
   }
   if (l.type == LightType::Spot && l.falloff_angle_deg > l.cone_angle_deg)
-    n.find("falloff_angle_deg").value_or(n).fail("falloff_angle_deg " + show(l.falloff_angle_deg) +
-                                                 " must not exceed cone_angle_deg " + show(l.cone_angle_deg));
+    n.find("falloff_angle_deg").value_or(n).fail("falloff_angle_deg " + showBound(l.falloff_angle_deg) +
+                                                 " must not exceed cone_angle_deg " + showBound(l.cone_angle_deg));
   return l;
 }
 

@@ -431,6 +431,11 @@ const std::vector<Setting<SolverSettings>>& solverTable() {
                    "from memory and device limits (at most 32)"),
         R::real("crease_angle_deg", member(&S::crease_angle_deg), Reals{0.0, 180.0, false, false, "degrees"},
                 "facets of a mesh or primitive meeting at a larger angle get separate vertices (see Creases)"),
+        R::choice("effects", member(&S::effects),
+                  std::vector<std::pair<std::string, std::string>>{{"auto", "auto"}, {"all", "all"}},
+                  "`auto`: interreflection and occlusion are not simulated where the scene cannot show them (the "
+                  "effect plan, README; run.json `effects` says what was decided and why); `all`: they are "
+                  "simulated anyway, to check that a skip changes nothing and measure what it saves"),
     };
   }();
   return table;
@@ -533,7 +538,9 @@ nlohmann::json settingsJson(const Scene& scene) {
   solver["element_size_derived"] = !scene.elementSizeGiven;
   nlohmann::json camera = nullptr;
   if (const auto& c = scene.camera) camera = writeSettings<Camera>(cameraTable(), *c);
-  return {{"solver", solver}, {"camera", camera}, {"lights", lightsJson(scene.lights)}};
+  nlohmann::json out = {{"solver", solver}, {"camera", camera}};
+  if (!scene.lights.empty()) out["lights"] = lightsJson(scene.lights);
+  return out;
 }
 
 std::vector<SettingDoc> solverSettingDocs() { return describeSettings<SolverSettings>(solverTable()); }

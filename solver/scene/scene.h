@@ -116,6 +116,9 @@ struct SolverSettings {
   // Facets of a mesh or primitive meeting at more than this angle get separate vertices, so
   // per-vertex radiosity does not blur across the edge.
   double crease_angle_deg = 30.0;
+  // "auto": effects the scene cannot show are not simulated (scene/effect_plan.h); "all": every
+  // one is, to check that a skip changes nothing and to measure what it saves.
+  std::string effects = "auto";
 };
 
 struct Scene {

@@ -466,7 +466,7 @@ TEST(Scene, SolverKeysAreCheckedInTheFilesOrder) {
   EXPECT_INPUT_ERROR(withSolver("hemicube_res", "64"), "/solver/hemicube_res",
                      "unknown key 'hemicube_res' (expected one of: form_factors, hemicube_resolution, "
                      "hemicube_samples, hemicube_culling, accumulation, raycast, hybrid, refinement, adaptive, patch_size, element_size, "
-                     "tolerance, max_shots, matrix_budget_mb, seed, batch, crease_angle_deg)");
+                     "tolerance, max_shots, matrix_budget_mb, seed, batch, crease_angle_deg, effects)");
   EXPECT_INPUT_ERROR(withSolver("hybrid", R"({"far_field": 1})"), "/solver/hybrid/far_field",
                      "unknown key 'far_field' (expected one of: near_field)");
   EXPECT_INPUT_ERROR(withSolver("raycast", "16"), "/solver/raycast", "expected an object, got a number");
@@ -512,14 +512,15 @@ TEST(Scene, ControlCharactersInNamesAreRefused) {
 
 // run.json's "settings" of the Cornell box, as the bake wrote it before the settings table
 // (sorted keys, the same types), plus solver.refinement and solver.adaptive (issue 11): the
-// table must not change a key, a value or a type.
+// table must not change a key, a value or a type. Issue 13 added solver.effects ("lights"
+// appear only in scenes that have some).
 TEST(Scene, SettingsJsonOfTheCornellBoxIsUnchanged) {
   Scene s = loadScene(std::string(RADIOSITY_SCENES_DIR) + "/cornell_box.json");
   EXPECT_EQ(settingsJson(s).dump(),
             R"({"camera":{"fov_y_deg":39.3077,"height":512,"look_at":[278.0,273.0,0.0],"position":[278.0,273.0,)"
             R"(-800.0],"up":[0.0,1.0,0.0],"width":512},"solver":{"accumulation":"device",)"
             R"("adaptive":{"max_depth":2,"shadow_rays":16,"tolerance":0.02},"batch":0,)"
-            R"("crease_angle_deg":30.0,"element_size":15.0,"element_size_derived":false,"form_factors":"hemicube",)"
+            R"("crease_angle_deg":30.0,"effects":"auto","element_size":15.0,"element_size_derived":false,"form_factors":"hemicube",)"
             R"("hemicube_culling":true,"hemicube_resolution":128,"hemicube_samples":1,"hybrid":{"near_field":1.0},)"
             R"("matrix_budget_mb":512.0,"max_shots":200000,"patch_size":60.0,"patch_size_derived":false,)"
             R"("raycast":{"shadow_rays":16},"refinement":"adaptive","seed":1,"tolerance":0.001}})");
