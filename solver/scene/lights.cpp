@@ -31,6 +31,10 @@ const TypeKeys kTypeKeys[] = {
     {LightType::Directional, {"direction", "irradiance"}, {}},
 };
 
+const TypeKeys& keysOf(LightType type) {
+  return *std::find_if(std::begin(kTypeKeys), std::end(kTypeKeys), [&](const TypeKeys& k) { return k.type == type; });
+}
+
 // The light's keys, once: parsing, the unknown-key check, run.json's settings and the docs table.
 const std::vector<Setting<Light>>& lightTable() {
   using L = Light;
@@ -67,12 +71,11 @@ Light parseLight(const Node& n, size_t index) {
   Light l;
   l.jsonPath = n.path;
   l.name = "light " + std::to_string(index);
-  if (!n.value.contains("type")) n.fail("missing required key 'type' (one of 'point', 'spot', 'directional')");
   parseSettings<Light>(n, lightTable(), l);
   if (controlCharacter(l.name)) n["name"].fail("light name " + quoteName(l.name) + " has a control character");
-  const std::string typeName = n["type"].value.get<std::string>();
-  const TypeKeys& keys = *std::find_if(std::begin(kTypeKeys), std::end(kTypeKeys),
-                                       [&](const TypeKeys& k) { return k.type == l.type; });
+  const std::string typeName = std::find_if(kLightTypes.begin(), kLightTypes.end(),
+                                            [&](const auto& t) { return t.second == l.type; })->first;
+  const TypeKeys& keys = keysOf(l.type);
   for (const char* key : keys.required)
     if (!n.value.contains(key)) n.fail("a " + typeName + " light needs the key '" + key + "'");
   for (const auto& [key, value] : n.value.items()) {
@@ -104,8 +107,7 @@ nlohmann::json lightsJson(const std::vector<Light>& lights) {
   nlohmann::json out = nlohmann::json::array();
   for (const Light& l : lights) {
     nlohmann::json j = writeSettings<Light>(lightTable(), l);
-    const TypeKeys& keys = *std::find_if(std::begin(kTypeKeys), std::end(kTypeKeys),
-                                         [&](const TypeKeys& k) { return k.type == l.type; });
+    const TypeKeys& keys = keysOf(l.type);
     nlohmann::json kept = {{"name", j["name"]}, {"type", j["type"]}};
     for (const auto& list : {keys.required, keys.optional})
       for (const char* key : list) kept[key] = j[key];

@@ -100,7 +100,8 @@ TEST(Lights, ErrorsNameTheJsonPathAndWhatWasExpected) {
                       "cone_angle_deg": 10, "falloff_angle_deg": 20})")
                 .find("/lights/0/falloff_angle_deg: falloff_angle_deg 20 must not exceed cone_angle_deg 10"),
             std::string::npos);
-  EXPECT_NE(error(R"({"position": [0, 0, 1]})").find("/lights/0: missing required key 'type'"), std::string::npos);
+  // No type: a point light, which needs its power.
+  EXPECT_NE(error(R"({"position": [0, 0, 1]})").find("/lights/0: a point light needs the key 'power'"), std::string::npos);
 }
 
 TEST(Lights, PointLightOverAUnitSquareGivesISolidAngleOverArea) {
