@@ -17,6 +17,7 @@
 
 #include <nlohmann/json.hpp>
 
+#include "scene/effect_plan.h"
 #include "scene/methods.h"
 #include "solve/progressive.h"
 
@@ -184,6 +185,15 @@ struct LightmapReport {
   std::vector<Chart> charts;
 };
 
+// run.json "lights": what the lights' first shots did (absent without lights).
+struct LightReport {
+  size_t lights = 0;
+  uint64_t rays = 0;         // shadow rays of the first shots
+  double power = 0.0;        // W, channels summed: what they send into the scene's bounding sphere
+  double received = 0.0;     // W, channels summed: what the scene's surfaces received of it
+  double seconds = 0.0;
+};
+
 struct BakeReport {
   std::string version, gitRevision, scenePath;
   std::string commandLine, startTimeUtc;  // "radiosity bake ...", "2026-12-17T18:35:00Z"
@@ -199,6 +209,8 @@ struct BakeReport {
   RefinementReport refinement;
   DisplayReport display;
   std::optional<LightmapReport> lightmap;
+  EffectPlan effects;  // run.json "effects"
+  LightReport lights;
 };
 
 // What run.json holds (its keys and values are what users and tests read).

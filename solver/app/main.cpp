@@ -71,10 +71,12 @@ directory: radiance.exr (camera view, linear radiance B/pi, float RGB), preview.
 sRGB), baked.glb and baked.ply (the baked mesh with per-vertex colour and radiance B/pi),
 surfaces.csv (per surface name: area, mean radiosity B, element count), convergence.csv
 (per shot: seconds, unshot fraction), run.json (settings, device, counts, timings, what
-refinement did), render.bin (the solution as shown, for radiosity render), convergence.png (unshot fraction against seconds and shots, drawn by
+refinement did, the effect plan, what the lights delivered), render.bin (the solution as shown, for radiosity render), convergence.png (unshot fraction against seconds and shots, drawn by
 gnuplot). The images need a "camera" in the scene. Progress goes to stderr: the stage, unshot
 fraction and tolerance, progress on a log scale, the time left at the measured rate and
-hemicubes per second. The first Ctrl-C stops after the batch in flight and writes the state
+hemicubes per second, and the effect plan ("effects: interreflection yes, occlusion no,
+..."): effects the scene cannot show (no reflective surface lit, nothing that can block
+anything) are not simulated. The first Ctrl-C stops after the batch in flight and writes the state
 reached; a second ends the bake at once. With --lightmap also lightmap.exr, lightmap.png and
 baked_lightmap.glb; with --debug-view, debug_NAME.png and debug_shots.csv.
 By default (solver.refinement "adaptive") the emitters' rows and every near field are ray-cast

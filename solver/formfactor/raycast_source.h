@@ -40,6 +40,8 @@ struct RaycastOptions {
   // Receivers within kNearWeightReach shooter diameters also get the shooter's factor split
   // over its elements (SparseRow::nearWeight): the adaptive bake's element-wise near field.
   bool elementWeights = false;
+  // false (the effect plan: nothing can block anything): no shadow rays, visibility 1.
+  bool occlusion = true;
 };
 inline constexpr double kNearWeightReach = 1.0;
 
@@ -66,6 +68,7 @@ class RaycastSource final : public FormFactorSource {
                std::span<std::vector<float>> out, std::span<NearWeights> weights = {});
 
   const EmbreeScene& embree() const { return *embree_; }
+  bool occlusion() const { return opt_.occlusion; }
   // Elements nothing can light (formfactor/hidden_elements.h): a patch with some shoots from its
   // other elements only, its power spread over their area (their union is the shooter).
   void setHidden(std::vector<uint8_t> hidden) { hidden_ = std::move(hidden); }

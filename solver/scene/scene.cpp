@@ -25,6 +25,7 @@
 #include "base/error.h"
 #include "base/input_file.h"
 #include "base/stop.h"
+#include "scene/lights.h"
 #include "scene/obj_import.h"
 #include "scene/scene_json.h"
 #include "scene/setting_table.h"
@@ -446,6 +447,11 @@ const std::vector<Setting<SolverSettings>>& solverTable() {
                    "from memory and device limits (at most 32)"),
         R::real("crease_angle_deg", member(&S::crease_angle_deg), Reals{0.0, 180.0, false, false, "degrees"},
                 "facets of a mesh or primitive meeting at a larger angle get separate vertices (see Creases)"),
+        R::choice("effects", member(&S::effects),
+                  std::vector<std::pair<std::string, std::string>>{{"auto", "auto"}, {"all", "all"}},
+                  "`auto`: interreflection and occlusion are not simulated where the scene cannot show them (the "
+                  "effect plan, README; run.json `effects` says what was decided and why); `all`: they are "
+                  "simulated anyway, to check that a skip changes nothing and measure what it saves"),
     };
   }();
   return table;
@@ -489,7 +495,7 @@ void resolveDefaults(Scene& scene, std::vector<PendingShape>& pending) {
 }
 
 Scene parseDocument(const Node& root) {
-  expectKeys(root, {"version", "materials", "surfaces", "camera", "solver"}, {"materials", "surfaces"});
+  expectKeys(root, {"version", "materials", "surfaces", "lights", "camera", "solver"}, {"materials", "surfaces"});
   Scene scene;
   scene.file = root.file;
   if (auto v = root.find("version"); v && integer<int64_t>(*v, 0, std::numeric_limits<int64_t>::max()) != kSceneVersion)
@@ -515,6 +521,7 @@ Scene parseDocument(const Node& root) {
     scene.surfaces.push_back(parseSurface(surfaces[i], materialIndex, scene, pending));
   }
 
+  if (auto lights = root.find("lights")) scene.lights = parseLights(*lights);
   if (auto camera = root.find("camera")) scene.camera = parseCamera(*camera);
   if (auto solver = root.find("solver")) parseSolver(*solver, scene);
   resolveDefaults(scene, pending);
@@ -556,7 +563,9 @@ nlohmann::json settingsJson(const Scene& scene) {
   solver["element_size_derived"] = !scene.elementSizeGiven;
   nlohmann::json camera = nullptr;
   if (const auto& c = scene.camera) camera = writeSettings<Camera>(cameraTable(), *c);
-  return {{"solver", solver}, {"camera", camera}};
+  nlohmann::json out = {{"solver", solver}, {"camera", camera}};
+  if (!scene.lights.empty()) out["lights"] = lightsJson(scene.lights);
+  return out;
 }
 
 Camera parseCameraJson(const nlohmann::json& camera, const std::string& file, const std::vector<Override>& overrides) {

@@ -77,6 +77,13 @@ struct SolveOptions {
   // the caller) instead of from the emission, with the rows it had cached, so the shots that
   // follow are those the straight solve would have made, and none of its rows is made again.
   const SolverState* resume = nullptr;
+  // Per element, the irradiance E_j the lights' first shots delivered (formfactor/
+  // light_irradiance.h); empty: no lights. B_j and unshot_j start with rho_j E_j added, and
+  // the emitted power counts E_j A_j: what the scene received, not what missed it.
+  std::vector<glm::dvec3> lightIrradiance;
+  // false (the effect plan: no reflective surface receives light): only emitting patches
+  // shoot, so the solve stops after the direct transport.
+  bool interreflection = true;
 };
 
 enum class StopReason { Converged, MaxShots, Interrupted, NoEnergy };
@@ -88,7 +95,8 @@ struct Solution {
   int64_t shots = 0;
   uint64_t rowsComputed = 0;
   double unshotFraction = 0.0;
-  double emittedPower = 0.0;  // sum over elements and channels of E * A
+  double emittedPower = 0.0;  // sum over elements and channels of E * A, plus lightPower
+  double lightPower = 0.0;    // what the scene received from the lights: sum of E_light A
   StopReason reason = StopReason::Converged;
   double shootSeconds = 0.0;  // CPU time in the shooting updates
   double rowSeconds = 0.0;    // wall time waiting for rows from the source
@@ -128,6 +136,7 @@ class ProgressiveSolver {
   SolverState saveState(StopReason reason) const;
 
  private:
+  void addLightShots();
   uint32_t pickShooter() const;
   const SparseRow& rowFor(uint32_t patch, SparseRow& scratch);
   void shoot(uint32_t patch, const SparseRow& row);
@@ -146,6 +155,8 @@ class ProgressiveSolver {
   std::vector<glm::dvec3> elementPower_;  // the shooter's elements' unshot power, during a shot
   std::vector<uint32_t> patchShots_;
   double emitted_ = 0.0;
+  double lightReceived_ = 0.0;
+  std::vector<uint8_t> emitterPatch_;  // per patch: one of its elements emits
   double meanReflectance_ = 0.0;  // area-weighted, averaged over channels
   int64_t shots_ = 0;
   uint64_t rowRequests_ = 0;
