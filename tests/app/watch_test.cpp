@@ -171,7 +171,9 @@ TEST(Watch, EveryBakeWritesAConvergencePlotAndAnExrWithChromaticities) {
   const fs::path dir = apptest::freshDir("watch_plot", true);
   std::ofstream(dir / "s.json") << apptest::kSmallLitBox;
   std::string log;
-  ASSERT_EQ(run("bake " + (dir / "s.json").string() + " --quiet --out " + (dir / "out").string(), &log), 0) << log;
+  // Not --quiet: the summary lists the files written.
+  ASSERT_EQ(run("bake " + (dir / "s.json").string() + " --snapshot-every 0 --out " + (dir / "out").string(), &log), 0)
+      << log;
   int w = 0, h = 0;
   EXPECT_NO_THROW(rad::readPng((dir / "out" / "convergence.png").string(), w, h));
   EXPECT_GT(w, 0);
