@@ -78,7 +78,8 @@ Light parseLight(const Node& n, size_t index) {
   const TypeKeys& keys = keysOf(l.type);
   for (const char* key : keys.required)
     if (!n.value.contains(key)) n.fail("a " + typeName + " light needs the key '" + key + "'");
-  for (const auto& [key, value] : n.value.items()) {
+  for (const auto& item : n.value.items()) {
+    const std::string& key = item.key();  // not a structured binding: clang 14 cannot capture one
     if (key == "name" || key == "type") continue;
     const bool known = std::any_of(keys.required.begin(), keys.required.end(), [&](const char* k) { return key == k; }) ||
                        std::any_of(keys.optional.begin(), keys.optional.end(), [&](const char* k) { return key == k; });

@@ -100,7 +100,8 @@ Setting<ShapeSpec> boxMaterialsRow() {
       "box.materials", "object", "keys among " + faces + ", each a material name",
       [](const Node& n, ShapeSpec& s) {
         expectObject(n);
-        for (const auto& [face, value] : n.value.items()) {
+        for (const auto& item : n.value.items()) {
+          const std::string& face = item.key();  // not a structured binding: clang 14 cannot capture one
           if (std::find_if(std::begin(kBoxFaces), std::end(kBoxFaces), [&](const char* f) { return face == f; }) ==
               std::end(kBoxFaces))
             unknownKey(n, face, "-x, +x, -y, +y, -z, +z");

@@ -21,7 +21,7 @@ set(SOLVER ${CMAKE_CURRENT_SOURCE_DIR}/../../solver)
 # pre-bake diagnostics (called on every valid scene).
 add_executable(scene_fuzz scene_fuzz.cpp
   ${SOLVER}/scene/scene.cpp ${SOLVER}/scene/obj_import.cpp ${SOLVER}/scene/shapes.cpp ${SOLVER}/mesh/geometry.cpp
-  ${SOLVER}/mesh/diagnostics.cpp ${SOLVER}/base/input_file.cpp)
+  ${SOLVER}/mesh/diagnostics.cpp ${SOLVER}/base/input_file.cpp ${SOLVER}/scene/lights.cpp)
 target_include_directories(scene_fuzz PRIVATE ${SOLVER})
 # scene.h declares `const std::vector<Override>& overrides = {}` with nlohmann/json_fwd.hpp
 # only; clang (unlike gcc) instantiates the vector there and needs the complete json type.
