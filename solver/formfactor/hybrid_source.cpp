@@ -94,32 +94,6 @@ std::vector<uint32_t> HybridSource::nearField(uint32_t patchId) const {
   return out;
 }
 
-namespace {
-// Adds weights for the entries at farAt (indices into row, ascending) to the row's near
-// entries, keeping nearAt ascending.
-void addFarWeights(const RaycastSource& raycast, uint32_t patch, const std::vector<uint32_t>& farAt, SparseRow& row) {
-  std::vector<uint32_t> receivers;
-  for (uint32_t k : farAt) receivers.push_back(row.element[k]);
-  const std::vector<float> w = raycast.elementWeightsFor(patch, receivers);
-  const uint32_t m = uint32_t(w.size() / std::max<size_t>(1, farAt.size()));
-  if (m < 2) return;
-  if (!row.nearAt.empty() && row.shooterElements != m) return;
-  std::vector<uint32_t> at;
-  std::vector<float> weight;
-  at.reserve(row.nearAt.size() + farAt.size());
-  weight.reserve(row.nearWeight.size() + w.size());
-  for (size_t a = 0, b = 0; a < row.nearAt.size() || b < farAt.size();) {
-    const bool takeNear = b == farAt.size() || (a < row.nearAt.size() && row.nearAt[a] < farAt[b]);
-    const float* from = takeNear ? row.nearWeight.data() + a * m : w.data() + b * m;
-    at.push_back(takeNear ? row.nearAt[a++] : farAt[b++]);
-    weight.insert(weight.end(), from, from + m);
-  }
-  row.nearAt = std::move(at);
-  row.nearWeight = std::move(weight);
-  row.shooterElements = m;
-}
-}  // namespace
-
 void HybridSource::computeRows(std::span<const ShooterRequest> shooters, std::span<SparseRow> rows) {
   hemicube_.computeRows(shooters, rows);
   double t0 = now();
@@ -154,15 +128,6 @@ void HybridSource::computeRows(std::span<const ShooterRequest> shooters, std::sp
     merged.element.reserve(h.element.size() + nf.size());
     merged.factor.reserve(h.element.size() + nf.size());
     const RaycastSource::NearWeights& nw = weights[s];
-    const bool farWeights = raycast_.elementWeights();
-    const Patch& sp = geo_.patches[shooters[s].patch];
-    double diam = 0.0;
-    for (uint32_t c = 0; c < sp.cornerCount; ++c)
-      for (uint32_t d = c + 1; d < sp.cornerCount; ++d) diam = std::max(diam, glm::length(sp.corner[c] - sp.corner[d]));
-    auto isFarWeighted = [&](uint32_t e) {
-      return glm::length(geo_.elements[e].centroid - sp.centroid) < (0.5 + kFarWeightReach) * diam;
-    };
-    std::vector<uint32_t> farAt;
     size_t a = 0, b = 0, w = 0;
     while (a < h.element.size() || b < nf.size()) {
       uint32_t ea = a < h.element.size() ? h.element[a] : UINT32_MAX, eb = b < nf.size() ? nf[b] : UINT32_MAX;
@@ -183,14 +148,12 @@ void HybridSource::computeRows(std::span<const ShooterRequest> shooters, std::sp
       } else {
         float f = float(h.factor[a] * scale);
         if (f > 0.0f) {
-          if (farWeights && isFarWeighted(ea)) farAt.push_back(uint32_t(merged.element.size()));
           merged.element.push_back(ea);
           merged.factor.push_back(f);
         }
         ++a;
       }
     }
-    if (!farAt.empty()) addFarWeights(raycast_, shooters[s].patch, farAt, merged);
     nearEntries_ += nf.size();
     rows[s] = std::move(merged);
   }

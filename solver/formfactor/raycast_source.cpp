@@ -176,20 +176,6 @@ void RaycastSource::elementWeights(const Shooter& s, const Element& receiver, fl
   }
 }
 
-namespace {
-constexpr size_t kChunk = 256;  // receivers per task
-}
-
-std::vector<float> RaycastSource::elementWeightsFor(uint32_t patch, std::span<const uint32_t> receivers) const {
-  const Shooter s = prepare({patch, 0});
-  std::vector<float> w(receivers.size() * s.elementCount);
-  parallelFor((receivers.size() + kChunk - 1) / kChunk, [&](size_t task) {
-    const size_t end = std::min(receivers.size(), (task + 1) * kChunk);
-    for (size_t k = task * kChunk; k < end; ++k) elementWeights(s, geo_.elements[receivers[k]], w.data() + k * s.elementCount);
-  }, threads_);
-  return w;
-}
-
 double RaycastSource::factorNear(const Shooter& s, uint32_t j, std::vector<WorldRay>& rays, std::vector<double>& weight,
                                  std::vector<uint8_t>& blocked, std::vector<float>& near, bool& isNear) const {
   isNear = false;
@@ -288,6 +274,9 @@ double RaycastSource::factor(const Shooter& s, uint32_t j, std::vector<WorldRay>
   return F0 * (visible / total) * e.area / s.area;
 }
 
+namespace {
+constexpr size_t kChunk = 256;  // receivers per task
+}
 
 namespace {
 // The near receivers' weights one task found: receiver ids (or indices) ascending, weights

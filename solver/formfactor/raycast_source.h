@@ -44,8 +44,6 @@ struct RaycastOptions {
   bool occlusion = true;
 };
 inline constexpr double kNearWeightReach = 1.0;
-// The hybrid's hemicube entries within this many shooter diameters get weights too.
-inline constexpr double kFarWeightReach = 3.0;
 
 class RaycastSource final : public FormFactorSource {
  public:
@@ -68,11 +66,6 @@ class RaycastSource final : public FormFactorSource {
   };
   void factors(std::span<const ShooterRequest> shooters, std::span<const std::vector<uint32_t>> receivers,
                std::span<std::vector<float>> out, std::span<NearWeights> weights = {});
-
-  // SparseRow::nearWeight's entries for the given receivers of one shooter (receivers.size() x
-  // the patch's element count), for rows made elsewhere (the hybrid's hemicube entries).
-  std::vector<float> elementWeightsFor(uint32_t patch, std::span<const uint32_t> receivers) const;
-  bool elementWeights() const { return opt_.elementWeights; }
 
   const EmbreeScene& embree() const { return *embree_; }
   bool occlusion() const { return opt_.occlusion; }

@@ -378,7 +378,7 @@ TEST(Hybrid, DistanceToPolygon) {
 // share F(dA_j -> patch) A_e* / A_patch, which for a receiver beside the edge is off by a
 // large factor. Checked within 1e-4 relative, for the ray-cast rows and the hybrid's near
 // entries alike; and for uniform unshot the weights give the patch's power (sum w_e A_e =
-// patch area, 1e-5), for every weighted entry.
+// patch area, 1e-5).
 TEST(Raycast, NearReceiversSeeTheShootersElementsWhereTheyAre) {
   Scene scene = loadScene(scenePath("perpendicular_squares.json"),
                           {{"solver.patch_size", 0.5}, {"solver.element_size", 0.125}});
@@ -402,17 +402,13 @@ TEST(Raycast, NearReceiversSeeTheShootersElementsWhereTheyAre) {
     ASSERT_FALSE(r.nearAt.empty());
     ASSERT_EQ(r.nearWeight.size(), r.nearAt.size() * r.shooterElements);
     double worstPatchMean = 0.0;
-    const std::vector<uint32_t> rayCast = hybrid.nearField(shooter);  // the hybrid's ray-cast entries
     for (size_t n = 0; n < r.nearAt.size(); ++n) {
       const size_t k = r.nearAt[n];
       const Element& rec = geo.elements[r.element[k]];
-      // The hybrid's hemicube entries (here the stand-in's constant) get weights too (within
-      // kFarWeightReach); only the ray-cast ones have a factor to check against Lambert's.
       const float* w = r.nearWeight.data() + n * r.shooterElements;
       double areaSum = 0.0;
       for (uint32_t e = 0; e < p.elementCount; ++e) areaSum += w[e] * geo.elements[p.firstElement + e].area;
       EXPECT_NEAR(areaSum, p.area, 1e-5 * p.area) << "receiver " << r.element[k];
-      if (useHybrid && !std::binary_search(rayCast.begin(), rayCast.end(), r.element[k])) continue;
       const double Fij_over_Aj = double(r.factor[k]) / rec.area;
       for (uint32_t e = 0; e < p.elementCount; ++e) {
         const Element& el = geo.elements[p.firstElement + e];

@@ -17,10 +17,10 @@ $s0 << EOD
 30 0.102951934 ""
 EOD
 $s1 << EOD
-5 0.0196658709 ""
-10 0.0223409229 ""
-15 0.0297654927 ""
-30 0.054872442 ""
+5 0.0474566796 ""
+10 0.0489137137 ""
+15 0.0543763707 ""
+30 0.0731792205 ""
 EOD
 plot $s0 using 1:2 with linespoints lw 2 pt 7 ps 1.2 lc 1 title "refinement=uniform", \
      $s1 using 1:2 with linespoints lw 2 pt 7 ps 1.2 lc 2 title "refinement=adaptive"
