@@ -10,6 +10,8 @@
 namespace rad {
 
 // F(patch -> element) for the elements that receive anything, sorted by element id.
+inline constexpr uint32_t kMaxShooterGroups = 16;  // 4 x 4
+
 struct SparseRow {
   std::vector<uint32_t> element;
   std::vector<float> factor;
@@ -20,13 +22,18 @@ struct SparseRow {
   // sees the shooter's bright and dark parts where they are (Hanrahan, Salzman & Aupperle 1991:
   // refine the shooter where its receivers are near). The weights are 1 on average: for a
   // uniform unshot B they give the patch's power.
+  // shooterElements is the number of weights per entry: the patch's elements, or, for a patch
+  // of more than kMaxShooterGroups elements, groups of them (shooterGroup[e]: the group of the
+  // patch's element e; empty: one group per element), which bounds rows' memory and the work
+  // at small elements.
   std::vector<uint32_t> nearAt;
   std::vector<float> nearWeight;
   uint32_t shooterElements = 0;
+  std::vector<uint8_t> shooterGroup;
 
   size_t bytes() const {
     return element.capacity() * sizeof(uint32_t) + factor.capacity() * sizeof(float) +
-           nearAt.capacity() * sizeof(uint32_t) + nearWeight.capacity() * sizeof(float);
+           nearAt.capacity() * sizeof(uint32_t) + nearWeight.capacity() * sizeof(float) + shooterGroup.capacity();
   }
   double sum() const {
     double s = 0.0;

@@ -138,6 +138,7 @@ void HybridSource::computeRows(std::span<const ShooterRequest> shooters, std::sp
             const float* first = nw.weight.data() + w * nw.shooterElements;
             merged.nearWeight.insert(merged.nearWeight.end(), first, first + nw.shooterElements);
             merged.shooterElements = nw.shooterElements;
+            merged.shooterGroup = nw.shooterGroup;
             ++w;
           }
           merged.element.push_back(eb);

@@ -1,13 +1,17 @@
 #include "formfactor/raycast_source.h"
+
 #include "base/clock.h"
 #include "base/parallel.h"
 
 #include <algorithm>
+#include <array>
 #include <chrono>
 #include <cmath>
 #include <thread>
 
 #include <glm/geometric.hpp>
+#include <glm/vec2.hpp>
+#include <glm/vec4.hpp>
 
 #include "formfactor/hemicube.h"
 #include "formfactor/sampling.h"
@@ -88,6 +92,14 @@ struct RaycastSource::Shooter {
   double area = 0.0;
   double diameter = 0.0;                       // of the patch's corners
   uint32_t firstElement = 0, elementCount = 0;  // the patch's elements
+  // Their groups for SparseRow::nearWeight (groupElements): count, each element's group, each
+  // group's polygon (4 corners; empty when the group is one element), lit area and whether it
+  // holds a hidden element.
+  uint32_t groups = 0;
+  std::vector<uint8_t> groupOf;
+  std::vector<std::array<dvec3, 4>> groupPolygon;
+  std::vector<double> groupLitArea;
+  std::vector<uint8_t> groupHidden;
   // A patch with hidden elements shoots from the others only (setHidden): their ids and area.
   std::vector<uint32_t> lit;
 };
@@ -135,6 +147,7 @@ RaycastSource::Shooter RaycastSource::prepare(const ShooterRequest& r) const {
     if (s.lit.size() == p.elementCount) s.lit.clear();  // all lit: the patch as it is
     else s.area = litArea;
   }
+  if (opt_.elementWeights) groupElements(s);
   return s;
 }
 
@@ -152,27 +165,77 @@ dvec3 RaycastSource::shooterPoint(const Shooter& s, double u, double v, double& 
   return y;
 }
 
+void RaycastSource::groupElements(Shooter& s) const {
+  const bool grouped = s.elementCount > kMaxShooterGroups && s.cornerCount == 4;
+  s.groups = grouped ? kMaxShooterGroups : s.elementCount;
+  if (!grouped && s.elementCount > kMaxShooterGroups) {  // not a quad: no weights
+    s.groups = 0;
+    return;
+  }
+  s.groupOf.assign(s.elementCount, 0);
+  s.groupLitArea.assign(s.groups, 0.0);
+  s.groupHidden.assign(s.groups, 0);
+  s.groupPolygon.clear();
+  // Patch coordinates (u, v) in [0, 1]^2 of a point, affine from corner 0 along its two edges.
+  const dvec3 o = s.corner[0], eu = s.corner[1] - o, ev = s.corner[3] - o;
+  const double uu = glm::dot(eu, eu), vv = glm::dot(ev, ev), uv = glm::dot(eu, ev), det = uu * vv - uv * uv;
+  auto coords = [&](const dvec3& x) {
+    const dvec3 d = x - o;
+    const double du = glm::dot(d, eu), dv = glm::dot(d, ev);
+    return glm::dvec2((vv * du - uv * dv) / det, (uu * dv - uv * du) / det);
+  };
+  std::vector<glm::dvec4> bounds(s.groups, glm::dvec4(1e300, 1e300, -1e300, -1e300));
+  for (uint32_t k = 0; k < s.elementCount; ++k) {
+    const uint32_t id = s.firstElement + k;
+    const Element& el = geo_.elements[id];
+    uint32_t g = k;
+    if (grouped) {
+      const glm::dvec2 c = coords(el.centroid);
+      g = uint32_t(std::clamp(int(c.x * 4.0), 0, 3) + 4 * std::clamp(int(c.y * 4.0), 0, 3));
+      for (uint32_t v = 0; v < el.vertexCount; ++v) {
+        const glm::dvec2 q = coords(geo_.vertices[el.vertex[v]]);
+        bounds[g] = glm::dvec4(std::min(bounds[g].x, q.x), std::min(bounds[g].y, q.y), std::max(bounds[g].z, q.x),
+                               std::max(bounds[g].w, q.y));
+      }
+    }
+    s.groupOf[k] = uint8_t(g);
+    if (!hidden_.empty() && hidden_[id]) s.groupHidden[g] = 1;
+    else s.groupLitArea[g] += el.area;
+  }
+  if (!grouped) return;
+  s.groupPolygon.resize(s.groups);
+  for (uint32_t g = 0; g < s.groups; ++g) {
+    const glm::dvec4& b = bounds[g];
+    s.groupPolygon[g] = {o + b.x * eu + b.y * ev, o + b.z * eu + b.y * ev, o + b.z * eu + b.w * ev, o + b.x * eu + b.w * ev};
+  }
+}
+
 void RaycastSource::elementWeights(const Shooter& s, const Element& receiver, float* w) const {
   thread_local std::vector<dvec3> clipped;
   thread_local std::vector<double> f;
-  f.assign(s.elementCount, 0.0);
+  f.assign(s.groups, 0.0);
+  auto lambert = [&](const dvec3* c, uint32_t n) {
+    clipToHemisphere(receiver.centroid, receiver.normal, std::span<const dvec3>(c, n), clipped);
+    return clipped.size() >= 3 ? lambertSum(receiver.normal, clipped) : 0.0;
+  };
   double sum = 0.0;
+  const bool grouped = !s.groupPolygon.empty();
+  for (uint32_t g = 0; grouped && g < s.groups; ++g)
+    if (!s.groupHidden[g]) f[g] = lambert(s.groupPolygon[g].data(), 4);
+  // One element per group, or groups holding hidden elements: element by element (lit ones).
   for (uint32_t k = 0; k < s.elementCount; ++k) {
-    const uint32_t id = s.firstElement + k;
-    if (!hidden_.empty() && hidden_[id]) continue;
+    const uint32_t id = s.firstElement + k, g = s.groupOf[k];
+    if ((grouped && !s.groupHidden[g]) || (!hidden_.empty() && hidden_[id])) continue;
     const Element& el = geo_.elements[id];
     dvec3 c[4];
     for (uint32_t v = 0; v < el.vertexCount; ++v) c[v] = geo_.vertices[el.vertex[v]];
-    clipToHemisphere(receiver.centroid, receiver.normal, std::span<const dvec3>(c, el.vertexCount), clipped);
-    f[k] = clipped.size() >= 3 ? lambertSum(receiver.normal, clipped) : 0.0;
-    sum += f[k];
+    f[g] += lambert(c, el.vertexCount);
   }
-  for (uint32_t k = 0; k < s.elementCount; ++k) {
-    const uint32_t id = s.firstElement + k;
-    const double a = geo_.elements[id].area;
-    const bool lit = hidden_.empty() || !hidden_[id];
-    // Uniform (1 per lit element) where no element is in view of the centroid.
-    w[k] = !(a > 0.0) || !lit ? 0.0f : float(sum > 0.0 ? f[k] / sum * s.area / a : 1.0);
+  for (uint32_t g = 0; g < s.groups; ++g) sum += f[g];
+  for (uint32_t g = 0; g < s.groups; ++g) {
+    const double a = s.groupLitArea[g];
+    // Uniform (1 per lit group) where no group is in view of the centroid.
+    w[g] = !(a > 0.0) ? 0.0f : float(sum > 0.0 ? f[g] / sum * s.area / a : 1.0);
   }
 }
 
@@ -180,10 +243,10 @@ double RaycastSource::factorNear(const Shooter& s, uint32_t j, std::vector<World
                                  std::vector<uint8_t>& blocked, std::vector<float>& near, bool& isNear) const {
   isNear = false;
   const double F = factor(s, j, rays, weight, blocked);
-  if (!opt_.elementWeights || !(F > 0.0) || s.elementCount < 2) return F;
+  if (!opt_.elementWeights || !(F > 0.0) || s.groups < 2) return F;
   const Element& e = geo_.elements[j];
   if (!(glm::length(e.centroid - s.centroid) < (0.5 + kNearWeightReach) * s.diameter)) return F;
-  near.resize(s.elementCount);
+  near.resize(s.groups);
   elementWeights(s, e, near.data());
   isNear = true;
   return F;
@@ -315,13 +378,15 @@ void RaycastSource::computeRows(std::span<const ShooterRequest> shooters, std::s
     row.factor.clear();
     row.nearAt.clear();
     row.nearWeight.clear();
+    row.shooterGroup.clear();
     for (size_t j = 0; j < N; ++j)
       if (dense[s][j] > 0.0f) {
         row.element.push_back(uint32_t(j));
         row.factor.push_back(dense[s][j]);
       }
     // Near entries: the tasks of shooter s cover ascending ranges of j.
-    row.shooterElements = prepared[s].elementCount;
+    row.shooterElements = prepared[s].groups;
+    if (!prepared[s].groupPolygon.empty()) row.shooterGroup = prepared[s].groupOf;
     for (size_t c = 0, k = 0; c < chunks; ++c) {
       const TaskNear& t = near[s * chunks + c];
       for (size_t n = 0; n < t.at.size(); ++n) {
@@ -330,7 +395,7 @@ void RaycastSource::computeRows(std::span<const ShooterRequest> shooters, std::s
       }
       row.nearWeight.insert(row.nearWeight.end(), t.weight.begin(), t.weight.end());
     }
-    if (row.nearAt.empty()) row.shooterElements = 0;
+    if (row.nearAt.empty()) row.shooterElements = 0, row.shooterGroup.clear();
   }
   rows_ += shooters.size();
   seconds_ += now() - t0;
@@ -364,7 +429,9 @@ void RaycastSource::factors(std::span<const ShooterRequest> shooters, std::span<
     }
   }, threads_);
   if (!weights.empty()) {
-    for (size_t s = 0; s < shooters.size(); ++s) weights[s] = NearWeights{{}, {}, prepared[s].elementCount};
+    for (size_t s = 0; s < shooters.size(); ++s)
+      weights[s] = NearWeights{{}, {}, prepared[s].groups,
+                               prepared[s].groupPolygon.empty() ? std::vector<uint8_t>{} : prepared[s].groupOf};
     for (size_t t = 0; t < tasks.size(); ++t) {  // in order: each shooter's receivers ascending
       NearWeights& nw = weights[tasks[t].first];
       nw.at.insert(nw.at.end(), near[t].at.begin(), near[t].at.end());

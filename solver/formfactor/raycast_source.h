@@ -63,6 +63,7 @@ class RaycastSource final : public FormFactorSource {
     std::vector<uint32_t> at;
     std::vector<float> weight;
     uint32_t shooterElements = 0;
+    std::vector<uint8_t> shooterGroup;  // as SparseRow's
   };
   void factors(std::span<const ShooterRequest> shooters, std::span<const std::vector<uint32_t>> receivers,
                std::span<std::vector<float>> out, std::span<NearWeights> weights = {});
@@ -84,9 +85,13 @@ class RaycastSource final : public FormFactorSource {
   // split over its elements into `near` (SparseRow::nearWeight's units): isNear true.
   double factorNear(const Shooter& s, uint32_t j, std::vector<WorldRay>& rays, std::vector<double>& weight,
                     std::vector<uint8_t>& blocked, std::vector<float>& near, bool& isNear) const;
-  // The unoccluded factor from receiver j's centroid to each element of the shooter (0 for
-  // hidden ones), normalised into SparseRow::nearWeight's units, into w (patch elementCount).
+  // The unoccluded factor from receiver j's centroid to each group of the shooter's elements
+  // (SparseRow::shooterGroup; 0 for hidden ones), normalised into SparseRow::nearWeight's
+  // units, into w (the shooter's group count).
   void elementWeights(const Shooter& s, const Element& receiver, float* w) const;
+  // The shooter's element groups: one per element, or 4 x 4 by position on a quad patch of more
+  // than kMaxShooterGroups elements.
+  void groupElements(Shooter& s) const;
 
   const Geometry& geo_;
   RaycastOptions opt_;

@@ -216,11 +216,18 @@ void ProgressiveSolver::shoot(uint32_t patchId, const SparseRow& row) {
   // The patch shoots its area-weighted unshot radiosity.
   glm::dvec3 power(0.0);
   bool emits = false;
-  const bool resolved = !row.nearAt.empty() && row.shooterElements == p.elementCount;
-  elementPower_.clear();
+  // The weights' groups of the shooter's elements (SparseRow::shooterGroup): the elements
+  // themselves, or groups of them.
+  const bool grouped = !row.shooterGroup.empty();
+  const bool resolved = !row.nearAt.empty() && (grouped ? row.shooterGroup.size() == p.elementCount
+                                                        : row.shooterElements == p.elementCount);
+  elementPower_.assign(resolved ? row.shooterElements : 0, glm::dvec3(0.0));
   for (uint32_t e = p.firstElement; e < p.firstElement + p.elementCount; ++e) {
     power += unshot_[e] * geo_.elements[e].area;
-    if (resolved) elementPower_.push_back(unshot_[e] * geo_.elements[e].area);
+    if (resolved) {
+      const uint32_t g = grouped ? row.shooterGroup[e - p.firstElement] : e - p.firstElement;
+      if (g < elementPower_.size()) elementPower_[g] += unshot_[e] * geo_.elements[e].area;
+    }
     unshot_[e] = glm::dvec3(0.0);
     emits = emits || sum3(scene_.materials[geo_.elements[e].material].emission) > 0.0;
   }

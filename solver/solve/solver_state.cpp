@@ -125,6 +125,7 @@ void encodePayload(Writer& w, const SolverState& s) {
       w.vec(row.nearAt);
       w.vec(row.nearWeight);
       w.put(row.shooterElements);
+      w.vec(row.shooterGroup);
     }
   };
   rows(s.rows);
@@ -157,7 +158,7 @@ void decodePayload(Reader& r, SolverState& s) {
   s.emitterReaches = r.vec<uint8_t>();
   auto rows = [&](auto add) {
     const uint64_t count = r.get<uint64_t>();
-    r.needCount(count, 40);
+    r.needCount(count, 48);
     for (uint64_t k = 0; k < count; ++k) {
       const uint32_t patch = r.get<uint32_t>();
       SparseRow row;
@@ -166,11 +167,13 @@ void decodePayload(Reader& r, SolverState& s) {
       row.nearAt = r.vec<uint32_t>();
       row.nearWeight = r.vec<float>();
       row.shooterElements = r.get<uint32_t>();
+      row.shooterGroup = r.vec<uint8_t>();
       if (row.element.size() != row.factor.size() || patch >= s.patchUnshotPower.size() ||
           std::any_of(row.element.begin(), row.element.end(), [&](uint32_t e) { return e >= s.B.size(); }))
         r.fail("corrupt: a row names a patch or element the state does not have");
       if (uint64_t(row.nearAt.size()) * row.shooterElements != row.nearWeight.size() ||
-          std::any_of(row.nearAt.begin(), row.nearAt.end(), [&](uint32_t k) { return k >= row.element.size(); }))
+          std::any_of(row.nearAt.begin(), row.nearAt.end(), [&](uint32_t k) { return k >= row.element.size(); }) ||
+          std::any_of(row.shooterGroup.begin(), row.shooterGroup.end(), [&](uint8_t g) { return g >= row.shooterElements; }))
         r.fail("corrupt: a row's near-field weights do not fit it");
       add(patch, std::move(row));
     }

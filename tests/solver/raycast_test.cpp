@@ -379,9 +379,12 @@ TEST(Hybrid, DistanceToPolygon) {
 // large factor. Checked within 1e-4 relative, for the ray-cast rows and the hybrid's near
 // entries alike; and for uniform unshot the weights give the patch's power (sum w_e A_e =
 // patch area, 1e-5).
-TEST(Raycast, NearReceiversSeeTheShootersElementsWhereTheyAre) {
+namespace {
+// One shooter patch's near entries checked as the test below says; elementSize 0.125 gives one
+// weight per element (16), 0.0625 groups of 2 x 2 elements (64 elements, 16 groups).
+void checkNearWeights(double elementSize) {
   Scene scene = loadScene(scenePath("perpendicular_squares.json"),
-                          {{"solver.patch_size", 0.5}, {"solver.element_size", 0.125}});
+                          {{"solver.patch_size", 0.5}, {"solver.element_size", elementSize}});
   Geometry geo = buildGeometry(scene);
   RaycastOptions ro;
   ro.shadowRays = 16;
@@ -391,35 +394,51 @@ TEST(Raycast, NearReceiversSeeTheShootersElementsWhereTheyAre) {
   HybridSource hybrid(constant, raycast, geo, 1.0, /*keepRowSum=*/false);
   const uint32_t shooter = 0;  // touches the shared edge
   const Patch& p = geo.patches[shooter];
-  ASSERT_EQ(p.elementCount, 16u);
+  const bool grouped = p.elementCount > kMaxShooterGroups;
+  ASSERT_EQ(p.elementCount, grouped ? 64u : 16u);
   std::vector<ShooterRequest> req = {{shooter, 3}};
   for (int useHybrid = 0; useHybrid < 2; ++useHybrid) {
     std::vector<SparseRow> rows(1);
     if (useHybrid) hybrid.computeRows(req, rows);
     else raycast.computeRows(req, rows);
     const SparseRow& r = rows[0];
-    ASSERT_EQ(r.shooterElements, p.elementCount);
+    ASSERT_EQ(r.shooterElements, 16u);
+    ASSERT_EQ(r.shooterGroup.size(), grouped ? 64u : 0u);
+    auto groupOf = [&](uint32_t e) { return grouped ? r.shooterGroup[e] : e; };
+    std::vector<double> groupArea(16, 0.0);
+    for (uint32_t e = 0; e < p.elementCount; ++e) groupArea[groupOf(e)] += geo.elements[p.firstElement + e].area;
+    for (double a : groupArea) EXPECT_NEAR(a, p.area / 16, 1e-9) << "groups of equal area";
     ASSERT_FALSE(r.nearAt.empty());
     ASSERT_EQ(r.nearWeight.size(), r.nearAt.size() * r.shooterElements);
     double worstPatchMean = 0.0;
+    const std::vector<uint32_t> rayCast = hybrid.nearField(shooter);  // the hybrid's ray-cast entries
     for (size_t n = 0; n < r.nearAt.size(); ++n) {
       const size_t k = r.nearAt[n];
       const Element& rec = geo.elements[r.element[k]];
       const float* w = r.nearWeight.data() + n * r.shooterElements;
       double areaSum = 0.0;
-      for (uint32_t e = 0; e < p.elementCount; ++e) areaSum += w[e] * geo.elements[p.firstElement + e].area;
+      for (uint32_t g = 0; g < 16; ++g) areaSum += w[g] * groupArea[g];
       EXPECT_NEAR(areaSum, p.area, 1e-5 * p.area) << "receiver " << r.element[k];
+      if (useHybrid && !std::binary_search(rayCast.begin(), rayCast.end(), r.element[k])) continue;
       const double Fij_over_Aj = double(r.factor[k]) / rec.area;
+      std::vector<double> exact(16, 0.0);  // Lambert's factor to each group: the sum over its elements
       for (uint32_t e = 0; e < p.elementCount; ++e) {
         const Element& el = geo.elements[p.firstElement + e];
         std::vector<dvec3> poly;
         for (uint32_t v = 0; v < el.vertexCount; ++v) poly.push_back(geo.vertices[el.vertex[v]]);
-        const double exact = pointToPolygonFactor(rec.centroid, rec.normal, poly);
-        const double got = w[e] * el.area * Fij_over_Aj;  // B_j per unit rho from B_e* = 1
-        EXPECT_NEAR(got, exact, 1e-4 * exact + 1e-7) << "receiver " << r.element[k] << ", shooter element " << e;
-        if (exact > 1e-3) worstPatchMean = std::max(worstPatchMean, std::abs(el.area * Fij_over_Aj / exact - 1.0));
+        exact[groupOf(e)] += pointToPolygonFactor(rec.centroid, rec.normal, poly);
+      }
+      for (uint32_t g = 0; g < 16; ++g) {
+        const double got = w[g] * groupArea[g] * Fij_over_Aj;  // B_j per unit rho from B = 1 on group g
+        EXPECT_NEAR(got, exact[g], 1e-4 * exact[g] + 1e-7) << "receiver " << r.element[k] << ", shooter group " << g;
+        if (exact[g] > 1e-3) worstPatchMean = std::max(worstPatchMean, std::abs(groupArea[g] * Fij_over_Aj / exact[g] - 1.0));
       }
     }
     EXPECT_GT(worstPatchMean, 0.5) << "the patch-mean share is far off for some near pair (the test would not notice)";
   }
 }
+}  // namespace
+
+TEST(Raycast, NearReceiversSeeTheShootersElementsWhereTheyAre) { checkNearWeights(0.125); }
+// At elements a quarter of the patch's 16 groups, the weights are per group of 2 x 2.
+TEST(Raycast, NearReceiversSeeTheShootersElementGroupsWhereTheyAre) { checkNearWeights(0.0625); }
