@@ -6,6 +6,7 @@
 
 #include "ff_accumulate_comp.spv.h"
 #include "ff_accumulate_float_comp.spv.h"
+#include "ff_accumulate_pixels_comp.spv.h"
 #include "ff_compact_comp.spv.h"
 #include "ff_compact_float_comp.spv.h"
 #include "ff_compact_samples_comp.spv.h"
@@ -23,11 +24,12 @@ uint32_t FormFactorKernels::maxShootersFor(const Context& ctx, uint32_t numEleme
 
 FormFactorKernels::FormFactorKernels(const Context& ctx, uint32_t R, uint32_t numElements, uint32_t maxShooters,
                                      VkImageView items, const std::vector<uint64_t>& weights,
-                                     Accumulation accumulation, uint32_t samples)
+                                     Accumulation accumulation, uint32_t samples, uint32_t pixelFaces)
     : ctx_(ctx), R_(R), numElements_(std::max(numElements, 1u)), maxShooters_(maxShooters),
-      samples_(std::max(samples, 1u)), accumulation_(accumulation) {
+      samples_(std::max(samples, 1u)), pixelFaces_(pixelFaces), accumulation_(accumulation) {
   const bool useFloat = accumulation_ == Accumulation::Float;
   RAD_DCHECK(samples_ == 1 || !useFloat);
+  RAD_DCHECK(pixelFaces_ == 0 || (samples_ == 1 && !useFloat && weights.size() == size_t(pixelFaces_) * R * R));
   if (useFloat && !ctx.floatAtomics)
     throw RuntimeError("float accumulation needs shaderBufferFloat32AtomicAdd (VK_EXT_shader_atomic_float), which " +
                        ctx.deviceName + " does not offer; use accumulation \"device\"");
@@ -66,7 +68,9 @@ FormFactorKernels::FormFactorKernels(const Context& ctx, uint32_t R, uint32_t nu
     compactPipeline_ =
         createComputePipeline(ctx, compactLayout_, k_ff_compact_float_comp, sizeof(k_ff_compact_float_comp));
   } else {
-    accPipeline_ = createComputePipeline(ctx, accLayout_, k_ff_accumulate_comp, sizeof(k_ff_accumulate_comp));
+    accPipeline_ = pixelFaces_ ? createComputePipeline(ctx, accLayout_, k_ff_accumulate_pixels_comp,
+                                                       sizeof(k_ff_accumulate_pixels_comp))
+                               : createComputePipeline(ctx, accLayout_, k_ff_accumulate_comp, sizeof(k_ff_accumulate_comp));
     compactPipeline_ = samples_ > 1 ? createComputePipeline(ctx, compactLayout_, k_ff_compact_samples_comp,
                                                             sizeof(k_ff_compact_samples_comp))
                                     : createComputePipeline(ctx, compactLayout_, k_ff_compact_comp,
@@ -88,12 +92,13 @@ void FormFactorKernels::record(VkCommandBuffer cmd, uint32_t shooters, const Tim
   barrier(cmd, VK_PIPELINE_STAGE_COLOR_ATTACHMENT_OUTPUT_BIT | VK_PIPELINE_STAGE_COMPUTE_SHADER_BIT,
           VK_ACCESS_COLOR_ATTACHMENT_WRITE_BIT | VK_ACCESS_SHADER_WRITE_BIT, VK_PIPELINE_STAGE_COMPUTE_SHADER_BIT,
           VK_ACCESS_SHADER_READ_BIT | VK_ACCESS_SHADER_WRITE_BIT);
-  gpu::AccumulatePush ap{R_, numElements_, 5 * shooters, 0};
+  const uint32_t layers = (pixelFaces_ ? pixelFaces_ : 5) * shooters;
+  gpu::AccumulatePush ap{R_, numElements_, layers, pixelFaces_};
   vkCmdBindPipeline(cmd, VK_PIPELINE_BIND_POINT_COMPUTE, accPipeline_);
   vkCmdBindDescriptorSets(cmd, VK_PIPELINE_BIND_POINT_COMPUTE, accLayout_, 0, 1, &accSet_.set, 0, nullptr);
   vkCmdPushConstants(cmd, accLayout_, VK_SHADER_STAGE_COMPUTE_BIT, 0, sizeof(ap), &ap);
   uint32_t tiles = (R_ + FF_TILE - 1) / FF_TILE;
-  vkCmdDispatch(cmd, tiles, tiles, 5 * shooters);
+  vkCmdDispatch(cmd, tiles, tiles, layers);
   if (ts) write(cmd, *ts, mark, VK_PIPELINE_STAGE_COMPUTE_SHADER_BIT);
 
   vkCmdFillBuffer(cmd, counts_.buffer, 0, VK_WHOLE_SIZE, 0);
@@ -111,6 +116,11 @@ void FormFactorKernels::record(VkCommandBuffer cmd, uint32_t shooters, const Tim
   barrier(cmd, VK_PIPELINE_STAGE_COMPUTE_SHADER_BIT, VK_ACCESS_SHADER_WRITE_BIT, VK_PIPELINE_STAGE_HOST_BIT,
           VK_ACCESS_HOST_READ_BIT);
   if (ts) write(cmd, *ts, mark + 1, VK_PIPELINE_STAGE_COMPUTE_SHADER_BIT);
+}
+
+void FormFactorKernels::setWeights(const std::vector<uint64_t>& weights) {
+  RAD_DCHECK(weights.size() * sizeof(uint64_t) == weights_.size);
+  std::memcpy(weights_.mapped, weights.data(), weights.size() * sizeof(uint64_t));
 }
 
 void FormFactorKernels::readRows(std::span<SparseRow> rows) const {

@@ -26,9 +26,13 @@ class FormFactorKernels {
   // fixedPointWeights(R). Accumulation::Float needs ctx.floatAtomics (RuntimeError otherwise).
   // samples > 1 (fixed point only): each row read back is the average of `samples`
   // consecutive hemicubes, summed on the device before compaction.
+  // pixelFaces > 0 (fixed point, one sample): each "shooter" is pixelFaces full R x R layers
+  // instead of a hemicube, and weights holds a weight for every pixel of them
+  // (ff_accumulate_pixels.comp; a light's views, raster/light_source.h).
   FormFactorKernels(const Context& ctx, uint32_t R, uint32_t numElements, uint32_t maxShooters,
                     VkImageView items, const std::vector<uint64_t>& weights,
-                    Accumulation accumulation = Accumulation::FixedPoint, uint32_t samples = 1);
+                    Accumulation accumulation = Accumulation::FixedPoint, uint32_t samples = 1,
+                    uint32_t pixelFaces = 0);
   ~FormFactorKernels();  // waits for the device: recorded commands may still use the buffers
   FormFactorKernels(const FormFactorKernels&) = delete;
   FormFactorKernels& operator=(const FormFactorKernels&) = delete;
@@ -42,6 +46,8 @@ class FormFactorKernels {
   void record(VkCommandBuffer cmd, uint32_t shooters, const Timestamps* ts = nullptr, uint32_t mark = 0);
   // After the submission completes: the first rows.size() compact rows, sorted by element.
   void readRows(std::span<SparseRow> rows) const;
+  // Replaces the weight table (the same size), between submissions.
+  void setWeights(const std::vector<uint64_t>& weights);
   uint32_t samples() const { return samples_; }
 
   size_t deviceBytes() const { return rows_.size + counts_.size + pairs_.size + weights_.size; }
@@ -50,7 +56,7 @@ class FormFactorKernels {
   void putInOrder(std::vector<std::pair<uint32_t, float>>& entries, SparseRow& row) const;
 
   const Context& ctx_;
-  uint32_t R_, numElements_, maxShooters_, samples_;
+  uint32_t R_, numElements_, maxShooters_, samples_, pixelFaces_;
   Accumulation accumulation_;
   Buffer weights_, rows_, counts_, pairs_;
   mutable std::vector<uint32_t> scatter_;  // readRows' scratch: entry index + 1 per element

@@ -5,12 +5,15 @@ add_library(rad_raster STATIC
   batch_plan.cpp
   skirts.cpp
   camera_view.cpp
+  light_source.cpp
 )
 target_include_directories(rad_raster PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(rad_raster PUBLIC rad_compute)
 radiosity_embed_shaders(TARGET rad_raster
   SOURCES shaders/hemicube.vert shaders/hemicube_skirt.vert shaders/hemicube.frag shaders/view.vert shaders/view.frag
           shaders/lit_vertex.vert shaders/lit_pixel.vert shaders/lit_pixel.frag
+          shaders/light.vert shaders/light_skirt.vert
   DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/shaders/raster_layout.h ${CMAKE_CURRENT_SOURCE_DIR}/shaders/shade.glsl
-          ${CMAKE_CURRENT_SOURCE_DIR}/shaders/lit_inputs.glsl ${PROJECT_SOURCE_DIR}/solver/formfactor/hemicube_layout.h
+          ${CMAKE_CURRENT_SOURCE_DIR}/shaders/lit_inputs.glsl
+          ${CMAKE_CURRENT_SOURCE_DIR}/shaders/light_view.glsl ${PROJECT_SOURCE_DIR}/solver/formfactor/hemicube_layout.h
   INCLUDE_DIRS ${CMAKE_CURRENT_SOURCE_DIR}/shaders ${PROJECT_SOURCE_DIR}/solver)

@@ -5,6 +5,7 @@
 #include <vector>
 
 #include "base/clock.h"
+#include "formfactor/hemicube_layout.h"
 #include "skirts.h"
 
 namespace rad {
@@ -23,6 +24,53 @@ bool clustersFitting(std::span<const glm::vec3> pos, std::span<const uint32_t> g
 }
 
 }  // namespace
+
+ItemPipelines createItemPipelines(const vk::Context& ctx, VkPipelineLayout layout, const ItemShaders& sh,
+                                  uint32_t viewports) {
+  vk::GraphicsPipelineDesc d;
+  d.vertCode = sh.tri;
+  d.vertBytes = sh.triBytes;
+  d.fragCode = sh.frag;
+  d.fragBytes = sh.fragBytes;
+  d.attributes = {{0, 0, VK_FORMAT_R32G32B32_SFLOAT, 0}, {1, 0, VK_FORMAT_R32_UINT, 12}};
+  d.stride = sizeof(HemicubeMesh::Vertex);
+  d.viewports = viewports;
+  d.colorFormat = VK_FORMAT_R32_UINT;
+  ItemPipelines p;
+  p.triangles = vk::createGraphicsPipeline(ctx, layout, d);
+  d.vertCode = sh.skirt;
+  d.vertBytes = sh.skirtBytes;
+  d.attributes = {{0, 0, VK_FORMAT_R32G32B32_SFLOAT, 0},
+                  {1, 0, VK_FORMAT_R32_UINT, 12},
+                  {2, 0, VK_FORMAT_R32G32B32A32_SFLOAT, 16},
+                  {3, 0, VK_FORMAT_R32G32B32A32_SFLOAT, 32}};
+  d.stride = sizeof(HemicubeMesh::SkirtVertex);
+  p.skirts = vk::createGraphicsPipeline(ctx, layout, d);
+  return p;
+}
+
+void beginItemRendering(VkCommandBuffer cmd, const vk::Image& items, const vk::Image& depth, uint32_t R,
+                        uint32_t layers) {
+  VkRenderingAttachmentInfo color{VK_STRUCTURE_TYPE_RENDERING_ATTACHMENT_INFO};
+  color.imageView = items.view;
+  color.imageLayout = VK_IMAGE_LAYOUT_GENERAL;
+  color.loadOp = VK_ATTACHMENT_LOAD_OP_CLEAR;
+  color.storeOp = VK_ATTACHMENT_STORE_OP_STORE;
+  color.clearValue.color.uint32[0] = RAD_NO_ELEMENT;
+  VkRenderingAttachmentInfo da{VK_STRUCTURE_TYPE_RENDERING_ATTACHMENT_INFO};
+  da.imageView = depth.view;
+  da.imageLayout = VK_IMAGE_LAYOUT_DEPTH_ATTACHMENT_OPTIMAL;
+  da.loadOp = VK_ATTACHMENT_LOAD_OP_CLEAR;
+  da.storeOp = VK_ATTACHMENT_STORE_OP_DONT_CARE;
+  da.clearValue.depthStencil.depth = 0.0f;  // reverse-Z: 0 is infinitely far
+  VkRenderingInfo ri{VK_STRUCTURE_TYPE_RENDERING_INFO};
+  ri.renderArea = {{0, 0}, {R, R}};
+  ri.layerCount = layers;
+  ri.colorAttachmentCount = 1;
+  ri.pColorAttachments = &color;
+  ri.pDepthAttachment = &da;
+  vkCmdBeginRendering(cmd, &ri);
+}
 
 HemicubeMesh::HemicubeMesh(const vk::Context& ctx, const Geometry& geo, const HemicubeMeshOptions& opt,
                            uint32_t maxViews, const vk::Buffer& views) {

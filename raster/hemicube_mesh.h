@@ -25,6 +25,26 @@ struct HemicubeMeshOptions {
   uint64_t cullCommandBytes = uint64_t(32) << 20;
 };
 
+// The item-buffer pipelines over a HemicubeMesh's two lists: triangles (vertex shader `tri`)
+// and skirts (`skirt`), both with the fragment shader `frag`, R32_UINT ids and reverse-Z depth.
+struct ItemPipelines {
+  vk::Unique<VkPipeline> triangles, skirts;
+};
+struct ItemShaders {
+  const uint32_t* tri;
+  size_t triBytes;
+  const uint32_t* skirt;
+  size_t skirtBytes;
+  const uint32_t* frag;
+  size_t fragBytes;
+};
+ItemPipelines createItemPipelines(const vk::Context& ctx, VkPipelineLayout layout, const ItemShaders& shaders,
+                                  uint32_t viewports);
+// Begins dynamic rendering into `layers` layers of R x R item and depth images (GENERAL and
+// DEPTH_ATTACHMENT_OPTIMAL), cleared to "no element" and infinitely far.
+void beginItemRendering(VkCommandBuffer cmd, const vk::Image& items, const vk::Image& depth, uint32_t R,
+                        uint32_t layers);
+
 class HemicubeMesh {
  public:
   // views: maxViews FaceProjection (the culler reads them); with culling off, or on a device

@@ -90,24 +90,11 @@ void HemicubeSource::createPipelines() {
   set_ = vk::createDescriptorSet(ctx_, {VK_DESCRIPTOR_TYPE_STORAGE_BUFFER}, VK_SHADER_STAGE_VERTEX_BIT);
   vk::writeBuffer(ctx_, set_, 0, VK_DESCRIPTOR_TYPE_STORAGE_BUFFER, faces_);
   layout_ = vk::createPipelineLayout(ctx_, set_.layout, 0, 0);
-  vk::GraphicsPipelineDesc d;
-  d.vertCode = k_hemicube_vert;
-  d.vertBytes = sizeof(k_hemicube_vert);
-  d.fragCode = k_hemicube_frag;
-  d.fragBytes = sizeof(k_hemicube_frag);
-  d.attributes = {{0, 0, VK_FORMAT_R32G32B32_SFLOAT, 0}, {1, 0, VK_FORMAT_R32_UINT, 12}};
-  d.stride = sizeof(HemicubeMesh::Vertex);
-  d.viewports = 2;
-  d.colorFormat = VK_FORMAT_R32_UINT;
-  pipeline_ = vk::createGraphicsPipeline(ctx_, layout_, d);
-  d.vertCode = k_hemicube_skirt_vert;
-  d.vertBytes = sizeof(k_hemicube_skirt_vert);
-  d.attributes = {{0, 0, VK_FORMAT_R32G32B32_SFLOAT, 0},
-                  {1, 0, VK_FORMAT_R32_UINT, 12},
-                  {2, 0, VK_FORMAT_R32G32B32A32_SFLOAT, 16},
-                  {3, 0, VK_FORMAT_R32G32B32A32_SFLOAT, 32}};
-  d.stride = sizeof(HemicubeMesh::SkirtVertex);
-  skirtPipeline_ = vk::createGraphicsPipeline(ctx_, layout_, d);
+  const ItemShaders shaders{k_hemicube_vert,      sizeof(k_hemicube_vert), k_hemicube_skirt_vert,
+                            sizeof(k_hemicube_skirt_vert), k_hemicube_frag, sizeof(k_hemicube_frag)};
+  ItemPipelines p = createItemPipelines(ctx_, layout_, shaders, 2);
+  pipeline_ = std::move(p.triangles);
+  skirtPipeline_ = std::move(p.skirts);
 }
 
 // Submissions wait for their fence, but a throw between submit and wait can leave one running.
@@ -198,25 +185,7 @@ void HemicubeSource::writeFaces(std::span<const HemicubeFrame> frames) {
 }
 
 void HemicubeSource::recordRaster(VkCommandBuffer cmd, uint32_t n) {
-  VkRenderingAttachmentInfo color{VK_STRUCTURE_TYPE_RENDERING_ATTACHMENT_INFO};
-  color.imageView = items_img_.view;
-  color.imageLayout = VK_IMAGE_LAYOUT_GENERAL;
-  color.loadOp = VK_ATTACHMENT_LOAD_OP_CLEAR;
-  color.storeOp = VK_ATTACHMENT_STORE_OP_STORE;
-  color.clearValue.color.uint32[0] = kNoElement;
-  VkRenderingAttachmentInfo depth{VK_STRUCTURE_TYPE_RENDERING_ATTACHMENT_INFO};
-  depth.imageView = depth_.view;
-  depth.imageLayout = VK_IMAGE_LAYOUT_DEPTH_ATTACHMENT_OPTIMAL;
-  depth.loadOp = VK_ATTACHMENT_LOAD_OP_CLEAR;
-  depth.storeOp = VK_ATTACHMENT_STORE_OP_DONT_CARE;
-  depth.clearValue.depthStencil.depth = 0.0f;  // reverse-Z: 0 is infinitely far
-  VkRenderingInfo ri{VK_STRUCTURE_TYPE_RENDERING_INFO};
-  ri.renderArea = {{0, 0}, {R_, R_}};
-  ri.layerCount = 5 * n;
-  ri.colorAttachmentCount = 1;
-  ri.pColorAttachments = &color;
-  ri.pDepthAttachment = &depth;
-  vkCmdBeginRendering(cmd, &ri);
+  beginItemRendering(cmd, items_img_, depth_, R_, 5 * n);
   VkViewport vps[2] = {{0, 0, float(R_), float(R_), 0, 1}, {0, 0, float(R_), float(R_ / 2), 0, 1}};
   VkRect2D sc[2] = {{{0, 0}, {R_, R_}}, {{0, 0}, {R_, R_ / 2}}};
   vkCmdSetViewport(cmd, 0, 2, vps);

@@ -17,8 +17,8 @@ using uint = uint32_t;
 struct AccumulatePush {
   uint R;            // hemicube resolution
   uint numElements;  // row length
-  uint layers;       // 5 per shooter
-  uint pad;
+  uint layers;       // 5 per shooter (hemicubes); `faces` per shooter (ff_accumulate_pixels.comp)
+  uint faces;        // ff_accumulate_pixels.comp: full R x R layers per shooter; 0 elsewhere
 };
 
 struct CompactPush {
