@@ -34,7 +34,7 @@ FaceProjection projection(const dvec3& eye, double near, const dvec3& X, const d
 // Six faces looking along +-x, +-y, +-z, each with right X, down Y = F x X and forward F, a
 // right-handed triple as hemicube.cpp's faces (front faces stay counter-clockwise on screen);
 // pixel (col, row) looks along F + u X + v Y, u and v its centre in [-1, 1].
-void cubeViews(const Light& light, uint32_t R, double near, LightViews& lv) {
+void cubeViews(const Light& light, uint32_t R, double near, const std::vector<double>& omega, LightViews& lv) {
   const dvec3 F[kLightCubeFaces] = {{1, 0, 0}, {-1, 0, 0}, {0, 1, 0}, {0, -1, 0}, {0, 0, 1}, {0, 0, -1}};
   const dvec3 X[kLightCubeFaces] = {{0, 1, 0}, {0, -1, 0}, {0, 0, 1}, {0, 0, -1}, {1, 0, 0}, {-1, 0, 0}};
   lv.count = kLightCubeFaces;
@@ -51,7 +51,7 @@ void cubeViews(const Light& light, uint32_t R, double near, LightViews& lv) {
           const double u = -1.0 + (2.0 * col + 1.0) / R, v = -1.0 + (2.0 * row + 1.0) / R;
           s = spotProfile(light, glm::dot(light.direction, glm::normalize(F[f] + u * X[f] + v * Y)));
         }
-        const double fraction = s * cubePixelSolidAngle(R, col, row) / (4.0 * kPi);
+        const double fraction = s * omega[size_t(row) * R + col] / (4.0 * kPi);
         lv.weights[(size_t(f) * R + row) * R + col] = uint64_t(std::llround(fraction * kFixedPointOne));
       }
   }
@@ -89,12 +89,31 @@ double cubePixelSolidAngle(uint32_t R, uint32_t col, uint32_t row) {
   return cornerSolidAngle(u1, v1) - cornerSolidAngle(u0, v1) - cornerSolidAngle(u1, v0) + cornerSolidAngle(u0, v0);
 }
 
-LightViews lightViews(const Light& light, const Geometry& geometry, uint32_t R, double nearPlane) {
+std::vector<double> cubeFaceSolidAngles(uint32_t R) {
+  // From the corner function on the (R + 1)^2 pixel corners: 4x fewer arc tangents per pixel.
+  std::vector<double> corner(size_t(R + 1) * (R + 1));
+  for (uint32_t j = 0; j <= R; ++j)
+    for (uint32_t i = 0; i <= R; ++i) corner[size_t(j) * (R + 1) + i] = cornerSolidAngle(-1.0 + 2.0 * i / R, -1.0 + 2.0 * j / R);
+  std::vector<double> omega(size_t(R) * R);
+  for (uint32_t row = 0; row < R; ++row)
+    for (uint32_t col = 0; col < R; ++col) {
+      const double* c0 = &corner[size_t(row) * (R + 1) + col];
+      const double* c1 = c0 + (R + 1);
+      omega[size_t(row) * R + col] = c1[1] - c1[0] - c0[1] + c0[0];
+    }
+  return omega;
+}
+
+LightViews lightViews(const Light& light, const Geometry& geometry, uint32_t R, double nearPlane,
+                      const std::vector<double>* faceSolidAngles) {
   LightViews lv;
-  if (light.type == LightType::Directional)
+  if (light.type == LightType::Directional) {
     orthographicView(light, geometry, R, lv);
-  else
-    cubeViews(light, R, nearPlane, lv);
+  } else if (faceSolidAngles) {
+    cubeViews(light, R, nearPlane, *faceSolidAngles, lv);
+  } else {
+    cubeViews(light, R, nearPlane, cubeFaceSolidAngles(R), lv);
+  }
   return lv;
 }
 
@@ -162,7 +181,8 @@ void LightRaster::record(uint32_t views) {
 }
 
 void LightRaster::addPower(const Light& light, std::vector<dvec3>& power) {
-  const LightViews lv = lightViews(light, geo_, R_, opt_.nearPlane * geo_.diagonal);
+  if (light.type != LightType::Directional && faceSolidAngles_.empty()) faceSolidAngles_ = cubeFaceSolidAngles(R_);
+  const LightViews lv = lightViews(light, geo_, R_, opt_.nearPlane * geo_.diagonal, &faceSolidAngles_);
   std::copy(lv.views.begin(), lv.views.end(), static_cast<FaceProjection*>(faces_.mapped));
   kernels_->setWeights(lv.weights);
   vk::begin(ctx_, submission_);

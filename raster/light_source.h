@@ -38,10 +38,14 @@ struct LightViews {
   glm::dvec3 scale{0.0};
   double texel = 0.0;  // directional: a pixel's side in scene units; 0 for a cube
 };
-LightViews lightViews(const Light& light, const Geometry& geometry, uint32_t R, double nearPlane);
+// faceSolidAngles: cubeFaceSolidAngles(R), computed here where null.
+LightViews lightViews(const Light& light, const Geometry& geometry, uint32_t R, double nearPlane,
+                      const std::vector<double>* faceSolidAngles = nullptr);
 
 // The exact solid angle of pixel (col, row) of an R x R cube face at distance 1.
 double cubePixelSolidAngle(uint32_t R, uint32_t col, uint32_t row);
+// The same for every pixel of a face, row-major (the six faces share it).
+std::vector<double> cubeFaceSolidAngles(uint32_t R);
 
 struct LightRasterOptions {
   uint32_t resolution = 512;  // cube face / orthographic view side, pixels (solver.light_resolution)
@@ -85,6 +89,7 @@ class LightRaster {
   vk::Unique<VkPipelineLayout> layout_;
   ItemPipelines pipelines_;
   vk::Submission submission_;
+  std::vector<double> faceSolidAngles_;
   std::unique_ptr<vk::FormFactorKernels> kernels_;
   std::vector<uint32_t> items_;
   uint64_t views_ = 0;

@@ -36,6 +36,7 @@
 #include "output/gnuplot.h"
 #include "output/lightmap.h"
 #include "formfactor/light_irradiance.h"
+#include "light_source.h"
 #include "output/mesh_export.h"
 #include "output/output.h"
 #include "output/output_set.h"
@@ -224,6 +225,11 @@ void requireDrawableHemicube(const Scene& scene, const vk::Context& ctx, double 
     throw InputError(locate(scene.file, "/solver/hemicube_resolution",
                             "expected at most " + std::to_string(limit) + " (the device's image limit), got " +
                                 std::to_string(R)));
+  const uint32_t lightR = uint32_t(scene.solver.light_resolution);
+  if (!scene.lights.empty() && scene.solver.light_method == "raster" && lightR > LightRaster::maxResolution(ctx))
+    throw InputError(locate(scene.file, "/solver/light_resolution",
+                            "expected at most " + std::to_string(LightRaster::maxResolution(ctx)) +
+                                " (the device's image limit), got " + std::to_string(lightR)));
   // Refused before anything is allocated when even one shooter's buffers cannot fit.
   if (methodInfo(scene.solver.form_factors).needsDevice)
     checkHemicubeMinimum(scene, elements, vk::largestDeviceLocalHeap(ctx));
@@ -295,8 +301,10 @@ struct Solved {
   std::vector<std::string> lightWarnings;    // lights that light nothing
 };
 
-// The lights' first shots (formfactor/light_irradiance.h), ray-cast on the source's Embree
-// scene (the adaptive bake's) or one of their own.
+// The lights' first shots: item buffers on the device (raster/light_source.h) or shadow rays
+// (formfactor/light_irradiance.h), as solver.light_method says. The ray caster is built either
+// way, on the source's Embree scene (the adaptive bake's) or one of its own: the adaptive display
+// evaluates the lights at its vertices with it.
 void shootLights(const Prepared& p, Solved& s) {
   if (p.scene.lights.empty()) return;
   const double t0 = now();
@@ -304,7 +312,17 @@ void shootLights(const Prepared& p, Solved& s) {
   if (const auto* direct = dynamic_cast<const DirectFirstSource*>(s.source.get())) embree = &direct->raycast().embree();
   if (!embree) embree = (s.lightEmbree = std::make_unique<EmbreeScene>(p.geo)).get();
   s.lights = std::make_unique<LightIrradiance>(p.scene, p.geo, *embree, p.effects.occlusion.simulated);
-  s.lightE = s.lights->perElement();
+  const bool raster = p.scene.solver.light_method == "raster";
+  uint64_t views = 0;
+  if (raster) {
+    LightRasterOptions lo;
+    lo.resolution = uint32_t(p.scene.solver.light_resolution);
+    LightRaster lights(*p.ctx, p.geo, lo);
+    s.lightE = lights.perElement(p.scene.lights);
+    views = lights.views();
+  } else {
+    s.lightE = s.lights->perElement();
+  }
   for (size_t k : lightsReachingNothing(p.scene, p.geo)) {
     const Light& l = p.scene.lights[k];
     s.lightWarnings.push_back(locate(p.scene.file, l.jsonPath,
@@ -318,7 +336,8 @@ void shootLights(const Prepared& p, Solved& s) {
     s.lightWarnings.push_back(locate(p.scene.file, "/lights",
                                      "the lights reach no surface: everything they shine on is shadowed or faces away "
                                      "(a room lit through a window needs an opening in its wall)"));
-  s.lightReport = {p.scene.lights.size(), s.lights->raysCast(), sent, 0.0, now() - t0};
+  s.lightReport = {p.scene.lights.size(), s.lights->raysCast(), sent, 0.0, now() - t0,
+                   p.scene.solver.light_method, raster ? p.scene.solver.light_resolution : 0, views};
 }
 
 // The state of --resume DIR, read and checked as a file (before any work: a bad one is refused

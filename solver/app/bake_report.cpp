@@ -25,7 +25,9 @@ nlohmann::json toJson(const BakeReport& r) {
   for (const auto& [n, e] : r.effects.entries()) run["effects"][n] = {{"simulated", e->simulated}, {"reason", e->reason}};
   if (r.lights.lights > 0)
     run["lights"] = {{"count", r.lights.lights}, {"shadow_rays", r.lights.rays}, {"power", r.lights.power},
-                     {"received_power", r.lights.received}, {"seconds", r.lights.seconds}};
+                     {"received_power", r.lights.received}, {"seconds", r.lights.seconds},
+                     {"method", r.lights.method}};
+  if (r.lights.method == "raster") run["lights"].update({{"resolution", r.lights.resolution}, {"views", r.lights.views}});
   const RefinementReport& rf = r.refinement;
   run["refinement"] = {{"mode", rf.mode}};
   if (rf.mode == "adaptive") {

@@ -192,6 +192,9 @@ struct LightReport {
   double power = 0.0;        // W, channels summed: what they send into the scene's bounding sphere
   double received = 0.0;     // W, channels summed: what the scene's surfaces received of it
   double seconds = 0.0;
+  std::string method;        // solver.light_method: "raster" or "raycast"
+  int resolution = 0;        // raster: solver.light_resolution; 0 for raycast
+  uint64_t views = 0;        // raster: item-buffer views rendered (6 per point or spot, 1 per directional)
 };
 
 struct BakeReport {

@@ -401,6 +401,16 @@ const std::vector<Setting<SolverSettings>>& solverTable() {
                   "where delta form factors are summed: a compute shader with 64-bit fixed-point atomics "
                   "(deterministic), the CPU after reading the item buffers back, or a compute shader with "
                   "float atomics (order-dependent, for measuring what determinism costs)"),
+        R::choice("light_method", member(&S::light_method),
+                  std::vector<std::pair<std::string, std::string>>{{"raster", "raster"}, {"raycast", "raycast"}},
+                  "how the lights' first shots reach the elements: `raster` renders item buffers on the device "
+                  "(a cube of six faces around a point or spot light, one orthographic view along a directional "
+                  "light; shadows exact at `light_resolution`); `raycast` averages 4 × 4 points per element "
+                  "with one shadow ray each. The adaptive display ray-casts the lights at its vertices either way"),
+        R::integer("light_resolution", member(&S::light_resolution),
+                   Integers<int>{2, kMaxHemicubeResolution, "pixels"},
+                   "`raster` lights: the side of each cube face and of a directional light's view, which "
+                   "covers the scene's bounding box as seen along the light (the device may limit it further)"),
         R::integer("raycast.shadow_rays", member(&S::raycast, &RaycastSettings::shadow_rays),
                    Integers<int>{1, 65536, "rays"},
                    "shadow rays per receiver element, between stratified jittered points of the element and "

@@ -102,6 +102,11 @@ struct SolverSettings {
   int hemicube_samples = 1;   // hemicubes per shooter, at stratified points on it, averaged
   bool hemicube_culling = true;  // faces draw only the triangle clusters in their frustum
   std::string accumulation = "device";  // "device" (compute shader) or "cpu" (read item buffers back)
+  // The lights' first shots: "raster" (item buffers on the device, raster/light_source.h) or
+  // "raycast" (shadow rays, formfactor/light_irradiance.h); light_resolution: the cube face /
+  // orthographic view side of "raster".
+  std::string light_method = "raster";
+  int light_resolution = 512;
   RaycastSettings raycast;
   HybridSettings hybrid;
   Refinement refinement = Refinement::Adaptive;

@@ -78,3 +78,34 @@ TEST(LightsBake, LightsThatReachNothingAreAWarning) {
   EXPECT_NE(warnings.find("the lights reach no surface"), std::string::npos) << warnings;
   EXPECT_TRUE(run["effects"]["occlusion"]["simulated"].get<bool>()) << "the sun shines on the walls' backs";
 }
+
+TEST(LightsBake, RasterAndRayCastFirstShotsAgreeAndRunJsonSaysWhich) {
+  // A spot in a closed room pointing down past a plate (facing up) that shadows part of the
+  // floor: every ray from the light meets some front face, so the surfaces receive the spot's
+  // flux. The item-buffer first shot (the default; light_resolution 256) holds that within 0.5%
+  // (fixed-point rounding, skirt pixels); the ray-cast one within 2% (4 x 4 points per element
+  // quantise the cone's edge and the plate's shadow), and the two agree within 2%. run.json
+  // says which method ran, at what resolution, with how many views.
+  const std::string scene = room(R"({"type": "spot", "position": [0.5, 0.9, 0.5], "direction": [0.2, -1, 0.1],
+      "power": [3, 3, 3], "cone_angle_deg": 50, "falloff_angle_deg": 10})");
+  const std::string plate = R"(,
+      {"name": "plate", "material": "wall", "polygon": [[0.3,0.5,0.3],[0.3,0.5,0.6],[0.6,0.5,0.6],[0.6,0.5,0.3]]}],)";
+  std::string withPlate = scene;
+  withPlate.replace(withPlate.find("],\n    \"lights\""), 2, plate);
+  const nlohmann::json raster = bake(apptest::freshDir("lights_raster", true), withPlate,
+                                     "--set solver.light_resolution=256 --set solver.refinement=uniform");
+  const nlohmann::json raycast = bake(apptest::freshDir("lights_raycast", true), withPlate,
+                                      "--set solver.light_method=\\\"raycast\\\" --set solver.refinement=uniform");
+  EXPECT_EQ(raster["lights"]["method"], "raster");
+  EXPECT_EQ(raster["lights"]["resolution"], 256);
+  EXPECT_EQ(raster["lights"]["views"], 6);
+  EXPECT_EQ(raster["lights"]["shadow_rays"], 0);
+  EXPECT_EQ(raycast["lights"]["method"], "raycast");
+  EXPECT_FALSE(raycast["lights"].contains("resolution"));
+  EXPECT_GT(raycast["lights"]["shadow_rays"].get<int>(), 0) << "the plate can shadow: occlusion is simulated";
+  const double a = raster["lights"]["received_power"].get<double>(), b = raycast["lights"]["received_power"].get<double>();
+  const double sent = raster["lights"]["power"].get<double>();
+  EXPECT_NEAR(a, sent, 0.005 * sent);
+  EXPECT_NEAR(b, sent, 0.02 * sent);
+  EXPECT_NEAR(a, b, 0.02 * b);
+}

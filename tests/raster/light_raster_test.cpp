@@ -80,6 +80,9 @@ TEST(LightRaster, CubePixelsSumToTheSphereAndWeightsToThePower) {
   for (uint32_t r = 0; r < R; ++r)
     for (uint32_t c = 0; c < R; ++c) omega += 6.0 * cubePixelSolidAngle(R, c, r);
   EXPECT_NEAR(omega, 4.0 * kPi, 1e-12);
+  const std::vector<double> face = cubeFaceSolidAngles(R);
+  for (uint32_t r = 0; r < R; ++r)
+    for (uint32_t c = 0; c < R; ++c) EXPECT_NEAR(face[r * R + c], cubePixelSolidAngle(R, c, r), 1e-15);
   Scene s = parseScene(floorScene(R"({"type": "point", "position": [0, 0, 1], "power": [1, 1, 1]})"), "x.json");
   Geometry g = buildGeometry(s);
   LightViews lv = lightViews(s.lights[0], g, R, 1e-6);
