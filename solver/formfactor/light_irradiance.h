@@ -1,8 +1,9 @@
 // Irradiance from the scene's lights (point, spot, directional: Scene::lights), by ray casting:
 // the closed-form unoccluded irradiance at a point times one shadow ray toward the light, which
 // is exact for a light of no size (point-to-point visibility). It is what the lights' first
-// shots deliver to elements (the mean over a grid of points on each), what the adaptive display
-// evaluates at its vertices, and the check the tests compare closed forms against.
+// shots deliver to elements with solver.light_method "raycast" (the mean over a grid of points
+// on each; "raster" renders item buffers instead: raster/light_source.h), what the adaptive
+// display evaluates at its vertices, and the check the tests compare closed forms against.
 //
 //   point:       E = I cos(theta_r) / d^2,              I = power / (4 pi)  (W/sr)
 //   spot:        E = I s(alpha) cos(theta_r) / d^2,     s: 1 inside cone - falloff, 0 outside
