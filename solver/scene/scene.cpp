@@ -408,9 +408,11 @@ const std::vector<Setting<SolverSettings>>& solverTable() {
                   "light; shadows exact at `light_resolution`); `raycast` averages 4 × 4 points per element "
                   "with one shadow ray each. The adaptive display ray-casts the lights at its vertices either way"),
         R::integer("light_resolution", member(&S::light_resolution),
-                   Integers<int>{2, kMaxHemicubeResolution, "pixels"},
+                   Integers<int>{2, 4096, "pixels"},
                    "`raster` lights: the side of each cube face and of a directional light's view, which "
-                   "covers the scene's bounding box as seen along the light (the device may limit it further)"),
+                   "covers the scene's bounding box as seen along the light; six R × R layers of ids, depths "
+                   "and weights take 16 bytes a pixel on the device (25 MiB at 512, 1.5 GiB at 4096; the "
+                   "device may limit R further)"),
         R::integer("raycast.shadow_rays", member(&S::raycast, &RaycastSettings::shadow_rays),
                    Integers<int>{1, 65536, "rays"},
                    "shadow rays per receiver element, between stratified jittered points of the element and "

@@ -13,6 +13,7 @@
 #include "batch_plan.h"
 #include "camera_view.h"
 #include "hemicube_source.h"
+#include "light_source.h"
 #include "mesh/geometry.h"
 #include "resources.h"
 #include "scene/scene.h"
@@ -84,6 +85,16 @@ TEST(Owners, AHemicubeSourceThatThrowsAtAnyCreationLeavesNoVulkanObjectBehind) {
     std::printf("HemicubeSource (cull %d): %d creations, each made to fail once\n", int(cull), made);
     EXPECT_GT(made, 20);  // buffers, images, views, memory, layouts, pipelines, pools, fences...
   }
+}
+
+TEST(Owners, ALightRasterThatThrowsAtAnyCreationOrShotLeavesNoVulkanObjectBehind) {
+  Scene scene = loadScene(scenePath("cornell_box_point_light.json"), {{"solver.patch_size", 200}, {"solver.element_size", 100}});
+  Geometry geo = buildGeometry(scene);
+  LightRasterOptions lo;
+  lo.resolution = 16;
+  lo.keepItems = true;  // the item readback buffer too
+  int made = failEveryCreation("LightRaster", [&] { LightRaster(device(), geo, lo).perElement(scene.lights); });
+  EXPECT_GT(made, 20);
 }
 
 TEST(Owners, ACameraViewThatThrowsAtAnyCreationLeavesNoVulkanObjectBehind) {
