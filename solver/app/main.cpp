@@ -82,6 +82,8 @@ baked_lightmap.glb; with --debug-view, debug_NAME.png and debug_shots.csv.
 By default (solver.refinement "adaptive") the emitters' rows and every near field are ray-cast
 and images and meshes show a display mesh refined where the direct light changes, the direct
 light evaluated at its vertices; --set solver.refinement=uniform is the plain per-element bake.
+A scene's point, spot and directional lights are shot first through item buffers on the device
+(solver.light_method "raster", at solver.light_resolution); "raycast" uses shadow rays instead.
 
 Every bake also writes state.bin, the solver's state, which --resume goes on from.
 
