@@ -50,5 +50,7 @@ timeout 200 $B bench bench/experiments/image_error_cornell.json --device gpu --o
 echo "bench exit $?" >> $R/image_error.log
 timeout 150 bench/render_techniques.sh --bin $B --device gpu --frames 300 $R/render_techniques.md > $R/render.log 2>&1
 echo "render exit $?" >> $R/render.log
+timeout 60 bench/lights_first_shot.sh --bin $B --device gpu --reps 3 > $R/lights.md 2>&1
+timeout 60 bench/lights_first_shot.sh --bin $B --device gpu --reps 3 --resolution 2048 > $R/lights_2048.md 2>&1
 tar czf $OUT/h100.tgz -C /tmp res
 ls -la $OUT

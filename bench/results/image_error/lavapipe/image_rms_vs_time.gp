@@ -1,0 +1,27 @@
+# image_rms_vs_time.png from results.json of bench/experiments/image_error_cornell.json (radiosity bench); redraw: gnuplot image_rms_vs_time.gp
+if (!exists("outfile")) outfile = "image_rms_vs_time.png"
+set terminal pngcairo size 800,500 font "DejaVu Sans,10" noenhanced
+set output outfile
+set title "Cornell box: per-pixel RMS error (interior, noise-corrected) against bake time (labels: element size, mm)"
+set xlabel "whole bake without outputs (s)"
+set ylabel "RMS relative error of Y"
+set grid
+set key outside right top
+set logscale x 10
+set logscale y 10
+$s0 << EOD
+14.4117514 0.102951934 "30"
+30.3370082 0.0710348206 "15"
+48.757356 0.0920552497 "10"
+52.4599519 0.157676201 "5"
+EOD
+$s1 << EOD
+4.96481541 0.054872442 "30"
+10.8029124 0.0297654927 "15"
+18.6267831 0.023985744 "10"
+75.9324673 0.0206020752 "5"
+EOD
+plot $s0 using 1:2 with linespoints lw 2 pt 7 ps 1.2 lc 1 title "refinement=uniform", \
+     $s0 using 1:2:3 with labels offset char 0.6,0.7 font ",9" tc lt 1 notitle, \
+     $s1 using 1:2 with linespoints lw 2 pt 7 ps 1.2 lc 2 title "refinement=adaptive", \
+     $s1 using 1:2:3 with labels offset char 0.6,0.7 font ",9" tc lt 2 notitle
