@@ -129,6 +129,9 @@ void summaryHeader(std::ostringstream& s, const OJson& results) {
   } else {
     s << "- reference: none (no error columns)\n";
   }
+  if (results.contains("image_reference") && !results["image_reference"].get<std::string>().empty())
+    s << "- image reference: `" << results["image_reference"].get<std::string>()
+      << "` (image RMS: interior lit pixels, its noise taken out; p99: of |error|, interior)\n";
   s << "- device: " << results.value("device", "") << "; driver: " << results.value("driver", "") << "\n";
   s << "- git revision: " << results.value("git_revision", "") << "; date (UTC): "
     << results["date_utc"].get<std::string>() << "; host: " << results["host"].get<std::string>() << "\n";
@@ -150,7 +153,7 @@ void summaryTable(std::ostringstream& s, const OJson& results) {
     const char* f;
   };
   // f == nullptr: three significant digits, without an exponent below 10^6.
-  const Col cols[] = {{"solve_s", "solve s", 1, nullptr},
+  std::vector<Col> cols = {{"solve_s", "solve s", 1, nullptr},
                       {"wall_s", "wall s", 1, nullptr},
                       {"process_cpu_s", "CPU s", 1, nullptr},
                       {"time_per_vertex_s", "µs/vertex", 1e6, nullptr},
@@ -163,6 +166,10 @@ void summaryTable(std::ostringstream& s, const OJson& results) {
                       {"error_rms", "error RMS", 1, "%.2e"},
                       {"matrix_peak_bytes", "matrix MiB", 1.0 / 1048576, nullptr},
                       {"peak_rss_bytes", "peak RSS MiB", 1.0 / 1048576, "%.0f"}};
+  if (results.contains("image_reference") && !results["image_reference"].get<std::string>().empty())
+    cols.insert(cols.begin() + 11, {{"image_rms", "image RMS %", 100, "%.2f"},
+                                    {"image_p99", "image p99 %", 100, "%.1f"},
+                                    {"image_worst_surface", "image worst surf. %", 100, "%.2f"}});
   auto cell = [](double v, const char* f) {
     if (f) return fmt(v, f);
     return std::abs(v) >= 1000 && std::abs(v) < 1e6 ? fmt(v, "%.0f") : fmt(v, "%.3g");
@@ -171,7 +178,7 @@ void summaryTable(std::ostringstream& s, const OJson& results) {
   for (const std::string& k : keys) s << " " << shortKey(k) << " |";
   for (const Col& c : cols) s << " " << c.head << " |";
   s << "\n|";
-  for (size_t i = 0; i < keys.size() + std::size(cols); ++i) s << (i < keys.size() ? "---|" : "--:|");
+  for (size_t i = 0; i < keys.size() + cols.size(); ++i) s << (i < keys.size() ? "---|" : "--:|");
   s << "\n";
   for (const Aggregate& a : aggregate(results)) {
     s << "|";
