@@ -14,6 +14,7 @@
 #include "base/utc_time.h"
 #include "context.h"
 #include "base/error.h"
+#include "flags.h"
 #include "experiment.h"
 #include "metrics.h"
 #include "output/output.h"
@@ -473,10 +474,7 @@ int command(const std::vector<std::string>& args) {
   BenchOptions o;
   o.command = "radiosity bench";
   for (const std::string& a : args) o.command += " " + shellQuote(a);
-  auto value = [&](size_t& i) -> const std::string& {
-    if (i + 1 >= args.size()) throw InputError(args[i] + ": expected a value");
-    return args[++i];
-  };
+  auto value = [&](size_t& i) -> const std::string& { return takeFlagValue(args, i); };
   for (size_t i = 0; i < args.size(); ++i) {
     const std::string& a = args[i];
     if (a == "--help" || a == "-h") {

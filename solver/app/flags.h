@@ -7,6 +7,8 @@
 
 #include <nlohmann/json.hpp>
 
+#include "base/error.h"
+
 namespace rad {
 
 // The JSON value of a flag's text ("--set KEY=JSON"); a bare word is a string
@@ -20,6 +22,13 @@ inline std::optional<nlohmann::json> parseFlagValue(const std::string& text) {
       return nlohmann::json(text);
     return std::nullopt;
   }
+}
+
+// The value of flag args[i]: args[i + 1], with i moved onto it; InputError (exit 2) naming the
+// flag when there is none.
+inline const std::string& takeFlagValue(const std::vector<std::string>& args, size_t& i) {
+  if (i + 1 >= args.size()) throw InputError(args[i] + ": expected a value");
+  return args[++i];
 }
 
 // "--flag=value" as "--flag" "value", so every command takes both spellings; the first '='

@@ -174,10 +174,7 @@ nlohmann::json parseValue(const std::string& flag, const std::string& text) {
   throw UsageError(flag + ": expected a JSON value (a number, string, true/false), got '" + text + "'");
 }
 
-const std::string& flagValue(const std::vector<std::string>& args, size_t& i) {
-  if (i + 1 >= args.size()) throw UsageError(args[i] + ": expected a value");
-  return args[++i];
-}
+const std::string& flagValue(const std::vector<std::string>& args, size_t& i) { return rad::takeFlagValue(args, i); }
 
 // Flags that set scene keys: those in `keyed` (flag, dotted key), and --set KEY=JSON. Returns
 // whether args[i] was one (and consumes its value).

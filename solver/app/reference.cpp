@@ -147,10 +147,7 @@ struct ReferenceArgs {
 ReferenceArgs parseReferenceArgs(const std::vector<std::string>& args) {
   ReferenceArgs r;
   ReferenceOptions& opt = r.opt;
-  auto value = [&](size_t& i) -> const std::string& {
-    if (i + 1 >= args.size()) throw InputError(args[i] + ": expected a value");
-    return args[++i];
-  };
+  auto value = [&](size_t& i) -> const std::string& { return takeFlagValue(args, i); };
   for (size_t i = 0; i < args.size(); ++i) {
     const std::string& a = args[i];
     if (a == "--help" || a == "-h") {

@@ -233,10 +233,7 @@ void sizeFlag(const std::string& v, std::vector<Override>& overrides) {
 
 // Returns false when --help was given (and printed).
 bool parseRenderArgs(const std::vector<std::string>& args, RenderOptions& o) {
-  auto value = [&](size_t& i) -> const std::string& {
-    if (i + 1 >= args.size()) throw InputError(args[i] + ": expected a value");
-    return args[++i];
-  };
+  auto value = [&](size_t& i) -> const std::string& { return takeFlagValue(args, i); };
   for (size_t i = 0; i < args.size(); ++i) {
     const std::string& a = args[i];
     if (a == "--help" || a == "-h") {
