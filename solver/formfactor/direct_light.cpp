@@ -37,7 +37,7 @@ DirectLight::DirectLight(const Scene& scene, const Geometry& geometry, const Emb
       emitters_.push_back({p, geometry.patches[p].surface, exitance[p]});
 }
 
-glm::dvec3 DirectLight::irradiance(const glm::dvec3& x, const glm::dvec3& n, uint32_t surface, uint64_t key) const {
+glm::dvec3 DirectLight::irradiance(const glm::dvec3& x, const glm::dvec3& n, uint32_t surface) const {
   const int N = opt_.shadowRays, side = std::max(1, int(std::lround(std::sqrt(double(N)))));
   const double off = embree_.offset();
   std::vector<WorldRay> rays;
@@ -50,7 +50,10 @@ glm::dvec3 DirectLight::irradiance(const glm::dvec3& x, const glm::dvec3& n, uin
     if (!(glm::dot(p.normal, x - p.centroid) > 1e-9 * geo_.diagonal)) continue;  // behind the emitter
     const double F0 = pointToPolygonFactor(x, n, std::span<const dvec3>(p.corner, p.cornerCount));
     if (!(F0 > 0.0)) continue;
-    Rng rng{mix(opt_.seed ^ mix(key * 0x100000001B3ull + em.patch))};
+    // The same stratified points on an emitter patch for every receiver point: a penumbra is
+    // then a smooth function of position (steps of 1/N of the patch), not N-ray noise that
+    // differs from vertex to vertex (the speckle it made on the sphere of thesis_sphere_torus).
+    Rng rng{mix(opt_.seed ^ mix(uint64_t(em.patch) + 0x9E3779B97F4A7C15ull))};
     rays.clear();
     weight.clear();
     double total = 0.0, visible = 0.0;

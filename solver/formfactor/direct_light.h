@@ -32,8 +32,9 @@ class DirectLight {
 
   size_t emitterPatches() const { return emitters_.size(); }
   // Irradiance (W/m^2 per channel) at x, facing n, on `surface` (a flat surface does not light
-  // itself), with shadow-ray jitter from stream `key` (same key, same answer).
-  glm::dvec3 irradiance(const glm::dvec3& x, const glm::dvec3& n, uint32_t surface, uint64_t key) const;
+  // itself). The shadow rays aim at the same jittered stratified points of each emitter patch
+  // for every x, so a penumbra varies smoothly with x (no per-point noise).
+  glm::dvec3 irradiance(const glm::dvec3& x, const glm::dvec3& n, uint32_t surface) const;
   uint64_t raysCast() const { return rays_; }
 
  private:

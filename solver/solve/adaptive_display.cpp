@@ -28,18 +28,6 @@ void cornerWeights(const Element& e, double u, double v, double w[4]) {
   w[0] = (1 - u) * (1 - v), w[1] = u * (1 - v), w[2] = u * v, w[3] = (1 - u) * v;
 }
 
-// A key for the shadow-ray jitter of a point: from its position, so the same point gets the
-// same rays whichever element or batch asks.
-uint64_t pointKey(const dvec3& p) {
-  uint64_t h = 0xcbf29ce484222325ull;
-  for (int k = 0; k < 3; ++k) {
-    uint64_t bits;
-    std::memcpy(&bits, &p[k], 8);
-    h = (h ^ bits) * 0x100000001B3ull;
-  }
-  return h;
-}
-
 // Diffusion of per-vertex values over the graph of vertices that share an element (within a
 // surface: surfaces share no vertices), `steps` Jacobi steps of v = (v + mean of neighbours) / 2.
 // After n steps a spike has spread over about h sqrt(n / 2) for an element size h.
@@ -134,7 +122,7 @@ AdaptiveDisplay buildAdaptiveDisplay(const Scene& scene, const Geometry& g, cons
     // A hair inside the element: a vertex on the line where a wall meets the floor is the
     // limit of the floor's values, not a point of both.
     const dvec3 x = p.position + 1e-4 * (e.centroid - p.position);
-    dvec3 hd = direct.irradiance(x, n, e.surface, pointKey(p.position));
+    dvec3 hd = direct.irradiance(x, n, e.surface);
     if (o.lights) hd += o.lights->at(x, n);
     return m.emission + m.reflectance * (hd + hi);
   };
