@@ -21,14 +21,8 @@ namespace {
 using apptest::readFile;
 using apptest::runRadiosity;
 
-struct TempDir {
-  fs::path path;
-  explicit TempDir(const std::string& name)
-      : path(fs::temp_directory_path() / ("radiosity_debug_" + name + "_" + std::to_string(::getpid()))) {
-    fs::remove_all(path);
-    fs::create_directories(path);
-  }
-  ~TempDir() { fs::remove_all(path); }
+struct TempDir : apptest::TempDir {
+  explicit TempDir(const std::string& name) : apptest::TempDir("debug_" + name) {}
 };
 
 // A unit floor (8 x 8 elements of 0.125, 4 x 4 patches) seen straight from above, its lamp off

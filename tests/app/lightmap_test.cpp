@@ -32,14 +32,8 @@ namespace {
 using apptest::readFile;
 using apptest::runRadiosity;
 
-struct TempDir {
-  fs::path path;
-  explicit TempDir(const std::string& name)
-      : path(fs::temp_directory_path() / ("radiosity_lightmap_" + name + "_" + std::to_string(::getpid()))) {
-    fs::remove_all(path);
-    fs::create_directories(path);
-  }
-  ~TempDir() { fs::remove_all(path); }
+struct TempDir : apptest::TempDir {
+  explicit TempDir(const std::string& name) : apptest::TempDir("lightmap_" + name) {}
 };
 
 // The closed room of mesh_export_test: an inward box (a primitive: six charts) with a sphere

@@ -25,14 +25,8 @@ namespace {
 
 using apptest::runCommand;
 
-struct TempDir {
-  fs::path path;
-  explicit TempDir(const std::string& name)
-      : path(fs::temp_directory_path() / ("radiosity_mesh_" + name + "_" + std::to_string(::getpid()))) {
-    fs::remove_all(path);
-    fs::create_directories(path);
-  }
-  ~TempDir() { fs::remove_all(path); }
+struct TempDir : apptest::TempDir {
+  explicit TempDir(const std::string& name) : apptest::TempDir("mesh_" + name) {}
 };
 
 // A closed room (an inward box) with a light under its ceiling and a sphere on its floor;

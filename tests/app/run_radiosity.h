@@ -74,4 +74,11 @@ inline fs::path freshDir(const std::string& name, bool create = false) {
   return d;
 }
 
+// freshDir, created, and removed with everything in it when the test ends.
+struct TempDir {
+  fs::path path;
+  explicit TempDir(const std::string& name) : path(freshDir(name, true)) {}
+  ~TempDir() { fs::remove_all(path); }
+};
+
 }  // namespace apptest
