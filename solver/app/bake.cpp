@@ -693,7 +693,7 @@ std::vector<std::string> writeFiles(const Prepared& p, const BakeOptions& o, con
     written.push_back(outputs.finalPath(fs::path(f->path()).filename().string()));
   }
   if (plotted) written.push_back(outputs.finalPath("convergence.png"));
-  outputs.commit();
+  outputs.commit(bakeOutputNames());  // an earlier bake's lightmap or debug views, not made now, go
   return written;
 }
 

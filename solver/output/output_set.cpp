@@ -7,6 +7,7 @@
 #include <sys/vfs.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <cerrno>
 #include <cstdio>
 #include <cstdlib>
@@ -208,7 +209,7 @@ void OutputSet::checkInputs(const std::vector<std::string>& inputs, const std::v
   }
 }
 
-void OutputSet::commit() {
+void OutputSet::commit(const std::vector<std::string>& owned) {
   if (committed_) throw RuntimeError(dir_ + ": outputs already committed");
   stagePath("");
   const std::string full = (fs::path(parent_) / name_).string();
@@ -218,12 +219,14 @@ void OutputSet::commit() {
   std::vector<std::string> movedBack;  // sub-folders of the old set, moved into the new after the swap
   if (exists) {
     // Files of the directory that this bake does not write stay: hard links into the stage
-    // (the same inode: no copy, no change of content), so the swap keeps them.
+    // (the same inode: no copy, no change of content), so the swap keeps them. An output of an
+    // earlier bake that this one did not write (`owned`) goes with the old set.
     for (const auto& entry : fs::directory_iterator(full, ec)) {
       const std::string leaf = entry.path().filename().string();
       const fs::path target = fs::path(stage_) / leaf;
       struct stat written {};
       if (::lstat(target.c_str(), &written) == 0) continue;  // written anew
+      if (std::find(owned.begin(), owned.end(), leaf) != owned.end()) continue;  // stale
       ec.clear();
       const fs::file_status status = entry.symlink_status(ec);
       if (status.type() == fs::file_type::directory) {

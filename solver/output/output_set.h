@@ -5,7 +5,9 @@
 //     swap). A second bake into DIR fails at once (InputError, exit 2) naming the first's pid.
 //   - Staged: every output is written into a fresh ".NAME.tmp-XXXXXX" beside DIR (same
 //     filesystem, so renames are atomic). commit() links the files of DIR that the bake does
-//     not write (an audit.json, the user's own files) into the stage, then swaps stage and DIR
+//     not write (an audit.json, the user's own files) into the stage, except those named among
+//     the bake's own outputs (a lightmap.exr of an earlier --lightmap bake: stale now, so it
+//     goes with the old set), then swaps stage and DIR
 //     in one renameat2(RENAME_EXCHANGE) and removes the old set. Where the filesystem cannot
 //     exchange, DIR is renamed aside and the stage renamed in: a reader may then briefly find
 //     no DIR, still never a mix. Any failure before the swap leaves DIR as it was.
@@ -54,9 +56,11 @@ class OutputSet {
     file.commit();
   }
 
-  // Swaps the staged set in. Throws RuntimeError (DIR unchanged) when it cannot.
+  // Swaps the staged set in. A file of DIR that this set did not write stays, unless its name
+  // is in `owned` (the names this kind of run may write): then it is an earlier run's output
+  // that this one left out, and it goes. Throws RuntimeError (DIR unchanged) when it cannot.
   // RADIOSITY_FAULT_OUTPUT=swap (a test hook) makes the swap fail as a rename would.
-  void commit();
+  void commit(const std::vector<std::string>& owned = {});
 
   const std::string& dir() const { return dir_; }
 

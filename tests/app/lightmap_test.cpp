@@ -260,12 +260,20 @@ TEST(LightmapBake, UniformPrimitiveRoomAtlasMeansMatchSurfacesCsv) {
   expectMeansMatch(bake(dir, (dir.path / "room.json").string(), "--lightmap --set solver.refinement=uniform"), true);
 }
 
+// Nor an earlier bake's: a bake into the same directory without the flag takes them away, and
+// leaves the user's own files.
 TEST(LightmapBake, NoLightmapFilesWithoutTheFlag) {
   TempDir dir("none");
   std::ofstream(dir.path / "room.json") << kRoom;
+  const fs::path earlier = bake(dir, (dir.path / "room.json").string(), "--lightmap --debug-view shots");
+  ASSERT_TRUE(fs::exists(earlier / "lightmap.exr"));
+  ASSERT_TRUE(fs::exists(earlier / "debug_shots.csv"));
+  std::ofstream(earlier / "notes.txt") << "mine";
   const fs::path out = bake(dir, (dir.path / "room.json").string(), "");
+  EXPECT_TRUE(fs::exists(out / "notes.txt"));
   EXPECT_TRUE(fs::exists(out / "baked.glb"));
-  for (const char* f : {"lightmap.exr", "lightmap.png", "baked_lightmap.glb", "debug_shots.csv"}) EXPECT_FALSE(fs::exists(out / f)) << f;
+  for (const char* f : {"lightmap.exr", "lightmap.png", "baked_lightmap.glb", "debug_shots.csv", "debug_shots.png"})
+    EXPECT_FALSE(fs::exists(out / f)) << f;
   EXPECT_FALSE(json::parse(readFile(out / "run.json")).contains("lightmap"));
 }
 

@@ -141,6 +141,23 @@ TEST(OutputSetTest, CommitReplacesTheSetAndKeepsOtherFiles) {
   fs::remove_all(d);
 }
 
+TEST(OutputSetTest, AnEarlierRunsOutputThatThisOneDidNotWriteGoes) {
+  fs::path d = freshDir("owned");
+  fs::path out = d / "out";
+  fs::create_directories(out);
+  std::ofstream(out / "lightmap.exr") << "stale";  // an earlier --lightmap bake's
+  std::ofstream(out / "notes.txt") << "mine";      // the user's own
+  {
+    OutputSet set(out.string());
+    std::ofstream(set.stagePath("run.json")) << "new";
+    set.commit({"run.json", "lightmap.exr"});
+  }
+  EXPECT_EQ(slurp(out / "run.json"), "new");
+  EXPECT_FALSE(fs::exists(out / "lightmap.exr"));
+  EXPECT_EQ(slurp(out / "notes.txt"), "mine");
+  fs::remove_all(d);
+}
+
 TEST(OutputSetTest, WithoutCommitNothingChangesAndNothingIsLeft) {
   fs::path d = freshDir("abandon");
   fs::path out = d / "out";
