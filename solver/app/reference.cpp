@@ -24,8 +24,9 @@ const char* const kReferenceUsage = R"(usage: radiosity reference SCENE.json [fl
 
 Renders the scene's camera view with an independent brute-force Monte Carlo path tracer on
 Embree (Lambertian surfaces, the scene's emitters one-sided unless two_sided, next-event
-estimation and BSDF sampling combined by MIS, Russian roulette), box-filtered over each pixel,
-at the camera's width x height. Writes, each atomically, into the output directory:
+estimation and BSDF sampling combined by MIS, Russian roulette; the scene's point, spot and
+directional lights by next-event estimation with a shadow ray, in the bake's units),
+box-filtered over each pixel, at the camera's width x height. Writes, each atomically, into the output directory:
   radiance.exr     mean radiance L per pixel, linear float RGB (the bake's convention, B/pi)
   noise.exr        standard error of that mean per pixel and channel
   surface_id.exr   R: index of the surface the pixel-centre ray sees (-1: background; the

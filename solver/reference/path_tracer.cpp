@@ -13,6 +13,7 @@
 #include "base/clock.h"
 #include "base/error.h"
 #include "base/parallel.h"
+#include "formfactor/light_irradiance.h"
 #include "mesh/geometry.h"
 
 namespace rad {
@@ -117,6 +118,7 @@ struct Tracer {
   std::vector<Triangle> tris;
   std::vector<uint32_t> lights;  // triangle indices with emission
   std::vector<double> lightCdf;  // cumulative lightPick over `lights`
+  std::vector<Light> sceneLights;  // point, spot, directional: reached only by explicit connection
   double eps = 0.0;              // ray offset, relative to the scene size
   std::mutex mutex;
   std::string error;
@@ -131,7 +133,7 @@ struct Tracer {
     if (!error.empty()) throw RuntimeError("embree: " + error + " (while " + during + ")");
   }
 
-  explicit Tracer(const Scene& s) {
+  explicit Tracer(const Scene& s) : sceneLights(s.lights) {
     std::vector<float> v;
     std::vector<uint32_t> idx;
     tris = sceneTriangles(s, v, idx);
@@ -229,6 +231,23 @@ struct Tracer {
     return lights[std::min<size_t>(size_t(it - lightCdf.begin()), lights.size() - 1)];
   }
 
+  // Irradiance at x facing n from the scene's lights, one shadow ray each toward those that
+  // light it: a delta light is never hit by a sampled direction, so this is its only path. The
+  // bake's conventions exactly (formfactor/light_irradiance.h); a directional light's shadow
+  // ray runs to infinity. The shadow ray leaves from the offset point, as the paths do.
+  dvec3 lightIrradiance(const dvec3& x, const dvec3& n, uint64_t& rays) const {
+    dvec3 E(0.0);
+    for (const Light& l : sceneLights) {
+      dvec3 wi;
+      double dist = 0.0;
+      const dvec3 e = unoccludedIrradiance(l, x, n, std::numeric_limits<double>::infinity(), wi, dist);
+      if (!(e.x > 0.0 || e.y > 0.0 || e.z > 0.0)) continue;
+      ++rays;
+      if (!occluded(x + eps * n, wi, dist - 2.0 * eps)) E += e;
+    }
+    return E;
+  }
+
   // One path from the camera along unit direction d: the radiance it carries back.
   dvec3 radiance(dvec3 o, dvec3 d, Rng& rng, int maxDepth, int rrDepth, uint64_t& rays, int32_t* firstSurface) const {
     dvec3 L(0.0), beta(1.0);
@@ -282,6 +301,8 @@ struct Tracer {
           }
         }
       }
+
+      L += beta * f * lightIrradiance(p, n, rays);
 
       // BSDF sampling: cosine-weighted; f cos / pdf = reflectance.
       const double r1 = rng.uniform(), r2 = rng.uniform();

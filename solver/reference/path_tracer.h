@@ -8,7 +8,12 @@
 // unless the surface is two-sided; a one-sided surface seen from behind is black and stops the
 // path. Next-event estimation on the emitting triangles (chosen by power, uniform by area)
 // combined with cosine-weighted BSDF sampling by the power heuristic; Russian roulette from
-// ReferenceOptions::rouletteDepth. Pixels are box-filtered: each sample goes through a uniform random point of the
+// ReferenceOptions::rouletteDepth. The scene's lights (point, spot, directional: Scene::lights)
+// have no area, so no sampled direction meets them: at every diffuse hit each adds rho/pi times
+// its irradiance there, with one shadow ray, by the bake's own formulas (unoccludedIrradiance
+// and spotProfile of formfactor/light_irradiance.h: power per channel, I = power / 4pi, the
+// spot's cone and smoothstep edge, a directional light's irradiance facing it); a camera ray
+// never sees them. Pixels are box-filtered: each sample goes through a uniform random point of the
 // pixel, with the bake's camera (raster/shaders/view.vert): right = normalize(cross(forward,
 // up)), world up to the top of the image, fov_y_deg vertical, row 0 at the top.
 //
