@@ -34,7 +34,7 @@ box-filtered over each pixel, at the camera's width x height. Writes, each atomi
                    that saw that surface (1: no edge in the pixel), B: 0
   preview.png      tone-mapped as the bake's preview
   reference.json   spp, seconds, rays, mean relative standard error of Y over lit pixels,
-                   scene, seed, camera, surface names
+                   scene, seed, camera, surface names, light names
 Same seed, same image, whatever the thread count.
 
 flags:
@@ -247,6 +247,9 @@ nlohmann::ordered_json renderedJson(const Scene& scene, const std::string& scene
                  {"width", cam.width},
                  {"height", cam.height}};
   j["surfaces"] = surfaces;
+  nlohmann::json lights = nlohmann::json::array();
+  for (const Light& l : scene.lights) lights.push_back(l.name);
+  j["lights"] = lights;
   j["files"] = fileDocs();
   return j;
 }
