@@ -24,8 +24,9 @@ const char* const kReferenceUsage = R"(usage: radiosity reference SCENE.json [fl
 
 Renders the scene's camera view with an independent brute-force Monte Carlo path tracer on
 Embree (Lambertian surfaces, the scene's emitters one-sided unless two_sided, next-event
-estimation and BSDF sampling combined by MIS, Russian roulette), box-filtered over each pixel,
-at the camera's width x height. Writes, each atomically, into the output directory:
+estimation and BSDF sampling combined by MIS, Russian roulette; the scene's point, spot and
+directional lights by next-event estimation with a shadow ray, in the bake's units),
+box-filtered over each pixel, at the camera's width x height. Writes, each atomically, into the output directory:
   radiance.exr     mean radiance L per pixel, linear float RGB (the bake's convention, B/pi)
   noise.exr        standard error of that mean per pixel and channel
   surface_id.exr   R: index of the surface the pixel-centre ray sees (-1: background; the
@@ -33,7 +34,7 @@ at the camera's width x height. Writes, each atomically, into the output directo
                    that saw that surface (1: no edge in the pixel), B: 0
   preview.png      tone-mapped as the bake's preview
   reference.json   spp, seconds, rays, mean relative standard error of Y over lit pixels,
-                   scene, seed, camera, surface names
+                   scene, seed, camera, surface names, light names
 Same seed, same image, whatever the thread count.
 
 flags:
@@ -246,6 +247,9 @@ nlohmann::ordered_json renderedJson(const Scene& scene, const std::string& scene
                  {"width", cam.width},
                  {"height", cam.height}};
   j["surfaces"] = surfaces;
+  nlohmann::json lights = nlohmann::json::array();
+  for (const Light& l : scene.lights) lights.push_back(l.name);
+  j["lights"] = lights;
   j["files"] = fileDocs();
   return j;
 }
