@@ -1,6 +1,7 @@
 #include "resources.h"
 
 #include <algorithm>
+#include <mutex>
 #include <cstdlib>
 #include <cstring>
 #include <string>
@@ -278,7 +279,13 @@ void submitAndWait(const Context& ctx, Submission& s) {
   si.commandBufferCount = 1;
   si.pCommandBuffers = &s.cmd;
   VK_CHECK(vkResetFences(ctx.device, 1, s.fence.ptr()));
-  VK_CHECK(vkQueueSubmit(ctx.queue, 1, &si, s.fence));
+  {
+    // Vulkan wants a queue's use externally synchronized: the solver's row worker
+    // (solver/solve/rows_in_flight.h) and the snapshots' camera view submit from two threads.
+    static std::mutex queueMutex;
+    std::lock_guard<std::mutex> lock(queueMutex);
+    VK_CHECK(vkQueueSubmit(ctx.queue, 1, &si, s.fence));
+  }
   ++s.submitted;
   VK_CHECK(vkWaitForFences(ctx.device, 1, s.fence.ptr(), VK_TRUE, UINT64_MAX));
 }

@@ -133,6 +133,13 @@ std::unique_ptr<FormFactorSource> makeFormFactorSource(const vk::Context& ctx, c
 
 namespace {
 
+// RADIOSITY_OVERLAP=0: each batch of rows is made at once before its first shot, as before
+// rows could be in flight (SolveOptions::overlap); the solution is the same bit for bit.
+bool rowsOverlap() {
+  const char* e = std::getenv("RADIOSITY_OVERLAP");
+  return !(e && std::string_view(e) == "0");
+}
+
 std::vector<SurfaceSummary> summarize(const Scene& scene, const Geometry& g, const std::vector<glm::dvec3>& B) {
   std::vector<SurfaceSummary> out;
   std::map<std::string, size_t> index;
@@ -392,6 +399,7 @@ Solved solve(const Prepared& p, const BakeOptions& o, const SolverState* resume,
   so.resume = resume;
   so.lightIrradiance = s.lightE;
   so.interreflection = p.effects.interreflection.simulated;
+  so.overlap = rowsOverlap();
   ProgressiveSolver solver(scene, p.geo, *s.source, so);
   running = &solver;
   s.solution = solver.solve();
@@ -537,6 +545,7 @@ void fillReport(BakeReport& r, const Prepared& p, const BakeOptions& o, const So
   for (const std::string& f : scene.inputFiles) r.inputFiles.push_back(std::filesystem::absolute(f).lexically_normal().string());
   r.settings = settingsJson(scene);
   r.settings["ambient_in_images"] = o.ambient;
+  r.settings["overlap"] = rowsOverlap();
   r.device = {ctx.deviceName, vk::typeName(ctx.props.deviceType), ctx.driverName, ctx.driverInfo, ctx.deviceIndex,
               ctx.pipelineCacheState};
   r.warnings = p.warnings;
@@ -566,6 +575,7 @@ void fillReport(BakeReport& r, const Prepared& p, const BakeOptions& o, const So
   for (const auto& [n, count] : source.counters()) out.counters.set(n, count);
 
   r.timings.rows = sol.rowSeconds;
+  r.timings.rowMaking = sol.rowMakingSeconds;
   r.timings.shooting = sol.shootSeconds;
   for (const auto& [stage, seconds] : source.stageTimes()) r.timings.source.set(stage, seconds);
 }

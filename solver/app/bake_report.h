@@ -135,6 +135,9 @@ struct BakeOutcome {
 struct BakeTimings {
   ByKey<BakeStage, double> stages;
   double rows = 0.0;      // waiting for rows from the source, within solve
+  // The source making rows, within solve: rows without overlap; with it (RADIOSITY_OVERLAP),
+  // on a worker thread, rows - row_making of it hidden behind the shots.
+  double rowMaking = 0.0;
   double shooting = 0.0;  // the shooting updates, within solve
   double total = 0.0;
   ByKey<SourceStage, double> source;  // "stages"

@@ -10,6 +10,7 @@
 #include <numeric>
 
 #include "base/error.h"
+#include "solve/rows_in_flight.h"
 #include "solve/solver_state.h"
 
 namespace rad {
@@ -104,7 +105,11 @@ ProgressiveSolver::ProgressiveSolver(const Scene& scene, const Geometry& geometr
                                      SolveOptions options)
     : scene_(scene), geo_(geometry), source_(source), opt_(std::move(options)), cache_(opt_.budgetBytes) {}
 
+ProgressiveSolver::~ProgressiveSolver() = default;  // waits for a batch in flight
+
 void ProgressiveSolver::begin() {
+  inFlight_.reset();
+  inFlightFinds_.clear();
   const size_t N = geo_.elements.size();
   B_.assign(N, glm::dvec3(0.0));
   unshot_.assign(N, glm::dvec3(0.0));
@@ -184,10 +189,9 @@ uint32_t ProgressiveSolver::pickShooter() const {
   return best;
 }
 
-const SparseRow& ProgressiveSolver::rowFor(uint32_t patch, SparseRow& scratch) {
-  if (const SparseRow* r = cache_.find(patch)) return *r;
-  // Not cached: compute a batch of the patches with the most unshot power that have no row yet,
-  // so the device renders many hemicubes per submission.
+// The shooter and the patches with the most unshot power that have no row yet, so the device
+// renders many hemicubes per submission; seeds from the running count of requests.
+std::vector<ShooterRequest> ProgressiveSolver::batchFor(uint32_t patch) {
   size_t batch = std::max<size_t>(1, opt_.batch ? opt_.batch : source_.preferredBatch());
   std::vector<uint32_t> order;
   order.reserve(geo_.patches.size());
@@ -199,16 +203,70 @@ const SparseRow& ProgressiveSolver::rowFor(uint32_t patch, SparseRow& scratch) {
   std::vector<ShooterRequest> req;
   req.push_back({patch, opt_.seed * 0x100000001B3ull + rowRequests_++});
   for (size_t i = 0; i < extra; ++i) req.push_back({order[i], opt_.seed * 0x100000001B3ull + rowRequests_++});
+  return req;
+}
+
+const SparseRow& ProgressiveSolver::rowFor(uint32_t patch, SparseRow& scratch) {
+  if (inFlight_) {
+    if (const SparseRow* r = rowInFlight(patch, false)) return *r;
+    takeInFlight();
+  }
+  if (const SparseRow* r = cache_.find(patch)) return *r;
+  std::vector<ShooterRequest> req = batchFor(patch);
+  if (opt_.overlap) {
+    // The shooter's row comes alone first; the rest in four slices, rendering while it shoots.
+    const size_t slice = std::max<size_t>(1, (req.size() + 2) / 4);
+    inFlight_ = std::make_unique<RowsInFlight>(source_, std::move(req), slice);
+    return *rowInFlight(patch, true);
+  }
   std::vector<SparseRow> rows(req.size());
   double t = now();
   source_.computeRows(req, rows);
   rowSeconds_ += now() - t;
+  rowMakingSeconds_ += now() - t;
   // Insert the others first, the shooter's own row last, so it is the most recently used.
   for (size_t i = rows.size(); i-- > 1;) cache_.insert(req[i].patch, std::move(rows[i]));
   scratch = rows[0];
   cache_.insert(patch, std::move(rows[0]));
   if (const SparseRow* r = cache_.find(patch)) return *r;
   return scratch;  // larger than the whole budget: used once, not kept
+}
+
+// A row of the batch in flight, where the cache would hold it had the whole batch gone in at
+// once (the others first, the shooter's last: RowCache::insert), else null. Row i goes in before
+// rows i-1 .. 0, which stand in front of it in the LRU order, so it is evicted only when it and
+// they overflow the budget by themselves: known once rows 0 .. i are made, whatever the others.
+// `first`: the shooter's own row for its first shot, used even when it is not kept.
+const SparseRow* ProgressiveSolver::rowInFlight(uint32_t patch, bool first) {
+  const std::vector<ShooterRequest>& req = inFlight_->requests();
+  size_t i = 0;
+  while (i < req.size() && req[i].patch != patch) ++i;
+  if (i == req.size()) return nullptr;
+  double t = now();
+  inFlight_->wait(i);
+  rowSeconds_ += now() - t;
+  const size_t budget = opt_.budgetBytes;
+  size_t held = inFlight_->row(i).bytes();
+  for (size_t j = 0; j < i && held <= budget; ++j)
+    if (const size_t b = inFlight_->row(j).bytes(); b <= budget) held += b;
+  if (held > budget && !first) return nullptr;
+  inFlightFinds_.push_back(patch);
+  return &inFlight_->row(i);
+}
+
+// Waits for the batch in flight and puts it into the cache as making it at once would have:
+// the others first, the shooter's row last, then the lookups made since, in order.
+void ProgressiveSolver::takeInFlight() {
+  if (!inFlight_) return;
+  double t = now();
+  inFlight_->waitAll();
+  rowSeconds_ += now() - t;
+  rowMakingSeconds_ += inFlight_->workSeconds();
+  const std::vector<ShooterRequest>& req = inFlight_->requests();
+  for (size_t i = req.size(); i-- > 0;) cache_.insert(req[i].patch, std::move(inFlight_->row(i)));
+  for (uint32_t patch : inFlightFinds_) cache_.find(patch);
+  inFlight_.reset();
+  inFlightFinds_.clear();
 }
 
 void ProgressiveSolver::shoot(uint32_t patchId, const SparseRow& row) {
@@ -291,13 +349,16 @@ bool ProgressiveSolver::step() {
   double t = now();
   shoot(patch, row);
   shootSeconds_ += now() - t;
-  Progress pr{shots_, rowsBase_ + source_.rowsComputed(), unshotFraction(), now() - t0_, false};
+  // While a batch is in flight its worker owns the source: the count it saw last.
+  const uint64_t made = inFlight_ ? inFlight_->rowsComputed() : source_.rowsComputed();
+  Progress pr{shots_, rowsBase_ + made, unshotFraction(), now() - t0_, false};
   history_.push_back(pr);
   if (opt_.onShot) opt_.onShot(pr);
   return true;
 }
 
 Solution ProgressiveSolver::finish(StopReason reason) {
+  takeInFlight();
   Solution s;
   s.B = B_;
   s.unshot = unshot_;
@@ -309,6 +370,7 @@ Solution ProgressiveSolver::finish(StopReason reason) {
   s.reason = reason;
   s.shootSeconds = shootSeconds_;
   s.rowSeconds = rowSeconds_;
+  s.rowMakingSeconds = rowMakingSeconds_;
   s.matrixBytes = cache_.bytes();
   s.matrixPeakBytes = cache_.peakBytes();
   s.rowEvictions = cache_.evictions();

@@ -7,6 +7,7 @@
 #include <cstdint>
 #include <functional>
 #include <list>
+#include <memory>
 #include <optional>
 #include <string>
 #include <unordered_map>
@@ -21,6 +22,7 @@
 namespace rad {
 
 struct SolverState;  // solve/solver_state.h
+class RowsInFlight;  // solve/rows_in_flight.h
 
 // Sparse rows under a byte budget, least recently used evicted first.
 class RowCache {
@@ -84,6 +86,11 @@ struct SolveOptions {
   // false (the effect plan: no reflective surface receives light): only emitting patches
   // shoot, so the solve stops after the direct transport.
   bool interreflection = true;
+  // Rows made on a worker thread while the solver shoots (solve/rows_in_flight.h): a batch's
+  // later rows render while the shots of its first ones run. The batches, their seeds, the
+  // row cache's contents, order and evictions are those of making each batch at once, so the
+  // solution is bitwise the same either way.
+  bool overlap = false;
 };
 
 enum class StopReason { Converged, MaxShots, Interrupted, NoEnergy };
@@ -100,6 +107,7 @@ struct Solution {
   StopReason reason = StopReason::Converged;
   double shootSeconds = 0.0;  // CPU time in the shooting updates
   double rowSeconds = 0.0;    // wall time waiting for rows from the source
+  double rowMakingSeconds = 0.0;  // wall time the source spent making them (rowSeconds without overlap)
   size_t matrixBytes = 0, matrixPeakBytes = 0;
   uint64_t rowEvictions = 0;
   std::vector<Progress> history;  // one entry per shot
@@ -117,6 +125,7 @@ class ProgressiveSolver {
  public:
   ProgressiveSolver(const Scene& scene, const Geometry& geometry, FormFactorSource& source,
                     SolveOptions options);
+  ~ProgressiveSolver();
   // Runs until converged, max shots, or stop.
   Solution solve();
 
@@ -132,13 +141,17 @@ class ProgressiveSolver {
   Solution finish(StopReason reason);
   // begin(), then the state's solution, counts and cached rows in place of the emission.
   void restore(const SolverState& state);
-  // The solve part of a state (the caller fills the key); after finish(), as it ended.
+  // The solve part of a state (the caller fills the key); after finish() (which takes in the
+  // rows in flight), as it ended.
   SolverState saveState(StopReason reason) const;
 
  private:
   void addLightShots();
   uint32_t pickShooter() const;
   const SparseRow& rowFor(uint32_t patch, SparseRow& scratch);
+  std::vector<ShooterRequest> batchFor(uint32_t patch);
+  const SparseRow* rowInFlight(uint32_t patch, bool first);
+  void takeInFlight();
   void shoot(uint32_t patch, const SparseRow& row);
 
   const Scene& scene_;
@@ -167,6 +180,11 @@ class ProgressiveSolver {
   std::vector<bool> emitterShot_;     // per surface: an emitting patch of it has shot
   std::vector<bool> emitterReaches_;  // per surface: one of its emitting patches' rows sums > 0
   uint64_t rowsBase_ = 0;  // rows computed before a restore
+  // The batch in flight (SolveOptions::overlap), not yet in the cache, and the cache lookups of
+  // its rows made since it started, replayed in order when it goes in.
+  std::unique_ptr<RowsInFlight> inFlight_;
+  std::vector<uint32_t> inFlightFinds_;
+  double rowMakingSeconds_ = 0.0;
 };
 
 }  // namespace rad
