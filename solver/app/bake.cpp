@@ -244,8 +244,36 @@ void requireDrawableHemicube(const Scene& scene, const vk::Context& ctx, double 
 
 }  // namespace
 
+namespace {
+
+// Below this many elements meshing takes under a second, so the mesh is made while the device
+// starts; a larger one waits for the device, whose memory may refuse it before any is made.
+constexpr double kMeshWhileDeviceStarts = 1e6;
+
+// The mesh, the effect plan and the warnings, checked against `memory`'s limits.
+void meshScene(Prepared& p, const MemoryLimits& memory) {
+  p.geo = buildGeometry(p.scene, maxElements(memory));
+  p.effects = planEffects(p.scene);
+  p.warnings = sceneWarnings(p.scene);
+  for (const std::string& w : p.geo.warnings) p.warnings.push_back(p.scene.file + ": " + w);
+}
+
+}  // namespace
+
+// The device (instance, physical and logical device: 0.14 s on an H100) starts on a thread while
+// the scene is loaded and meshed; what only the device can tell (its memory, its image limits)
+// is checked once it is there, and a failure to start it is reported before any meshing error,
+// as when the two ran one after the other.
 Prepared prepare(const PrepareOptions& o, StageClock& clock) {
   Prepared p;
+  std::future<std::unique_ptr<vk::Context>> starting;
+  if (!o.context)
+    starting = std::async(std::launch::async, [device = o.device, &p] {
+      const double t0 = now();
+      std::unique_ptr<vk::Context> ctx = vk::createContext(device);
+      p.deviceStartSeconds = now() - t0;
+      return ctx;
+    });
   p.scene = loadScene(o.scenePath, o.overrides);
   const Scene& scene = p.scene;
   requireLight(scene);
@@ -258,25 +286,38 @@ Prepared prepare(const PrepareOptions& o, StageClock& clock) {
   MemoryLimits memory{availableHostMemory()};
   const double estimatedElements = estimateElementCount(scene);
   checkElementBudget(scene, estimatedElements, memory);
-  p.ctx = o.context;
-  if (!p.ctx) {
-    p.ownedContext = vk::createContext(o.device);
-    p.ctx = p.ownedContext.get();
+  auto deviceChecks = [&] {
+    p.ctx = o.context;
+    if (!p.ctx) {
+      p.ownedContext = starting.get();
+      p.ctx = p.ownedContext.get();
+    }
+    if (o.progress) std::fprintf(stderr, "device: %s\n", p.ctx->description().c_str());
+    memory.deviceBufferRange = p.ctx->props.limits.maxStorageBufferRange;
+    memory.deviceBytes = vk::largestDeviceLocalHeap(*p.ctx);
+    checkElementBudget(scene, estimatedElements, memory);
+    requireDrawableHemicube(scene, *p.ctx, estimatedElements);
+  };
+  const bool meshed = estimatedElements <= kMeshWhileDeviceStarts;
+  if (meshed) {
+    try {
+      meshScene(p, memory);
+    } catch (...) {
+      deviceChecks();  // the device's errors first, as when it started before the mesh
+      throw;
+    }
+    clock.lap(BakeStage::Mesh);
+    deviceChecks();
+    checkElementCount(scene, p.geo.elements.size(), maxElements(memory));
+    clock.lap(BakeStage::Device);  // what was left of starting it once the mesh was made
+  } else {
+    deviceChecks();
+    clock.lap(BakeStage::Device);
+    meshScene(p, memory);
+    clock.lap(BakeStage::Mesh);
   }
-  if (o.progress) std::fprintf(stderr, "device: %s\n", p.ctx->description().c_str());
-  memory.deviceBufferRange = p.ctx->props.limits.maxStorageBufferRange;
-  memory.deviceBytes = vk::largestDeviceLocalHeap(*p.ctx);
-  checkElementBudget(scene, estimatedElements, memory);
-  requireDrawableHemicube(scene, *p.ctx, estimatedElements);
-  clock.lap(BakeStage::Device);
-
-  p.geo = buildGeometry(scene, maxElements(memory));
-  p.effects = planEffects(scene);
-  p.warnings = sceneWarnings(scene);
-  for (const std::string& w : p.geo.warnings) p.warnings.push_back(scene.file + ": " + w);
   if (!o.quiet)
     for (const std::string& w : p.warnings) std::fprintf(stderr, "warning: %s\n", w.c_str());
-  clock.lap(BakeStage::Mesh);
   return p;
 }
 
@@ -575,6 +616,7 @@ void fillReport(BakeReport& r, const Prepared& p, const BakeOptions& o, const So
   for (const auto& [n, count] : source.counters()) out.counters.set(n, count);
 
   r.timings.rows = sol.rowSeconds;
+  r.timings.deviceStart = p.deviceStartSeconds;
   r.timings.rowMaking = sol.rowMakingSeconds;
   r.timings.shooting = sol.shootSeconds;
   for (const auto& [stage, seconds] : source.stageTimes()) r.timings.source.set(stage, seconds);

@@ -107,11 +107,13 @@ struct Prepared {
   Geometry geo;
   EffectPlan effects;                 // scene/effect_plan.h: what the scene calls for
   std::vector<std::string> warnings;  // "FILE: ...", printed already
+  double deviceStartSeconds = 0.0;    // creating the context, on its thread (0: lent one)
   Prepared();
   Prepared(Prepared&&) noexcept;
   ~Prepared();  // vk::Context is incomplete here
 };
-// Laps Load, Device and Mesh on `clock`.
+// Laps Load, Device and Mesh on `clock`; the device starts on a thread meanwhile, so Device is
+// the part of its start the loading and meshing did not hide.
 Prepared prepare(const PrepareOptions& options, StageClock& clock);
 
 // The form-factor source that scene.solver.form_factors names, on `ctx` (one factory row per

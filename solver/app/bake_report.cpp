@@ -78,6 +78,7 @@ nlohmann::json toJson(const BakeReport& r) {
   t.stages.forEach([&](const std::string& n, double s) { timings[n] = s; }, "_s");
   timings["rows_s"] = t.rows;
   timings["row_making_s"] = t.rowMaking;
+  timings["device_start_s"] = t.deviceStart;
   timings["shooting_s"] = t.shooting;
   timings["total_s"] = t.total;
   t.source.forEach([&](const std::string& n, double s) { timings["stages"][n] = s; }, "_s");

@@ -138,6 +138,8 @@ struct BakeTimings {
   // The source making rows, within solve: rows without overlap; with it (RADIOSITY_OVERLAP),
   // on a worker thread, rows - row_making of it hidden behind the shots.
   double rowMaking = 0.0;
+  // Creating the device, on a thread beside load and mesh (stage "device" is what was left).
+  double deviceStart = 0.0;
   double shooting = 0.0;  // the shooting updates, within solve
   double total = 0.0;
   ByKey<SourceStage, double> source;  // "stages"

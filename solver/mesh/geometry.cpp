@@ -477,15 +477,19 @@ double estimateElements(const Surface& surface, double ps, double es) {
   return (surface.twoSided ? 2.0 : 1.0) * total;
 }
 
+void checkElementCount(const Scene& scene, uint64_t elements, uint64_t maxElements) {
+  if (elements > maxElements)
+    throw InputError(locate(scene.file, "/solver/element_size",
+                            "element size " + std::to_string(scene.solver.element_size) + " would make " +
+                                std::to_string(elements) + " elements, more than the limit of " +
+                                std::to_string(maxElements) + "; use a larger element_size"));
+}
+
 Geometry buildGeometry(const Scene& scene, uint64_t maxElements) {
   const double patchSize = scene.solver.patch_size, elementSize = scene.solver.element_size;
   if (!(patchSize > 0) || !(elementSize > 0)) throw InputError(locate(scene.file, "/solver", "patch_size and element_size must be > 0"));
   MeshCounts c = countMesh(scene);
-  if (c.elements > maxElements)
-    throw InputError(locate(scene.file, "/solver/element_size",
-                            "element size " + std::to_string(elementSize) + " would make " + std::to_string(c.elements) +
-                                " elements, more than the limit of " + std::to_string(maxElements) +
-                                "; use a larger element_size"));
+  checkElementCount(scene, c.elements, maxElements);
   Geometry g;
   g.warnings = scene.warnings;
   g.patches.reserve(c.patches);

@@ -68,6 +68,8 @@ struct Geometry {
 // Patch and element sizes come from scene.solver. Throws InputError when the element count
 // would exceed maxElements (the message says how many it would have been), before allocating.
 Geometry buildGeometry(const Scene& scene, uint64_t maxElements = 50'000'000);
+// That refusal, for a count of `elements`; nothing when it is within maxElements.
+void checkElementCount(const Scene& scene, uint64_t elements, uint64_t maxElements);
 
 // How many patches and elements buildGeometry would make, without making them.
 struct MeshCounts {
