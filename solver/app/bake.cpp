@@ -133,11 +133,17 @@ std::unique_ptr<FormFactorSource> makeFormFactorSource(const vk::Context& ctx, c
 
 namespace {
 
-// RADIOSITY_OVERLAP=0: each batch of rows is made at once before its first shot, as before
-// rows could be in flight (SolveOptions::overlap); the solution is the same bit for bit.
-bool rowsOverlap() {
+// RADIOSITY_OVERLAP: the slices a batch's rows after the shooter's are made in while the solver
+// shoots (SolveOptions::overlap; 4 when unset); 0 makes each batch at once before its first
+// shot, as before rows could be in flight. The solution is the same bit for bit either way.
+unsigned rowsOverlap() {
   const char* e = std::getenv("RADIOSITY_OVERLAP");
-  return !(e && std::string_view(e) == "0");
+  if (!e) return 4;
+  const std::string v = e;
+  if (v.empty() || v.size() > 2 || !std::all_of(v.begin(), v.end(), [](char c) { return c >= '0' && c <= '9'; }) ||
+      std::stoi(v) > 64)
+    throw InputError("RADIOSITY_OVERLAP: expected 0 (off) or the slices of a batch, 1 to 64, got '" + v + "'");
+  return unsigned(std::stoi(v));
 }
 
 std::vector<SurfaceSummary> summarize(const Scene& scene, const Geometry& g, const std::vector<glm::dvec3>& B) {

@@ -214,8 +214,8 @@ const SparseRow& ProgressiveSolver::rowFor(uint32_t patch, SparseRow& scratch) {
   if (const SparseRow* r = cache_.find(patch)) return *r;
   std::vector<ShooterRequest> req = batchFor(patch);
   if (opt_.overlap) {
-    // The shooter's row comes alone first; the rest in four slices, rendering while it shoots.
-    const size_t slice = std::max<size_t>(1, (req.size() + 2) / 4);
+    // The shooter's row comes alone first; the rest in opt_.overlap slices, rendering while it shoots.
+    const size_t slice = std::max<size_t>(1, (req.size() - 1 + opt_.overlap - 1) / opt_.overlap);
     inFlight_ = std::make_unique<RowsInFlight>(source_, std::move(req), slice);
     return *rowInFlight(patch, true);
   }

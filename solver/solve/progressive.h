@@ -86,11 +86,11 @@ struct SolveOptions {
   // false (the effect plan: no reflective surface receives light): only emitting patches
   // shoot, so the solve stops after the direct transport.
   bool interreflection = true;
-  // Rows made on a worker thread while the solver shoots (solve/rows_in_flight.h): a batch's
-  // later rows render while the shots of its first ones run. The batches, their seeds, the
-  // row cache's contents, order and evictions are those of making each batch at once, so the
-  // solution is bitwise the same either way.
-  bool overlap = false;
+  // Not 0: rows are made on a worker thread while the solver shoots (solve/rows_in_flight.h),
+  // the shooter's row first, the rest of its batch in this many slices, rendering while the
+  // first ones shoot. The batches, their seeds, the row cache's contents, order and evictions
+  // are those of making each batch at once, so the solution is bitwise the same either way.
+  unsigned overlap = 0;
 };
 
 enum class StopReason { Converged, MaxShots, Interrupted, NoEnergy };

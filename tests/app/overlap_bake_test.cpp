@@ -31,8 +31,8 @@ void expectSameBake(const json& scene, const std::string& name, bool expectEvict
     EXPECT_EQ(readFile(on / f), readFile(off / f)) << f << " differs with the overlap on";
   }
   const json a = runJson(on), b = runJson(off);
-  EXPECT_EQ(a["settings"]["overlap"], true);
-  EXPECT_EQ(b["settings"]["overlap"], false);
+  EXPECT_EQ(a["settings"]["overlap"], 4) << "slices by default";
+  EXPECT_EQ(b["settings"]["overlap"], 0);
   for (const char* k : {"shots", "hemicubes", "row_evictions", "matrix_bytes", "matrix_peak_bytes"})
     EXPECT_EQ(a["result"][k], b["result"][k]) << k;
   if (expectEvictions) EXPECT_GT(a["result"]["row_evictions"].get<uint64_t>(), 0u);

@@ -69,7 +69,7 @@ struct Solved {
   SolverState state;
 };
 
-Solved solveWith(const Scene& scene, const Geometry& g, size_t budget, bool overlap) {
+Solved solveWith(const Scene& scene, const Geometry& g, size_t budget, unsigned overlap) {
   SeededSource source(g);
   SolveOptions o;
   o.tolerance = 1e-3;
@@ -91,9 +91,13 @@ TEST(Overlap, RowsInFlightGiveTheSameSolutionEvictionsAndCacheBitForBit) {
   const Geometry g = buildGeometry(scene);
   const size_t rowBytes = g.elements.size() * 8;  // about the largest row's bytes
   // Roomy (no eviction), a few rows, fewer than a batch, and less than some single rows.
-  for (size_t budget : {size_t(1) << 30, 20 * rowBytes, 5 * rowBytes, rowBytes * 4 / 5}) {
-    SCOPED_TRACE("budget " + std::to_string(budget));
-    const Solved off = solveWith(scene, g, budget, false), on = solveWith(scene, g, budget, true);
+  // Slices of 1 to 7 rows (a batch of 8 is the shooter and 7 more).
+  const unsigned slices[] = {1, 2, 7, 4};
+  const size_t budgets[] = {size_t(1) << 30, 20 * rowBytes, 5 * rowBytes, rowBytes * 4 / 5};
+  for (size_t k = 0; k < 4; ++k) {
+    const size_t budget = budgets[k];
+    SCOPED_TRACE("budget " + std::to_string(budget) + ", slices " + std::to_string(slices[k]));
+    const Solved off = solveWith(scene, g, budget, 0), on = solveWith(scene, g, budget, slices[k]);
     EXPECT_TRUE(sameBits(off.solution.B, on.solution.B));
     EXPECT_TRUE(sameBits(off.solution.unshot, on.solution.unshot));
     EXPECT_EQ(off.solution.shots, on.solution.shots);
@@ -116,7 +120,7 @@ TEST(Overlap, ASourceFailingOnTheWorkerFailsTheSolveWithItsError) {
   const Geometry g = buildGeometry(scene);
   SeededSource source(g, 3);  // the fourth slice: a batch already in flight, some of it shot
   SolveOptions o;
-  o.overlap = true;
+  o.overlap = 4;
   ProgressiveSolver solver(scene, g, source, o);
   try {
     solver.solve();
