@@ -8,6 +8,7 @@
 #include <cstdio>
 #include <limits>
 #include <numeric>
+#include <stdexcept>
 
 #include "base/error.h"
 #include "solve/rows_in_flight.h"
@@ -414,6 +415,8 @@ void ProgressiveSolver::restore(const SolverState& st) {
 }
 
 SolverState ProgressiveSolver::saveState(StopReason reason) const {
+  // A batch in flight is neither in the cache nor free of its worker: finish() takes it in.
+  if (inFlight_) throw std::logic_error("ProgressiveSolver::saveState with rows in flight: call finish() first");
   SolverState st;
   st.B = B_;
   st.unshot = unshot_;
