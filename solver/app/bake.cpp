@@ -133,6 +133,19 @@ std::unique_ptr<FormFactorSource> makeFormFactorSource(const vk::Context& ctx, c
 
 namespace {
 
+// RADIOSITY_OVERLAP: the slices a batch's rows after the shooter's are made in while the solver
+// shoots (SolveOptions::overlap; 4 when unset); 0 makes each batch at once before its first
+// shot, as before rows could be in flight. The solution is the same bit for bit either way.
+unsigned rowsOverlap() {
+  const char* e = std::getenv("RADIOSITY_OVERLAP");
+  if (!e) return 4;
+  const std::string v = e;
+  if (v.empty() || v.size() > 2 || !std::all_of(v.begin(), v.end(), [](char c) { return c >= '0' && c <= '9'; }) ||
+      std::stoi(v) > 64)
+    throw InputError("RADIOSITY_OVERLAP: expected 0 (off) or the slices of a batch, 1 to 64, got '" + v + "'");
+  return unsigned(std::stoi(v));
+}
+
 std::vector<SurfaceSummary> summarize(const Scene& scene, const Geometry& g, const std::vector<glm::dvec3>& B) {
   std::vector<SurfaceSummary> out;
   std::map<std::string, size_t> index;
@@ -237,8 +250,36 @@ void requireDrawableHemicube(const Scene& scene, const vk::Context& ctx, double 
 
 }  // namespace
 
+namespace {
+
+// Below this many elements meshing takes under a second, so the mesh is made while the device
+// starts; a larger one waits for the device, whose memory may refuse it before any is made.
+constexpr double kMeshWhileDeviceStarts = 1e6;
+
+// The mesh, the effect plan and the warnings, checked against `memory`'s limits.
+void meshScene(Prepared& p, const MemoryLimits& memory) {
+  p.geo = buildGeometry(p.scene, maxElements(memory));
+  p.effects = planEffects(p.scene);
+  p.warnings = sceneWarnings(p.scene);
+  for (const std::string& w : p.geo.warnings) p.warnings.push_back(p.scene.file + ": " + w);
+}
+
+}  // namespace
+
+// The device (instance, physical and logical device: 0.14 s on an H100) starts on a thread while
+// the scene is loaded and meshed; what only the device can tell (its memory, its image limits)
+// is checked once it is there, and a failure to start it is reported before any meshing error,
+// as when the two ran one after the other.
 Prepared prepare(const PrepareOptions& o, StageClock& clock) {
   Prepared p;
+  std::future<std::unique_ptr<vk::Context>> starting;
+  if (!o.context)
+    starting = std::async(std::launch::async, [device = o.device, &p] {
+      const double t0 = now();
+      std::unique_ptr<vk::Context> ctx = vk::createContext(device);
+      p.deviceStartSeconds = now() - t0;
+      return ctx;
+    });
   p.scene = loadScene(o.scenePath, o.overrides);
   const Scene& scene = p.scene;
   requireLight(scene);
@@ -251,25 +292,38 @@ Prepared prepare(const PrepareOptions& o, StageClock& clock) {
   MemoryLimits memory{availableHostMemory()};
   const double estimatedElements = estimateElementCount(scene);
   checkElementBudget(scene, estimatedElements, memory);
-  p.ctx = o.context;
-  if (!p.ctx) {
-    p.ownedContext = vk::createContext(o.device);
-    p.ctx = p.ownedContext.get();
+  auto deviceChecks = [&] {
+    p.ctx = o.context;
+    if (!p.ctx) {
+      p.ownedContext = starting.get();
+      p.ctx = p.ownedContext.get();
+    }
+    if (o.progress) std::fprintf(stderr, "device: %s\n", p.ctx->description().c_str());
+    memory.deviceBufferRange = p.ctx->props.limits.maxStorageBufferRange;
+    memory.deviceBytes = vk::largestDeviceLocalHeap(*p.ctx);
+    checkElementBudget(scene, estimatedElements, memory);
+    requireDrawableHemicube(scene, *p.ctx, estimatedElements);
+  };
+  const bool meshed = estimatedElements <= kMeshWhileDeviceStarts;
+  if (meshed) {
+    try {
+      meshScene(p, memory);
+    } catch (...) {
+      deviceChecks();  // the device's errors first, as when it started before the mesh
+      throw;
+    }
+    clock.lap(BakeStage::Mesh);
+    deviceChecks();
+    checkElementCount(scene, p.geo.elements.size(), maxElements(memory));
+    clock.lap(BakeStage::Device);  // what was left of starting it once the mesh was made
+  } else {
+    deviceChecks();
+    clock.lap(BakeStage::Device);
+    meshScene(p, memory);
+    clock.lap(BakeStage::Mesh);
   }
-  if (o.progress) std::fprintf(stderr, "device: %s\n", p.ctx->description().c_str());
-  memory.deviceBufferRange = p.ctx->props.limits.maxStorageBufferRange;
-  memory.deviceBytes = vk::largestDeviceLocalHeap(*p.ctx);
-  checkElementBudget(scene, estimatedElements, memory);
-  requireDrawableHemicube(scene, *p.ctx, estimatedElements);
-  clock.lap(BakeStage::Device);
-
-  p.geo = buildGeometry(scene, maxElements(memory));
-  p.effects = planEffects(scene);
-  p.warnings = sceneWarnings(scene);
-  for (const std::string& w : p.geo.warnings) p.warnings.push_back(scene.file + ": " + w);
   if (!o.quiet)
     for (const std::string& w : p.warnings) std::fprintf(stderr, "warning: %s\n", w.c_str());
-  clock.lap(BakeStage::Mesh);
   return p;
 }
 
@@ -392,6 +446,7 @@ Solved solve(const Prepared& p, const BakeOptions& o, const SolverState* resume,
   so.resume = resume;
   so.lightIrradiance = s.lightE;
   so.interreflection = p.effects.interreflection.simulated;
+  so.overlap = rowsOverlap();
   ProgressiveSolver solver(scene, p.geo, *s.source, so);
   running = &solver;
   s.solution = solver.solve();
@@ -537,6 +592,7 @@ void fillReport(BakeReport& r, const Prepared& p, const BakeOptions& o, const So
   for (const std::string& f : scene.inputFiles) r.inputFiles.push_back(std::filesystem::absolute(f).lexically_normal().string());
   r.settings = settingsJson(scene);
   r.settings["ambient_in_images"] = o.ambient;
+  r.settings["overlap"] = rowsOverlap();
   r.device = {ctx.deviceName, vk::typeName(ctx.props.deviceType), ctx.driverName, ctx.driverInfo, ctx.deviceIndex,
               ctx.pipelineCacheState};
   r.warnings = p.warnings;
@@ -566,6 +622,8 @@ void fillReport(BakeReport& r, const Prepared& p, const BakeOptions& o, const So
   for (const auto& [n, count] : source.counters()) out.counters.set(n, count);
 
   r.timings.rows = sol.rowSeconds;
+  r.timings.deviceStart = p.deviceStartSeconds;
+  r.timings.rowMaking = sol.rowMakingSeconds;
   r.timings.shooting = sol.shootSeconds;
   for (const auto& [stage, seconds] : source.stageTimes()) r.timings.source.set(stage, seconds);
 }
