@@ -1,8 +1,12 @@
 #include "cull_kernel.h"
 
 #include <algorithm>
+#include <cmath>
+#include <limits>
+#include <optional>
 
 #include <glm/common.hpp>
+#include <glm/geometric.hpp>
 
 #include "cull_clusters_comp.spv.h"
 #include "base/error.h"
@@ -10,14 +14,110 @@
 
 namespace rad::vk {
 
+namespace {
+
+using glm::dvec3;
+
+dvec3 triangleNormal(std::span<const glm::vec3> p, size_t t) {  // twice the area times the unit normal
+  const dvec3 a(p[3 * t]), b(p[3 * t + 1]), c(p[3 * t + 2]);
+  return glm::cross(b - a, c - a);
+}
+
+// A sliver (area under 2^-8 of its longest edge squared) is rasterized with a facing that
+// float rounding may flip; a zero-area triangle has no plane.
+bool sliver(std::span<const glm::vec3> p, size_t t) {
+  const dvec3 a(p[3 * t]), b(p[3 * t + 1]), c(p[3 * t + 2]);
+  const double e2 = std::max({glm::dot(b - a, b - a), glm::dot(c - b, c - b), glm::dot(a - c, a - c)});
+  return !(glm::length(triangleNormal(p, t)) > e2 / 256.0);
+}
+
+// Per solid vertex id, the triangles that use it (compressed rows).
+struct VertexTriangles {
+  std::vector<uint32_t> first, triangles;
+  explicit VertexTriangles(const ClusterSolids& s) {
+    uint32_t ids = 0;
+    for (uint32_t v : s.vertex) ids = std::max(ids, v + 1);
+    first.assign(ids + 1, 0);
+    for (size_t v = 0; v < s.vertex.size(); ++v)
+      if (s.solid[v / 3] != ClusterSolids::kNoSolid) ++first[s.vertex[v] + 1];
+    for (size_t i = 1; i < first.size(); ++i) first[i] += first[i - 1];
+    triangles.resize(first.back());
+    std::vector<uint32_t> at(first.begin(), first.end() - 1);
+    for (size_t v = 0; v < s.vertex.size(); ++v)
+      if (s.solid[v / 3] != ClusterSolids::kNoSolid) triangles[at[s.vertex[v]]++] = uint32_t(v / 3);
+  }
+};
+
+// The normal cone of triangles [t, end) of one solid and of those sharing a vertex with them:
+// an axis, a half-angle (cos rounded down, sin up), the least plane offset n.(v - apex) rounded
+// down and the farthest vertex from the apex rounded up; none where a triangle is a sliver or
+// the cone opens wider than about 75 degrees.
+void setCone(std::span<const glm::vec3> p, size_t t, size_t end, const ClusterSolids& solids,
+             const VertexTriangles& around, gpu::CullCluster& c) {
+  std::vector<uint32_t> tris;
+  for (size_t v = 3 * t; v < 3 * end; ++v) {
+    const uint32_t id = solids.vertex[v];
+    tris.insert(tris.end(), around.triangles.begin() + around.first[id], around.triangles.begin() + around.first[id + 1]);
+  }
+  std::sort(tris.begin(), tris.end());
+  tris.erase(std::unique(tris.begin(), tris.end()), tris.end());
+  dvec3 sum(0.0);
+  for (uint32_t i : tris) {
+    if (sliver(p, i)) return;
+    sum += glm::normalize(triangleNormal(p, i));
+  }
+  if (!(glm::length(sum) > 0.0)) return;
+  const glm::vec3 axisF(glm::normalize(sum));
+  const dvec3 axis = glm::normalize(dvec3(axisF));
+  const glm::vec3 apexF = 0.5f * (glm::vec3(c.boxMin) + glm::vec3(c.boxMax));
+  const dvec3 apex(apexF);
+  double cosA = 1.0, offset = std::numeric_limits<double>::max(), radius = 0.0;
+  for (uint32_t i : tris) {
+    const dvec3 n = glm::normalize(triangleNormal(p, i));
+    cosA = std::min(cosA, glm::dot(axis, n));
+    for (size_t v = 3 * size_t(i); v < 3 * size_t(i) + 3; ++v) {
+      offset = std::min(offset, glm::dot(n, dvec3(p[v]) - apex));
+      radius = std::max(radius, glm::length(dvec3(p[v]) - apex));
+    }
+  }
+  cosA -= 1e-6;  // the axis and normals went through float
+  if (cosA < 0.25) return;
+  const float down = -std::numeric_limits<float>::infinity(), up = std::numeric_limits<float>::infinity();
+  const uint32_t s = solids.solid[t];
+  c.boxMin.w = std::nextafter(float(offset), down);
+  c.boxMax.w = std::nextafter(float(radius), up);
+  c.cone = glm::vec4(axisF, std::nextafter(float(cosA), down));
+  c.apex = glm::vec4(apexF, std::nextafter(float(std::sqrt(1.0 - cosA * cosA) + 1e-6), up));
+  c.solidMin = glm::vec4(solids.boxMin[s], 0.0f);
+  c.solidMax = glm::vec4(solids.boxMax[s], 0.0f);
+}
+
+// Where a run that started at triangle `first` must end before triangle `t`.
+bool cutBefore(std::span<const glm::vec3> p, std::span<const uint32_t> group, const ClusterSolids* solids,
+               size_t first, size_t t) {
+  if (group[t] != group[first]) return true;
+  if (!solids) return false;
+  const uint32_t s = solids->solid[first];
+  if (solids->solid[t] != s) return true;
+  if (s == ClusterSolids::kNoSolid) return false;
+  const dvec3 a = triangleNormal(p, first), b = triangleNormal(p, t);
+  return !(glm::dot(a, b) > 0.5 * glm::length(a) * glm::length(b));  // more than 60 degrees apart
+}
+
+}  // namespace
+
 std::vector<gpu::CullCluster> makeClusters(std::span<const glm::vec3> positions, std::span<const uint32_t> group,
-                                           uint32_t maxTriangles) {
+                                           uint32_t maxTriangles, const ClusterSolids* solids) {
   if (positions.size() != 3 * group.size()) throw RuntimeError("makeClusters: 3 positions per triangle expected");
+  if (solids && (solids->solid.size() != group.size() || solids->vertex.size() != positions.size()))
+    throw RuntimeError("makeClusters: one solid per triangle and one vertex id per position expected");
   maxTriangles = std::max(maxTriangles, 1u);
+  std::optional<VertexTriangles> around;
+  if (solids) around.emplace(*solids);
   std::vector<gpu::CullCluster> out;
   for (size_t t = 0; t < group.size();) {
     size_t end = t + 1;
-    while (end < group.size() && end - t < maxTriangles && group[end] == group[t]) ++end;
+    while (end < group.size() && end - t < maxTriangles && !cutBefore(positions, group, solids, t, end)) ++end;
     glm::vec3 lo = positions[3 * t], hi = lo;
     for (size_t v = 3 * t; v < 3 * end; ++v) {
       lo = glm::min(lo, positions[v]);
@@ -26,8 +126,10 @@ std::vector<gpu::CullCluster> makeClusters(std::span<const glm::vec3> positions,
     gpu::CullCluster c{};
     c.boxMin = glm::vec4(lo, 0.0f);
     c.boxMax = glm::vec4(hi, 0.0f);
+    c.cone.w = float(CULL_NO_CONE);
     c.firstVertex = uint32_t(3 * t);
     c.vertexCount = uint32_t(3 * (end - t));
+    if (solids && solids->solid[t] != ClusterSolids::kNoSolid) setCone(positions, t, end, *solids, *around, c);
     out.push_back(c);
     t = end;
   }

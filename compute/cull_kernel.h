@@ -1,6 +1,7 @@
 // Per-view culling of triangle clusters: a compute pass tests each cluster's bounding box
-// against each hemicube face's frustum and writes, per face, the draw commands of the clusters
-// it may see, in cluster order; the faces then draw through vkCmdDrawIndirectCount. Geometry is
+// against each hemicube face's frustum (and, for clusters of closed solids, its normal cone
+// against the eye) and writes, per face, the draw commands of the clusters it may see, in
+// cluster order; the faces then draw through vkCmdDrawIndirectCount. Geometry is
 // what a hemicube costs (every face used to draw every triangle), and a face sees a fraction of
 // the scene. Knows boxes, views and draw commands, not scenes.
 #pragma once
@@ -15,11 +16,27 @@
 
 namespace rad::vk {
 
+// Triangles that belong to closed solids (raster/'s closedSolids finds them): per triangle
+// its solid or kNoSolid, per solid its box. Where every triangle of a solid faces away from
+// the eye and the eye lies outside the solid's box, the solid's own front faces hide them.
+struct ClusterSolids {
+  static constexpr uint32_t kNoSolid = ~0u;
+  std::vector<uint32_t> solid;   // per triangle
+  std::vector<uint32_t> vertex;  // per position: an id shared by bitwise-equal positions
+  std::vector<glm::vec3> boxMin, boxMax;
+};
+
 // Clusters over a non-indexed triangle list (positions: 3 per triangle): runs of at most
 // maxTriangles consecutive triangles, cut where `group` (one per triangle, e.g. the surface)
 // changes, so a cluster's box stays tight. Boxes are the exact float bounds of the vertices.
+// With `solids`, runs are also cut where the solid changes or, within a solid, where a
+// triangle turns more than 60 degrees from the run's first, and a run inside one solid gets
+// the normal cone the culler tests: over its triangles and those sharing a vertex with them,
+// so that a face skips it only where none of them is on the solid's silhouette (a back face
+// next to a front face can win pixels along their edge by rounding), and none where a
+// triangle is a sliver (its rasterized facing could disagree with its plane's).
 std::vector<gpu::CullCluster> makeClusters(std::span<const glm::vec3> positions, std::span<const uint32_t> group,
-                                           uint32_t maxTriangles);
+                                           uint32_t maxTriangles, const ClusterSolids* solids = nullptr);
 
 // Culls several cluster lists (each over its own vertex buffer, drawn with its own pipeline)
 // with one pipeline and one set of buffers.

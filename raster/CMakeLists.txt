@@ -2,6 +2,7 @@
 add_library(rad_raster STATIC
   hemicube_source.cpp
   hemicube_mesh.cpp
+  closed_solids.cpp
   batch_plan.cpp
   skirts.cpp
   camera_view.cpp

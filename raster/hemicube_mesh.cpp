@@ -5,6 +5,7 @@
 #include <vector>
 
 #include "base/clock.h"
+#include "closed_solids.h"
 #include "formfactor/hemicube_layout.h"
 #include "skirts.h"
 
@@ -15,9 +16,9 @@ namespace {
 // Clusters cut at `group` changes, of clusterTriangles triangles or, where that would make more
 // than `fit` of them, the fewest doublings more; false when even one per group is too many.
 bool clustersFitting(std::span<const glm::vec3> pos, std::span<const uint32_t> group, uint32_t clusterTriangles,
-                     uint64_t fit, std::vector<gpu::CullCluster>& out) {
+                     uint64_t fit, std::vector<gpu::CullCluster>& out, const vk::ClusterSolids* solids = nullptr) {
   for (uint64_t per = clusterTriangles; per <= 2 * group.size() + clusterTriangles; per *= 2) {
-    out = vk::makeClusters(pos, group, uint32_t(std::min<uint64_t>(per, 1u << 30)));
+    out = vk::makeClusters(pos, group, uint32_t(std::min<uint64_t>(per, 1u << 30)), solids);
     if (out.size() <= fit) return true;
   }
   return false;  // more surfaces than draws fit
@@ -107,7 +108,10 @@ HemicubeMesh::HemicubeMesh(const vk::Context& ctx, const Geometry& geo, const He
   pos.reserve(verts.size());
   for (const Vertex& v : verts) pos.push_back({v.x, v.y, v.z});
   for (size_t t = 0; t < geo.triangleCount(); ++t) group.push_back(geo.elements[geo.triangleElement[t]].surface);
-  bool fits = clustersFitting(pos, group, opt.clusterTriangles, fit, lists[kTriangleList]);
+  // Skirts stay out of it: they hang under surfaces and are no solid's faces.
+  const vk::ClusterSolids solids = opt.backfaceCull ? closedSolids(pos) : vk::ClusterSolids{};
+  bool fits = clustersFitting(pos, group, opt.clusterTriangles, fit, lists[kTriangleList],
+                              opt.backfaceCull ? &solids : nullptr);
   pos.clear();
   group.clear();
   for (size_t i = 0; i < skirtVerts.size(); ++i) {

@@ -23,6 +23,9 @@ struct HemicubeMeshOptions {
   bool cull = false;
   uint32_t clusterTriangles = 64;
   uint64_t cullCommandBytes = uint64_t(32) << 20;
+  // With culling: the clusters of closed solids (closed_solids.h) also carry normal cones, and
+  // a face skips those whose triangles all face away from it, seen from outside the solid.
+  bool backfaceCull = true;
 };
 
 // The item-buffer pipelines over a HemicubeMesh's two lists: triangles (vertex shader `tri`)

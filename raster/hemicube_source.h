@@ -51,6 +51,9 @@ struct HemicubeOptions {
   // same order, less the ones that cannot cover a pixel. Off, or on a device without indirect
   // draw counts, every face draws every triangle.
   bool cull = true;
+  // And skips the clusters of closed solids whose triangles all face away from a face's eye,
+  // where the solid's front faces hide them (HemicubeMeshOptions::backfaceCull).
+  bool backfaceCull = true;
   uint32_t clusterTriangles = 64;
   // Per cluster list (triangles, skirts), the draw commands of a batch may take this much
   // device memory; clusters grow past clusterTriangles to fit (meshes of millions of triangles).

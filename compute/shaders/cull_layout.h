@@ -15,15 +15,23 @@ using vec4 = glm::vec4;
 // One workgroup per view scans that view's clusters in order, CULL_GROUP at a time.
 #define CULL_GROUP 128
 
-// A run of consecutive triangles of a non-indexed vertex buffer and its bounding box.
+// A run of consecutive triangles of a non-indexed vertex buffer and its bounding box, and,
+// where its triangles belong to one closed solid (cull_kernel.h's ClusterSolids), their normal
+// cone: a face skips the cluster where the eye lies behind every triangle's plane and outside
+// the solid's box.
 struct CullCluster {
-  vec4 boxMin;  // xyz; w unused
-  vec4 boxMax;
+  vec4 boxMin;    // xyz; w: the cone's plane offset (the least n.(v - apex) of its triangles)
+  vec4 boxMax;    // xyz; w: the cone's radius (the farthest vertex from apex)
+  vec4 cone;      // xyz: the axis (unit); w: cos of the half-angle, CULL_NO_CONE where none
+  vec4 apex;      // xyz: where the plane offsets are measured from; w: sin of the half-angle
+  vec4 solidMin;  // the solid's box (xyz), where there is a cone
+  vec4 solidMax;
   uint firstVertex;
   uint vertexCount;
   uint pad0;
   uint pad1;
 };
+#define CULL_NO_CONE 2.0
 
 // VkDrawIndirectCommand.
 struct DrawCommand {

@@ -9,6 +9,7 @@
 #include <string>
 #include <vector>
 
+#include "closed_solids.h"
 #include "cull_kernel.h"
 #include "base/error.h"
 #include "mesh/geometry.h"
@@ -55,10 +56,12 @@ struct Items {
 };
 
 Items render(const Geometry& geo, uint32_t R, bool cull, const std::vector<ShooterRequest>& req,
-             uint64_t cullCommandBytes = HemicubeOptions{}.cullCommandBytes, uint32_t* clusters = nullptr) {
+             uint64_t cullCommandBytes = HemicubeOptions{}.cullCommandBytes, uint32_t* clusters = nullptr,
+             bool backfaceCull = true) {
   HemicubeOptions ho;
   ho.resolution = R;
   ho.cull = cull;
+  ho.backfaceCull = backfaceCull;
   ho.cullCommandBytes = cullCommandBytes;
   ho.keepItems = true;
   ho.batch = uint32_t(req.size());  // one computeRows call, one batch: lastItems() holds all
@@ -83,10 +86,11 @@ TEST(Culling, FacesDrawFewerTrianglesAndTheItemBuffersAreBitwiseThoseOfDrawingEv
     uint32_t R;
     double maxDrawn;  // triangles drawn / triangles in every face, at most
   };
-  // Measured on lavapipe: 30.5%, 30.5%, 38.5%, 39.0%, 47.2%, 29.6% drawn (22% on the shipped
-  // Cornell mesh); the limits leave about a quarter of margin. Cornell box, rooms sharing a zero-thickness wall
+  // Measured on lavapipe: 30.5%, 30.5%, 38.5%, 39.0%, 27.3%, 29.6% drawn (22% on the shipped
+  // Cornell mesh; the sphere and torus 47.2% before their back faces were culled too); the
+  // limits leave about a quarter of margin. Cornell box, rooms sharing a zero-thickness wall
   // and boxes in contact (skirts in play), the sphere and torus (curved meshes, eyes inside
-  // cluster boxes), a tiny lamp over a huge floor.
+  // cluster boxes, closed solids), a tiny lamp over a huge floor.
   const std::vector<Case> cases = {
       {"cornell_box.json", {{"solver.patch_size", 120}, {"solver.element_size", 30}}, 64, 0.4},
       {"cornell_box.json", {{"solver.patch_size", 120}, {"solver.element_size", 30}}, 256, 0.4},
@@ -156,4 +160,136 @@ TEST(Culling, ClustersGrowToFitTheCommandBudgetAndTooSmallABudgetDrawsEverything
   EXPECT_EQ(coarse.items, all.items);
   EXPECT_EQ(off.items, all.items);
   EXPECT_EQ(fine.items, all.items);
+}
+
+namespace {
+
+// A room (an inward box: closed, but facing in) with furniture: a box on its floor with a
+// sphere resting on it, a turned table top with a torus sunk a little into it, a two-sided box,
+// a free-standing one-sided panel and a ceiling lamp; 28% of the triangles belong to closed
+// solids.
+Scene furnishedRoom() {
+  return parseScene(R"({"materials": {"w": {"reflectance": [0.6, 0.6, 0.6]},
+                                      "e": {"reflectance": [0, 0, 0], "emission": [5, 5, 5]}},
+    "surfaces": [
+      {"name": "room", "material": "w", "box": {"size": [4, 2.8, 5], "inward": true},
+       "transform": {"translate": [0, 1.4, 0]}},
+      {"name": "crate", "material": "w", "box": {"size": [1, 0.5, 1]}, "transform": {"translate": [0.8, 0.25, 0.5]}},
+      {"name": "ball", "material": "w", "sphere": {"radius": 0.2}, "transform": {"translate": [0.8, 0.7, 0.5]}},
+      {"name": "table", "material": "w", "box": {"size": [1.2, 0.05, 0.8]},
+       "transform": {"rotate": {"axis": [0, 1, 0], "deg": 20}, "translate": [-0.8, 0.7, -0.5]}},
+      {"name": "ring", "material": "w", "torus": {"major_radius": 0.3, "minor_radius": 0.08},
+       "transform": {"translate": [-0.8, 0.8, -0.5]}},
+      {"name": "glass", "material": "w", "box": {"size": [0.4, 0.4, 0.4]}, "two_sided": true,
+       "transform": {"translate": [-1.2, 0.2, 1.5]}},
+      {"name": "panel", "material": "w", "polygon": [[1.5, 0, -2], [1.5, 0, -1], [1.5, 1.5, -1], [1.5, 1.5, -2]]},
+      {"name": "lamp", "material": "e", "polygon": [[-0.3, 2.79, -0.3], [0.3, 2.79, -0.3], [0.3, 2.79, 0.3], [-0.3, 2.79, 0.3]]}],
+    "solver": {"patch_size": 0.5, "element_size": 0.25}})",
+                    "furnished_room.json");
+}
+
+std::vector<glm::vec3> drawnPositions(const Geometry& geo) {
+  std::vector<glm::vec3> pos;
+  for (uint32_t v : geo.triangles) pos.push_back(glm::vec3(geo.vertices[v]));
+  return pos;
+}
+
+}  // namespace
+
+TEST(ClosedSolids, AreTheOutwardWatertightPiecesBoxesSpheresToriAndTheFrontOfATwoSidedBox) {
+  Scene scene = furnishedRoom();
+  Geometry geo = buildGeometry(scene);
+  const vk::ClusterSolids solids = closedSolids(drawnPositions(geo));
+  ASSERT_EQ(solids.solid.size(), geo.triangleCount());
+  // Per surface: does every triangle belong to a solid, does none?
+  std::vector<size_t> in(scene.surfaces.size(), 0), all(scene.surfaces.size(), 0);
+  std::vector<std::vector<uint32_t>> ids(scene.surfaces.size());
+  for (size_t t = 0; t < geo.triangleCount(); ++t) {
+    const uint32_t s = geo.elements[geo.triangleElement[t]].surface;
+    ++all[s];
+    if (solids.solid[t] != vk::ClusterSolids::kNoSolid) {
+      ++in[s];
+      ids[s].push_back(solids.solid[t]);
+    }
+  }
+  for (size_t s = 0; s < scene.surfaces.size(); ++s)
+    std::printf("%-6s %4zu triangles, %4zu in solids\n", scene.surfaces[s].name.c_str(), all[s], in[s]);
+  auto named = [&](const std::string& n) {
+    for (size_t s = 0; s < scene.surfaces.size(); ++s)
+      if (scene.surfaces[s].name == n) return s;
+    ADD_FAILURE() << n;
+    return size_t(0);
+  };
+  for (const char* closed : {"crate", "ball", "table", "ring"}) EXPECT_EQ(in[named(closed)], all[named(closed)]) << closed;
+  for (const char* open : {"room", "panel", "lamp"}) EXPECT_EQ(in[named(open)], 0u) << open;
+  // The two-sided box: its outer copy is a solid, the reversed inner copy (facing in) is not.
+  EXPECT_EQ(2 * in[named("glass")], all[named("glass")]);
+  EXPECT_EQ(solids.boxMin.size(), 5u);
+  for (size_t t = 0; t < geo.triangleCount(); ++t) {
+    if (solids.solid[t] == vk::ClusterSolids::kNoSolid) continue;
+    for (uint32_t k = 0; k < 3; ++k) {
+      const glm::vec3 p(geo.vertices[geo.triangles[3 * t + k]]);
+      for (int a = 0; a < 3; ++a) {
+        EXPECT_LE(solids.boxMin[solids.solid[t]][a], p[a]);
+        EXPECT_GE(solids.boxMax[solids.solid[t]][a], p[a]);
+      }
+    }
+  }
+  // Opened (one triangle gone), the ball is no solid.
+  std::vector<glm::vec3> pos = drawnPositions(geo);
+  size_t first = 0;
+  while (geo.elements[geo.triangleElement[first]].surface != named("ball")) ++first;
+  pos.erase(pos.begin() + 3 * first, pos.begin() + 3 * first + 3);
+  const vk::ClusterSolids opened = closedSolids(pos);
+  EXPECT_EQ(opened.boxMin.size(), 4u);
+  EXPECT_EQ(opened.solid[first], vk::ClusterSolids::kNoSolid);
+}
+
+TEST(Culling, BackFacesOfClosedSolidsAreSkippedWithItemBuffersBitwiseThoseOfDrawingEverything) {
+  // Back-face culling of closed solids on top of the frustum test: the furnished room (eyes on
+  // the floor under and beside a box, on the box under a ball, on a table under a torus sunk
+  // into it, inside cluster boxes and outside) and the thesis's sphere and torus. Measured on
+  // lavapipe: back-face culling cuts the triangles drawn by 3.7% and 42.7% there (the room's
+  // walls are most of the first; frustum alone: 38.5% and 47.8% of every face drawing
+  // everything); the test asks for 2% and 30%. On the Cornell box (open blocks, no closed
+  // solid) it changes nothing.
+  struct Case {
+    Scene scene;
+    uint32_t R;
+    double minCut;  // 1 - drawn with back-face culling / drawn with the frustum test alone, at least
+  };
+  std::vector<Case> cases;
+  cases.push_back({furnishedRoom(), 64, 0.02});
+  cases.push_back({loadScene(scenePath("thesis_sphere_torus.json"), {{"solver.patch_size", 100}, {"solver.element_size", 50}}),
+                   48, 0.30});
+  cases.push_back({loadScene(scenePath("cornell_box.json"), {{"solver.patch_size", 120}, {"solver.element_size", 30}}),
+                   64, 0.0});
+  for (const Case& c : cases) {
+    Geometry geo = buildGeometry(c.scene);
+    std::vector<ShooterRequest> req;
+    const uint32_t step = std::max<uint32_t>(1, uint32_t(geo.patches.size() / 40));
+    for (uint32_t p = 0; p < geo.patches.size(); p += step) req.push_back({p, 7000 + p});
+    const uint64_t bytes = HemicubeOptions{}.cullCommandBytes;
+    Items all = render(geo, c.R, false, req), frustum = render(geo, c.R, true, req, bytes, nullptr, false),
+          backs = render(geo, c.R, true, req, bytes, nullptr, true);
+    ASSERT_TRUE(backs.culled);
+    size_t differ = 0;
+    for (size_t i = 0; i < all.items.size(); ++i) differ += all.items[i] != backs.items[i];
+    const double unculled = double(all.counters["triangles_unculled"]);
+    const double f = frustum.counters["triangles_drawn"] / unculled, b = backs.counters["triangles_drawn"] / unculled;
+    const std::string name = c.scene.file.substr(c.scene.file.find_last_of('/') + 1);
+    std::printf("%-24s R %u: %zu hemicubes, %zu triangles: frustum %.1f%%, + back faces %.1f%% drawn (cut %.1f%%), "
+                "%zu pixels differ\n",
+                name.c_str(), c.R, req.size(), geo.triangleCount(), 100 * f, 100 * b, 100 * (1 - b / f), differ);
+    EXPECT_EQ(differ, 0u) << c.scene.file;
+    EXPECT_EQ(frustum.items, all.items) << c.scene.file;
+    if (c.minCut > 0)
+      EXPECT_LE(b, (1 - c.minCut) * f) << c.scene.file;
+    else
+      EXPECT_EQ(b, f) << c.scene.file << ": no closed solid, nothing more culled";
+    for (size_t k = 0; k < req.size(); ++k) {
+      EXPECT_EQ(all.rows[k].element, backs.rows[k].element) << c.scene.file << " row " << k;
+      EXPECT_EQ(all.rows[k].factor, backs.rows[k].factor) << c.scene.file << " row " << k;
+    }
+  }
 }

@@ -1,0 +1,21 @@
+// Closed solids of a triangle list, for back-face cluster culling (compute/'s ClusterSolids):
+// the connected pieces of the mesh, as the vertex buffer holds it, in which every edge is shared
+// by exactly two triangles wound opposite ways (watertight in float, with no T-vertex), that
+// enclose a positive volume (fronts outward, so an eye outside sees only their fronts first).
+// A box or sphere primitive, or a closed OBJ part, is one; a room's walls (separate surfaces,
+// or facing inward), an open block, a polygon, a two-sided surface's pair are not.
+// Assumed, not tested: a solid does not pass through itself inside out (no region of negative
+// winding), which no primitive and no well-formed mesh does.
+#pragma once
+#include <span>
+
+#include <glm/vec3.hpp>
+
+#include "cull_kernel.h"
+
+namespace rad {
+
+// positions: 3 per triangle, as drawn.
+vk::ClusterSolids closedSolids(std::span<const glm::vec3> positions);
+
+}  // namespace rad
