@@ -31,20 +31,23 @@ bool sliver(std::span<const glm::vec3> p, size_t t) {
   return !(glm::length(triangleNormal(p, t)) > e2 / 256.0);
 }
 
-// Per solid vertex id, the triangles that use it (compressed rows).
+// Per vertex id of a solid's triangle, the triangles that use it (compressed rows), and a
+// scratch stamp per triangle for gathering a cluster's one-ring.
 struct VertexTriangles {
-  std::vector<uint32_t> first, triangles;
-  explicit VertexTriangles(const ClusterSolids& s) {
+  std::vector<uint32_t> first, triangles, stamp;
+  explicit VertexTriangles(const ClusterSolids& s) : stamp(s.solid.size(), ~0u) {
+    auto inSolid = [&](size_t v) { return s.solid[v / 3] != ClusterSolids::kNoSolid; };
     uint32_t ids = 0;
-    for (uint32_t v : s.vertex) ids = std::max(ids, v + 1);
-    first.assign(ids + 1, 0);
     for (size_t v = 0; v < s.vertex.size(); ++v)
-      if (s.solid[v / 3] != ClusterSolids::kNoSolid) ++first[s.vertex[v] + 1];
+      if (inSolid(v)) ids = std::max(ids, s.vertex[v] + 1);
+    first.assign(size_t(ids) + 1, 0);
+    for (size_t v = 0; v < s.vertex.size(); ++v)
+      if (inSolid(v)) ++first[s.vertex[v] + 1];
     for (size_t i = 1; i < first.size(); ++i) first[i] += first[i - 1];
     triangles.resize(first.back());
     std::vector<uint32_t> at(first.begin(), first.end() - 1);
     for (size_t v = 0; v < s.vertex.size(); ++v)
-      if (s.solid[v / 3] != ClusterSolids::kNoSolid) triangles[at[s.vertex[v]]++] = uint32_t(v / 3);
+      if (inSolid(v)) triangles[at[s.vertex[v]]++] = uint32_t(v / 3);
   }
 };
 
@@ -53,14 +56,16 @@ struct VertexTriangles {
 // down and the farthest vertex from the apex rounded up; none where a triangle is a sliver or
 // the cone opens wider than about 75 degrees.
 void setCone(std::span<const glm::vec3> p, size_t t, size_t end, const ClusterSolids& solids,
-             const VertexTriangles& around, gpu::CullCluster& c) {
+             VertexTriangles& around, gpu::CullCluster& c) {
   std::vector<uint32_t> tris;
   for (size_t v = 3 * t; v < 3 * end; ++v) {
     const uint32_t id = solids.vertex[v];
-    tris.insert(tris.end(), around.triangles.begin() + around.first[id], around.triangles.begin() + around.first[id + 1]);
+    for (uint32_t k = around.first[id]; k < around.first[id + 1]; ++k) {
+      const uint32_t n = around.triangles[k];
+      if (around.stamp[n] != t) tris.push_back(n);
+      around.stamp[n] = uint32_t(t);
+    }
   }
-  std::sort(tris.begin(), tris.end());
-  tris.erase(std::unique(tris.begin(), tris.end()), tris.end());
   dvec3 sum(0.0);
   for (uint32_t i : tris) {
     if (sliver(p, i)) return;

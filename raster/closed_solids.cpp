@@ -4,6 +4,8 @@
 #include <bit>
 #include <cstdint>
 #include <numeric>
+#include <tuple>
+#include <unordered_map>
 #include <vector>
 
 #include <glm/common.hpp>
@@ -26,45 +28,68 @@ struct UnionFind {
   }
 };
 
-// Ids by exact float position (bitwise-equal vertices are rasterized identically; +0 and -0
-// are one point), numbered in sorted order.
-std::vector<uint32_t> vertexIds(std::span<const glm::vec3> p) {
+// Ids by surface and exact float position (bitwise-equal vertices are rasterized identically;
+// +0 and -0 are one point), numbered in sorted order, for the positions of the triangles
+// `tris`; positions of other triangles get none.
+std::vector<uint32_t> vertexIds(std::span<const glm::vec3> p, std::span<const uint32_t> surface,
+                                const std::vector<uint32_t>& tris) {
   struct Key {
-    uint32_t x, y, z, at;
+    uint32_t s, x, y, z, at;
+    auto tie() const { return std::tie(s, x, y, z); }
   };
-  std::vector<Key> keys(p.size());
-  for (size_t v = 0; v < p.size(); ++v) {
-    const glm::vec3 q = p[v] + glm::vec3(0.0f);
-    keys[v] = {std::bit_cast<uint32_t>(q.x), std::bit_cast<uint32_t>(q.y), std::bit_cast<uint32_t>(q.z), uint32_t(v)};
-  }
-  auto less = [](const Key& a, const Key& b) {
-    return a.x != b.x ? a.x < b.x : a.y != b.y ? a.y < b.y : a.z < b.z;
-  };
-  std::sort(keys.begin(), keys.end(), [&](const Key& a, const Key& b) { return less(a, b) || (!less(b, a) && a.at < b.at); });
-  std::vector<uint32_t> id(p.size());
+  std::vector<Key> keys;
+  keys.reserve(3 * tris.size());
+  for (uint32_t t : tris)
+    for (uint32_t v = 3 * t; v < 3 * t + 3; ++v) {
+      const glm::vec3 q = p[v] + glm::vec3(0.0f);
+      keys.push_back({surface[t], std::bit_cast<uint32_t>(q.x), std::bit_cast<uint32_t>(q.y),
+                      std::bit_cast<uint32_t>(q.z), v});
+    }
+  std::sort(keys.begin(), keys.end(), [](const Key& a, const Key& b) { return a.tie() < b.tie(); });
+  std::vector<uint32_t> id(p.size(), vk::ClusterSolids::kNoSolid);
   uint32_t next = 0;
   for (size_t i = 0; i < keys.size(); ++i) {
-    if (i > 0 && less(keys[i - 1], keys[i])) ++next;
+    if (i > 0 && keys[i - 1].tie() < keys[i].tie()) ++next;
     id[keys[i].at] = next;
   }
   return id;
 }
 
-// Joins the triangles across edges used exactly once each way; marks the triangles with any
-// other edge (a boundary, a non-manifold or flipped edge, a degenerate one) open.
-void joinAcrossEdges(const std::vector<uint32_t>& id, UnionFind& pieces, std::vector<bool>& open) {
+// The triangles of surfaces that are not flat: a flat one cannot close.
+std::vector<uint32_t> curvedSurfaceTriangles(std::span<const glm::vec3> p, std::span<const uint32_t> surface) {
+  std::unordered_map<uint32_t, std::pair<glm::dvec3, bool>> first;  // a normal, and whether all match it
+  std::vector<glm::dvec3> normal(surface.size());
+  for (uint32_t t = 0; t < surface.size(); ++t) {
+    const glm::dvec3 a(p[3 * t]), b(p[3 * t + 1]), c(p[3 * t + 2]);
+    const glm::dvec3 n = glm::cross(b - a, c - a);
+    normal[t] = glm::length(n) > 0.0 ? glm::normalize(n) : glm::dvec3(0.0);
+    auto [it, fresh] = first.try_emplace(surface[t], normal[t], true);
+    if (!fresh && !(glm::dot(it->second.first, normal[t]) > 1.0 - 1e-9)) it->second.second = false;
+  }
+  std::vector<uint32_t> tris;
+  for (uint32_t t = 0; t < surface.size(); ++t)
+    if (!first[surface[t]].second) tris.push_back(t);
+  return tris;
+}
+
+// Joins the triangles `tris` across edges used exactly once each way; marks the triangles
+// with any other edge (a boundary, a non-manifold or flipped edge, a degenerate one) open.
+void joinAcrossEdges(const std::vector<uint32_t>& id, const std::vector<uint32_t>& tris, UnionFind& pieces,
+                     std::vector<bool>& open) {
   struct Use {
-    uint64_t key;   // the lower id, then the higher
+    uint64_t key;  // the lower id, then the higher
     uint32_t triangle;
-    bool up;        // runs from the lower id to the higher
+    bool up;  // runs from the lower id to the higher
   };
   std::vector<Use> uses;
-  uses.reserve(id.size());
-  for (uint32_t t = 0; t < id.size() / 3; ++t)
+  uses.reserve(3 * tris.size());
+  for (uint32_t t : tris)
     for (int k = 0; k < 3; ++k) {
       const uint32_t a = id[3 * t + k], b = id[3 * t + (k + 1) % 3];
-      if (a == b) open[t] = true;
-      else uses.push_back({(uint64_t(std::min(a, b)) << 32) | std::max(a, b), t, a < b});
+      if (a == b)
+        open[t] = true;
+      else
+        uses.push_back({(uint64_t(std::min(a, b)) << 32) | std::max(a, b), t, a < b});
     }
   std::sort(uses.begin(), uses.end(), [](const Use& a, const Use& b) { return a.key < b.key; });
   for (size_t i = 0; i < uses.size();) {
@@ -81,13 +106,16 @@ void joinAcrossEdges(const std::vector<uint32_t>& id, UnionFind& pieces, std::ve
 
 }  // namespace
 
-vk::ClusterSolids closedSolids(std::span<const glm::vec3> p) {
+vk::ClusterSolids closedSolids(std::span<const glm::vec3> p, std::span<const uint32_t> surface) {
   const size_t T = p.size() / 3;
   vk::ClusterSolids out;
-  out.vertex = vertexIds(p);
+  out.solid.assign(T, vk::ClusterSolids::kNoSolid);
+  const std::vector<uint32_t> tris = curvedSurfaceTriangles(p, surface);
+  out.vertex = vertexIds(p, surface, tris);
+  if (tris.empty()) return out;
   UnionFind pieces(T);
   std::vector<bool> open(T, false);
-  joinAcrossEdges(out.vertex, pieces, open);
+  joinAcrossEdges(out.vertex, tris, pieces, open);
   // Per piece (by its root's index among the roots): open or not, its box, its volume (about
   // its first vertex, in double).
   struct Piece {
@@ -98,7 +126,7 @@ vk::ClusterSolids closedSolids(std::span<const glm::vec3> p) {
   };
   std::vector<uint32_t> pieceOf(T);
   std::vector<Piece> piece;
-  for (uint32_t t = 0; t < T; ++t) {
+  for (uint32_t t : tris) {  // in increasing order
     const uint32_t root = pieces.find(t);
     if (root == t) {
       pieceOf[t] = uint32_t(piece.size());
@@ -127,8 +155,7 @@ vk::ClusterSolids closedSolids(std::span<const glm::vec3> p) {
     out.boxMin.push_back(s.lo);
     out.boxMax.push_back(s.hi);
   }
-  out.solid.resize(T);
-  for (uint32_t t = 0; t < T; ++t) out.solid[t] = solidOf[pieceOf[t]];
+  for (uint32_t t : tris) out.solid[t] = solidOf[pieceOf[t]];
   return out;
 }
 

@@ -7,6 +7,7 @@
 // Assumed, not tested: a solid does not pass through itself inside out (no region of negative
 // winding), which no primitive and no well-formed mesh does.
 #pragma once
+#include <cstdint>
 #include <span>
 
 #include <glm/vec3.hpp>
@@ -15,7 +16,9 @@
 
 namespace rad {
 
-// positions: 3 per triangle, as drawn.
-vk::ClusterSolids closedSolids(std::span<const glm::vec3> positions);
+// positions: 3 per triangle, as drawn; surface: one per triangle. A solid is a piece of one
+// surface, and a flat surface (all its triangles facing one way: a polygon) has none, so
+// the Cornell box's walls and blocks cost next to nothing here.
+vk::ClusterSolids closedSolids(std::span<const glm::vec3> positions, std::span<const uint32_t> surface);
 
 }  // namespace rad

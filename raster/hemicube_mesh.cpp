@@ -109,7 +109,7 @@ HemicubeMesh::HemicubeMesh(const vk::Context& ctx, const Geometry& geo, const He
   for (const Vertex& v : verts) pos.push_back({v.x, v.y, v.z});
   for (size_t t = 0; t < geo.triangleCount(); ++t) group.push_back(geo.elements[geo.triangleElement[t]].surface);
   // Skirts stay out of it: they hang under surfaces and are no solid's faces.
-  const vk::ClusterSolids solids = opt.backfaceCull ? closedSolids(pos) : vk::ClusterSolids{};
+  const vk::ClusterSolids solids = opt.backfaceCull ? closedSolids(pos, group) : vk::ClusterSolids{};
   bool fits = clustersFitting(pos, group, opt.clusterTriangles, fit, lists[kTriangleList],
                               opt.backfaceCull ? &solids : nullptr);
   pos.clear();

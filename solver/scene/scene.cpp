@@ -393,8 +393,10 @@ const std::vector<Setting<SolverSettings>>& solverTable() {
         R::boolean("hemicube_culling", member(&S::hemicube_culling),
                    "each hemicube face draws only the clusters of up to 64 triangles (cut at surface "
                    "boundaries; larger where a batch's draw commands would pass 32 MiB, at millions of "
-                   "triangles) whose bounding boxes reach into its frustum, found by a compute pass; the item "
-                   "buffers are bitwise those of drawing everything. Off, or on a device without "
+                   "triangles) whose bounding boxes reach into its frustum and, for closed solids (watertight "
+                   "outward meshes: boxes, spheres, tori, closed OBJ parts) seen from outside, that do not all "
+                   "face away from it, found by a compute pass; the item buffers are bitwise those of drawing "
+                   "everything. Off, or on a device without "
                    "`multiDrawIndirect`, `drawIndirectFirstInstance` and `drawIndirectCount`, every face "
                    "draws every triangle"),
         R::choice("accumulation", member(&S::accumulation), accumulations,

@@ -194,12 +194,18 @@ std::vector<glm::vec3> drawnPositions(const Geometry& geo) {
   return pos;
 }
 
+std::vector<uint32_t> triangleSurfaces(const Geometry& geo) {
+  std::vector<uint32_t> surface;
+  for (uint32_t e : geo.triangleElement) surface.push_back(geo.elements[e].surface);
+  return surface;
+}
+
 }  // namespace
 
 TEST(ClosedSolids, AreTheOutwardWatertightPiecesBoxesSpheresToriAndTheFrontOfATwoSidedBox) {
   Scene scene = furnishedRoom();
   Geometry geo = buildGeometry(scene);
-  const vk::ClusterSolids solids = closedSolids(drawnPositions(geo));
+  const vk::ClusterSolids solids = closedSolids(drawnPositions(geo), triangleSurfaces(geo));
   ASSERT_EQ(solids.solid.size(), geo.triangleCount());
   // Per surface: does every triangle belong to a solid, does none?
   std::vector<size_t> in(scene.surfaces.size(), 0), all(scene.surfaces.size(), 0);
@@ -240,7 +246,9 @@ TEST(ClosedSolids, AreTheOutwardWatertightPiecesBoxesSpheresToriAndTheFrontOfATw
   size_t first = 0;
   while (geo.elements[geo.triangleElement[first]].surface != named("ball")) ++first;
   pos.erase(pos.begin() + 3 * first, pos.begin() + 3 * first + 3);
-  const vk::ClusterSolids opened = closedSolids(pos);
+  std::vector<uint32_t> surface = triangleSurfaces(geo);
+  surface.erase(surface.begin() + first);
+  const vk::ClusterSolids opened = closedSolids(pos, surface);
   EXPECT_EQ(opened.boxMin.size(), 4u);
   EXPECT_EQ(opened.solid[first], vk::ClusterSolids::kNoSolid);
 }
