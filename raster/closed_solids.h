@@ -2,8 +2,9 @@
 // the connected pieces of the mesh, as the vertex buffer holds it, in which every edge is shared
 // by exactly two triangles wound opposite ways (watertight in float, with no T-vertex), that
 // enclose a positive volume (fronts outward, so an eye outside sees only their fronts first).
-// A box or sphere primitive, or a closed OBJ part, is one; a room's walls (separate surfaces,
-// or facing inward), an open block, a polygon, a two-sided surface's pair are not.
+// A box, sphere or torus primitive, or a closed OBJ part, is one, and so is the outer copy of a
+// two-sided one; its reversed inner copy (facing in) is not, nor a room's walls (separate
+// surfaces, or an inward box), an open block or a polygon.
 // Assumed, not tested: a solid does not pass through itself inside out (no region of negative
 // winding), which no primitive and no well-formed mesh does.
 #pragma once
