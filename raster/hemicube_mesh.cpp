@@ -15,11 +15,16 @@ namespace {
 
 // Clusters cut at `group` changes, of clusterTriangles triangles or, where that would make more
 // than `fit` of them, the fewest doublings more; false when even one per group is too many.
+// With solids, whose cones cut runs more often, and failing that without them (no back-face
+// culling rather than no culling at all).
 bool clustersFitting(std::span<const glm::vec3> pos, std::span<const uint32_t> group, uint32_t clusterTriangles,
                      uint64_t fit, std::vector<gpu::CullCluster>& out, const vk::ClusterSolids* solids = nullptr) {
-  for (uint64_t per = clusterTriangles; per <= 2 * group.size() + clusterTriangles; per *= 2) {
-    out = vk::makeClusters(pos, group, uint32_t(std::min<uint64_t>(per, 1u << 30)), solids);
-    if (out.size() <= fit) return true;
+  for (const vk::ClusterSolids* s : {solids, static_cast<const vk::ClusterSolids*>(nullptr)}) {
+    for (uint64_t per = clusterTriangles; per <= 2 * group.size() + clusterTriangles; per *= 2) {
+      out = vk::makeClusters(pos, group, uint32_t(std::min<uint64_t>(per, 1u << 30)), s);
+      if (out.size() <= fit) return true;
+    }
+    if (!s) break;
   }
   return false;  // more surfaces than draws fit
 }

@@ -301,3 +301,25 @@ TEST(Culling, BackFacesOfClosedSolidsAreSkippedWithItemBuffersBitwiseThoseOfDraw
     }
   }
 }
+
+TEST(Culling, WhereTheSolidsClustersCannotFitTheBudgetTheFrustumTestAloneStays) {
+  // Cones cut a solid's runs where its surface turns, so with solids the fewest clusters are
+  // more than one per surface. A budget for exactly one per surface keeps frustum culling (no
+  // back-face culling) instead of turning culling off; item buffers bitwise as ever.
+  Scene scene = loadScene(scenePath("thesis_sphere_torus.json"), {{"solver.patch_size", 100}, {"solver.element_size", 50}});
+  Geometry geo = buildGeometry(scene);
+  std::vector<ShooterRequest> req;
+  for (uint32_t p = 0; p < geo.patches.size(); p += 6) req.push_back({p, 300 + p});
+  const std::vector<uint32_t> surface = triangleSurfaces(geo);
+  const uint64_t surfaces = vk::makeClusters(drawnPositions(geo), surface, 1u << 30).size();
+  const uint64_t perCluster = uint64_t(5) * req.size() * sizeof(gpu::DrawCommand);
+  uint32_t clusters = 0;
+  Items all = render(geo, 48, false, req);
+  Items tight = render(geo, 48, true, req, surfaces * perCluster, &clusters);
+  Items frustum = render(geo, 48, true, req, surfaces * perCluster, nullptr, false);
+  ASSERT_TRUE(tight.culled);
+  EXPECT_EQ(clusters, surfaces);
+  EXPECT_EQ(tight.counters["triangles_drawn"], frustum.counters["triangles_drawn"]);
+  EXPECT_LT(tight.counters["triangles_drawn"], all.counters["triangles_drawn"]);
+  EXPECT_EQ(tight.items, all.items);
+}
