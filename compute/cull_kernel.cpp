@@ -23,8 +23,8 @@ dvec3 triangleNormal(std::span<const glm::vec3> p, size_t t) {  // twice the are
   return glm::cross(b - a, c - a);
 }
 
-// A sliver (area under 2^-8 of its longest edge squared) is rasterized with a facing that
-// float rounding may flip; a zero-area triangle has no plane.
+// A sliver (twice its area under 2^-8 of its longest edge squared) is rasterized with a
+// facing that float rounding may flip; a zero-area triangle has no plane.
 bool sliver(std::span<const glm::vec3> p, size_t t) {
   const dvec3 a(p[3 * t]), b(p[3 * t + 1]), c(p[3 * t + 2]);
   const double e2 = std::max({glm::dot(b - a, b - a), glm::dot(c - b, c - b), glm::dot(a - c, a - c)});
