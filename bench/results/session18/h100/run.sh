@@ -1,27 +1,53 @@
 #!/usr/bin/env bash
-# Device run of 2026-12-17, second session (issues 11, 13, 15), about 7 minutes on an H100:
-#   1. async.sh: rows in flight on/off, adaptive and uniform Cornell (issue 15 item 2);
-#   2. back-face cluster culling: thesis_sphere_torus, this build against the 4d5456a bundle
-#      (.device/gpu_4d5456a.tar.xz, frustum culling only), 3 bakes each, alternating (item 3);
-#   3. ../../session17/h100/run.sh part A: Cornell cold/warm/no pipeline cache, uniform,
-#      snapshots, resume, lightmap, debug view, the image-error sweep, the render techniques'
-#      frames per second, the lights' first shots.
-# Needs .device/gpu.tar.xz (bench/device_bundle.sh build .gpu radiosity), .gl/*.deb; carry both.
+# Device run of 2026-12-17, second session (issues 11, 13, 15), at most about 9 minutes on an
+# H100, in order of need (each step has its own time limit; later steps are skipped past 500 s):
+#   1. async.sh: Cornell adaptive and uniform, warm cache, rows in flight on/off (issue 15);
+#   2. the render techniques' frames per second (issue 13's table);
+#   3. the lights' first shots, item buffers against shadow rays (issue 13);
+#   4. the image-error sweep bench/experiments/image_error_cornell.json (issue 11);
+#   5. back-face cluster culling: thesis_sphere_torus, this build against the 4d5456a bundle
+#      (.device/gpu_4d5456a.tar.xz, frustum culling only), alternating (issue 15 item 3);
+#   6. Cornell cold / no pipeline cache, resume, lightmap.
+# Needs .device/gpu.tar.xz (bench/device_bundle.sh build .gpu radiosity) and .gl/*.deb; carry both.
+# Output: $OUT/res.tgz (everything), $OUT/async.txt, $OUT/summary.txt.
 set -u
-bash bench/results/session18/h100/async.sh > /dev/null 2>&1
-mkdir -p /tmp/old && tar xJf .device/gpu_4d5456a.tar.xz -C /tmp/old
+R=/tmp/res; mkdir -p $R
+S=$OUT/summary.txt
+bash bench/results/session18/h100/async.sh > /dev/null 2>&1; echo "async done at $SECONDS s" >> $S
 for f in .gl/*.deb; do dpkg -x $f /; done; ldconfig; tar xJf .device/gpu.tar.xz
-export VK_DRIVER_FILES=/usr/local/nvidia/share/vulkan/icd.d/nvidia_icd.json XDG_CACHE_HOME=/tmp/xdg
-C=$OUT/cull.txt
-for i in 1 2 3; do
-  for v in new old; do
+export LD_LIBRARY_PATH=$PWD/.gpu/lib VK_DRIVER_FILES=/usr/local/nvidia/share/vulkan/icd.d/nvidia_icd.json XDG_CACHE_HOME=/tmp/xdg
+B=$PWD/.gpu/bin/radiosity
+{ nvidia-smi --query-gpu=name,driver_version --format=csv,noheader; nproc; date -u; $B --version; } > $R/machine.txt 2>&1
+timeout 150 bench/render_techniques.sh --bin $B --device gpu --frames 300 $R/render_techniques.md > $R/render.log 2>&1
+echo "render exit $? at $SECONDS s" >> $S
+timeout 60 bench/lights_first_shot.sh --bin $B --device gpu --reps 3 > $R/lights.md 2>&1
+echo "lights exit $? at $SECONDS s" >> $S
+timeout 200 $B bench bench/experiments/image_error_cornell.json --device gpu --out $R/image_error > $R/image_error.log 2>&1
+echo "image_error exit $? at $SECONDS s" >> $S
+tar czf $OUT/res.tgz -C /tmp res
+if [ $SECONDS -lt 470 ]; then
+  mkdir -p /tmp/old && tar xJf .device/gpu_4d5456a.tar.xz -C /tmp/old
+  for i in 1 2 3; do for v in new old; do
     if [ $v = new ]; then d=$PWD/.gpu; else d=/tmp/old/.gpu; fi
     LD_LIBRARY_PATH=$d/lib $d/bin/radiosity bake scenes/thesis_sphere_torus.json --device gpu --quiet --snapshot-every 0 --out /tmp/cull_$v > /dev/null 2>&1
     python3 -c "
-import json,sys; r=json.load(open('/tmp/cull_$v/run.json')); t=r['timings']; s=t['stages']; x=r['result']
-print('$v', 'solve_s %.4f' % t['solve_s'], 'total_s %.4f' % t['total_s'], 'raster_gpu_s %.4f' % s.get('raster_gpu_s',0), 'cull_gpu_s %.4f' % s.get('cull_gpu_s',0), 'drawn/face %.0f' % (x['triangles_drawn']/max(1,5*x['hemicubes'])), 'hemicubes', x['hemicubes'])" >> $C 2>&1
-  done
-done
-cmp /tmp/cull_new/surfaces.csv /tmp/cull_old/surfaces.csv >> $C 2>&1 && echo "thesis_sphere_torus surfaces.csv identical new/old" >> $C
-bash bench/results/session17/h100/run.sh
-cat $OUT/async.txt $C
+import json; r=json.load(open('/tmp/cull_$v/run.json')); t=r['timings']; s=t['stages']; x=r['result']
+print('cull $v', 'solve_s %.4f' % t['solve_s'], 'total_s %.4f' % t['total_s'], 'raster_gpu_s %.4f' % s.get('raster_gpu_s',0), 'cull_gpu_s %.4f' % s.get('cull_gpu_s',0), 'drawn/face %.0f' % (x['triangles_drawn']/max(1,5*x['hemicubes'])), 'hemicubes', x['hemicubes'])" >> $S 2>&1
+  done; done
+  cmp /tmp/cull_new/surfaces.csv /tmp/cull_old/surfaces.csv >> $S 2>&1 && echo "thesis_sphere_torus surfaces.csv identical new/old" >> $S
+fi
+c=scenes/cornell_box.json
+if [ $SECONDS -lt 500 ]; then
+  rm -rf /tmp/xdg; $B bake $c --device gpu --out /tmp/cold --quiet --snapshot-every 0 > /dev/null 2>&1
+  RADIOSITY_PIPELINE_CACHE=0 $B bake $c --device gpu --out /tmp/nocache --quiet --snapshot-every 0 > /dev/null 2>&1
+  $B bake $c --device gpu --out /tmp/r --quiet --snapshot-every 0 > /dev/null 2>&1
+  $B bake $c --device gpu --out /tmp/r --quiet --snapshot-every 0 --resume /tmp/r --tolerance 1e-4 > /dev/null 2>&1
+  $B bake $c --device gpu --out /tmp/st --quiet --snapshot-every 0 --tolerance 1e-4 > /dev/null 2>&1
+  cmp /tmp/r/surfaces.csv /tmp/st/surfaces.csv >> $S 2>&1 && echo "resume 1e-3 -> 1e-4 surfaces.csv identical to straight 1e-4" >> $S
+  $B bake $c --device gpu --out /tmp/l --quiet --snapshot-every 0 --lightmap > /dev/null 2>&1
+  for d in cold nocache r st l; do python3 -c "
+import json; r=json.load(open('/tmp/$d/run.json')); t=r['timings']
+print('$d', 'cache', r['device'].get('pipeline_cache'), ' '.join('%s %.4f' % (k, v) for k, v in t.items() if k.endswith('_s')), 'shots', r['result']['shots'])" >> $S 2>&1; done
+fi
+cp $R/render_techniques.md $R/lights.md $OUT/ 2>/dev/null
+cat $S $OUT/async.txt
