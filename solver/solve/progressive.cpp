@@ -211,6 +211,44 @@ const SparseRow& ProgressiveSolver::rowFor(uint32_t patch, SparseRow& scratch) {
   return scratch;  // larger than the whole budget: used once, not kept
 }
 
+// The near entries' shots (into nearShot_) from the shooter's elements' unshot power
+// (elementPower_), and the factor by which the far entries' share of the patch's power must
+// scale so that the shot delivers what the patch-mean would: power x the row's sum.
+// The near weights send each part of the patch its own near-field share, but a far receiver
+// sees the patch's mean; where the parts differ (a patch's elements dark beside a wall, which
+// they see more of than the rest do), uncorrected, the shot lost 0.25-0.4% of the power in a
+// closed Cornell box. The far entries take the difference: the near ones are where the
+// weights are exact. Where the far ones would have to more than double or halve (almost all
+// of the row near), the near ones are scaled instead.
+glm::dvec3 ProgressiveSolver::nearFieldShots(const SparseRow& row, const glm::dvec3& power) {
+  nearShot_.assign(row.nearAt.size(), glm::dvec3(0.0));
+  glm::dvec3 nearDelivered(0.0);
+  double nearSum = 0.0, farSum = 0.0;
+  for (size_t k = 0, n = 0; k < row.element.size(); ++k) {
+    const double F = double(row.factor[k]);
+    if (n < row.nearAt.size() && row.nearAt[n] == k) {
+      const float* w = row.nearWeight.data() + n * row.shooterElements;
+      glm::dvec3 shot(0.0);
+      for (uint32_t e = 0; e < row.shooterElements; ++e) shot += double(w[e]) * elementPower_[e];
+      nearShot_[n++] = shot;
+      nearDelivered += F * shot, nearSum += F;
+    } else {
+      farSum += F;
+    }
+  }
+  glm::dvec3 farScale(1.0), nearScale(1.0);
+  bool farTakes = true;
+  for (int c = 0; c < 3; ++c) {
+    if (!(power[c] > 0.0) || !(nearDelivered[c] > 0.0)) continue;
+    if (farSum > 0.0) farScale[c] = (power[c] * (nearSum + farSum) - nearDelivered[c]) / (power[c] * farSum);
+    farTakes = farTakes && farSum > 0.0 && farScale[c] >= 0.5 && farScale[c] <= 2.0;
+    nearScale[c] = power[c] * nearSum / nearDelivered[c];
+  }
+  if (farTakes) return farScale;
+  for (glm::dvec3& s : nearShot_) s *= nearScale;
+  return glm::dvec3(1.0);
+}
+
 void ProgressiveSolver::shoot(uint32_t patchId, const SparseRow& row) {
   const Patch& p = geo_.patches[patchId];
   // The patch shoots its area-weighted unshot radiosity.
@@ -234,20 +272,17 @@ void ProgressiveSolver::shoot(uint32_t patchId, const SparseRow& row) {
   patchUnshotPower_[patchId] = 0.0;
   ++patchShots_[patchId];
   // Element j receives rho_j * dB_i * F_ij * A_i / A_j; a near entry resolved over the
-  // shooter's elements (SparseRow::nearAt) takes their unshot power where they are.
+  // shooter's elements (SparseRow::nearAt) takes their unshot power where they are, the far
+  // ones the patch's (scaled by nearFieldShots so that the shot conserves power).
+  const glm::dvec3 farPower = resolved ? power * nearFieldShots(row, power) : power;
   double rowSum = 0.0;
   size_t bad = SIZE_MAX, near = 0;
   for (size_t k = 0; k < row.element.size(); ++k) {
     uint32_t j = row.element[k];
     rowSum += double(row.factor[k]);
     const double area = area_[j];
-    glm::dvec3 shot = power;
-    if (resolved && near < row.nearAt.size() && row.nearAt[near] == k) {
-      const float* w = row.nearWeight.data() + near * row.shooterElements;
-      shot = glm::dvec3(0.0);
-      for (uint32_t e = 0; e < row.shooterElements; ++e) shot += double(w[e]) * elementPower_[e];
-      ++near;
-    }
+    glm::dvec3 shot = farPower;
+    if (resolved && near < row.nearAt.size() && row.nearAt[near] == k) shot = nearShot_[near++];
     if (!(area > 0.0)) continue;
     glm::dvec3 dB = rho_[j] * shot * (double(row.factor[k]) / area);
     B_[j] += dB;

@@ -140,6 +140,7 @@ class ProgressiveSolver {
   uint32_t pickShooter() const;
   const SparseRow& rowFor(uint32_t patch, SparseRow& scratch);
   void shoot(uint32_t patch, const SparseRow& row);
+  glm::dvec3 nearFieldShots(const SparseRow& row, const glm::dvec3& power);
 
   const Scene& scene_;
   const Geometry& geo_;
@@ -153,6 +154,7 @@ class ProgressiveSolver {
   std::vector<uint32_t> patchOf_;
   std::vector<double> patchUnshotPower_;  // sum over channels of unshot B * A, per patch
   std::vector<glm::dvec3> elementPower_;  // the shooter's elements' unshot power, during a shot
+  std::vector<glm::dvec3> nearShot_;      // per near entry of the row (SparseRow::nearAt), during a shot
   std::vector<uint32_t> patchShots_;
   double emitted_ = 0.0;
   double lightReceived_ = 0.0;

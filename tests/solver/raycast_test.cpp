@@ -7,6 +7,7 @@
 #include <cmath>
 #include <fstream>
 #include <limits>
+#include <map>
 
 #include <glm/geometric.hpp>
 #include <nlohmann/json.hpp>
@@ -442,3 +443,94 @@ void checkNearWeights(double elementSize) {
 TEST(Raycast, NearReceiversSeeTheShootersElementsWhereTheyAre) { checkNearWeights(0.125); }
 // At elements a quarter of the patch's 16 groups, the weights are per group of 2 x 2.
 TEST(Raycast, NearReceiversSeeTheShootersElementGroupsWhereTheyAre) { checkNearWeights(0.0625); }
+
+namespace {
+// Keeps the rows a source made, per shooter patch, for the shot-by-shot check below.
+struct RecordingSource final : FormFactorSource {
+  FormFactorSource& inner;
+  std::map<uint32_t, SparseRow> rows;
+  explicit RecordingSource(FormFactorSource& s) : inner(s) {}
+  std::string name() const override { return "recording"; }
+  size_t preferredBatch() const override { return inner.preferredBatch(); }
+  uint64_t rowsComputed() const override { return inner.rowsComputed(); }
+  void computeRows(std::span<const ShooterRequest> shooters, std::span<SparseRow> out) override {
+    inner.computeRows(shooters, out);
+    for (size_t s = 0; s < shooters.size(); ++s) rows[shooters[s].patch] = out[s];
+  }
+};
+}  // namespace
+
+TEST(Raycast, ShotsWithNearWeightsConservePower) {
+  // A closed unit box (rho 0.5) lit by its whole top, patches 1/4, elements 1/16: after the
+  // first shots the walls' elements are dark at the box's edges and bright in the middle, so
+  // a shooter's near weights (its elements' own unshot power for receivers within reach) send
+  // its parts different shares. Each shot must still deliver what the patch-mean would, the
+  // shooter's unshot power x its row's sum, to 1e-6: the near entries exact, the far ones the
+  // rest. The near weights alone were off by up to 0.9% per shot here, and a closed Cornell
+  // box lost 0.25-0.4% of its power by them.
+  using nlohmann::json;
+  auto quad = [](json a, json b, json c, json d) { return json::array({a, b, c, d}); };
+  json j = {{"materials",
+             {{"white", {{"reflectance", {0.5, 0.5, 0.5}}}},
+              {"glow", {{"reflectance", {0.5, 0.5, 0.5}}, {"emission", {1, 1, 1}}}}}},
+            {"surfaces",
+             {{{"name", "bottom"}, {"material", "white"}, {"polygon", quad({0, 0, 0}, {0, 0, 1}, {1, 0, 1}, {1, 0, 0})}},
+              {{"name", "top"}, {"material", "glow"}, {"polygon", quad({0, 1, 0}, {1, 1, 0}, {1, 1, 1}, {0, 1, 1})}},
+              {{"name", "front"}, {"material", "white"}, {"polygon", quad({0, 0, 0}, {1, 0, 0}, {1, 1, 0}, {0, 1, 0})}},
+              {{"name", "back"}, {"material", "white"}, {"polygon", quad({0, 0, 1}, {0, 1, 1}, {1, 1, 1}, {1, 0, 1})}},
+              {{"name", "left"}, {"material", "white"}, {"polygon", quad({0, 0, 0}, {0, 1, 0}, {0, 1, 1}, {0, 0, 1})}},
+              {{"name", "right"}, {"material", "white"}, {"polygon", quad({1, 0, 0}, {1, 0, 1}, {1, 1, 1}, {1, 1, 0})}}}},
+            {"solver", {{"patch_size", 0.25}, {"element_size", 1.0 / 16}, {"tolerance", 1e-4}}}};
+  const Scene scene = parseScene(j.dump(), "near_weights_box.json");
+  const Geometry geo = buildGeometry(scene);
+  RaycastOptions ro;
+  ro.shadowRays = 16;
+  ro.elementWeights = true;
+  RaycastSource raycast(geo, ro);
+  RecordingSource source(raycast);
+  SolveOptions so = testing_support::solveOptions(scene);
+  so.batch = 1;
+  ProgressiveSolver solver(scene, geo, source, so);
+  solver.begin();
+  double worst = 0.0, worstNearOnly = 0.0;
+  int resolvedShots = 0;
+  for (int shot = 0; shot < 150; ++shot) {
+    const std::vector<glm::dvec3> B0 = solver.radiosity(), U0 = solver.unshot();
+    if (!solver.step()) break;
+    const std::vector<glm::dvec3>& B1 = solver.radiosity();
+    const std::vector<glm::dvec3>& U1 = solver.unshot();
+    uint32_t patch = UINT32_MAX;  // the shooter: its elements' unshot went to 0
+    for (uint32_t p = 0; p < geo.patches.size() && patch == UINT32_MAX; ++p) {
+      const uint32_t e = geo.patches[p].firstElement;
+      if (U0[e].x > 0.0 && U1[e].x == 0.0) patch = p;
+    }
+    ASSERT_NE(patch, UINT32_MAX);
+    const Patch& p = geo.patches[patch];
+    const SparseRow& row = source.rows.at(patch);
+    double power = 0.0, delivered = 0.0;
+    for (uint32_t e = p.firstElement; e < p.firstElement + p.elementCount; ++e) power += U0[e].x * geo.elements[e].area;
+    for (size_t i = 0; i < geo.elements.size(); ++i) delivered += (B1[i].x - B0[i].x) * geo.elements[i].area / 0.5;
+    worst = std::max(worst, std::abs(delivered / (power * row.sum()) - 1.0));
+    if (row.nearAt.empty()) continue;
+    ++resolvedShots;
+    // What the near weights alone would deliver: near entries their weighted power, far ones the patch's.
+    ASSERT_EQ(row.shooterElements, p.elementCount);
+    double nearOnly = 0.0;
+    for (size_t k = 0, n = 0; k < row.element.size(); ++k) {
+      double shot = power;
+      if (n < row.nearAt.size() && row.nearAt[n] == k) {
+        shot = 0.0;
+        for (uint32_t e = 0; e < p.elementCount; ++e)
+          shot += row.nearWeight[n * row.shooterElements + e] * U0[p.firstElement + e].x * geo.elements[p.firstElement + e].area;
+        ++n;
+      }
+      nearOnly += double(row.factor[k]) * shot;
+    }
+    worstNearOnly = std::max(worstNearOnly, std::abs(nearOnly / (power * row.sum()) - 1.0));
+  }
+  std::printf("near-weight shots: %d, worst |delivered / (power x row sum) - 1| %.2e (near weights alone %.2e)\n",
+              resolvedShots, worst, worstNearOnly);
+  EXPECT_GT(resolvedShots, 50);
+  EXPECT_LT(worst, 1e-6);
+  EXPECT_GT(worstNearOnly, 1e-3) << "the elements' unshot power is uniform enough that the test would not notice";
+}
