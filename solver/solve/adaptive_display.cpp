@@ -100,7 +100,8 @@ AdaptiveDisplay buildAdaptiveDisplay(const Scene& scene, const Geometry& g, cons
   }
   int steps = 0;
   if (o.indirectSmoothing > 0.0 && o.elementSize > 0.0) {
-    const double ratio = o.indirectSmoothing / o.elementSize;
+    const double rest = o.indirectSmoothing * o.indirectSmoothing - o.elementSize * o.elementSize;
+    const double ratio = std::sqrt(std::max(0.0, rest)) / o.elementSize;
     steps = int(std::min(64.0, std::ceil(2.0 * ratio * ratio)));
   }
   const std::vector<dvec3> vertexIndirect = diffuse(g, visibleVertexAverage(g, indirect, hidden), steps, hidden);

@@ -35,6 +35,9 @@ struct AdaptiveDisplayOptions {
   // the typical shooter distance is noise (stripes and dots at 5 mm); the indirect field is
   // diffused over the surface's vertex graph until it is smooth at this length, so elements
   // finer than the hemicube can tell apart take their indirect light from their neighbourhood.
+  // An element already averages over its own size h, so the diffusion covers only the rest,
+  // sqrt(length^2 - h^2): none for elements at least this long (smoothing 15 mm elements over
+  // 11 mm blurred the Cornell box's corners and block faces: RMS 2.98% against 2.12% without).
   double indirectSmoothing = 0.0;
   double elementSize = 0.0;  // the mesh's element size, to turn the length into steps
   // The scene's lights, evaluated at each display point like the emitters (one shadow ray
