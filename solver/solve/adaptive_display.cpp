@@ -4,6 +4,7 @@
 #include <cmath>
 #include <cstring>
 #include <limits>
+#include <map>
 
 #include <glm/geometric.hpp>
 
@@ -81,6 +82,43 @@ std::vector<dvec3> visibleVertexAverage(const Geometry& g, const std::vector<dve
 
 }  // namespace
 
+std::vector<dvec3> extrapolateBorders(const Geometry& g, const std::vector<dvec3>& v, const std::vector<uint8_t>& hidden) {
+  std::map<std::pair<uint32_t, uint32_t>, int> edgeUse;
+  std::vector<uint8_t> besideHidden(g.vertices.size(), 0);
+  for (size_t i = 0; i < g.elements.size(); ++i) {
+    const Element& e = g.elements[i];
+    for (uint32_t k = 0; k < e.vertexCount; ++k) {
+      const uint32_t a = e.vertex[k], b = e.vertex[(k + 1) % e.vertexCount];
+      ++edgeUse[{std::min(a, b), std::max(a, b)}];
+      if (hidden[i]) besideHidden[a] = 1;
+    }
+  }
+  std::vector<uint8_t> border(g.vertices.size(), 0);
+  for (const auto& [edge, uses] : edgeUse)
+    if (uses == 1) border[edge.first] = border[edge.second] = 1;
+  constexpr uint32_t kNone = UINT32_MAX;
+  std::vector<uint32_t> inward(g.vertices.size(), kNone), count(g.vertices.size(), 0);
+  for (const auto& [edge, uses] : edgeUse) {  // edges from the border to a vertex inside
+    const auto [a, b] = edge;
+    if (border[a] != border[b]) {
+      const uint32_t from = border[a] ? a : b, to = border[a] ? b : a;
+      inward[from] = to, ++count[from];
+    }
+  }
+  for (const Element& e : g.elements)  // a corner's one quad: the opposite vertex
+    for (uint32_t k = 0; e.vertexCount == 4 && k < 4; ++k) {
+      const uint32_t c = e.vertex[k], o = e.vertex[(k + 2) % 4];
+      if (count[c] == 0 && !border[o] && inward[c] == kNone) inward[c] = o;
+    }
+  std::vector<dvec3> out = v;
+  for (uint32_t b = 0; b < g.vertices.size(); ++b) {
+    if (!border[b] || besideHidden[b] || inward[b] == kNone || count[b] > 1 || besideHidden[inward[b]]) continue;
+    const dvec3 x = 2.0 * v[b] - v[inward[b]];
+    out[b] = glm::clamp(x, 0.5 * v[b], 1.5 * v[b]);
+  }
+  return out;
+}
+
 AdaptiveDisplay buildAdaptiveDisplay(const Scene& scene, const Geometry& g, const EmbreeScene& embree,
                                      const std::vector<dvec3>& elementB, const std::vector<dvec3>& elementDirect,
                                      const std::vector<uint8_t>& hidden, const AdaptiveDisplayOptions& o) {
@@ -104,7 +142,8 @@ AdaptiveDisplay buildAdaptiveDisplay(const Scene& scene, const Geometry& g, cons
     const double ratio = std::sqrt(std::max(0.0, rest)) / o.elementSize;
     steps = int(std::min(64.0, std::ceil(2.0 * ratio * ratio)));
   }
-  const std::vector<dvec3> vertexIndirect = diffuse(g, visibleVertexAverage(g, indirect, hidden), steps, hidden);
+  std::vector<dvec3> vertexIndirect = diffuse(g, visibleVertexAverage(g, indirect, hidden), steps, hidden);
+  vertexIndirect = extrapolateBorders(g, vertexIndirect, hidden);
   const std::vector<dvec3> normals = vertexNormals(g);
 
   // Radiosity at a display point: the direct part evaluated there, the indirect interpolated.

@@ -7,8 +7,8 @@
 //     where the light puts them, not smeared over an element and its neighbours;
 //   - H_indirect is the rest of what the solution delivered to each element,
 //     (B_i - E_i) / rho_i - H_direct,i (H_direct,i: what the emitters' first shots gave it),
-//     averaged at the grid vertices (smoothed over indirectSmoothing) and interpolated across
-//     the element as Gouraud would.
+//     averaged at the grid vertices (smoothed over indirectSmoothing), extrapolated to the
+//     surfaces' borders (extrapolateBorders) and interpolated across the element as Gouraud would.
 // Cells are split where H_direct (as radiosity) differs from what interpolating the cell's
 // corners would show; indirect light changes slowly and needs no finer cells.
 #pragma once
@@ -61,5 +61,16 @@ AdaptiveDisplay buildAdaptiveDisplay(const Scene& scene, const Geometry& geometr
                                      const std::vector<glm::dvec3>& elementB,
                                      const std::vector<glm::dvec3>& elementDirect, const std::vector<uint8_t>& hidden,
                                      const AdaptiveDisplayOptions& options);
+
+// Per-vertex values of element means (vertex averages) made exact at surfaces' borders for a
+// linear field. At a border a vertex average is the border element's mean, the value half an
+// element inside: where the light falls off towards the border (a room's corner, the base of a
+// block's face over its contact shadow) the border showed too bright. A linear field's value
+// there is 2 V_b - V_i, V_i the vertex one element inwards (along the one element edge that
+// leaves the border, or across the element at a quad's corner); kept within [V_b / 2, 3 V_b / 2]
+// where the field is not linear. Vertices beside hidden elements, and those without a single
+// inward neighbour, keep theirs.
+std::vector<glm::dvec3> extrapolateBorders(const Geometry& geometry, const std::vector<glm::dvec3>& vertexValues,
+                                           const std::vector<uint8_t>& hidden);
 
 }  // namespace rad

@@ -196,8 +196,8 @@ std::map<std::string, Means> atlasMeans(const fs::path& out, bool noBlack) {
 // and, with `display`, of the display's own (what baked.glb and radiance.exr show). The adaptive
 // display interpolates light into elements nothing can light (a floor under a block: 1.3% of
 // the Cornell floor's mean), where the atlas holds the solution's value instead, so there the
-// two differ (printed, not checked).
-void expectMeansMatch(const fs::path& out, bool display) {
+// two differ (printed, not checked). `tolerance`: the atlas against surfaces.csv.
+void expectMeansMatch(const fs::path& out, bool display, double tolerance = 0.005) {
   const auto B = surfaceB(out / "surfaces.csv");
   const auto means = atlasMeans(out, display);
   EXPECT_EQ(means.size(), B.size());
@@ -207,7 +207,7 @@ void expectMeansMatch(const fs::path& out, bool display) {
     for (int c = 0; c < 3; ++c) {
       const double want = b[c] / M_PI;  // the atlas holds radiance L = B / pi
       if (display) EXPECT_NEAR(m.atlas[c], m.display[c], 0.005 * m.display[c]) << name << " channel " << c;
-      EXPECT_NEAR(m.atlas[c], want, 0.005 * want) << name << " channel " << c;
+      EXPECT_NEAR(m.atlas[c], want, tolerance * want) << name << " channel " << c;
     }
     std::printf("%-12s atlas/display %+.3f%%  atlas/surfaces.csv %+.3f%%  display/surfaces.csv %+.3f%% (green)\n",
                 name.c_str(), 100 * (m.atlas[1] / m.display[1] - 1), 100 * (m.atlas[1] * M_PI / b[1] - 1),
@@ -249,7 +249,10 @@ TEST(LightmapBake, PrimitiveRoomAtlasMeansMatchSurfacesCsv) {
   std::ofstream(dir.path / "room.json") << kRoom;
   const fs::path out = bake(dir, (dir.path / "room.json").string(), "--lightmap");
   expectChartsApart(out);
-  expectMeansMatch(out, false);
+  // 0.75%: at 8 elements a side the room's atlas is 0.55% below the display (texel centres
+  // against the display's falloff into the corners), and the display, extrapolated to the
+  // faces' borders (solve/adaptive_display.h), 0.13% below the solution's mean (+0.18% before).
+  expectMeansMatch(out, false, 0.0075);
   const json run = json::parse(readFile(out / "run.json"));
   EXPECT_GT(run["lightmap"]["charts"].size(), 6u + 1u + 6u);  // six room faces, the light, the sphere's facets
 }
