@@ -30,11 +30,12 @@ void cornerWeights(const Element& e, double u, double v, double w[4]) {
 }
 
 // Diffusion of per-vertex values over the graph of vertices that share an element (within a
-// surface: surfaces share no vertices), `steps` Jacobi steps of v = (v + mean of neighbours) / 2.
+// surface: surfaces share no vertices), `steps` Jacobi steps of v = (v + mean of neighbours) / 2,
+// the last one a fraction (steps - floor(steps)) of a step, so the spread grows continuously.
 // After n steps a spike has spread over about h sqrt(n / 2) for an element size h.
 // Hidden elements (hiddenElements) link no vertices: light does not diffuse through them.
-std::vector<dvec3> diffuse(const Geometry& g, std::vector<dvec3> v, int steps, const std::vector<uint8_t>& hidden) {
-  if (steps <= 0) return v;
+std::vector<dvec3> diffuse(const Geometry& g, std::vector<dvec3> v, double steps, const std::vector<uint8_t>& hidden) {
+  if (!(steps > 0.0)) return v;
   std::vector<std::vector<uint32_t>> next(g.vertices.size());
   for (size_t i = 0; i < g.elements.size(); ++i) {
     const Element& e = g.elements[i];
@@ -48,7 +49,8 @@ std::vector<dvec3> diffuse(const Geometry& g, std::vector<dvec3> v, int steps, c
     n.erase(std::unique(n.begin(), n.end()), n.end());
   }
   std::vector<dvec3> out(v.size());
-  for (int s = 0; s < steps; ++s) {
+  for (int s = 0; s < int(std::ceil(steps)); ++s) {
+    const double w = 0.5 * std::min(1.0, steps - s);  // the neighbours' share of this step
     for (size_t i = 0; i < v.size(); ++i) {
       if (next[i].empty()) {
         out[i] = v[i];
@@ -56,7 +58,7 @@ std::vector<dvec3> diffuse(const Geometry& g, std::vector<dvec3> v, int steps, c
       }
       dvec3 sum(0.0);
       for (uint32_t j : next[i]) sum += v[j];
-      out[i] = 0.5 * v[i] + 0.5 * sum / double(next[i].size());
+      out[i] = (1.0 - w) * v[i] + w * sum / double(next[i].size());
     }
     v.swap(out);
   }
@@ -136,11 +138,11 @@ AdaptiveDisplay buildAdaptiveDisplay(const Scene& scene, const Geometry& g, cons
     meanB += luminance(elementB[i]) * e.area;
     area += e.area;
   }
-  int steps = 0;
+  double steps = 0.0;
   if (o.indirectSmoothing > 0.0 && o.elementSize > 0.0) {
     const double rest = o.indirectSmoothing * o.indirectSmoothing - o.elementSize * o.elementSize;
     const double ratio = std::sqrt(std::max(0.0, rest)) / o.elementSize;
-    steps = int(std::min(64.0, std::ceil(2.0 * ratio * ratio)));
+    steps = std::min(64.0, 2.0 * ratio * ratio);
   }
   std::vector<dvec3> vertexIndirect = diffuse(g, visibleVertexAverage(g, indirect, hidden), steps, hidden);
   vertexIndirect = extrapolateBorders(g, vertexIndirect, hidden);
