@@ -4,6 +4,7 @@
 #include <cmath>
 #include <cstring>
 #include <limits>
+#include <map>
 
 #include <glm/geometric.hpp>
 
@@ -29,11 +30,12 @@ void cornerWeights(const Element& e, double u, double v, double w[4]) {
 }
 
 // Diffusion of per-vertex values over the graph of vertices that share an element (within a
-// surface: surfaces share no vertices), `steps` Jacobi steps of v = (v + mean of neighbours) / 2.
+// surface: surfaces share no vertices), `steps` Jacobi steps of v = (v + mean of neighbours) / 2,
+// the last one a fraction (steps - floor(steps)) of a step, so the spread grows continuously.
 // After n steps a spike has spread over about h sqrt(n / 2) for an element size h.
 // Hidden elements (hiddenElements) link no vertices: light does not diffuse through them.
-std::vector<dvec3> diffuse(const Geometry& g, std::vector<dvec3> v, int steps, const std::vector<uint8_t>& hidden) {
-  if (steps <= 0) return v;
+std::vector<dvec3> diffuse(const Geometry& g, std::vector<dvec3> v, double steps, const std::vector<uint8_t>& hidden) {
+  if (!(steps > 0.0)) return v;
   std::vector<std::vector<uint32_t>> next(g.vertices.size());
   for (size_t i = 0; i < g.elements.size(); ++i) {
     const Element& e = g.elements[i];
@@ -47,7 +49,8 @@ std::vector<dvec3> diffuse(const Geometry& g, std::vector<dvec3> v, int steps, c
     n.erase(std::unique(n.begin(), n.end()), n.end());
   }
   std::vector<dvec3> out(v.size());
-  for (int s = 0; s < steps; ++s) {
+  for (int s = 0; s < int(std::ceil(steps)); ++s) {
+    const double w = 0.5 * std::min(1.0, steps - s);  // the neighbours' share of this step
     for (size_t i = 0; i < v.size(); ++i) {
       if (next[i].empty()) {
         out[i] = v[i];
@@ -55,7 +58,7 @@ std::vector<dvec3> diffuse(const Geometry& g, std::vector<dvec3> v, int steps, c
       }
       dvec3 sum(0.0);
       for (uint32_t j : next[i]) sum += v[j];
-      out[i] = 0.5 * v[i] + 0.5 * sum / double(next[i].size());
+      out[i] = (1.0 - w) * v[i] + w * sum / double(next[i].size());
     }
     v.swap(out);
   }
@@ -81,6 +84,43 @@ std::vector<dvec3> visibleVertexAverage(const Geometry& g, const std::vector<dve
 
 }  // namespace
 
+std::vector<dvec3> extrapolateBorders(const Geometry& g, const std::vector<dvec3>& v, const std::vector<uint8_t>& hidden) {
+  std::map<std::pair<uint32_t, uint32_t>, int> edgeUse;
+  std::vector<uint8_t> besideHidden(g.vertices.size(), 0);
+  for (size_t i = 0; i < g.elements.size(); ++i) {
+    const Element& e = g.elements[i];
+    for (uint32_t k = 0; k < e.vertexCount; ++k) {
+      const uint32_t a = e.vertex[k], b = e.vertex[(k + 1) % e.vertexCount];
+      ++edgeUse[{std::min(a, b), std::max(a, b)}];
+      if (hidden[i]) besideHidden[a] = 1;
+    }
+  }
+  std::vector<uint8_t> border(g.vertices.size(), 0);
+  for (const auto& [edge, uses] : edgeUse)
+    if (uses == 1) border[edge.first] = border[edge.second] = 1;
+  constexpr uint32_t kNone = UINT32_MAX;
+  std::vector<uint32_t> inward(g.vertices.size(), kNone), count(g.vertices.size(), 0);
+  for (const auto& [edge, uses] : edgeUse) {  // edges from the border to a vertex inside
+    const auto [a, b] = edge;
+    if (border[a] != border[b]) {
+      const uint32_t from = border[a] ? a : b, to = border[a] ? b : a;
+      inward[from] = to, ++count[from];
+    }
+  }
+  for (const Element& e : g.elements)  // a corner's one quad: the opposite vertex
+    for (uint32_t k = 0; e.vertexCount == 4 && k < 4; ++k) {
+      const uint32_t c = e.vertex[k], o = e.vertex[(k + 2) % 4];
+      if (count[c] == 0 && !border[o] && inward[c] == kNone) inward[c] = o;
+    }
+  std::vector<dvec3> out = v;
+  for (uint32_t b = 0; b < g.vertices.size(); ++b) {
+    if (!border[b] || besideHidden[b] || inward[b] == kNone || count[b] > 1 || besideHidden[inward[b]]) continue;
+    const dvec3 x = 2.0 * v[b] - v[inward[b]];
+    out[b] = glm::clamp(x, 0.5 * v[b], 1.5 * v[b]);
+  }
+  return out;
+}
+
 AdaptiveDisplay buildAdaptiveDisplay(const Scene& scene, const Geometry& g, const EmbreeScene& embree,
                                      const std::vector<dvec3>& elementB, const std::vector<dvec3>& elementDirect,
                                      const std::vector<uint8_t>& hidden, const AdaptiveDisplayOptions& o) {
@@ -98,12 +138,14 @@ AdaptiveDisplay buildAdaptiveDisplay(const Scene& scene, const Geometry& g, cons
     meanB += luminance(elementB[i]) * e.area;
     area += e.area;
   }
-  int steps = 0;
+  double steps = 0.0;
   if (o.indirectSmoothing > 0.0 && o.elementSize > 0.0) {
-    const double ratio = o.indirectSmoothing / o.elementSize;
-    steps = int(std::min(64.0, std::ceil(2.0 * ratio * ratio)));
+    const double rest = o.indirectSmoothing * o.indirectSmoothing - o.elementSize * o.elementSize;
+    const double ratio = std::sqrt(std::max(0.0, rest)) / o.elementSize;
+    steps = std::min(64.0, 2.0 * ratio * ratio);
   }
-  const std::vector<dvec3> vertexIndirect = diffuse(g, visibleVertexAverage(g, indirect, hidden), steps, hidden);
+  std::vector<dvec3> vertexIndirect = diffuse(g, visibleVertexAverage(g, indirect, hidden), steps, hidden);
+  vertexIndirect = extrapolateBorders(g, vertexIndirect, hidden);
   const std::vector<dvec3> normals = vertexNormals(g);
 
   // Radiosity at a display point: the direct part evaluated there, the indirect interpolated.

@@ -7,8 +7,8 @@
 //     where the light puts them, not smeared over an element and its neighbours;
 //   - H_indirect is the rest of what the solution delivered to each element,
 //     (B_i - E_i) / rho_i - H_direct,i (H_direct,i: what the emitters' first shots gave it),
-//     averaged at the grid vertices (smoothed over indirectSmoothing) and interpolated across
-//     the element as Gouraud would.
+//     averaged at the grid vertices (smoothed over indirectSmoothing), extrapolated to the
+//     surfaces' borders (extrapolateBorders) and interpolated across the element as Gouraud would.
 // Cells are split where H_direct (as radiosity) differs from what interpolating the cell's
 // corners would show; indirect light changes slowly and needs no finer cells.
 #pragma once
@@ -35,6 +35,9 @@ struct AdaptiveDisplayOptions {
   // the typical shooter distance is noise (stripes and dots at 5 mm); the indirect field is
   // diffused over the surface's vertex graph until it is smooth at this length, so elements
   // finer than the hemicube can tell apart take their indirect light from their neighbourhood.
+  // An element already averages over its own size h, so the diffusion covers only the rest,
+  // sqrt(length^2 - h^2): none for elements at least this long (smoothing 15 mm elements over
+  // 11 mm blurred the Cornell box's corners and block faces: RMS 2.98% against 2.12% without).
   double indirectSmoothing = 0.0;
   double elementSize = 0.0;  // the mesh's element size, to turn the length into steps
   // The scene's lights, evaluated at each display point like the emitters (one shadow ray
@@ -58,5 +61,16 @@ AdaptiveDisplay buildAdaptiveDisplay(const Scene& scene, const Geometry& geometr
                                      const std::vector<glm::dvec3>& elementB,
                                      const std::vector<glm::dvec3>& elementDirect, const std::vector<uint8_t>& hidden,
                                      const AdaptiveDisplayOptions& options);
+
+// Per-vertex values of element means (vertex averages) made exact at surfaces' borders for a
+// linear field. At a border a vertex average is the border element's mean, the value half an
+// element inside: where the light falls off towards the border (a room's corner, the base of a
+// block's face over its contact shadow) the border showed too bright. A linear field's value
+// there is 2 V_b - V_i, V_i the vertex one element inwards (along the one element edge that
+// leaves the border, or across the element at a quad's corner); kept within [V_b / 2, 3 V_b / 2]
+// where the field is not linear. Vertices beside hidden elements, and those without a single
+// inward neighbour, keep theirs.
+std::vector<glm::dvec3> extrapolateBorders(const Geometry& geometry, const std::vector<glm::dvec3>& vertexValues,
+                                           const std::vector<uint8_t>& hidden);
 
 }  // namespace rad
