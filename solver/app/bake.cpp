@@ -134,11 +134,13 @@ std::unique_ptr<FormFactorSource> makeFormFactorSource(const vk::Context& ctx, c
 namespace {
 
 // RADIOSITY_OVERLAP: the slices a batch's rows after the shooter's are made in while the solver
-// shoots (SolveOptions::overlap; 4 when unset); 0 makes each batch at once before its first
-// shot, as before rows could be in flight. The solution is the same bit for bit either way.
-unsigned rowsOverlap() {
+// shoots (SolveOptions::overlap); 0 makes each batch at once before its first shot, as before
+// rows could be in flight. The solution is the same bit for bit either way. Unset: 4 on a GPU;
+// 0 on a CPU device (lavapipe), whose rasterizer already keeps every core busy, so the worker
+// only competes with it (Cornell box, 2 cores: 20-30% slower with it, 2026-12-17).
+unsigned rowsOverlap(bool cpuDevice) {
   const char* e = std::getenv("RADIOSITY_OVERLAP");
-  if (!e) return 4;
+  if (!e) return cpuDevice ? 0 : 4;
   const std::string v = e;
   if (v.empty() || v.size() > 2 || !std::all_of(v.begin(), v.end(), [](char c) { return c >= '0' && c <= '9'; }) ||
       std::stoi(v) > 64)
@@ -446,7 +448,7 @@ Solved solve(const Prepared& p, const BakeOptions& o, const SolverState* resume,
   so.resume = resume;
   so.lightIrradiance = s.lightE;
   so.interreflection = p.effects.interreflection.simulated;
-  so.overlap = rowsOverlap();
+  so.overlap = rowsOverlap(p.ctx && p.ctx->props.deviceType == VK_PHYSICAL_DEVICE_TYPE_CPU);
   ProgressiveSolver solver(scene, p.geo, *s.source, so);
   running = &solver;
   s.solution = solver.solve();
@@ -592,7 +594,7 @@ void fillReport(BakeReport& r, const Prepared& p, const BakeOptions& o, const So
   for (const std::string& f : scene.inputFiles) r.inputFiles.push_back(std::filesystem::absolute(f).lexically_normal().string());
   r.settings = settingsJson(scene);
   r.settings["ambient_in_images"] = o.ambient;
-  r.settings["overlap"] = rowsOverlap();
+  r.settings["overlap"] = rowsOverlap(ctx.props.deviceType == VK_PHYSICAL_DEVICE_TYPE_CPU);
   r.device = {ctx.deviceName, vk::typeName(ctx.props.deviceType), ctx.driverName, ctx.driverInfo, ctx.deviceIndex,
               ctx.pipelineCacheState};
   r.warnings = p.warnings;

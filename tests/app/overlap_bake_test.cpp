@@ -23,7 +23,9 @@ void expectSameBake(const json& scene, const std::string& name, bool expectEvict
   std::ofstream(path) << scene.dump();
   const fs::path on = tmp.path / "on", off = tmp.path / "off";
   std::string log;
-  ASSERT_EQ(apptest::runRadiosity("bake " + path.string() + " --quiet --out " + on.string(), &log), 0) << log;
+  // On lavapipe the overlap is off by default (bake.cpp rowsOverlap): asked for here.
+  ASSERT_EQ(apptest::runRadiosity("bake " + path.string() + " --quiet --out " + on.string(), &log, "RADIOSITY_OVERLAP=4 "), 0)
+      << log;
   ASSERT_EQ(apptest::runRadiosity("bake " + path.string() + " --quiet --out " + off.string(), &log, "RADIOSITY_OVERLAP=0 "), 0)
       << log;
   for (const char* f : {"surfaces.csv", "radiance.exr", "preview.png", "baked.ply", "render.bin"}) {
@@ -31,7 +33,7 @@ void expectSameBake(const json& scene, const std::string& name, bool expectEvict
     EXPECT_EQ(readFile(on / f), readFile(off / f)) << f << " differs with the overlap on";
   }
   const json a = runJson(on), b = runJson(off);
-  EXPECT_EQ(a["settings"]["overlap"], 4) << "slices by default";
+  EXPECT_EQ(a["settings"]["overlap"], 4);
   EXPECT_EQ(b["settings"]["overlap"], 0);
   for (const char* k : {"shots", "hemicubes", "row_evictions", "matrix_bytes", "matrix_peak_bytes"})
     EXPECT_EQ(a["result"][k], b["result"][k]) << k;
@@ -39,6 +41,16 @@ void expectSameBake(const json& scene, const std::string& name, bool expectEvict
   // Without overlap the solver waits for all of the making.
   EXPECT_NEAR(b["timings"]["rows_s"].get<double>(), b["timings"]["row_making_s"].get<double>(), 1e-3);
   EXPECT_GT(a["timings"]["row_making_s"].get<double>(), 0.0);
+}
+
+TEST(OverlapBake, OffByDefaultOnACpuDevice) {
+  apptest::TempDir tmp("overlap_default");
+  const fs::path path = tmp.path / "scene.json";
+  std::ofstream(path) << apptest::kSmallLitBox;
+  std::string log;
+  ASSERT_EQ(apptest::runRadiosity("bake " + path.string() + " --device cpu --quiet --out " + (tmp.path / "o").string(), &log), 0)
+      << log;
+  EXPECT_EQ(runJson(tmp.path / "o")["settings"]["overlap"], 0) << "lavapipe's rasterizer fills the cores already";
 }
 
 TEST(OverlapBake, TheAdaptiveDefaultIsTheSameBitForBit) {
