@@ -17,10 +17,10 @@ $s0 << EOD
 30 0.102951934 ""
 EOD
 $s1 << EOD
-5 0.0206020752 ""
-10 0.023985744 ""
-15 0.0297654927 ""
-30 0.054872442 ""
+5 0.0177526108 ""
+10 0.0152798653 ""
+15 0.0153648177 ""
+30 0.0387451076 ""
 EOD
 plot $s0 using 1:2 with linespoints lw 2 pt 7 ps 1.2 lc 1 title "refinement=uniform", \
      $s1 using 1:2 with linespoints lw 2 pt 7 ps 1.2 lc 2 title "refinement=adaptive"
