@@ -206,7 +206,9 @@ void expectMeansMatch(const fs::path& out, bool display, double tolerance = 0.00
     const Means& m = means.at(name);
     for (int c = 0; c < 3; ++c) {
       const double want = b[c] / M_PI;  // the atlas holds radiance L = B / pi
-      if (display) EXPECT_NEAR(m.atlas[c], m.display[c], 0.005 * m.display[c]) << name << " channel " << c;
+      if (display) {
+        EXPECT_NEAR(m.atlas[c], m.display[c], 0.005 * m.display[c]) << name << " channel " << c;
+      }
       EXPECT_NEAR(m.atlas[c], want, tolerance * want) << name << " channel " << c;
     }
     std::printf("%-12s atlas/display %+.3f%%  atlas/surfaces.csv %+.3f%%  display/surfaces.csv %+.3f%% (green)\n",
