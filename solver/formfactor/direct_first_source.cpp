@@ -14,12 +14,15 @@ DirectFirstSource::DirectFirstSource(const Scene& scene, const Geometry& geometr
   // Without occlusion nothing is hidden (and no rays are cast to find out).
   hidden_ = raycast_->occlusion() ? hiddenElements(geometry, raycast_->embree())
                                   : std::vector<uint8_t>(geometry.elements.size(), 0);
-  raycast_->setHidden(hidden_);
+  std::vector<uint16_t> cells = raycast_->occlusion() ? hiddenCells(geometry, raycast_->embree(), hidden_)
+                                                      : std::vector<uint16_t>(geometry.elements.size(), 0);
   for (uint32_t p = 0; p < geometry.patches.size(); ++p) {
     const Patch& patch = geometry.patches[p];
     double lit = 0.0;
-    for (uint32_t k = 0; k < patch.elementCount; ++k)
-      if (!hidden_[patch.firstElement + k]) lit += geometry.elements[patch.firstElement + k].area;
+    for (uint32_t k = 0; k < patch.elementCount; ++k) {
+      const uint32_t e = patch.firstElement + k;
+      if (!hidden_[e]) lit += geometry.elements[e].area * litFraction(cells[e]);
+    }
     if (lit > 0.0 && lit < patch.area * (1.0 - 1e-9)) {
       rayCast_[p] = 1;
       ++partlyHidden_;
@@ -27,6 +30,7 @@ DirectFirstSource::DirectFirstSource(const Scene& scene, const Geometry& geometr
     const glm::dvec3& m = patchExitance_[p];
     if (m.x > 0.0 || m.y > 0.0 || m.z > 0.0) emitter_[p] = 1, rayCast_[p] = 1;
   }
+  raycast_->setHidden(hidden_, std::move(cells));
 }
 
 void DirectFirstSource::computeRows(std::span<const ShooterRequest> shooters, std::span<SparseRow> rows) {

@@ -1,6 +1,7 @@
 #include "formfactor/hidden_elements.h"
 
 #include <algorithm>
+#include <bit>
 #include <cmath>
 #include <limits>
 
@@ -13,37 +14,95 @@ namespace rad {
 
 using glm::dvec3;
 
-std::vector<uint8_t> hiddenElements(const Geometry& g, const EmbreeScene& embree) {
+namespace {
+
+// A tangent frame of n.
+void tangents(const dvec3& n, dvec3& t, dvec3& b) {
+  t = std::abs(n.x) < 0.9 ? dvec3(1, 0, 0) : dvec3(0, 1, 0);
+  t = glm::normalize(glm::cross(n, t));
+  b = glm::cross(n, t);
+}
+
+// Whether every one of kRays cosine-distributed rays from p (normal n) meets the back of a
+// surface.
+bool enclosed(const dvec3& p, const dvec3& n, const EmbreeScene& embree, std::vector<WorldRay>& rays,
+              std::vector<uint32_t>& hit, std::vector<float>& dist) {
   constexpr int kRays = 12;
+  dvec3 t, b;
+  tangents(n, t, b);
+  rays.clear();
+  for (int k = 0; k < kRays; ++k) {  // a fixed spiral over the cosine-weighted hemisphere
+    const double r2 = (k + 0.5) / kRays, phi = 2.399963229728653 * k;
+    const double r = std::sqrt(r2), z = std::sqrt(1.0 - r2);
+    const dvec3 d = r * std::cos(phi) * t + r * std::sin(phi) * b + z * n;
+    rays.push_back({p + embree.offset() * n, d, std::numeric_limits<double>::infinity()});
+  }
+  hit.assign(rays.size(), 0);
+  dist.assign(rays.size(), 0.0f);
+  embree.firstHit(rays, hit, RayBatching::Packet16, dist);
+  for (size_t k = 0; k < rays.size(); ++k)
+    if (!(hit[k] == kNoElement && std::isfinite(dist[k]))) return false;
+  return true;
+}
+
+// The centre of cell c of a quad element's 4 x 4 grid (bilinear in the element's corners).
+dvec3 cellCentre(const Geometry& g, const Element& e, int c) {
+  const double u = (c % 4 + 0.5) / 4.0, v = (c / 4 + 0.5) / 4.0;
+  const dvec3 *p0 = &g.vertices[e.vertex[0]], *p1 = &g.vertices[e.vertex[1]], *p2 = &g.vertices[e.vertex[2]],
+              *p3 = &g.vertices[e.vertex[3]];
+  return (1 - u) * (1 - v) * *p0 + u * (1 - v) * *p1 + u * v * *p2 + (1 - u) * v * *p3;
+}
+
+// The hidden cells of a lit quad element: a ray along the normal from each cell's centre picks
+// the candidates (it meets the back of a surface), the full test confirms them. 0 when none or
+// all are (the element's own test stands).
+uint16_t elementHiddenCells(const Geometry& g, const Element& e, const EmbreeScene& embree, std::vector<WorldRay>& rays,
+                            std::vector<uint32_t>& hit, std::vector<float>& dist) {
+  rays.clear();
+  for (int c = 0; c < kElementCells; ++c)
+    rays.push_back({cellCentre(g, e, c) + embree.offset() * e.normal, e.normal, std::numeric_limits<double>::infinity()});
+  hit.assign(rays.size(), 0);
+  dist.assign(rays.size(), 0.0f);
+  embree.firstHit(rays, hit, RayBatching::Packet16, dist);
+  uint32_t candidates = 0;
+  for (int c = 0; c < kElementCells; ++c)
+    if (hit[c] == kNoElement && std::isfinite(dist[c])) candidates |= 1u << c;
+  uint32_t mask = 0;
+  for (int c = 0; c < kElementCells && candidates; ++c)
+    if ((candidates >> c & 1u) && enclosed(cellCentre(g, e, c), e.normal, embree, rays, hit, dist)) mask |= 1u << c;
+  return mask == 0xFFFFu ? 0 : uint16_t(mask);
+}
+
+}  // namespace
+
+std::vector<uint8_t> hiddenElements(const Geometry& g, const EmbreeScene& embree) {
   std::vector<uint8_t> hidden(g.elements.size(), 0);
-  const double off = embree.offset();
   parallelFor((g.elements.size() + 255) / 256, [&](size_t chunk) {
     std::vector<WorldRay> rays;
     std::vector<uint32_t> hit;
     std::vector<float> dist;
     for (size_t i = chunk * 256; i < std::min(g.elements.size(), (chunk + 1) * 256); ++i) {
       const Element& e = g.elements[i];
-      if (!(e.area > 0.0)) continue;
-      dvec3 t = std::abs(e.normal.x) < 0.9 ? dvec3(1, 0, 0) : dvec3(0, 1, 0);
-      t = glm::normalize(glm::cross(e.normal, t));
-      const dvec3 b = glm::cross(e.normal, t);
-      rays.clear();
-      for (int k = 0; k < kRays; ++k) {  // a fixed spiral over the cosine-weighted hemisphere
-        const double r2 = (k + 0.5) / kRays, phi = 2.399963229728653 * k;
-        const double r = std::sqrt(r2), z = std::sqrt(1.0 - r2);
-        const dvec3 d = r * std::cos(phi) * t + r * std::sin(phi) * b + z * e.normal;
-        rays.push_back({e.centroid + off * e.normal, d, std::numeric_limits<double>::infinity()});
-      }
-      hit.assign(rays.size(), 0);
-      dist.assign(rays.size(), 0.0f);
-      embree.firstHit(rays, hit, RayBatching::Packet16, dist);
-      int back = 0;
-      for (size_t k = 0; k < rays.size(); ++k) back += (hit[k] == kNoElement && std::isfinite(dist[k])) ? 1 : 0;
-      hidden[i] = back == kRays ? 1 : 0;
+      if (e.area > 0.0 && enclosed(e.centroid, e.normal, embree, rays, hit, dist)) hidden[i] = 1;
     }
   });
   return hidden;
 }
 
+std::vector<uint16_t> hiddenCells(const Geometry& g, const EmbreeScene& embree, const std::vector<uint8_t>& hidden) {
+  std::vector<uint16_t> cells(g.elements.size(), 0);
+  parallelFor((g.elements.size() + 255) / 256, [&](size_t chunk) {
+    std::vector<WorldRay> rays;
+    std::vector<uint32_t> hit;
+    std::vector<float> dist;
+    for (size_t i = chunk * 256; i < std::min(g.elements.size(), (chunk + 1) * 256); ++i) {
+      const Element& e = g.elements[i];
+      if (e.area > 0.0 && !hidden[i] && e.vertexCount == 4) cells[i] = elementHiddenCells(g, e, embree, rays, hit, dist);
+    }
+  });
+  return cells;
+}
+
+double litFraction(uint16_t hiddenCells) { return 1.0 - double(std::popcount(hiddenCells)) / kElementCells; }
 
 }  // namespace rad

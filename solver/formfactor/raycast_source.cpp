@@ -14,6 +14,7 @@
 #include <glm/vec4.hpp>
 
 #include "formfactor/hemicube.h"
+#include "formfactor/hidden_elements.h"
 #include "formfactor/sampling.h"
 
 namespace rad {
@@ -100,8 +101,14 @@ struct RaycastSource::Shooter {
   std::vector<std::array<dvec3, 4>> groupPolygon;
   std::vector<double> groupLitArea;
   std::vector<uint8_t> groupHidden;
-  // A patch with hidden elements shoots from the others only (setHidden): their ids and area.
-  std::vector<uint32_t> lit;
+  // A patch with hidden elements or cells shoots from the rest only (setHidden): its lit
+  // elements whole and the lit cells of those a wall crosses, each a polygon; empty when all
+  // is lit.
+  struct Piece {
+    uint32_t element = 0, count = 0;
+    dvec3 c[4];
+  };
+  std::vector<Piece> lit;
 };
 
 RaycastSource::RaycastSource(const Geometry& geometry, const RaycastOptions& options) : geo_(geometry), opt_(options) {
@@ -140,13 +147,7 @@ RaycastSource::Shooter RaycastSource::prepare(const ShooterRequest& r) const {
   s.elementCount = p.elementCount;
   for (uint32_t a = 0; a < p.cornerCount; ++a)
     for (uint32_t b = a + 1; b < p.cornerCount; ++b) s.diameter = std::max(s.diameter, glm::length(p.corner[a] - p.corner[b]));
-  if (!hidden_.empty()) {
-    double litArea = 0.0;
-    for (uint32_t k = 0; k < p.elementCount; ++k)
-      if (!hidden_[p.firstElement + k]) s.lit.push_back(p.firstElement + k), litArea += geo_.elements[p.firstElement + k].area;
-    if (s.lit.size() == p.elementCount) s.lit.clear();  // all lit: the patch as it is
-    else s.area = litArea;
-  }
+  if (!hidden_.empty()) litPieces(s);
   if (opt_.elementWeights) groupElements(s);
   return s;
 }
@@ -157,12 +158,40 @@ RaycastSource::Shooter RaycastSource::prepare(const ShooterRequest& r) const {
 dvec3 RaycastSource::shooterPoint(const Shooter& s, double u, double v, double& jacobian) const {
   if (s.lit.empty()) return pointOn(s.corner, s.cornerCount, u, v, jacobian);
   const double n = double(s.lit.size()), x = std::min(u * n, n - 1e-9);
-  const Element& le = geo_.elements[s.lit[size_t(x)]];
-  dvec3 c[4];
-  for (uint32_t k = 0; k < le.vertexCount; ++k) c[k] = geo_.vertices[le.vertex[k]];
-  const dvec3 y = pointOn(c, le.vertexCount, x - std::floor(x), v, jacobian);
+  const Shooter::Piece& piece = s.lit[size_t(x)];
+  const dvec3 y = pointOn(piece.c, piece.count, x - std::floor(x), v, jacobian);
   jacobian *= n;
   return y;
+}
+
+void RaycastSource::litPieces(Shooter& s) const {
+  bool all = true;
+  double litArea = 0.0;
+  for (uint32_t k = 0; k < s.elementCount; ++k) {
+    const uint32_t id = s.firstElement + k;
+    const Element& el = geo_.elements[id];
+    const uint16_t cells = hiddenCells_.empty() ? 0 : hiddenCells_[id];
+    if (hidden_[id] || cells) all = false;
+    if (hidden_[id]) continue;
+    dvec3 c[4];
+    for (uint32_t v = 0; v < el.vertexCount; ++v) c[v] = geo_.vertices[el.vertex[v]];
+    if (!cells) {
+      Shooter::Piece piece{id, el.vertexCount, {}};
+      std::copy(c, c + el.vertexCount, piece.c);
+      s.lit.push_back(piece);
+      litArea += el.area;
+      continue;
+    }
+    auto at = [&](double u, double v) { return (1 - u) * (1 - v) * c[0] + u * (1 - v) * c[1] + u * v * c[2] + (1 - u) * v * c[3]; };
+    for (int cell = 0; cell < kElementCells; ++cell) {
+      if (cells >> cell & 1u) continue;
+      const double u0 = (cell % 4) / 4.0, v0 = (cell / 4) / 4.0, u1 = u0 + 0.25, v1 = v0 + 0.25;
+      s.lit.push_back({id, 4, {at(u0, v0), at(u1, v0), at(u1, v1), at(u0, v1)}});
+    }
+    litArea += el.area * litFraction(cells);
+  }
+  if (all) s.lit.clear();  // all lit: the patch as it is
+  else s.area = litArea;
 }
 
 void RaycastSource::groupElements(Shooter& s) const {
@@ -199,8 +228,9 @@ void RaycastSource::groupElements(Shooter& s) const {
       }
     }
     s.groupOf[k] = uint8_t(g);
-    if (!hidden_.empty() && hidden_[id]) s.groupHidden[g] = 1;
-    else s.groupLitArea[g] += el.area;
+    const uint16_t cells = hiddenCells_.empty() ? 0 : hiddenCells_[id];
+    if (!hidden_.empty() && (hidden_[id] || cells)) s.groupHidden[g] = 1;
+    if (hidden_.empty() || !hidden_[id]) s.groupLitArea[g] += el.area * litFraction(cells);
   }
   if (!grouped) return;
   s.groupPolygon.resize(s.groups);
@@ -222,14 +252,21 @@ void RaycastSource::elementWeights(const Shooter& s, const Element& receiver, fl
   const bool grouped = !s.groupPolygon.empty();
   for (uint32_t g = 0; grouped && g < s.groups; ++g)
     if (!s.groupHidden[g]) f[g] = lambert(s.groupPolygon[g].data(), 4);
-  // One element per group, or groups holding hidden elements: element by element (lit ones).
-  for (uint32_t k = 0; k < s.elementCount; ++k) {
-    const uint32_t id = s.firstElement + k, g = s.groupOf[k];
-    if ((grouped && !s.groupHidden[g]) || (!hidden_.empty() && hidden_[id])) continue;
-    const Element& el = geo_.elements[id];
-    dvec3 c[4];
-    for (uint32_t v = 0; v < el.vertexCount; ++v) c[v] = geo_.vertices[el.vertex[v]];
-    f[g] += lambert(c, el.vertexCount);
+  // One element per group, or groups holding hidden elements or cells: piece by piece (lit
+  // ones).
+  if (s.lit.empty()) {
+    for (uint32_t k = 0; k < s.elementCount; ++k) {
+      const uint32_t g = s.groupOf[k];
+      if (grouped) continue;  // no group holds anything hidden
+      const Element& el = geo_.elements[s.firstElement + k];
+      dvec3 c[4];
+      for (uint32_t v = 0; v < el.vertexCount; ++v) c[v] = geo_.vertices[el.vertex[v]];
+      f[g] += lambert(c, el.vertexCount);
+    }
+  }
+  for (const Shooter::Piece& piece : s.lit) {
+    const uint32_t g = s.groupOf[piece.element - s.firstElement];
+    if (!grouped || s.groupHidden[g]) f[g] += lambert(piece.c, piece.count);
   }
   for (uint32_t g = 0; g < s.groups; ++g) sum += f[g];
   for (uint32_t g = 0; g < s.groups; ++g) {
@@ -263,12 +300,9 @@ double RaycastSource::factor(const Shooter& s, uint32_t j, std::vector<WorldRay>
   if (s.lit.empty()) {
     clipToHemisphere(e.centroid, e.normal, std::span<const dvec3>(s.corner, s.cornerCount), clipped);
     F0 = lambertSum(e.normal, clipped);
-  } else {  // the union of the lit elements: their factors add up
-    for (uint32_t l : s.lit) {
-      const Element& le = geo_.elements[l];
-      dvec3 c[4];
-      for (uint32_t k = 0; k < le.vertexCount; ++k) c[k] = geo_.vertices[le.vertex[k]];
-      clipToHemisphere(e.centroid, e.normal, std::span<const dvec3>(c, le.vertexCount), clipped);
+  } else {  // the union of the lit pieces: their factors add up
+    for (const Shooter::Piece& piece : s.lit) {
+      clipToHemisphere(e.centroid, e.normal, std::span<const dvec3>(piece.c, piece.count), clipped);
       F0 += lambertSum(e.normal, clipped);
     }
     // The fallback ray below aims at the part of the patch in view.

@@ -70,14 +70,20 @@ class RaycastSource final : public FormFactorSource {
 
   const EmbreeScene& embree() const { return *embree_; }
   bool occlusion() const { return opt_.occlusion; }
-  // Elements nothing can light (formfactor/hidden_elements.h): a patch with some shoots from its
-  // other elements only, its power spread over their area (their union is the shooter).
-  void setHidden(std::vector<uint8_t> hidden) { hidden_ = std::move(hidden); }
+  // Elements nothing can light and the hidden cells of lit ones (formfactor/hidden_elements.h;
+  // cells may be empty): a patch with some shoots from the rest only, its power spread over
+  // their area (their union is the shooter).
+  void setHidden(std::vector<uint8_t> hidden, std::vector<uint16_t> cells = {}) {
+    hidden_ = std::move(hidden);
+    hiddenCells_ = std::move(cells);
+  }
 
  private:
   struct Shooter;
   Shooter prepare(const ShooterRequest& r) const;
   glm::dvec3 shooterPoint(const Shooter& s, double u, double v, double& jacobian) const;
+  // Shooter::lit and the lit area, from hidden_ and hiddenCells_.
+  void litPieces(Shooter& s) const;
   // F(i -> j) for one receiver, shadow rays included.
   double factor(const Shooter& s, uint32_t j, std::vector<WorldRay>& rays, std::vector<double>& weight,
                 std::vector<uint8_t>& blocked) const;
@@ -98,6 +104,7 @@ class RaycastSource final : public FormFactorSource {
   std::unique_ptr<EmbreeScene> embree_;
   std::vector<uint8_t> flat_;  // flatSurfaces
   std::vector<uint8_t> hidden_;  // per element; empty: none
+  std::vector<uint16_t> hiddenCells_;  // per element; empty: none
   struct Cell {
     double u, v, du, dv, area;  // a stratum of the unit square
   };
