@@ -14,14 +14,14 @@ DirectFirstSource::DirectFirstSource(const Scene& scene, const Geometry& geometr
   // Without occlusion nothing is hidden (and no rays are cast to find out).
   hidden_ = raycast_->occlusion() ? hiddenElements(geometry, raycast_->embree())
                                   : std::vector<uint8_t>(geometry.elements.size(), 0);
-  std::vector<uint16_t> cells = raycast_->occlusion() ? hiddenCells(geometry, raycast_->embree(), hidden_)
-                                                      : std::vector<uint16_t>(geometry.elements.size(), 0);
+  std::vector<uint64_t> cells = raycast_->occlusion() ? hiddenCells(geometry, raycast_->embree(), hidden_)
+                                                      : std::vector<uint64_t>(geometry.elements.size(), 0);
   for (uint32_t p = 0; p < geometry.patches.size(); ++p) {
     const Patch& patch = geometry.patches[p];
     double lit = 0.0;
     for (uint32_t k = 0; k < patch.elementCount; ++k) {
       const uint32_t e = patch.firstElement + k;
-      if (!hidden_[e]) lit += geometry.elements[e].area * litFraction(cells[e]);
+      lit += geometry.elements[e].area * litFraction(cells[e]);
     }
     if (lit > 0.0 && lit < patch.area * (1.0 - 1e-9)) {
       rayCast_[p] = 1;

@@ -45,32 +45,45 @@ bool enclosed(const dvec3& p, const dvec3& n, const EmbreeScene& embree, std::ve
   return true;
 }
 
-// The centre of cell c of a quad element's 4 x 4 grid (bilinear in the element's corners).
-dvec3 cellCentre(const Geometry& g, const Element& e, int c) {
-  const double u = (c % 4 + 0.5) / 4.0, v = (c / 4 + 0.5) / 4.0;
-  const dvec3 *p0 = &g.vertices[e.vertex[0]], *p1 = &g.vertices[e.vertex[1]], *p2 = &g.vertices[e.vertex[2]],
-              *p3 = &g.vertices[e.vertex[3]];
-  return (1 - u) * (1 - v) * *p0 + u * (1 - v) * *p1 + u * v * *p2 + (1 - u) * v * *p3;
+// The centre of cell (x, y) of an n x n grid over a quad element (bilinear in its corners).
+dvec3 cellCentre(const Geometry& g, const Element& e, int n, int x, int y) {
+  const double u = (x + 0.5) / n, v = (y + 0.5) / n;
+  const dvec3 &p0 = g.vertices[e.vertex[0]], &p1 = g.vertices[e.vertex[1]], &p2 = g.vertices[e.vertex[2]],
+              &p3 = g.vertices[e.vertex[3]];
+  return (1 - u) * (1 - v) * p0 + u * (1 - v) * p1 + u * v * p2 + (1 - u) * v * p3;
 }
 
-// The hidden cells of a lit quad element: a ray along the normal from each cell's centre picks
-// the candidates (it meets the back of a surface), the full test confirms them. 0 when none or
-// all are (the element's own test stands).
-uint16_t elementHiddenCells(const Geometry& g, const Element& e, const EmbreeScene& embree, std::vector<WorldRay>& rays,
-                            std::vector<uint32_t>& hit, std::vector<float>& dist) {
+// Per cell of an n x n grid (bit x + n y), whether a ray along the normal from its centre meets
+// the back of a surface: a candidate for the full test.
+uint64_t candidateCells(const Geometry& g, const Element& e, int n, const EmbreeScene& embree, std::vector<WorldRay>& rays,
+                        std::vector<uint32_t>& hit, std::vector<float>& dist) {
   rays.clear();
-  for (int c = 0; c < kElementCells; ++c)
-    rays.push_back({cellCentre(g, e, c) + embree.offset() * e.normal, e.normal, std::numeric_limits<double>::infinity()});
+  for (int y = 0; y < n; ++y)
+    for (int x = 0; x < n; ++x)
+      rays.push_back({cellCentre(g, e, n, x, y) + embree.offset() * e.normal, e.normal, std::numeric_limits<double>::infinity()});
   hit.assign(rays.size(), 0);
   dist.assign(rays.size(), 0.0f);
   embree.firstHit(rays, hit, RayBatching::Packet16, dist);
-  uint32_t candidates = 0;
+  uint64_t candidates = 0;
+  for (size_t c = 0; c < rays.size(); ++c)
+    if (hit[c] == kNoElement && std::isfinite(dist[c])) candidates |= uint64_t(1) << c;
+  return candidates;
+}
+
+// The hidden cells of a quad element (hidden: what its centroid's test said). A 4 x 4 pass of
+// normal rays finds the elements a wall may cross (some candidates, not all); only those get
+// the kCellSide x kCellSide grid, whose candidates the full test confirms.
+uint64_t elementHiddenCells(const Geometry& g, const Element& e, bool hidden, const EmbreeScene& embree,
+                            std::vector<WorldRay>& rays, std::vector<uint32_t>& hit, std::vector<float>& dist) {
+  const uint64_t coarse = candidateCells(g, e, 4, embree, rays, hit, dist);
+  if (coarse == 0 || coarse == 0xFFFF) return hidden ? kAllCells : 0;
+  const uint64_t candidates = candidateCells(g, e, kCellSide, embree, rays, hit, dist);
+  uint64_t mask = 0;
   for (int c = 0; c < kElementCells; ++c)
-    if (hit[c] == kNoElement && std::isfinite(dist[c])) candidates |= 1u << c;
-  uint32_t mask = 0;
-  for (int c = 0; c < kElementCells && candidates; ++c)
-    if ((candidates >> c & 1u) && enclosed(cellCentre(g, e, c), e.normal, embree, rays, hit, dist)) mask |= 1u << c;
-  return mask == 0xFFFFu ? 0 : uint16_t(mask);
+    if ((candidates >> c & 1u) && enclosed(cellCentre(g, e, kCellSide, c % kCellSide, c / kCellSide), e.normal, embree, rays, hit, dist))
+      mask |= uint64_t(1) << c;
+  if (mask == 0 || mask == kAllCells) return hidden ? kAllCells : 0;  // the element's own test stands
+  return mask;
 }
 
 }  // namespace
@@ -89,20 +102,21 @@ std::vector<uint8_t> hiddenElements(const Geometry& g, const EmbreeScene& embree
   return hidden;
 }
 
-std::vector<uint16_t> hiddenCells(const Geometry& g, const EmbreeScene& embree, const std::vector<uint8_t>& hidden) {
-  std::vector<uint16_t> cells(g.elements.size(), 0);
+std::vector<uint64_t> hiddenCells(const Geometry& g, const EmbreeScene& embree, const std::vector<uint8_t>& hidden) {
+  std::vector<uint64_t> cells(g.elements.size(), 0);
   parallelFor((g.elements.size() + 255) / 256, [&](size_t chunk) {
     std::vector<WorldRay> rays;
     std::vector<uint32_t> hit;
     std::vector<float> dist;
     for (size_t i = chunk * 256; i < std::min(g.elements.size(), (chunk + 1) * 256); ++i) {
       const Element& e = g.elements[i];
-      if (e.area > 0.0 && !hidden[i] && e.vertexCount == 4) cells[i] = elementHiddenCells(g, e, embree, rays, hit, dist);
+      cells[i] = hidden[i] ? kAllCells : 0;
+      if (e.area > 0.0 && e.vertexCount == 4) cells[i] = elementHiddenCells(g, e, hidden[i], embree, rays, hit, dist);
     }
   });
   return cells;
 }
 
-double litFraction(uint16_t hiddenCells) { return 1.0 - double(std::popcount(hiddenCells)) / kElementCells; }
+double litFraction(uint64_t hiddenCells) { return 1.0 - double(std::popcount(hiddenCells)) / kElementCells; }
 
 }  // namespace rad

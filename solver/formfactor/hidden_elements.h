@@ -16,15 +16,18 @@ namespace rad {
 // 1 per hidden element.
 std::vector<uint8_t> hiddenElements(const Geometry& geometry, const EmbreeScene& embree);
 
-// The hidden part of lit elements that a wall crosses (the floor along a block's foot): per
-// element a mask of the 4 x 4 cells of its (u, v) square (bit u + 4 v, bilinear in its corners)
-// whose centres pass the same test; quads only, 0 for hidden elements, triangles and elements
-// with no hidden cell or only hidden ones. Such an element's light was caught by its lit part
-// only, so it shoots from there (RaycastSource::setHidden): shot from the whole element, the
-// rays from under the block are blocked and their power lost.
-inline constexpr int kElementCells = 16;
-std::vector<uint16_t> hiddenCells(const Geometry& geometry, const EmbreeScene& embree, const std::vector<uint8_t>& hidden);
+// The hidden part of elements that a wall crosses (the floor along a block's foot): per element
+// a mask of the 8 x 8 cells of its (u, v) square (bit u + 8 v, bilinear in its corners) whose
+// centres pass the same test; kAllCells for a hidden element and 0 for a lit one where no cell
+// says otherwise, or where it is not a quad. The light such an element caught fell on its lit
+// part, so it shoots from there (RaycastSource::setHidden): shot from the whole element, the
+// rays from under the block are blocked and their power lost; an element hidden by its
+// centroid would not shoot at all. Cost: 16 rays per quad element, and for those a wall may
+// cross 64 more and 12 per cell found under a surface.
+inline constexpr int kCellSide = 8, kElementCells = kCellSide * kCellSide;
+inline constexpr uint64_t kAllCells = ~uint64_t(0);
+std::vector<uint64_t> hiddenCells(const Geometry& geometry, const EmbreeScene& embree, const std::vector<uint8_t>& hidden);
 // The lit share of an element's area by its cell mask.
-double litFraction(uint16_t hiddenCells);
+double litFraction(uint64_t hiddenCells);
 
 }  // namespace rad

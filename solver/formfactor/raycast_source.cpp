@@ -170,9 +170,9 @@ void RaycastSource::litPieces(Shooter& s) const {
   for (uint32_t k = 0; k < s.elementCount; ++k) {
     const uint32_t id = s.firstElement + k;
     const Element& el = geo_.elements[id];
-    const uint16_t cells = hiddenCells_.empty() ? 0 : hiddenCells_[id];
-    if (hidden_[id] || cells) all = false;
-    if (hidden_[id]) continue;
+    const uint64_t cells = hiddenMask(id);
+    if (cells) all = false;
+    if (cells == kAllCells) continue;
     dvec3 c[4];
     for (uint32_t v = 0; v < el.vertexCount; ++v) c[v] = geo_.vertices[el.vertex[v]];
     if (!cells) {
@@ -183,11 +183,18 @@ void RaycastSource::litPieces(Shooter& s) const {
       continue;
     }
     auto at = [&](double u, double v) { return (1 - u) * (1 - v) * c[0] + u * (1 - v) * c[1] + u * v * c[2] + (1 - u) * v * c[3]; };
-    for (int cell = 0; cell < kElementCells; ++cell) {
-      if (cells >> cell & 1u) continue;
-      const double u0 = (cell % 4) / 4.0, v0 = (cell / 4) / 4.0, u1 = u0 + 0.25, v1 = v0 + 0.25;
-      s.lit.push_back({id, 4, {at(u0, v0), at(u1, v0), at(u1, v1), at(u0, v1)}});
-    }
+    for (int y = 0; y < kCellSide; ++y)  // each row's runs of lit cells, one piece each
+      for (int x = 0; x < kCellSide;) {
+        if (cells >> (x + kCellSide * y) & 1u) {
+          ++x;
+          continue;
+        }
+        const int x0 = x;
+        while (x < kCellSide && !(cells >> (x + kCellSide * y) & 1u)) ++x;
+        const double u0 = double(x0) / kCellSide, u1 = double(x) / kCellSide, v0 = double(y) / kCellSide,
+                     v1 = double(y + 1) / kCellSide;
+        s.lit.push_back({id, 4, {at(u0, v0), at(u1, v0), at(u1, v1), at(u0, v1)}});
+      }
     litArea += el.area * litFraction(cells);
   }
   if (all) s.lit.clear();  // all lit: the patch as it is
@@ -228,9 +235,9 @@ void RaycastSource::groupElements(Shooter& s) const {
       }
     }
     s.groupOf[k] = uint8_t(g);
-    const uint16_t cells = hiddenCells_.empty() ? 0 : hiddenCells_[id];
-    if (!hidden_.empty() && (hidden_[id] || cells)) s.groupHidden[g] = 1;
-    if (hidden_.empty() || !hidden_[id]) s.groupLitArea[g] += el.area * litFraction(cells);
+    const uint64_t cells = hiddenMask(id);
+    if (cells) s.groupHidden[g] = 1;
+    s.groupLitArea[g] += el.area * litFraction(cells);
   }
   if (!grouped) return;
   s.groupPolygon.resize(s.groups);

@@ -73,7 +73,7 @@ class RaycastSource final : public FormFactorSource {
   // Elements nothing can light and the hidden cells of lit ones (formfactor/hidden_elements.h;
   // cells may be empty): a patch with some shoots from the rest only, its power spread over
   // their area (their union is the shooter).
-  void setHidden(std::vector<uint8_t> hidden, std::vector<uint16_t> cells = {}) {
+  void setHidden(std::vector<uint8_t> hidden, std::vector<uint64_t> cells = {}) {
     hidden_ = std::move(hidden);
     hiddenCells_ = std::move(cells);
   }
@@ -84,6 +84,10 @@ class RaycastSource final : public FormFactorSource {
   glm::dvec3 shooterPoint(const Shooter& s, double u, double v, double& jacobian) const;
   // Shooter::lit and the lit area, from hidden_ and hiddenCells_.
   void litPieces(Shooter& s) const;
+  // Element id's hidden cells (hidden_elements.h): from hiddenCells_, else all or none by hidden_.
+  uint64_t hiddenMask(uint32_t id) const {
+    return !hiddenCells_.empty() ? hiddenCells_[id] : !hidden_.empty() && hidden_[id] ? ~uint64_t(0) : uint64_t(0);
+  }
   // F(i -> j) for one receiver, shadow rays included.
   double factor(const Shooter& s, uint32_t j, std::vector<WorldRay>& rays, std::vector<double>& weight,
                 std::vector<uint8_t>& blocked) const;
@@ -104,7 +108,7 @@ class RaycastSource final : public FormFactorSource {
   std::unique_ptr<EmbreeScene> embree_;
   std::vector<uint8_t> flat_;  // flatSurfaces
   std::vector<uint8_t> hidden_;  // per element; empty: none
-  std::vector<uint16_t> hiddenCells_;  // per element; empty: none
+  std::vector<uint64_t> hiddenCells_;  // per element; empty: none
   struct Cell {
     double u, v, du, dv, area;  // a stratum of the unit square
   };

@@ -15,6 +15,7 @@
 #include "formfactor/embree_scene.h"
 #include "mesh/geometry.h"
 #include "formfactor/hemicube.h"
+#include "formfactor/hidden_elements.h"
 #include "formfactor/hybrid_source.h"
 #include "solve/progressive.h"
 #include "formfactor/raycast_source.h"
@@ -533,4 +534,71 @@ TEST(Raycast, ShotsWithNearWeightsConservePower) {
   EXPECT_GT(resolvedShots, 50);
   EXPECT_LT(worst, 1e-6);
   EXPECT_GT(worstNearOnly, 1e-3) << "the elements' unshot power is uniform enough that the test would not notice";
+}
+
+TEST(Raycast, FloorElementsAWallCrossesShootFromTheirLitPart) {
+  // A closed unit box with a closed block (0.36 wide, 0.4 high, open only at its foot) on its
+  // floor; the block's walls cross floor elements (1/16) at 0.8 and 0.56 of their width. The
+  // hidden cells of the floor's lit elements, with its hidden elements, leave the floor's lit
+  // area 1 - 0.36^2 to within half a cell along the block's perimeter. A floor patch the block
+  // crosses then shoots from its lit part: its row sums to 1 within 5%: 1.2% is the receivers'
+  // quadrature at the block's foot (the same with the block's walls on element borders) and up
+  // to 3.3% the lit cells the wall at 0.66 crosses in the patch at [0.5, 0.75]^2 (0.0012 of
+  // its lit 0.0369; measured 4.0% in all). Shot from the whole of each lit element and from lit
+  // elements only (hidden elements' own test), rays from under the block are blocked and the
+  // worst row falls short by more than 15% (measured 19%).
+  using nlohmann::json;
+  auto quad = [](json a, json b, json c, json d) { return json::array({a, b, c, d}); };
+  const double a = 0.3, b = 0.66, h = 0.4;
+  json walls = {
+      {{"name", "bottom"}, {"material", "white"}, {"polygon", quad({0, 0, 0}, {0, 0, 1}, {1, 0, 1}, {1, 0, 0})}},
+      {{"name", "top"}, {"material", "white"}, {"polygon", quad({0, 1, 0}, {1, 1, 0}, {1, 1, 1}, {0, 1, 1})}},
+      {{"name", "front"}, {"material", "white"}, {"polygon", quad({0, 0, 0}, {1, 0, 0}, {1, 1, 0}, {0, 1, 0})}},
+      {{"name", "back"}, {"material", "white"}, {"polygon", quad({0, 0, 1}, {0, 1, 1}, {1, 1, 1}, {1, 0, 1})}},
+      {{"name", "left"}, {"material", "white"}, {"polygon", quad({0, 0, 0}, {0, 1, 0}, {0, 1, 1}, {0, 0, 1})}},
+      {{"name", "right"}, {"material", "white"}, {"polygon", quad({1, 0, 0}, {1, 0, 1}, {1, 1, 1}, {1, 1, 0})}},
+      {{"name", "block"}, {"material", "white"}, {"polygon", quad({a, h, a}, {a, h, b}, {b, h, b}, {b, h, a})}},
+      {{"name", "block"}, {"material", "white"}, {"polygon", quad({a, 0, a}, {a, 0, b}, {a, h, b}, {a, h, a})}},
+      {{"name", "block"}, {"material", "white"}, {"polygon", quad({b, 0, a}, {b, h, a}, {b, h, b}, {b, 0, b})}},
+      {{"name", "block"}, {"material", "white"}, {"polygon", quad({a, 0, a}, {a, h, a}, {b, h, a}, {b, 0, a})}},
+      {{"name", "block"}, {"material", "white"}, {"polygon", quad({a, 0, b}, {b, 0, b}, {b, h, b}, {a, h, b})}}};
+  json j = {{"materials", {{"white", {{"reflectance", {0.5, 0.5, 0.5}}}}}},
+            {"surfaces", walls},
+            {"solver", {{"patch_size", 0.25}, {"element_size", 1.0 / 16}, {"tolerance", 1e-4}}}};
+  const Scene scene = parseScene(j.dump(), "block_box.json");
+  const Geometry geo = buildGeometry(scene);
+  RaycastSource source(geo, {16});
+  const std::vector<uint8_t> hidden = hiddenElements(geo, source.embree());
+  const std::vector<uint64_t> cells = hiddenCells(geo, source.embree(), hidden);
+  const uint32_t floor = geo.elements[geo.patches[0].firstElement].surface;
+  double lit = 0.0;
+  std::vector<uint32_t> crossed;  // floor patches holding hidden cells
+  for (uint32_t p = 0; p < geo.patches.size(); ++p) {
+    const Patch& patch = geo.patches[p];
+    bool any = false;
+    for (uint32_t e = patch.firstElement; e < patch.firstElement + patch.elementCount; ++e) {
+      if (geo.elements[e].surface != floor) continue;
+      lit += geo.elements[e].area * litFraction(cells[e]);
+      any = any || (cells[e] != 0 && cells[e] != kAllCells);
+    }
+    if (any) crossed.push_back(p);
+  }
+  const double cellWidth = 1.0 / 16 / 4, perimeter = 4 * (b - a);
+  EXPECT_NEAR(lit, 1.0 - (b - a) * (b - a), 0.5 * cellWidth * perimeter);
+  ASSERT_EQ(crossed.size(), 4u);
+  auto worstShortfall = [&](bool withCells) {
+    source.setHidden(hidden, withCells ? cells : std::vector<uint64_t>{});
+    std::vector<ShooterRequest> req;
+    for (uint32_t p : crossed) req.push_back({p, 7 + p});
+    std::vector<SparseRow> rows(req.size());
+    source.computeRows(req, rows);
+    double worst = 0.0;
+    for (const SparseRow& row : rows) worst = std::max(worst, std::abs(1.0 - row.sum()));
+    return worst;
+  };
+  const double shortfall = worstShortfall(true), before = worstShortfall(false);
+  std::printf("floor patches a wall crosses: %zu, lit area %.4f, worst |row sum - 1| %.4f (whole elements: %.4f)\n",
+              crossed.size(), lit, shortfall, before);
+  EXPECT_LT(shortfall, 0.05);
+  EXPECT_GT(before, 0.15);
 }
