@@ -13,8 +13,9 @@
 // spreads it over the whole: a hemicube at a centroid under the block sees the block's inside
 // and the power is lost; ray-cast points under the block are blocked and the rest shoots at the
 // diluted average. Such a patch's rows come from the ray caster too, integrating over its lit
-// elements only (RaycastSource::setHidden), so its power leaves from where it is (Hanrahan,
-// Salzman & Aupperle's oracle, in the one case where a patch's elements differ by all they can).
+// elements and the lit cells of those a wall crosses only (RaycastSource::setHidden,
+// hiddenCells), so its power leaves from where it is (Hanrahan, Salzman & Aupperle's oracle, in
+// the one case where a patch's elements differ by all they can).
 #pragma once
 #include <map>
 #include <memory>
