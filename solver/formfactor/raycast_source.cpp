@@ -5,6 +5,7 @@
 
 #include <algorithm>
 #include <array>
+#include <map>
 #include <chrono>
 #include <cmath>
 #include <thread>
@@ -52,6 +53,19 @@ double lambertSum(const dvec3& n, const std::vector<dvec3>& R) {
     dvec3 c = glm::cross(a, b);
     double len = glm::length(c);
     // An edge in line with the point subtends no angle (a repeated vertex, or p on its line).
+    if (!(len > 1e-14 * glm::length(a) * glm::length(b))) continue;
+    sum += std::atan2(len, glm::dot(a, b)) * glm::dot(n, c) / len;
+  }
+  return std::abs(sum) / (2.0 * M_PI);
+}
+
+// Lambert's sum over a union of polygons given by the edges of its contour (the pieces' edges;
+// shared ones cancel, in the sum as in the list), all in front of p's tangent plane.
+double contourSum(const dvec3& p, const dvec3& n, const std::vector<std::pair<dvec3, dvec3>>& contour) {
+  double sum = 0.0;
+  for (const auto& [A, B] : contour) {
+    const dvec3 a = A - p, b = B - p, c = glm::cross(a, b);
+    const double len = glm::length(c);
     if (!(len > 1e-14 * glm::length(a) * glm::length(b))) continue;
     sum += std::atan2(len, glm::dot(a, b)) * glm::dot(n, c) / len;
   }
@@ -109,7 +123,22 @@ struct RaycastSource::Shooter {
     dvec3 c[4];
   };
   std::vector<Piece> lit;
+  std::vector<std::pair<dvec3, dvec3>> contour;  // the lit pieces' outline (litPieces)
 };
+
+namespace {
+
+// Whether every corner of a shooter lies in front of receiver e's tangent plane (so nothing of
+// it is clipped), by more than clipToHemisphere's tolerance.
+bool inFront(const Element& e, const dvec3* corner, uint32_t count) {
+  double scale = 0.0;
+  for (uint32_t k = 0; k < count; ++k) scale = std::max(scale, glm::length(corner[k] - e.centroid));
+  for (uint32_t k = 0; k < count; ++k)
+    if (!(glm::dot(e.normal, corner[k] - e.centroid) > 1e-9 * scale)) return false;
+  return true;
+}
+
+}  // namespace
 
 RaycastSource::RaycastSource(const Geometry& geometry, const RaycastOptions& options) : geo_(geometry), opt_(options) {
   double t = now();
@@ -199,6 +228,17 @@ void RaycastSource::litPieces(Shooter& s) const {
   }
   if (all) s.lit.clear();  // all lit: the patch as it is
   else s.area = litArea;
+  // The pieces' edges, those two pieces share (the same corners, opposite ways) cancelled.
+  std::map<std::array<double, 6>, int> edges;
+  for (const Shooter::Piece& piece : s.lit)
+    for (uint32_t k = 0; k < piece.count; ++k) {
+      const dvec3 &a = piece.c[k], &b = piece.c[(k + 1) % piece.count];
+      const auto reverse = edges.find({b.x, b.y, b.z, a.x, a.y, a.z});
+      if (reverse != edges.end() && --reverse->second == 0) edges.erase(reverse);
+      else if (reverse == edges.end()) ++edges[{a.x, a.y, a.z, b.x, b.y, b.z}];
+    }
+  for (const auto& [k, n] : edges)
+    for (int r = 0; r < n; ++r) s.contour.push_back({dvec3(k[0], k[1], k[2]), dvec3(k[3], k[4], k[5])});
 }
 
 void RaycastSource::groupElements(Shooter& s) const {
@@ -307,7 +347,9 @@ double RaycastSource::factor(const Shooter& s, uint32_t j, std::vector<WorldRay>
   if (s.lit.empty()) {
     clipToHemisphere(e.centroid, e.normal, std::span<const dvec3>(s.corner, s.cornerCount), clipped);
     F0 = lambertSum(e.normal, clipped);
-  } else {  // the union of the lit pieces: their factors add up
+  } else if (inFront(e, s.corner, s.cornerCount)) {  // the union of the lit pieces: Lambert's sum over its contour
+    F0 = contourSum(e.centroid, e.normal, s.contour);
+  } else {  // the union of the lit pieces, clipped: their factors add up
     for (const Shooter::Piece& piece : s.lit) {
       clipToHemisphere(e.centroid, e.normal, std::span<const dvec3>(piece.c, piece.count), clipped);
       F0 += lambertSum(e.normal, clipped);
