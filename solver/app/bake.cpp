@@ -501,9 +501,10 @@ AdaptiveDisplayOptions adaptiveOptions(const Scene& scene, const Geometry& geo) 
   ao.seed = scene.solver.seed;
   // Hemicube rows resolve receivers down to a few pixels' footprint at a typical shooter
   // distance (a quarter of the scene's diagonal): 1.5 diagonal / R, 11 mm for the Cornell box at
-  // R = 128. Ray-cast rows have no such limit.
+  // R = 128, less for elements that catch nearly a pixel (indirectSmoothingLength: 8.4 mm at
+  // 5 mm, none from 7.5 mm up). Ray-cast rows have no such limit.
   if (scene.solver.form_factors != FormFactorMethod::Raycast)
-    ao.indirectSmoothing = 1.5 * geo.diagonal / double(scene.solver.hemicube_resolution);
+    ao.indirectSmoothing = indirectSmoothingLength(geo.diagonal, scene.solver.hemicube_resolution, scene.solver.element_size);
   ao.elementSize = scene.solver.element_size;
   return ao;
 }

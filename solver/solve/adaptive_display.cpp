@@ -121,6 +121,11 @@ std::vector<dvec3> extrapolateBorders(const Geometry& g, const std::vector<dvec3
   return out;
 }
 
+double indirectSmoothingLength(double diagonal, int resolution, double elementSize) {
+  const double footprint = diagonal / double(resolution), n = (elementSize / footprint) * (elementSize / footprint);
+  return n < 1.0 ? 1.5 * footprint * std::sqrt(1.0 - n) : 0.0;
+}
+
 AdaptiveDisplay buildAdaptiveDisplay(const Scene& scene, const Geometry& g, const EmbreeScene& embree,
                                      const std::vector<dvec3>& elementB, const std::vector<dvec3>& elementDirect,
                                      const std::vector<uint8_t>& hidden, const AdaptiveDisplayOptions& o) {

@@ -35,6 +35,7 @@ struct AdaptiveDisplayOptions {
   // the typical shooter distance is noise (stripes and dots at 5 mm); the indirect field is
   // diffused over the surface's vertex graph until it is smooth at this length, so elements
   // finer than the hemicube can tell apart take their indirect light from their neighbourhood.
+  // The bake's length: indirectSmoothingLength (below).
   // An element already averages over its own size h, so the diffusion covers only the rest,
   // sqrt(length^2 - h^2): none for elements at least this long (smoothing 15 mm elements over
   // 11 mm blurred the Cornell box's corners and block faces: RMS 2.98% against 2.12% without).
@@ -45,6 +46,13 @@ struct AdaptiveDisplayOptions {
   const LightIrradiance* lights = nullptr;
   bool occlusion = true;  // false (the effect plan): the emitters' direct light casts no shadow rays
 };
+
+// The smoothing length for hemicube rows of resolution R in a scene of this diagonal:
+// 1.5 x diagonal / R (a few pixels' footprint at a typical shooter distance) times
+// sqrt(1 - N) for an element that catches N = (h R / diagonal)^2 pixels on average, 0 from
+// N = 1 on: a count of 0 or 1 pixels varies as sqrt(N (1 - N)), relative sqrt((1 - N) / N),
+// so averaging M = (L / h)^2 elements brings it to sqrt(1 - N) x footprint / L.
+double indirectSmoothingLength(double diagonal, int resolution, double elementSize);
 
 struct AdaptiveDisplay {
   DisplayMesh mesh;                  // mesh.geometry: what the camera view and mesh writers show

@@ -91,7 +91,7 @@ TEST(Adaptive, ElementsSmallerThanAPixelGetTheRayCastValue) {
   const Solution adaptive = ProgressiveSolver(scene, geo, adaptiveSource, so).solve();
   AdaptiveDisplayOptions ao;
   ao.maxDepth = 0;
-  ao.indirectSmoothing = 1.5 * geo.diagonal / 24;
+  ao.indirectSmoothing = indirectSmoothingLength(geo.diagonal, 24, 1.0 / 48);
   ao.elementSize = 1.0 / 48;
   const AdaptiveDisplay shown =
       buildAdaptiveDisplay(scene, geo, embreeOwner.embree(), adaptive.B, adaptiveSource.directIrradiance(),
@@ -124,7 +124,8 @@ TEST(Adaptive, ElementsSmallerThanAPixelGetTheRayCastValue) {
   }
   // Tolerance 4%, not the 2% issue 11 asks for (measured 3.6% at worst, 2026-12-15): the direct
   // part is exact, but the indirect part (a third of B here) is hemicube rows at a sixteenth of
-  // a pixel per element, smoothed over 1.5 diagonal / R; what is left is their noise.
+  // a pixel per element, smoothed over indirectSmoothingLength (1.44 diagonal / R here); what is
+  // left is their noise.
   EXPECT_LT(worstAdaptive, 0.04) << "adaptive display against ray-cast rows";
   // The scene really is one where hemicube rows alias: the plain bake is off by more.
   EXPECT_GT(worstUniform, 0.05) << "plain hemicube rows at a quarter pixel per element";

@@ -89,5 +89,20 @@ TEST(AdaptiveDisplay, BordersBesideHiddenElementsKeepTheirAverages) {
   EXPECT_GT(moved, 40u) << "the other border vertices are extrapolated";
 }
 
+TEST(AdaptiveDisplay, SmoothingLengthFallsToNothingWhereAnElementCatchesAPixel) {
+  // diagonal 960, R = 128: a pixel's footprint diagonal / R = 7.5. Far smaller elements get
+  // 1.5 footprints; 5 mm elements (N = 4/9 pixels each) 1.5 x 7.5 x sqrt(5/9); from one
+  // footprint up (N >= 1), none. It never grows with the element size.
+  EXPECT_NEAR(indirectSmoothingLength(960, 128, 1e-6), 11.25, 1e-6);
+  EXPECT_NEAR(indirectSmoothingLength(960, 128, 5), 11.25 * std::sqrt(5.0 / 9.0), 1e-9);
+  EXPECT_EQ(indirectSmoothingLength(960, 128, 7.5), 0.0);
+  EXPECT_EQ(indirectSmoothingLength(960, 128, 15), 0.0);
+  double last = 1e300;
+  for (double h = 0.5; h < 8; h += 0.5) {
+    EXPECT_LE(indirectSmoothingLength(960, 128, h), last) << h;
+    last = indirectSmoothingLength(960, 128, h);
+  }
+}
+
 }  // namespace
 }  // namespace rad
