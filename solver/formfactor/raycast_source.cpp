@@ -5,6 +5,7 @@
 
 #include <algorithm>
 #include <array>
+#include <map>
 #include <chrono>
 #include <cmath>
 #include <thread>
@@ -14,6 +15,7 @@
 #include <glm/vec4.hpp>
 
 #include "formfactor/hemicube.h"
+#include "formfactor/hidden_elements.h"
 #include "formfactor/sampling.h"
 
 namespace rad {
@@ -51,6 +53,19 @@ double lambertSum(const dvec3& n, const std::vector<dvec3>& R) {
     dvec3 c = glm::cross(a, b);
     double len = glm::length(c);
     // An edge in line with the point subtends no angle (a repeated vertex, or p on its line).
+    if (!(len > 1e-14 * glm::length(a) * glm::length(b))) continue;
+    sum += std::atan2(len, glm::dot(a, b)) * glm::dot(n, c) / len;
+  }
+  return std::abs(sum) / (2.0 * M_PI);
+}
+
+// Lambert's sum over a union of polygons given by the edges of its contour (the pieces' edges;
+// shared ones cancel, in the sum as in the list), all in front of p's tangent plane.
+double contourSum(const dvec3& p, const dvec3& n, const std::vector<std::pair<dvec3, dvec3>>& contour) {
+  double sum = 0.0;
+  for (const auto& [A, B] : contour) {
+    const dvec3 a = A - p, b = B - p, c = glm::cross(a, b);
+    const double len = glm::length(c);
     if (!(len > 1e-14 * glm::length(a) * glm::length(b))) continue;
     sum += std::atan2(len, glm::dot(a, b)) * glm::dot(n, c) / len;
   }
@@ -100,9 +115,30 @@ struct RaycastSource::Shooter {
   std::vector<std::array<dvec3, 4>> groupPolygon;
   std::vector<double> groupLitArea;
   std::vector<uint8_t> groupHidden;
-  // A patch with hidden elements shoots from the others only (setHidden): their ids and area.
-  std::vector<uint32_t> lit;
+  // A patch with hidden elements or cells shoots from the rest only (setHidden): its lit
+  // elements whole and the lit cells of those a wall crosses, each a polygon; empty when all
+  // is lit.
+  struct Piece {
+    uint32_t element = 0, count = 0;
+    dvec3 c[4];
+  };
+  std::vector<Piece> lit;
+  std::vector<std::pair<dvec3, dvec3>> contour;  // the lit pieces' outline (litPieces)
 };
+
+namespace {
+
+// Whether every corner of a shooter lies in front of receiver e's tangent plane (so nothing of
+// it is clipped), by more than clipToHemisphere's tolerance.
+bool inFront(const Element& e, const dvec3* corner, uint32_t count) {
+  double scale = 0.0;
+  for (uint32_t k = 0; k < count; ++k) scale = std::max(scale, glm::length(corner[k] - e.centroid));
+  for (uint32_t k = 0; k < count; ++k)
+    if (!(glm::dot(e.normal, corner[k] - e.centroid) > 1e-9 * scale)) return false;
+  return true;
+}
+
+}  // namespace
 
 RaycastSource::RaycastSource(const Geometry& geometry, const RaycastOptions& options) : geo_(geometry), opt_(options) {
   double t = now();
@@ -140,13 +176,7 @@ RaycastSource::Shooter RaycastSource::prepare(const ShooterRequest& r) const {
   s.elementCount = p.elementCount;
   for (uint32_t a = 0; a < p.cornerCount; ++a)
     for (uint32_t b = a + 1; b < p.cornerCount; ++b) s.diameter = std::max(s.diameter, glm::length(p.corner[a] - p.corner[b]));
-  if (!hidden_.empty()) {
-    double litArea = 0.0;
-    for (uint32_t k = 0; k < p.elementCount; ++k)
-      if (!hidden_[p.firstElement + k]) s.lit.push_back(p.firstElement + k), litArea += geo_.elements[p.firstElement + k].area;
-    if (s.lit.size() == p.elementCount) s.lit.clear();  // all lit: the patch as it is
-    else s.area = litArea;
-  }
+  if (!hidden_.empty()) litPieces(s);
   if (opt_.elementWeights) groupElements(s);
   return s;
 }
@@ -157,12 +187,58 @@ RaycastSource::Shooter RaycastSource::prepare(const ShooterRequest& r) const {
 dvec3 RaycastSource::shooterPoint(const Shooter& s, double u, double v, double& jacobian) const {
   if (s.lit.empty()) return pointOn(s.corner, s.cornerCount, u, v, jacobian);
   const double n = double(s.lit.size()), x = std::min(u * n, n - 1e-9);
-  const Element& le = geo_.elements[s.lit[size_t(x)]];
-  dvec3 c[4];
-  for (uint32_t k = 0; k < le.vertexCount; ++k) c[k] = geo_.vertices[le.vertex[k]];
-  const dvec3 y = pointOn(c, le.vertexCount, x - std::floor(x), v, jacobian);
+  const Shooter::Piece& piece = s.lit[size_t(x)];
+  const dvec3 y = pointOn(piece.c, piece.count, x - std::floor(x), v, jacobian);
   jacobian *= n;
   return y;
+}
+
+void RaycastSource::litPieces(Shooter& s) const {
+  bool all = true;
+  double litArea = 0.0;
+  for (uint32_t k = 0; k < s.elementCount; ++k) {
+    const uint32_t id = s.firstElement + k;
+    const Element& el = geo_.elements[id];
+    const uint64_t cells = hiddenMask(id);
+    if (cells) all = false;
+    if (cells == kAllCells) continue;
+    dvec3 c[4];
+    for (uint32_t v = 0; v < el.vertexCount; ++v) c[v] = geo_.vertices[el.vertex[v]];
+    if (!cells) {
+      Shooter::Piece piece{id, el.vertexCount, {}};
+      std::copy(c, c + el.vertexCount, piece.c);
+      s.lit.push_back(piece);
+      litArea += el.area;
+      continue;
+    }
+    auto at = [&](double u, double v) { return (1 - u) * (1 - v) * c[0] + u * (1 - v) * c[1] + u * v * c[2] + (1 - u) * v * c[3]; };
+    for (int y = 0; y < kCellSide; ++y)  // each row's runs of lit cells, one piece each
+      for (int x = 0; x < kCellSide;) {
+        if (cells >> (x + kCellSide * y) & 1u) {
+          ++x;
+          continue;
+        }
+        const int x0 = x;
+        while (x < kCellSide && !(cells >> (x + kCellSide * y) & 1u)) ++x;
+        const double u0 = double(x0) / kCellSide, u1 = double(x) / kCellSide, v0 = double(y) / kCellSide,
+                     v1 = double(y + 1) / kCellSide;
+        s.lit.push_back({id, 4, {at(u0, v0), at(u1, v0), at(u1, v1), at(u0, v1)}});
+      }
+    litArea += el.area * litFraction(cells);
+  }
+  if (all) s.lit.clear();  // all lit: the patch as it is
+  else s.area = litArea;
+  // The pieces' edges, those two pieces share (the same corners, opposite ways) cancelled.
+  std::map<std::array<double, 6>, int> edges;
+  for (const Shooter::Piece& piece : s.lit)
+    for (uint32_t k = 0; k < piece.count; ++k) {
+      const dvec3 &a = piece.c[k], &b = piece.c[(k + 1) % piece.count];
+      const auto reverse = edges.find({b.x, b.y, b.z, a.x, a.y, a.z});
+      if (reverse != edges.end() && --reverse->second == 0) edges.erase(reverse);
+      else if (reverse == edges.end()) ++edges[{a.x, a.y, a.z, b.x, b.y, b.z}];
+    }
+  for (const auto& [k, n] : edges)
+    for (int r = 0; r < n; ++r) s.contour.push_back({dvec3(k[0], k[1], k[2]), dvec3(k[3], k[4], k[5])});
 }
 
 void RaycastSource::groupElements(Shooter& s) const {
@@ -199,8 +275,9 @@ void RaycastSource::groupElements(Shooter& s) const {
       }
     }
     s.groupOf[k] = uint8_t(g);
-    if (!hidden_.empty() && hidden_[id]) s.groupHidden[g] = 1;
-    else s.groupLitArea[g] += el.area;
+    const uint64_t cells = hiddenMask(id);
+    if (cells) s.groupHidden[g] = 1;
+    s.groupLitArea[g] += el.area * litFraction(cells);
   }
   if (!grouped) return;
   s.groupPolygon.resize(s.groups);
@@ -222,14 +299,21 @@ void RaycastSource::elementWeights(const Shooter& s, const Element& receiver, fl
   const bool grouped = !s.groupPolygon.empty();
   for (uint32_t g = 0; grouped && g < s.groups; ++g)
     if (!s.groupHidden[g]) f[g] = lambert(s.groupPolygon[g].data(), 4);
-  // One element per group, or groups holding hidden elements: element by element (lit ones).
-  for (uint32_t k = 0; k < s.elementCount; ++k) {
-    const uint32_t id = s.firstElement + k, g = s.groupOf[k];
-    if ((grouped && !s.groupHidden[g]) || (!hidden_.empty() && hidden_[id])) continue;
-    const Element& el = geo_.elements[id];
-    dvec3 c[4];
-    for (uint32_t v = 0; v < el.vertexCount; ++v) c[v] = geo_.vertices[el.vertex[v]];
-    f[g] += lambert(c, el.vertexCount);
+  // One element per group, or groups holding hidden elements or cells: piece by piece (lit
+  // ones).
+  if (s.lit.empty()) {
+    for (uint32_t k = 0; k < s.elementCount; ++k) {
+      const uint32_t g = s.groupOf[k];
+      if (grouped) continue;  // no group holds anything hidden
+      const Element& el = geo_.elements[s.firstElement + k];
+      dvec3 c[4];
+      for (uint32_t v = 0; v < el.vertexCount; ++v) c[v] = geo_.vertices[el.vertex[v]];
+      f[g] += lambert(c, el.vertexCount);
+    }
+  }
+  for (const Shooter::Piece& piece : s.lit) {
+    const uint32_t g = s.groupOf[piece.element - s.firstElement];
+    if (!grouped || s.groupHidden[g]) f[g] += lambert(piece.c, piece.count);
   }
   for (uint32_t g = 0; g < s.groups; ++g) sum += f[g];
   for (uint32_t g = 0; g < s.groups; ++g) {
@@ -263,12 +347,11 @@ double RaycastSource::factor(const Shooter& s, uint32_t j, std::vector<WorldRay>
   if (s.lit.empty()) {
     clipToHemisphere(e.centroid, e.normal, std::span<const dvec3>(s.corner, s.cornerCount), clipped);
     F0 = lambertSum(e.normal, clipped);
-  } else {  // the union of the lit elements: their factors add up
-    for (uint32_t l : s.lit) {
-      const Element& le = geo_.elements[l];
-      dvec3 c[4];
-      for (uint32_t k = 0; k < le.vertexCount; ++k) c[k] = geo_.vertices[le.vertex[k]];
-      clipToHemisphere(e.centroid, e.normal, std::span<const dvec3>(c, le.vertexCount), clipped);
+  } else if (inFront(e, s.corner, s.cornerCount)) {  // the union of the lit pieces: Lambert's sum over its contour
+    F0 = contourSum(e.centroid, e.normal, s.contour);
+  } else {  // the union of the lit pieces, clipped: their factors add up
+    for (const Shooter::Piece& piece : s.lit) {
+      clipToHemisphere(e.centroid, e.normal, std::span<const dvec3>(piece.c, piece.count), clipped);
       F0 += lambertSum(e.normal, clipped);
     }
     // The fallback ray below aims at the part of the patch in view.
