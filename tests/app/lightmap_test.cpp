@@ -188,7 +188,9 @@ std::map<std::string, Means> atlasMeans(const fs::path& out, bool noBlack) {
     }
     means[node.name] = {sum / area, display / area};
   }
-  if (noBlack) EXPECT_EQ(blackLookups, 0u) << "bilinear lookups on triangles that read a black texel";
+  if (noBlack) {
+    EXPECT_EQ(blackLookups, 0u) << "bilinear lookups on triangles that read a black texel";
+  }
   return means;
 }
 

@@ -236,7 +236,9 @@ TEST(Raycast, RowsInAClosedBoxSumToOne) {
     worst = std::max(worst, std::abs(rows[s].sum() - 1.0));
     for (size_t k = 0; k < rows[s].element.size(); ++k) {
       EXPECT_GT(rows[s].factor[k], 0.0f);
-      if (k) EXPECT_LT(rows[s].element[k - 1], rows[s].element[k]);
+      if (k) {
+        EXPECT_LT(rows[s].element[k - 1], rows[s].element[k]);
+      }
       EXPECT_NE(geo.elements[rows[s].element[k]].surface, geo.patches[req[s].patch].surface);
     }
   }
