@@ -1,9 +1,9 @@
 #!/usr/bin/env bash
 # Device run of 2026-12-17, second session (issues 11, 13, 15), at most about 7 minutes on an
 # H100, in order of need (each step has its own time limit; later steps are skipped past 380-400 s):
-#   1. async.sh: Cornell adaptive and uniform, warm cache, rows in flight on/off (issue 15);
-#   2. the render techniques' frames per second (issue 13's table);
-#   3. the lights' first shots, item buffers against shadow rays (issue 13);
+#   1. the render techniques' frames per second (issue 13's table);
+#   2. the lights' first shots, item buffers against shadow rays (issue 13);
+#   3. async.sh: Cornell adaptive and uniform, warm cache, rows in flight on/off (issue 15);
 #   4. the image-error sweep bench/experiments/image_error_cornell.json (issue 11);
 #   5. back-face cluster culling: thesis_sphere_torus, this build against the 4d5456a bundle
 #      (.device/gpu_4d5456a.tar.xz, frustum culling only), alternating (issue 15 item 3);
@@ -13,19 +13,19 @@
 set -u
 R=/tmp/res; mkdir -p $R
 S=$OUT/summary.txt
-timeout 100 bash bench/results/session18/h100/async.sh > /dev/null 2>&1; echo "async done at $SECONDS s" >> $S
 for f in .gl/*.deb; do dpkg -x $f /; done; ldconfig; tar xJf .device/gpu.tar.xz
 export LD_LIBRARY_PATH=$PWD/.gpu/lib VK_DRIVER_FILES=/usr/local/nvidia/share/vulkan/icd.d/nvidia_icd.json XDG_CACHE_HOME=/tmp/xdg
 B=$PWD/.gpu/bin/radiosity
 { nvidia-smi --query-gpu=name,driver_version --format=csv,noheader; nproc; date -u; $B --version; } > $R/machine.txt 2>&1
-timeout 120 bench/render_techniques.sh --bin $B --device gpu --frames 300 $R/render_techniques.md > $R/render.log 2>&1
+timeout 100 bench/render_techniques.sh --bin $B --device gpu --frames 300 $R/render_techniques.md > $R/render.log 2>&1
 echo "render exit $? at $SECONDS s" >> $S
-timeout 60 bench/lights_first_shot.sh --bin $B --device gpu --reps 3 > $R/lights.md 2>&1
+timeout 45 bench/lights_first_shot.sh --bin $B --device gpu --reps 3 > $R/lights.md 2>&1
 echo "lights exit $? at $SECONDS s" >> $S
-timeout 150 $B bench bench/experiments/image_error_cornell.json --device gpu --out $R/image_error > $R/image_error.log 2>&1
+timeout 90 bash bench/results/session18/h100/async.sh > /dev/null 2>&1; echo "async done at $SECONDS s" >> $S
+[ $SECONDS -lt 250 ] && timeout 110 $B bench bench/experiments/image_error_cornell.json --device gpu --out $R/image_error > $R/image_error.log 2>&1
 echo "image_error exit $? at $SECONDS s" >> $S
 tar czf $OUT/res.tgz -C /tmp res
-if [ $SECONDS -lt 380 ]; then
+if [ $SECONDS -lt 330 ]; then
   mkdir -p /tmp/old && tar xJf .device/gpu_4d5456a.tar.xz -C /tmp/old
   for i in 1 2 3; do for v in new old; do
     if [ $v = new ]; then d=$PWD/.gpu; else d=/tmp/old/.gpu; fi
@@ -37,7 +37,7 @@ print('cull $v', 'solve_s %.4f' % t['solve_s'], 'total_s %.4f' % t['total_s'], '
   cmp /tmp/cull_new/surfaces.csv /tmp/cull_old/surfaces.csv >> $S 2>&1 && echo "thesis_sphere_torus surfaces.csv identical new/old" >> $S
 fi
 c=scenes/cornell_box.json
-if [ $SECONDS -lt 400 ]; then
+if [ $SECONDS -lt 340 ]; then
   rm -rf /tmp/xdg; $B bake $c --device gpu --out /tmp/cold --quiet --snapshot-every 0 > /dev/null 2>&1
   RADIOSITY_PIPELINE_CACHE=0 $B bake $c --device gpu --out /tmp/nocache --quiet --snapshot-every 0 > /dev/null 2>&1
   $B bake $c --device gpu --out /tmp/r --quiet --snapshot-every 0 > /dev/null 2>&1
