@@ -1,6 +1,6 @@
 #!/usr/bin/env bash
-# Device run of 2026-12-17, second session (issues 11, 13, 15), at most about 7 minutes on an
-# H100, in order of need (each step has its own time limit; later steps are skipped past 380-400 s):
+# Device run of 2026-12-17, second session (issues 11, 13, 15), at most about 6 minutes on an
+# H100, in order of need (each step has its own time limit; later steps are skipped past 250-340 s):
 #   1. the render techniques' frames per second (issue 13's table);
 #   2. the lights' first shots, item buffers against shadow rays (issue 13);
 #   3. async.sh: Cornell adaptive and uniform, warm cache, rows in flight on/off (issue 15);
