@@ -10,6 +10,7 @@
 #include <nlohmann/json.hpp>
 
 #include "app/run_radiosity.h"
+#include "unit_room.h"
 
 namespace fs = std::filesystem;
 
@@ -17,14 +18,7 @@ namespace {
 
 // A closed unit room of inward faces (rho 0.5), lit only by `lights`.
 std::string room(const std::string& lights) {
-  return R"({"materials": {"wall": {"reflectance": [0.5, 0.5, 0.5]}},
-    "surfaces": [
-      {"name": "bottom", "material": "wall", "polygon": [[0,0,0],[0,0,1],[1,0,1],[1,0,0]]},
-      {"name": "top", "material": "wall", "polygon": [[0,1,0],[1,1,0],[1,1,1],[0,1,1]]},
-      {"name": "front", "material": "wall", "polygon": [[0,0,0],[1,0,0],[1,1,0],[0,1,0]]},
-      {"name": "back", "material": "wall", "polygon": [[0,0,1],[0,1,1],[1,1,1],[1,0,1]]},
-      {"name": "left", "material": "wall", "polygon": [[0,0,0],[0,1,0],[0,1,1],[0,0,1]]},
-      {"name": "right", "material": "wall", "polygon": [[1,0,0],[1,0,1],[1,1,1],[1,1,0]]}],
+  return std::string("{") + testing_support::kUnitRoomMembers + R"(
     "lights": [)" + lights + R"(],
     "camera": {"position": [0.5, 0.5, 0.05], "look_at": [0.5, 0.5, 1], "width": 32, "height": 32},
     "solver": {"hemicube_resolution": 32, "patch_size": 0.25, "element_size": 0.125, "tolerance": 1e-4}})";

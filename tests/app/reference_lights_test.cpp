@@ -9,6 +9,7 @@
 #include <nlohmann/json.hpp>
 
 #include "app/run_radiosity.h"
+#include "unit_room.h"
 
 TEST(ReferenceLights, BakeOfAPointLitRoomMatchesTheReferencePerSurface) {
   // A closed unit room (rho 0.5) lit only by a point light off centre, seen from inside by a
@@ -19,14 +20,7 @@ TEST(ReferenceLights, BakeOfAPointLitRoomMatchesTheReferencePerSurface) {
   // camera, not the light (tests/solver/reference_lights_test.cpp: elements against the
   // reference within 0.4%). A reference that ignored the light would be black; one with another
   // convention (power / pi, no cosine) off by far more than 3%.
-  const std::string scene = R"({"materials": {"wall": {"reflectance": [0.5, 0.5, 0.5]}},
-    "surfaces": [
-      {"name": "bottom", "material": "wall", "polygon": [[0,0,0],[0,0,1],[1,0,1],[1,0,0]]},
-      {"name": "top", "material": "wall", "polygon": [[0,1,0],[1,1,0],[1,1,1],[0,1,1]]},
-      {"name": "front", "material": "wall", "polygon": [[0,0,0],[1,0,0],[1,1,0],[0,1,0]]},
-      {"name": "back", "material": "wall", "polygon": [[0,0,1],[0,1,1],[1,1,1],[1,0,1]]},
-      {"name": "left", "material": "wall", "polygon": [[0,0,0],[0,1,0],[0,1,1],[0,0,1]]},
-      {"name": "right", "material": "wall", "polygon": [[1,0,0],[1,0,1],[1,1,1],[1,1,0]]}],
+  const std::string scene = std::string("{") + testing_support::kUnitRoomMembers + R"(
     "lights": [{"name": "bulb", "type": "point", "position": [0.35, 0.7, 0.45], "power": [2, 2, 2]}],
     "camera": {"position": [0.5, 0.5, 0.05], "look_at": [0.5, 0.5, 1], "fov_y_deg": 100, "width": 48, "height": 48},
     "solver": {"hemicube_resolution": 32, "patch_size": 0.25, "element_size": 0.125, "tolerance": 1e-4}})";

@@ -19,6 +19,7 @@
 #include "reference/path_tracer.h"
 #include "scene/scene.h"
 #include "solve/progressive.h"
+#include "unit_room.h"
 
 using namespace rad;
 using glm::dvec3;
@@ -198,14 +199,7 @@ TEST(ReferenceLights, SpotLightIsAPointLightInsideItsConeAndDarkOutside) {
 // spp, checked below 0.4%) together; a wrong light convention (a factor of pi, a missing
 // cosine, the spot's intensity) is off by far more.
 TEST(ReferenceLights, PointLightInAClosedBoxAgreesWithTheSolverPerWall) {
-  nlohmann::json j = nlohmann::json::parse(R"({"materials": {"wall": {"reflectance": [0.5, 0.5, 0.5]}},
-    "surfaces": [
-      {"name": "bottom", "material": "wall", "polygon": [[0,0,0],[0,0,1],[1,0,1],[1,0,0]]},
-      {"name": "top", "material": "wall", "polygon": [[0,1,0],[1,1,0],[1,1,1],[0,1,1]]},
-      {"name": "front", "material": "wall", "polygon": [[0,0,0],[1,0,0],[1,1,0],[0,1,0]]},
-      {"name": "back", "material": "wall", "polygon": [[0,0,1],[0,1,1],[1,1,1],[1,0,1]]},
-      {"name": "left", "material": "wall", "polygon": [[0,0,0],[0,1,0],[0,1,1],[0,0,1]]},
-      {"name": "right", "material": "wall", "polygon": [[1,0,0],[1,0,1],[1,1,1],[1,1,0]]}],
+  nlohmann::json j = nlohmann::json::parse(std::string("{") + testing_support::kUnitRoomMembers + R"(
     "lights": [{"type": "point", "position": [0.35, 0.7, 0.45], "power": [2, 2, 2]}],
     "solver": {"patch_size": 0.25, "element_size": 0.125}})");
   Scene scene = parseScene(j.dump(), "box.json");
