@@ -11,22 +11,11 @@
 #include <glm/common.hpp>
 #include <glm/geometric.hpp>
 
+#include "base/union_find.h"
+
 namespace rad {
 
 namespace {
-
-struct UnionFind {
-  std::vector<uint32_t> parent;
-  explicit UnionFind(size_t n) : parent(n) { std::iota(parent.begin(), parent.end(), 0u); }
-  uint32_t find(uint32_t a) {
-    while (parent[a] != a) a = parent[a] = parent[parent[a]];
-    return a;
-  }
-  void join(uint32_t a, uint32_t b) {
-    a = find(a), b = find(b);
-    if (a != b) parent[std::max(a, b)] = std::min(a, b);
-  }
-};
 
 // Ids by surface and exact float position (bitwise-equal vertices are rasterized identically;
 // +0 and -0 are one point), numbered in sorted order, for the positions of the triangles

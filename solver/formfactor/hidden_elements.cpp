@@ -86,33 +86,34 @@ uint64_t elementHiddenCells(const Geometry& g, const Element& e, bool hidden, co
   return mask;
 }
 
+// f(i, rays, hit, dist) for every element i, in parallel chunks of 256 that share the scratch.
+template <class PerElement>
+void forEachElement(size_t n, PerElement&& f) {
+  parallelFor((n + 255) / 256, [&](size_t chunk) {
+    std::vector<WorldRay> rays;
+    std::vector<uint32_t> hit;
+    std::vector<float> dist;
+    for (size_t i = chunk * 256; i < std::min(n, (chunk + 1) * 256); ++i) f(i, rays, hit, dist);
+  });
+}
+
 }  // namespace
 
 std::vector<uint8_t> hiddenElements(const Geometry& g, const EmbreeScene& embree) {
   std::vector<uint8_t> hidden(g.elements.size(), 0);
-  parallelFor((g.elements.size() + 255) / 256, [&](size_t chunk) {
-    std::vector<WorldRay> rays;
-    std::vector<uint32_t> hit;
-    std::vector<float> dist;
-    for (size_t i = chunk * 256; i < std::min(g.elements.size(), (chunk + 1) * 256); ++i) {
-      const Element& e = g.elements[i];
-      if (e.area > 0.0 && enclosed(e.centroid, e.normal, embree, rays, hit, dist)) hidden[i] = 1;
-    }
+  forEachElement(g.elements.size(), [&](size_t i, auto& rays, auto& hit, auto& dist) {
+    const Element& e = g.elements[i];
+    if (e.area > 0.0 && enclosed(e.centroid, e.normal, embree, rays, hit, dist)) hidden[i] = 1;
   });
   return hidden;
 }
 
 std::vector<uint64_t> hiddenCells(const Geometry& g, const EmbreeScene& embree, const std::vector<uint8_t>& hidden) {
   std::vector<uint64_t> cells(g.elements.size(), 0);
-  parallelFor((g.elements.size() + 255) / 256, [&](size_t chunk) {
-    std::vector<WorldRay> rays;
-    std::vector<uint32_t> hit;
-    std::vector<float> dist;
-    for (size_t i = chunk * 256; i < std::min(g.elements.size(), (chunk + 1) * 256); ++i) {
-      const Element& e = g.elements[i];
-      cells[i] = hidden[i] ? kAllCells : 0;
-      if (e.area > 0.0 && e.vertexCount == 4) cells[i] = elementHiddenCells(g, e, hidden[i], embree, rays, hit, dist);
-    }
+  forEachElement(g.elements.size(), [&](size_t i, auto& rays, auto& hit, auto& dist) {
+    const Element& e = g.elements[i];
+    cells[i] = hidden[i] ? kAllCells : 0;
+    if (e.area > 0.0 && e.vertexCount == 4) cells[i] = elementHiddenCells(g, e, hidden[i], embree, rays, hit, dist);
   });
   return cells;
 }

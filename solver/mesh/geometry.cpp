@@ -9,6 +9,7 @@
 
 #include "base/error.h"
 #include "base/stop.h"
+#include "base/union_find.h"
 #include "scene/shapes.h"
 
 namespace rad {
@@ -242,21 +243,6 @@ void forEachPiece(const Facet& f, double patchSize, double elementSize, F&& fn) 
   if (p.size() <= 4) return fn(p, pl);
   for (size_t i = 1; i + 1 < p.size(); ++i) fn(std::vector<dvec3>{p[0], p[i], p[i + 1]}, pl);
 }
-
-struct UnionFind {
-  std::vector<uint32_t> parent;
-  explicit UnionFind(size_t n) : parent(n) {
-    for (size_t i = 0; i < n; ++i) parent[i] = uint32_t(i);
-  }
-  uint32_t find(uint32_t x) {
-    while (parent[x] != x) x = parent[x] = parent[parent[x]];
-    return x;
-  }
-  void join(uint32_t a, uint32_t b) {
-    a = find(a), b = find(b);
-    if (a != b) parent[std::max(a, b)] = std::min(a, b);
-  }
-};
 
 // A facet piece of a surface being meshed, and where its corners sit among the surface's.
 struct FacetPiece {

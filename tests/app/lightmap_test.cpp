@@ -36,22 +36,11 @@ struct TempDir : apptest::TempDir {
   explicit TempDir(const std::string& name) : apptest::TempDir("lightmap_" + name) {}
 };
 
-// The closed room of mesh_export_test: an inward box (a primitive: six charts) with a sphere
+// The closed room of mesh_export_test (apptest::roomWithBall): an inward box (a primitive: six charts) with a sphere
 // (a chart per facet) and a polygon light. The sphere is finer here: at 12 x 6 facets the
 // adaptive display itself (baked.glb) is 2.2% darker on it than surfaces.csv (its direct light
 // evaluated at facet corners), at 48 x 24 0.1%.
-const char* kRoom = R"({
-    "materials": { "white": { "reflectance": [0.7, 0.7, 0.7] },
-                   "light": { "reflectance": [0.5, 0.5, 0.5], "emission": [100.4, 96.8, 90.0] } },
-    "surfaces": [
-      { "name": "room", "material": "white", "box": { "size": [2, 2, 2], "inward": true },
-        "transform": { "translate": [0, 1, 0] } },
-      { "name": "light", "material": "light",
-        "polygon": [[-0.3, 1.99, 0.3], [-0.3, 1.99, -0.3], [0.3, 1.99, -0.3], [0.3, 1.99, 0.3]] },
-      { "name": "ball", "material": "white", "sphere": { "radius": 0.4, "segments": [48, 24] },
-        "transform": { "translate": [0, 0.4, 0] } } ],
-    "camera": { "position": [0, 1.2, 0.95], "look_at": [0, 0.5, 0], "width": 64, "height": 64 },
-    "solver": { "hemicube_resolution": 64, "patch_size": 0.5, "element_size": 0.25, "tolerance": 0.01 } })";
+const std::string kRoom = apptest::roomWithBall(48);
 
 fs::path bake(const TempDir& dir, const std::string& scene, const std::string& flags) {
   const fs::path out = dir.path / "out";

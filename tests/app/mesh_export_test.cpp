@@ -29,22 +29,7 @@ struct TempDir : apptest::TempDir {
   explicit TempDir(const std::string& name) : apptest::TempDir("mesh_" + name) {}
 };
 
-// A closed room (an inward box) with a light under its ceiling and a sphere on its floor;
-// coarse, so that it bakes in about a second.
-json roomScene() {
-  return json::parse(R"({
-    "materials": { "white": { "reflectance": [0.7, 0.7, 0.7] },
-                   "light": { "reflectance": [0.5, 0.5, 0.5], "emission": [100.4, 96.8, 90.0] } },
-    "surfaces": [
-      { "name": "room", "material": "white", "box": { "size": [2, 2, 2], "inward": true },
-        "transform": { "translate": [0, 1, 0] } },
-      { "name": "light", "material": "light",
-        "polygon": [[-0.3, 1.99, 0.3], [-0.3, 1.99, -0.3], [0.3, 1.99, -0.3], [0.3, 1.99, 0.3]] },
-      { "name": "ball", "material": "white", "sphere": { "radius": 0.4, "segments": [12, 6] },
-        "transform": { "translate": [0, 0.4, 0] } } ],
-    "camera": { "position": [0, 1.2, 0.95], "look_at": [0, 0.5, 0], "width": 64, "height": 64 },
-    "solver": { "hemicube_resolution": 64, "patch_size": 0.5, "element_size": 0.25, "tolerance": 0.01 } })");
-}
+json roomScene() { return json::parse(apptest::roomWithBall(12)); }
 
 fs::path bake(const TempDir& dir, const json& scene) {
   std::ofstream(dir.path / "scene.json") << scene.dump(2);

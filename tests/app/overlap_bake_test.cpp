@@ -37,7 +37,9 @@ void expectSameBake(const json& scene, const std::string& name, bool expectEvict
   EXPECT_EQ(b["settings"]["overlap"], 0);
   for (const char* k : {"shots", "hemicubes", "row_evictions", "matrix_bytes", "matrix_peak_bytes"})
     EXPECT_EQ(a["result"][k], b["result"][k]) << k;
-  if (expectEvictions) EXPECT_GT(a["result"]["row_evictions"].get<uint64_t>(), 0u);
+  if (expectEvictions) {
+    EXPECT_GT(a["result"]["row_evictions"].get<uint64_t>(), 0u);
+  }
   // Without overlap the solver waits for all of the making.
   EXPECT_NEAR(b["timings"]["rows_s"].get<double>(), b["timings"]["row_making_s"].get<double>(), 1e-3);
   EXPECT_GT(a["timings"]["row_making_s"].get<double>(), 0.0);

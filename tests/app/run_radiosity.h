@@ -25,6 +25,25 @@ inline constexpr const char* kSmallLitBox = R"({
     "camera": {"position": [0.5, 0.5, -1.5], "look_at": [0.5, 0.4, 1], "width": 48, "height": 48},
     "solver": {"hemicube_resolution": 32, "patch_size": 0.25, "element_size": 0.125}})";
 
+// A closed room (an inward box: a primitive) with a light under its ceiling and a sphere of
+// `segments` x segments / 2 facets on its floor; coarse, so that it bakes in about a second
+// (JSON text).
+inline std::string roomWithBall(int segments) {
+  return R"({
+    "materials": { "white": { "reflectance": [0.7, 0.7, 0.7] },
+                   "light": { "reflectance": [0.5, 0.5, 0.5], "emission": [100.4, 96.8, 90.0] } },
+    "surfaces": [
+      { "name": "room", "material": "white", "box": { "size": [2, 2, 2], "inward": true },
+        "transform": { "translate": [0, 1, 0] } },
+      { "name": "light", "material": "light",
+        "polygon": [[-0.3, 1.99, 0.3], [-0.3, 1.99, -0.3], [0.3, 1.99, -0.3], [0.3, 1.99, 0.3]] },
+      { "name": "ball", "material": "white", "sphere": { "radius": 0.4, "segments": [)" +
+         std::to_string(segments) + ", " + std::to_string(segments / 2) + R"(] },
+        "transform": { "translate": [0, 0.4, 0] } } ],
+    "camera": { "position": [0, 1.2, 0.95], "look_at": [0, 0.5, 0], "width": 64, "height": 64 },
+    "solver": { "hemicube_resolution": 64, "patch_size": 0.5, "element_size": 0.25, "tolerance": 0.01 } })";
+}
+
 namespace fs = std::filesystem;
 
 inline std::string readFile(const fs::path& p) {
