@@ -154,6 +154,10 @@ ClusterCuller::ClusterCuller(const Context& ctx, const std::vector<std::vector<g
     if (l.size() > ctx.props.limits.maxDrawIndirectCount)
       throw RuntimeError("cluster culling: " + std::to_string(l.size()) + " clusters exceed the device's " +
                          std::to_string(ctx.props.limits.maxDrawIndirectCount) + " draws per indirect call");
+    // The kernel merges kept neighbours into one draw: they must be consecutive vertices.
+    for (size_t k = 1; k < l.size(); ++k)
+      if (l[k].firstVertex != l[k - 1].firstVertex + l[k - 1].vertexCount)
+        throw RuntimeError("cluster culling: cluster " + std::to_string(k) + " does not follow its predecessor");
     List d;
     d.first = uint32_t(all.size());
     d.count = uint32_t(l.size());
@@ -166,14 +170,14 @@ ClusterCuller::ClusterCuller(const Context& ctx, const std::vector<std::vector<g
   clusters_ = uploadBuffer(ctx, all.data(), all.size() * sizeof(gpu::CullCluster), VK_BUFFER_USAGE_STORAGE_BUFFER_BIT);
   commands_ = createBuffer(ctx, std::max<uint64_t>(commands, 1) * sizeof(gpu::DrawCommand),
                            VK_BUFFER_USAGE_STORAGE_BUFFER_BIT | VK_BUFFER_USAGE_INDIRECT_BUFFER_BIT, Memory::Device);
-  // Per list and view its number of commands, then per list the triangle total, copied to
-  // `stats_` for the host.
+  // Per list and view its number of commands, then per list the triangle total and the command
+  // total, copied to `stats_` for the host.
   const uint64_t L = lists_.size();
-  counts_ = createBuffer(ctx, (L * maxViews + L) * sizeof(uint32_t),
+  counts_ = createBuffer(ctx, (L * maxViews + 2 * L) * sizeof(uint32_t),
                          VK_BUFFER_USAGE_STORAGE_BUFFER_BIT | VK_BUFFER_USAGE_INDIRECT_BUFFER_BIT |
                              VK_BUFFER_USAGE_TRANSFER_DST_BIT | VK_BUFFER_USAGE_TRANSFER_SRC_BIT,
                          Memory::Device);
-  stats_ = createBuffer(ctx, L * sizeof(uint32_t), VK_BUFFER_USAGE_TRANSFER_DST_BIT, Memory::Readback);
+  stats_ = createBuffer(ctx, 2 * L * sizeof(uint32_t), VK_BUFFER_USAGE_TRANSFER_DST_BIT, Memory::Readback);
   set_ = createDescriptorSet(ctx,
                              {VK_DESCRIPTOR_TYPE_STORAGE_BUFFER, VK_DESCRIPTOR_TYPE_STORAGE_BUFFER,
                               VK_DESCRIPTOR_TYPE_STORAGE_BUFFER, VK_DESCRIPTOR_TYPE_STORAGE_BUFFER},
@@ -204,14 +208,15 @@ void ClusterCuller::record(VkCommandBuffer cmd, uint32_t views) {
   for (uint32_t l = 0; l < L; ++l) {
     const List& d = lists_[l];
     if (d.count == 0) continue;  // its counts stay 0: draws nothing
-    gpu::CullPush p{d.first, d.count, uint32_t(d.commandBase), l * maxViews_, L * maxViews_ + l, 0, 0, 0};
+    const uint32_t stats = L * maxViews_;  // triangles at stats + l, commands at stats + L + l
+    gpu::CullPush p{d.first, d.count, uint32_t(d.commandBase), l * maxViews_, stats + l, 0, stats + L + l, 0};
     vkCmdPushConstants(cmd, layout_, VK_SHADER_STAGE_COMPUTE_BIT, 0, sizeof(p), &p);
     vkCmdDispatch(cmd, views, 1, 1);
   }
   barrier(cmd, VK_PIPELINE_STAGE_COMPUTE_SHADER_BIT, VK_ACCESS_SHADER_WRITE_BIT,
           VK_PIPELINE_STAGE_DRAW_INDIRECT_BIT | VK_PIPELINE_STAGE_TRANSFER_BIT,
           VK_ACCESS_INDIRECT_COMMAND_READ_BIT | VK_ACCESS_TRANSFER_READ_BIT);
-  VkBufferCopy copy{uint64_t(L) * maxViews_ * sizeof(uint32_t), 0, L * sizeof(uint32_t)};
+  VkBufferCopy copy{uint64_t(L) * maxViews_ * sizeof(uint32_t), 0, 2 * L * sizeof(uint32_t)};
   vkCmdCopyBuffer(cmd, counts_.buffer, stats_.buffer, 1, &copy);
   barrier(cmd, VK_PIPELINE_STAGE_TRANSFER_BIT, VK_ACCESS_TRANSFER_WRITE_BIT, VK_PIPELINE_STAGE_HOST_BIT,
           VK_ACCESS_HOST_READ_BIT);
@@ -228,6 +233,11 @@ void ClusterCuller::draw(VkCommandBuffer cmd, size_t list, uint32_t view) const 
 uint64_t ClusterCuller::trianglesKept(size_t list) const {
   invalidate(ctx_, stats_);
   return static_cast<const uint32_t*>(stats_.mapped)[list];
+}
+
+uint64_t ClusterCuller::commandsWritten(size_t list) const {
+  invalidate(ctx_, stats_);
+  return static_cast<const uint32_t*>(stats_.mapped)[lists_.size() + list];
 }
 
 }  // namespace rad::vk

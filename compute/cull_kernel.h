@@ -57,6 +57,9 @@ class ClusterCuller {
   void draw(VkCommandBuffer cmd, size_t list, uint32_t view) const;
   // After the submission: the triangles of list l drawn over all views of the last record.
   uint64_t trianglesKept(size_t list) const;
+  // After the submission: the draw commands of list l over all views of the last record (a
+  // run of consecutive kept clusters is one command).
+  uint64_t commandsWritten(size_t list) const;
   uint32_t clusterCount(size_t list) const { return lists_[list].count; }
   size_t deviceBytes() const { return clusters_.size + commands_.size + counts_.size + stats_.size; }
 

@@ -148,9 +148,37 @@ void HemicubeMesh::draw(VkCommandBuffer cmd, VkPipeline triangles, VkPipeline sk
   drawList(cmd, triangles, vertices_, vertexCount_, kTriangleList, views);
 }
 
+void HemicubeMesh::drawGroups(VkCommandBuffer cmd, VkPipeline pipeline, const vk::Buffer& vertices,
+                              uint32_t vertexCount, size_t list, std::span<const ViewGroup> groups) const {
+  const VkDeviceSize offset = 0;
+  vkCmdBindPipeline(cmd, VK_PIPELINE_BIND_POINT_GRAPHICS, pipeline);
+  vkCmdBindVertexBuffers(cmd, 0, 1, vertices.buffer.ptr(), &offset);
+  for (const ViewGroup& g : groups) {
+    if (g.views.empty()) continue;
+    vkCmdSetViewport(cmd, 0, 1, &g.viewport);
+    vkCmdSetScissor(cmd, 0, 1, &g.scissor);
+    for (uint32_t v : g.views)
+      if (culler_)
+        culler_->draw(cmd, list, v);
+      else
+        vkCmdDraw(cmd, vertexCount, 1, 0, v);
+  }
+}
+
+void HemicubeMesh::draw(VkCommandBuffer cmd, VkPipeline triangles, VkPipeline skirts,
+                        std::span<const ViewGroup> groups) const {
+  if (skirtVertexCount_) drawGroups(cmd, skirts, skirtVertices_, skirtVertexCount_, kSkirtList, groups);
+  drawGroups(cmd, triangles, vertices_, vertexCount_, kTriangleList, groups);
+}
+
 uint64_t HemicubeMesh::trianglesDrawn(uint32_t views) const {
   return culler_ ? culler_->trianglesKept(kTriangleList) + culler_->trianglesKept(kSkirtList)
                  : uint64_t(views) * trianglesPerView();
+}
+
+uint64_t HemicubeMesh::drawCommands(uint32_t views) const {
+  if (culler_) return culler_->commandsWritten(kTriangleList) + culler_->commandsWritten(kSkirtList);
+  return uint64_t(views) * (skirtVertexCount_ ? 2 : 1);
 }
 
 size_t HemicubeMesh::deviceBytes() const {

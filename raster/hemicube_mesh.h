@@ -5,6 +5,8 @@
 #pragma once
 #include <cstdint>
 #include <memory>
+#include <span>
+#include <vector>
 
 #include <glm/vec4.hpp>
 #include <vulkan/vulkan.h>
@@ -70,12 +72,24 @@ class HemicubeMesh {
   void cull(VkCommandBuffer cmd, uint32_t views) const;
   // Draws views [0, views) as instances, skirts first (the first drawn of two coincident
   // triangles wins), each list with its pipeline; every view receives its triangles in
-  // vertex-buffer order whether culled or not.
+  // vertex-buffer order whether culled or not. The caller has set the viewport.
   void draw(VkCommandBuffer cmd, VkPipeline triangles, VkPipeline skirts, uint32_t views) const;
+  // Views that share a viewport and scissor (viewport 0), drawn one by one as instance `view`.
+  // A shader that picks its viewport (gl_ViewportIndex) sends every triangle through
+  // lavapipe's primitive assembler, which grows its output by realloc per triangle.
+  struct ViewGroup {
+    VkViewport viewport;
+    VkRect2D scissor;
+    std::vector<uint32_t> views;
+  };
+  void draw(VkCommandBuffer cmd, VkPipeline triangles, VkPipeline skirts, std::span<const ViewGroup> groups) const;
   // Triangles (skirts included) one view draws without culling; after a submission, those all
   // its views drew.
   uint64_t trianglesPerView() const { return vertexCount_ / 3 + skirtVertexCount_ / 3; }
   uint64_t trianglesDrawn(uint32_t views) const;
+  // After a submission: the draws its views made, drawn by groups: one per view and list, with
+  // culling one per run of kept clusters.
+  uint64_t drawCommands(uint32_t views) const;
 
   bool culling() const { return culler_ != nullptr; }
   uint32_t triangleClusters() const { return culler_ ? culler_->clusterCount(kTriangleList) : 0; }
@@ -86,6 +100,8 @@ class HemicubeMesh {
   static constexpr size_t kTriangleList = 0, kSkirtList = 1;  // culler_'s cluster lists
   void drawList(VkCommandBuffer cmd, VkPipeline pipeline, const vk::Buffer& vertices, uint32_t vertexCount,
                 size_t list, uint32_t views) const;
+  void drawGroups(VkCommandBuffer cmd, VkPipeline pipeline, const vk::Buffer& vertices, uint32_t vertexCount,
+                  size_t list, std::span<const ViewGroup> groups) const;
 
   vk::Buffer vertices_, skirtVertices_;
   uint32_t vertexCount_ = 0, skirtVertexCount_ = 0;

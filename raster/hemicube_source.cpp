@@ -93,7 +93,7 @@ void HemicubeSource::createPipelines() {
   layout_ = vk::createPipelineLayout(ctx_, set_.layout, 0, 0);
   const ItemShaders shaders{k_hemicube_vert,      sizeof(k_hemicube_vert), k_hemicube_skirt_vert,
                             sizeof(k_hemicube_skirt_vert), k_hemicube_frag, sizeof(k_hemicube_frag)};
-  ItemPipelines p = createItemPipelines(ctx_, layout_, shaders, 2);
+  ItemPipelines p = createItemPipelines(ctx_, layout_, shaders, 1);
   pipeline_ = std::move(p.triangles);
   skirtPipeline_ = std::move(p.skirts);
 }
@@ -107,7 +107,8 @@ size_t HemicubeSource::deviceBytes() const {
 }
 
 Counters HemicubeSource::counters() const {
-  return {{"triangles_drawn", trianglesDrawn_}, {"triangles_unculled", trianglesUnculled_}};
+  return {{"triangles_drawn", trianglesDrawn_}, {"triangles_unculled", trianglesUnculled_},
+          {"draw_commands", drawCommands_}};
 }
 
 HemicubeFrame HemicubeSource::frameFor(const ShooterRequest& r, uint32_t sample) const {
@@ -187,13 +188,13 @@ void HemicubeSource::writeFaces(std::span<const HemicubeFrame> frames) {
 
 void HemicubeSource::recordRaster(VkCommandBuffer cmd, uint32_t n) {
   beginItemRendering(cmd, items_img_, depth_, R_, 5 * n);
-  VkViewport vps[2] = {{0, 0, float(R_), float(R_), 0, 1}, {0, 0, float(R_), float(R_ / 2), 0, 1}};
-  VkRect2D sc[2] = {{{0, 0}, {R_, R_}}, {{0, 0}, {R_, R_ / 2}}};
-  vkCmdSetViewport(cmd, 0, 2, vps);
-  vkCmdSetScissor(cmd, 0, 2, sc);
+  // Instance i draws face i % 5 of hemicube i / 5 into layer i: the top faces R x R, the side
+  // faces R x R/2 (their upper halves).
+  HemicubeMesh::ViewGroup groups[2] = {{{0, 0, float(R_), float(R_), 0, 1}, {{0, 0}, {R_, R_}}, {}},
+                                       {{0, 0, float(R_), float(R_ / 2), 0, 1}, {{0, 0}, {R_, R_ / 2}}, {}}};
+  for (uint32_t i = 0; i < 5 * n; ++i) groups[i % 5 == 0 ? 0 : 1].views.push_back(i);
   vkCmdBindDescriptorSets(cmd, VK_PIPELINE_BIND_POINT_GRAPHICS, layout_, 0, 1, &set_.set, 0, nullptr);
-  // Instance i draws face i % 5 of hemicube i / 5 into layer i.
-  mesh_->draw(cmd, pipeline_, skirtPipeline_, 5 * n);
+  mesh_->draw(cmd, pipeline_, skirtPipeline_, groups);
   vkCmdEndRendering(cmd);
 }
 
@@ -258,6 +259,7 @@ void HemicubeSource::submit(uint32_t n) {
   }
   trianglesUnculled_ += uint64_t(5) * n * mesh_->trianglesPerView();
   trianglesDrawn_ += mesh_->trianglesDrawn(5 * n);
+  drawCommands_ += mesh_->drawCommands(5 * n);
 }
 
 void HemicubeSource::readItems(uint32_t n, std::span<SparseRow> rows, double since) {

@@ -71,7 +71,8 @@ class HemicubeSource final : public FormFactorSource {
   StageTimes stageTimes() const override { return times_; }
   uint64_t rowsComputed() const override { return hemicubes_; }
   // "triangles_drawn": triangles the faces drew; "triangles_unculled": what drawing every
-  // triangle in every face would have been (skirts included in both).
+  // triangle in every face would have been (skirts included in both); "draw_commands": the
+  // draws that rasterized them (on lavapipe each has a fixed cost).
   Counters counters() const override;
   bool culling() const { return mesh_->culling(); }
   // Clusters in the triangle list (0 without culling).
@@ -124,7 +125,7 @@ class HemicubeSource final : public FormFactorSource {
   vk::Submission submission_;
   vk::Timestamps timestamps_;
   std::unique_ptr<vk::FormFactorKernels> kernels_;
-  uint64_t trianglesDrawn_ = 0, trianglesUnculled_ = 0;
+  uint64_t trianglesDrawn_ = 0, trianglesUnculled_ = 0, drawCommands_ = 0;
   StageTimes times_;
   uint64_t hemicubes_ = 0;
   uint64_t submissions_ = 0;

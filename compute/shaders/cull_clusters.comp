@@ -2,10 +2,13 @@
 #extension GL_GOOGLE_include_directive : require
 // Per-view cluster culling: workgroup v tests every cluster's box against view v's frustum
 // (and a closed solid's cluster's normal cone against its eye: backFacing) and writes the
-// clusters it may see, in cluster order, as draw commands with firstInstance = v, then their number. The order is the vertex buffer's whatever the device
-// schedules, so the item buffers are those of drawing every triangle: a cluster is dropped
-// only when all eight corners of its box lie outside one plane of the frustum, where none of
-// its triangles can cover a pixel centre.
+// clusters it may see, in cluster order, as draw commands with firstInstance = v, then their
+// number. Kept clusters that follow each other (the clusters tile the vertex buffer) are one
+// command, unless one may be clipped (mayClip): lavapipe pays microseconds per command on its
+// one draw thread. The order is the vertex buffer's whatever the device schedules, so the
+// item buffers are those of drawing every triangle: a cluster is dropped only when all eight
+// corners of its box lie outside one plane of the frustum, where none of its triangles can
+// cover a pixel centre.
 #include "cull_layout.h"
 
 layout(local_size_x = CULL_GROUP) in;
@@ -16,7 +19,9 @@ layout(set = 0, binding = 2, std430) writeonly buffer Commands { DrawCommand com
 layout(set = 0, binding = 3, std430) buffer Counts { uint counts[]; };
 layout(push_constant) uniform Push { CullPush pc; };
 
-shared uint scan[CULL_GROUP];
+shared uint keeps[CULL_GROUP];     // per invocation: its cluster is kept
+shared uint scan[CULL_GROUP];      // run starts up to each invocation, inclusive
+shared uint runFirst[CULL_GROUP];  // first vertex of each run begun in this chunk
 
 // Outside by more than a relative 2^-16: float rounding of the box corners and of the dot
 // products (~2^-23 relative) can never drop a cluster that reaches into the view.
@@ -70,34 +75,94 @@ bool backFacing(FaceProjection v, CullCluster c) {
   return lhs + slack < c.boxMin.w;
 }
 
+// Where lavapipe may clip some triangle of the cluster: a corner nearer than twice the near
+// plane or outside the frustum sideways (its draw module clips at the viewport: it has no
+// guard band; measured: merging clusters out to 4 x the frustum cost more than it saved). A
+// draw with one clipped vertex sends its whole segment of up to 1024 vertices through the
+// draw module's per-triangle pipeline, so such a cluster is drawn alone, not merged into a run.
+const float kGuard = 1.0;
+
+bool mayClip(FaceProjection v, CullCluster c) {
+  for (int k = 0; k < 8; ++k) {
+    vec3 p = vec3((k & 1) != 0 ? c.boxMax.x : c.boxMin.x, (k & 2) != 0 ? c.boxMax.y : c.boxMin.y,
+                  (k & 4) != 0 ? c.boxMax.z : c.boxMin.z);
+    vec3 q = p - v.eyeNear.xyz;
+    float x = dot(q, v.x.xyz), y = dot(q, v.y.xyz), w = dot(q, v.w.xyz);
+    if (w < 2.0 * v.eyeNear.w || max(abs(x), abs(y)) > kGuard * w) return true;
+  }
+  return false;
+}
+
+// Writes the vertex count of the run that ends before cluster `next`: command base + s - 1,
+// begun at runFirst[s - 1] in this chunk or, where s = 0, at openFirst in a chunk before.
+void closeRun(uint base, uint s, uint openFirst, uint next) {
+  CullCluster last = clusters[pc.clusterFirst + next - 1u];
+  uint from = s > 0u ? runFirst[s - 1u] : openFirst;
+  commands[base + s - 1u].vertexCount = last.firstVertex + last.vertexCount - from;
+}
+
+const uint kDropped = 0u, kJoins = 1u, kAlone = 2u;  // keeps[]
+
 void main() {
-  uint view = gl_WorkGroupID.x;
+  const uint lane = gl_LocalInvocationID.x;
+  const uint view = gl_WorkGroupID.x;
   FaceProjection v = views[pc.firstView + view];
   uint base = pc.commandBase + view * pc.clusterCount;
-  uint kept = 0u;       // commands written so far, the same in every invocation
+  // The same in every invocation: commands begun so far, what the chunk before ended with
+  // (a kept cluster: its run still open; one that a run may go on from) and where that run began.
+  uint kept = 0u;
+  bool open = false, openJoins = false;
+  uint openFirst = 0u;
   uint triangles = 0u;  // this invocation's kept triangles
   for (uint first = 0u; first < pc.clusterCount; first += CULL_GROUP) {
-    uint i = first + gl_LocalInvocationID.x;
-    bool keep = i < pc.clusterCount && mayBeSeen(v, clusters[pc.clusterFirst + i]) &&
-                !backFacing(v, clusters[pc.clusterFirst + i]);
-    // Inclusive prefix sum of the keep flags (Hillis-Steele in shared memory).
-    scan[gl_LocalInvocationID.x] = keep ? 1u : 0u;
+    uint i = first + lane;
+    uint state = kDropped;
+    if (i < pc.clusterCount && mayBeSeen(v, clusters[pc.clusterFirst + i]) &&
+        !backFacing(v, clusters[pc.clusterFirst + i]))
+      state = mayClip(v, clusters[pc.clusterFirst + i]) ? kAlone : kJoins;
+    keeps[lane] = state;
+    barrier();
+    bool keep = state != kDropped;
+    bool prevKept = lane > 0u ? keeps[lane - 1u] != kDropped : open;  // cluster i - 1's run is open
+    bool prevJoins = lane > 0u ? keeps[lane - 1u] == kJoins : openJoins;
+    bool continues = state == kJoins && prevJoins;
+    bool begins = keep && !continues;
+    // Inclusive prefix sum of the run starts (Hillis-Steele in shared memory).
+    scan[lane] = begins ? 1u : 0u;
     barrier();
     for (uint d = 1u; d < CULL_GROUP; d <<= 1u) {
-      uint add = gl_LocalInvocationID.x >= d ? scan[gl_LocalInvocationID.x - d] : 0u;
+      uint add = lane >= d ? scan[lane - d] : 0u;
       barrier();
-      scan[gl_LocalInvocationID.x] += add;
+      scan[lane] += add;
       barrier();
     }
-    if (keep) {
+    if (keep) triangles += clusters[pc.clusterFirst + i].vertexCount / 3u;
+    if (begins) {
       CullCluster c = clusters[pc.clusterFirst + i];
-      commands[base + kept + scan[gl_LocalInvocationID.x] - 1u] =
-          DrawCommand(c.vertexCount, 1u, c.firstVertex, pc.firstView + view);
-      triangles += c.vertexCount / 3u;
+      uint k = base + kept + scan[lane] - 1u;
+      runFirst[scan[lane] - 1u] = c.firstVertex;
+      // A run's vertexCount is written by the invocation that closes it (below), never here,
+      // so no word of a command has two writers.
+      commands[k].instanceCount = 1u;
+      commands[k].firstVertex = c.firstVertex;
+      commands[k].firstInstance = pc.firstView + view;
     }
-    kept += scan[CULL_GROUP - 1];
-    barrier();  // everyone has read scan[] before the next chunk overwrites it
+    barrier();
+    // Cluster i closes the run that ends at cluster i - 1 (i may be one past the last).
+    if (prevKept && !continues && i <= pc.clusterCount)
+      closeRun(base + kept, scan[lane] - (begins ? 1u : 0u), openFirst, i);
+    uint begun = scan[CULL_GROUP - 1u];
+    if (begun > 0u) openFirst = runFirst[begun - 1u];
+    open = keeps[CULL_GROUP - 1u] != kDropped;
+    openJoins = keeps[CULL_GROUP - 1u] == kJoins;
+    kept += begun;
+    barrier();  // everyone has read keeps[], scan[] and runFirst[] before the next chunk writes them
   }
-  if (gl_LocalInvocationID.x == 0u) counts[pc.countBase + view] = kept;
+  // A run through the list's last cluster, where the clusters fill the last chunk.
+  if (open && lane == 0u) closeRun(base + kept, 0u, openFirst, pc.clusterCount);
+  if (lane == 0u) {
+    counts[pc.countBase + view] = kept;
+    atomicAdd(counts[pc.commandStatsIndex], kept);
+  }
   if (triangles > 0u) atomicAdd(counts[pc.statsIndex], triangles);
 }

@@ -48,8 +48,8 @@ struct CullPush {
   uint countBase;     // view v's command count goes to counts[countBase + v]
   uint statsIndex;    // counts[statsIndex] += triangles kept, over all views
   uint firstView;     // workgroup v culls views[firstView + v], drawn as instance firstView + v
+  uint commandStatsIndex;  // counts[commandStatsIndex] += commands written, over all views
   uint pad0;
-  uint pad1;
 };
 
 #ifdef __cplusplus

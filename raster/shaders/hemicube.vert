@@ -1,7 +1,8 @@
 #version 460
 #extension GL_GOOGLE_include_directive : require
-// One instance per hemicube face: instance i draws face i % 5 of shooter i / 5 into layer i.
-// Viewport 0 is the R x R top face, viewport 1 the R x R/2 upper half of a side face.
+// One instance per hemicube face: instance i draws face i % 5 of shooter i / 5 into layer i,
+// with the viewport its face's draws set (hemicube_mesh.h's ViewGroup): R x R for the top
+// face, R x R/2 for the upper half of a side face.
 #extension GL_ARB_shader_viewport_layer_array : require
 #include "raster_layout.h"
 
@@ -16,6 +17,5 @@ void main() {
   vec3 q = position - f.eyeNear.xyz;  // eye-relative first, so large coordinates keep precision
   gl_Position = vec4(dot(q, f.x.xyz), dot(q, f.y.xyz), f.eyeNear.w, dot(q, f.w.xyz));
   gl_Layer = gl_InstanceIndex;
-  gl_ViewportIndex = (gl_InstanceIndex % 5 == 0) ? 0 : 1;
   vElement = element;
 }

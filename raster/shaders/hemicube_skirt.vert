@@ -20,7 +20,6 @@ void main() {
   vec3 q = position - f.eyeNear.xyz;
   gl_Position = vec4(dot(q, f.x.xyz), dot(q, f.y.xyz), f.eyeNear.w, dot(q, f.w.xyz));
   gl_Layer = gl_InstanceIndex;
-  gl_ViewportIndex = (gl_InstanceIndex % 5 == 0) ? 0 : 1;
   vec3 e = f.eyeNear.xyz;
   bool seen = dot(plane0.xyz, e) + plane0.w > 0.0 && dot(plane1.xyz, e) + plane1.w > 0.0;
   vElement = seen ? element : RAD_NO_ELEMENT;
