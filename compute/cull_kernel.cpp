@@ -142,15 +142,16 @@ std::vector<gpu::CullCluster> makeClusters(std::span<const glm::vec3> positions,
 }
 
 ClusterCuller::ClusterCuller(const Context& ctx, const std::vector<std::vector<gpu::CullCluster>>& lists,
-                             uint32_t maxViews, const Buffer& views)
+                             uint32_t maxViews, const Buffer& views, const std::vector<bool>& indexed)
     : ctx_(ctx), maxViews_(maxViews) {
   if (!ctx.indirectCulling)
     throw RuntimeError("cluster culling needs multiDrawIndirect, drawIndirectFirstInstance and drawIndirectCount, "
                        "which " + ctx.deviceName + " does not offer");
   if (lists.empty() || maxViews == 0) throw RuntimeError("cluster culling: no cluster lists or no views");
   std::vector<gpu::CullCluster> all;
-  uint64_t commands = 0;
-  for (const auto& l : lists) {
+  uint64_t words = 0;
+  for (size_t i = 0; i < lists.size(); ++i) {
+    const std::vector<gpu::CullCluster>& l = lists[i];
     if (l.size() > ctx.props.limits.maxDrawIndirectCount)
       throw RuntimeError("cluster culling: " + std::to_string(l.size()) + " clusters exceed the device's " +
                          std::to_string(ctx.props.limits.maxDrawIndirectCount) + " draws per indirect call");
@@ -161,14 +162,16 @@ ClusterCuller::ClusterCuller(const Context& ctx, const std::vector<std::vector<g
     List d;
     d.first = uint32_t(all.size());
     d.count = uint32_t(l.size());
-    d.commandBase = commands;
+    d.commandBase = words;
+    d.words = i < indexed.size() && indexed[i] ? 5 : 4;
     lists_.push_back(d);
     all.insert(all.end(), l.begin(), l.end());
-    commands += uint64_t(maxViews) * l.size();
+    words += uint64_t(maxViews) * l.size() * d.words;
   }
   if (all.empty()) all.push_back(gpu::CullCluster{});  // buffers may not be empty; never read
   clusters_ = uploadBuffer(ctx, all.data(), all.size() * sizeof(gpu::CullCluster), VK_BUFFER_USAGE_STORAGE_BUFFER_BIT);
-  commands_ = createBuffer(ctx, std::max<uint64_t>(commands, 1) * sizeof(gpu::DrawCommand),
+  if (words >= (uint64_t(1) << 32)) throw RuntimeError("cluster culling: more than 2^32 words of draw commands");
+  commands_ = createBuffer(ctx, std::max<uint64_t>(words, 1) * sizeof(uint32_t),
                            VK_BUFFER_USAGE_STORAGE_BUFFER_BIT | VK_BUFFER_USAGE_INDIRECT_BUFFER_BIT, Memory::Device);
   // Per list and view its number of commands, then per list the triangle total and the command
   // total, copied to `stats_` for the host.
@@ -209,7 +212,7 @@ void ClusterCuller::record(VkCommandBuffer cmd, uint32_t views) {
     const List& d = lists_[l];
     if (d.count == 0) continue;  // its counts stay 0: draws nothing
     const uint32_t stats = L * maxViews_;  // triangles at stats + l, commands at stats + L + l
-    gpu::CullPush p{d.first, d.count, uint32_t(d.commandBase), l * maxViews_, stats + l, 0, stats + L + l, 0};
+    gpu::CullPush p{d.first, d.count, uint32_t(d.commandBase), l * maxViews_, stats + l, 0, stats + L + l, d.words};
     vkCmdPushConstants(cmd, layout_, VK_SHADER_STAGE_COMPUTE_BIT, 0, sizeof(p), &p);
     vkCmdDispatch(cmd, views, 1, 1);
   }
@@ -225,14 +228,39 @@ void ClusterCuller::record(VkCommandBuffer cmd, uint32_t views) {
 void ClusterCuller::draw(VkCommandBuffer cmd, size_t list, uint32_t view) const {
   const List& d = lists_[list];
   if (d.count == 0) return;
-  vkCmdDrawIndirectCount(cmd, commands_.buffer, (d.commandBase + uint64_t(view) * d.count) * sizeof(gpu::DrawCommand),
-                         counts_.buffer, (uint64_t(list) * maxViews_ + view) * sizeof(uint32_t), d.count,
-                         sizeof(gpu::DrawCommand));
+  const VkDeviceSize at = (d.commandBase + uint64_t(view) * d.count * d.words) * sizeof(uint32_t);
+  const VkDeviceSize countAt = (uint64_t(list) * maxViews_ + view) * sizeof(uint32_t);
+  if (d.words == 5)
+    vkCmdDrawIndexedIndirectCount(cmd, commands_.buffer, at, counts_.buffer, countAt, d.count, 5 * sizeof(uint32_t));
+  else
+    vkCmdDrawIndirectCount(cmd, commands_.buffer, at, counts_.buffer, countAt, d.count, sizeof(gpu::DrawCommand));
 }
 
 uint64_t ClusterCuller::trianglesKept(size_t list) const {
   invalidate(ctx_, stats_);
   return static_cast<const uint32_t*>(stats_.mapped)[list];
+}
+
+std::vector<uint32_t> ClusterCuller::commandWords(size_t list, uint32_t view) const {
+  const List& d = lists_[list];
+  const VkDeviceSize words = uint64_t(d.count) * d.words;
+  Buffer out = createBuffer(ctx_, (1 + std::max<VkDeviceSize>(words, 1)) * sizeof(uint32_t),
+                            VK_BUFFER_USAGE_TRANSFER_DST_BIT, Memory::Readback);
+  Submission s = createSubmission(ctx_);
+  begin(ctx_, s);
+  const VkBufferCopy count{(uint64_t(list) * maxViews_ + view) * sizeof(uint32_t), 0, sizeof(uint32_t)};
+  vkCmdCopyBuffer(s.cmd, counts_.buffer, out.buffer, 1, &count);
+  if (words) {
+    const VkBufferCopy cmds{(d.commandBase + uint64_t(view) * words) * sizeof(uint32_t), sizeof(uint32_t),
+                            words * sizeof(uint32_t)};
+    vkCmdCopyBuffer(s.cmd, commands_.buffer, out.buffer, 1, &cmds);
+  }
+  barrier(s.cmd, VK_PIPELINE_STAGE_TRANSFER_BIT, VK_ACCESS_TRANSFER_WRITE_BIT, VK_PIPELINE_STAGE_HOST_BIT,
+          VK_ACCESS_HOST_READ_BIT);
+  submitAndWait(ctx_, s);
+  invalidate(ctx_, out);
+  const auto* w = static_cast<const uint32_t*>(out.mapped);
+  return std::vector<uint32_t>(w + 1, w + 1 + size_t(w[0]) * d.words);
 }
 
 uint64_t ClusterCuller::commandsWritten(size_t list) const {

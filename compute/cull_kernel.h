@@ -44,8 +44,10 @@ class ClusterCuller {
  public:
   // views: a buffer of maxViews gpu::FaceProjection that the host fills before each submission.
   // An empty list is allowed (it draws nothing).
+  // indexed[l]: list l is drawn indexed (its clusters count indices, its commands are
+  // VkDrawIndexedIndirectCommand).
   ClusterCuller(const Context& ctx, const std::vector<std::vector<gpu::CullCluster>>& lists, uint32_t maxViews,
-                const Buffer& views);
+                const Buffer& views, const std::vector<bool>& indexed = {});
   ~ClusterCuller();  // waits for the device: recorded commands may still use the buffers
   ClusterCuller(const ClusterCuller&) = delete;
   ClusterCuller& operator=(const ClusterCuller&) = delete;
@@ -60,13 +62,16 @@ class ClusterCuller {
   // After the submission: the draw commands of list l over all views of the last record (a
   // run of consecutive kept clusters is one command).
   uint64_t commandsWritten(size_t list) const;
+  // After the submission, for tests: list l's commands for view v, their words one after another.
+  std::vector<uint32_t> commandWords(size_t list, uint32_t view) const;
   uint32_t clusterCount(size_t list) const { return lists_[list].count; }
   size_t deviceBytes() const { return clusters_.size + commands_.size + counts_.size + stats_.size; }
 
  private:
   struct List {
     uint32_t first = 0, count = 0;  // in the cluster buffer
-    uint64_t commandBase = 0;       // in DrawCommands
+    uint64_t commandBase = 0;       // in words
+    uint32_t words = 4;             // per command: 4 (DrawCommand) or 5 (indexed)
   };
   const Context& ctx_;
   uint32_t maxViews_ = 0;

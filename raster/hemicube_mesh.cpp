@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <span>
+#include <unordered_map>
 #include <vector>
 
 #include "base/clock.h"
@@ -27,6 +28,40 @@ bool clustersFitting(std::span<const glm::vec3> pos, std::span<const uint32_t> g
     if (!s) break;
   }
   return false;  // more surfaces than draws fit
+}
+
+// The triangle list as indexed vertices: the triangles in the same order with the same corner
+// order and positions, but sharing vertices, so the draw module shades a grid vertex once for
+// its neighbours, not once per corner. The element id is flat, taken from a triangle's first
+// (provoking) vertex, so a first corner is a vertex of that element's own; the other corners
+// take any vertex at their grid point. A quad element's two triangles share their first
+// corner, and a grid's elements have different ones: about one vertex per element.
+void indexTriangles(const Geometry& geo, std::vector<HemicubeMesh::Vertex>& verts, std::vector<uint32_t>& indices) {
+  std::vector<uint32_t> any(geo.vertices.size(), ~0u);
+  std::unordered_map<uint64_t, uint32_t> provoking;  // (grid vertex, element) -> vertex
+  verts.clear();
+  indices.clear();
+  indices.reserve(geo.triangles.size());
+  auto add = [&](uint32_t gv, uint32_t element) {
+    const glm::dvec3& p = geo.vertices[gv];
+    verts.push_back({float(p.x), float(p.y), float(p.z), element});
+    if (any[gv] == ~0u) any[gv] = uint32_t(verts.size() - 1);
+    return uint32_t(verts.size() - 1);
+  };
+  for (size_t t = 0; t < geo.triangleCount(); ++t) {
+    const uint32_t e = geo.triangleElement[t], gv0 = geo.triangles[3 * t];
+    const uint64_t key = (uint64_t(gv0) << 32) | e;
+    auto it = provoking.find(key);
+    if (it == provoking.end()) {
+      const bool reuse = any[gv0] != ~0u && verts[any[gv0]].element == e;
+      it = provoking.emplace(key, reuse ? any[gv0] : add(gv0, e)).first;
+    }
+    indices.push_back(it->second);
+    for (int k = 1; k < 3; ++k) {
+      const uint32_t gv = geo.triangles[3 * t + k];
+      indices.push_back(any[gv] != ~0u ? any[gv] : add(gv, e));
+    }
+  }
 }
 
 }  // namespace
@@ -88,7 +123,16 @@ HemicubeMesh::HemicubeMesh(const vk::Context& ctx, const Geometry& geo, const He
       verts.push_back({float(p.x), float(p.y), float(p.z), geo.triangleElement[t]});
     }
   vertexCount_ = uint32_t(verts.size());
-  vertices_ = vk::uploadBuffer(ctx, verts.data(), verts.size() * sizeof(Vertex), VK_BUFFER_USAGE_VERTEX_BUFFER_BIT);
+  std::vector<Vertex> shared;
+  std::vector<uint32_t> indices;
+  if (opt.indexed) indexTriangles(geo, shared, indices);
+  // Devices without fullDrawIndexUint32 may take indices below 2^24 only.
+  if (!shared.empty() && shared.size() - 1 <= ctx.props.limits.maxDrawIndexedIndexValue) {
+    vertices_ = vk::uploadBuffer(ctx, shared.data(), shared.size() * sizeof(Vertex), VK_BUFFER_USAGE_VERTEX_BUFFER_BIT);
+    indices_ = vk::uploadBuffer(ctx, indices.data(), indices.size() * sizeof(uint32_t), VK_BUFFER_USAGE_INDEX_BUFFER_BIT);
+  } else {
+    vertices_ = vk::uploadBuffer(ctx, verts.data(), verts.size() * sizeof(Vertex), VK_BUFFER_USAGE_VERTEX_BUFFER_BIT);
+  }
   std::vector<SkirtVertex> skirtVerts;
   if (opt.skirtWidth > 0)
     for (const Skirt& q : hemicubeSkirts(geo, opt.skirtWidth))
@@ -104,9 +148,10 @@ HemicubeMesh::HemicubeMesh(const vk::Context& ctx, const Geometry& geo, const He
   const double t0 = now();
   // Two lists, the triangles and the skirts, each cut into clusters at surface boundaries (a
   // cluster spanning a floor and a wall would have a box that most faces see), 16 bytes of
-  // draw command per view and cluster.
+  // draw command (20 indexed) per view and cluster.
+  const uint64_t commandBytes = indexed() ? sizeof(VkDrawIndexedIndirectCommand) : sizeof(gpu::DrawCommand);
   const uint64_t fit = std::min<uint64_t>(ctx.props.limits.maxDrawIndirectCount,
-                                          opt.cullCommandBytes / (uint64_t(maxViews) * sizeof(gpu::DrawCommand)));
+                                          opt.cullCommandBytes / (uint64_t(maxViews) * commandBytes));
   std::vector<std::vector<gpu::CullCluster>> lists(2);
   std::vector<glm::vec3> pos;
   std::vector<uint32_t> group;
@@ -124,7 +169,7 @@ HemicubeMesh::HemicubeMesh(const vk::Context& ctx, const Geometry& geo, const He
     if (i % 3 == 0) group.push_back(geo.elements[skirtVerts[i].element].surface);
   }
   fits = fits && clustersFitting(pos, group, opt.clusterTriangles, fit, lists[kSkirtList]);
-  if (fits) culler_ = std::make_unique<vk::ClusterCuller>(ctx, lists, maxViews, views);
+  if (fits) culler_ = std::make_unique<vk::ClusterCuller>(ctx, lists, maxViews, views, std::vector<bool>{indexed(), false});
   cullSetup_ = now() - t0;  // host: clusters, their upload, the pipeline
 }
 
@@ -132,43 +177,43 @@ void HemicubeMesh::cull(VkCommandBuffer cmd, uint32_t views) const {
   if (culler_) culler_->record(cmd, views);
 }
 
-void HemicubeMesh::drawList(VkCommandBuffer cmd, VkPipeline pipeline, const vk::Buffer& vertices,
-                            uint32_t vertexCount, size_t list, uint32_t views) const {
+void HemicubeMesh::bind(VkCommandBuffer cmd, VkPipeline pipeline, size_t list) const {
   const VkDeviceSize offset = 0;
   vkCmdBindPipeline(cmd, VK_PIPELINE_BIND_POINT_GRAPHICS, pipeline);
-  vkCmdBindVertexBuffers(cmd, 0, 1, vertices.buffer.ptr(), &offset);
-  if (culler_)
-    for (uint32_t v = 0; v < views; ++v) culler_->draw(cmd, list, v);
-  else
-    vkCmdDraw(cmd, vertexCount, views, 0, 0);
+  vkCmdBindVertexBuffers(cmd, 0, 1, (list == kTriangleList ? vertices_ : skirtVertices_).buffer.ptr(), &offset);
+  if (list == kTriangleList && indexed()) vkCmdBindIndexBuffer(cmd, indices_.buffer, 0, VK_INDEX_TYPE_UINT32);
+}
+
+void HemicubeMesh::drawViews(VkCommandBuffer cmd, size_t list, uint32_t view, uint32_t instances) const {
+  if (culler_) {
+    for (uint32_t v = view; v < view + instances; ++v) culler_->draw(cmd, list, v);
+  } else if (list == kTriangleList && indexed()) {
+    vkCmdDrawIndexed(cmd, vertexCount_, instances, 0, 0, view);
+  } else {
+    vkCmdDraw(cmd, list == kTriangleList ? vertexCount_ : skirtVertexCount_, instances, 0, view);
+  }
 }
 
 void HemicubeMesh::draw(VkCommandBuffer cmd, VkPipeline triangles, VkPipeline skirts, uint32_t views) const {
-  if (skirtVertexCount_) drawList(cmd, skirts, skirtVertices_, skirtVertexCount_, kSkirtList, views);
-  drawList(cmd, triangles, vertices_, vertexCount_, kTriangleList, views);
-}
-
-void HemicubeMesh::drawGroups(VkCommandBuffer cmd, VkPipeline pipeline, const vk::Buffer& vertices,
-                              uint32_t vertexCount, size_t list, std::span<const ViewGroup> groups) const {
-  const VkDeviceSize offset = 0;
-  vkCmdBindPipeline(cmd, VK_PIPELINE_BIND_POINT_GRAPHICS, pipeline);
-  vkCmdBindVertexBuffers(cmd, 0, 1, vertices.buffer.ptr(), &offset);
-  for (const ViewGroup& g : groups) {
-    if (g.views.empty()) continue;
-    vkCmdSetViewport(cmd, 0, 1, &g.viewport);
-    vkCmdSetScissor(cmd, 0, 1, &g.scissor);
-    for (uint32_t v : g.views)
-      if (culler_)
-        culler_->draw(cmd, list, v);
-      else
-        vkCmdDraw(cmd, vertexCount, 1, 0, v);
+  for (size_t list : {kSkirtList, kTriangleList}) {
+    if (list == kSkirtList && !skirtVertexCount_) continue;
+    bind(cmd, list == kSkirtList ? skirts : triangles, list);
+    drawViews(cmd, list, 0, views);
   }
 }
 
 void HemicubeMesh::draw(VkCommandBuffer cmd, VkPipeline triangles, VkPipeline skirts,
                         std::span<const ViewGroup> groups) const {
-  if (skirtVertexCount_) drawGroups(cmd, skirts, skirtVertices_, skirtVertexCount_, kSkirtList, groups);
-  drawGroups(cmd, triangles, vertices_, vertexCount_, kTriangleList, groups);
+  for (size_t list : {kSkirtList, kTriangleList}) {
+    if (list == kSkirtList && !skirtVertexCount_) continue;
+    bind(cmd, list == kSkirtList ? skirts : triangles, list);
+    for (const ViewGroup& g : groups) {
+      if (g.views.empty()) continue;
+      vkCmdSetViewport(cmd, 0, 1, &g.viewport);
+      vkCmdSetScissor(cmd, 0, 1, &g.scissor);
+      for (uint32_t v : g.views) drawViews(cmd, list, v, 1);
+    }
+  }
 }
 
 uint64_t HemicubeMesh::trianglesDrawn(uint32_t views) const {
@@ -182,7 +227,7 @@ uint64_t HemicubeMesh::drawCommands(uint32_t views) const {
 }
 
 size_t HemicubeMesh::deviceBytes() const {
-  return vertices_.size + skirtVertices_.size + (culler_ ? culler_->deviceBytes() : 0);
+  return vertices_.size + indices_.size + skirtVertices_.size + (culler_ ? culler_->deviceBytes() : 0);
 }
 
 }  // namespace rad

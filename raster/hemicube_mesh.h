@@ -28,6 +28,8 @@ struct HemicubeMeshOptions {
   // With culling: the clusters of closed solids (closed_solids.h) also carry normal cones, and
   // a face skips those whose triangles all face away from it, seen from outside the solid.
   bool backfaceCull = true;
+  // The triangles as indexed vertices shared by neighbours (one per element, not six).
+  bool indexed = true;
 };
 
 // The item-buffer pipelines over a HemicubeMesh's two lists: triangles (vertex shader `tri`)
@@ -98,12 +100,13 @@ class HemicubeMesh {
 
  private:
   static constexpr size_t kTriangleList = 0, kSkirtList = 1;  // culler_'s cluster lists
-  void drawList(VkCommandBuffer cmd, VkPipeline pipeline, const vk::Buffer& vertices, uint32_t vertexCount,
-                size_t list, uint32_t views) const;
-  void drawGroups(VkCommandBuffer cmd, VkPipeline pipeline, const vk::Buffer& vertices, uint32_t vertexCount,
-                  size_t list, std::span<const ViewGroup> groups) const;
+  bool indexed() const { return indices_.size > 0; }
+  // Binds list l's pipeline, vertices and indices.
+  void bind(VkCommandBuffer cmd, VkPipeline pipeline, size_t list) const;
+  // List l's draws of views [view, view + instances), as those instances.
+  void drawViews(VkCommandBuffer cmd, size_t list, uint32_t view, uint32_t instances) const;
 
-  vk::Buffer vertices_, skirtVertices_;
+  vk::Buffer vertices_, indices_, skirtVertices_;  // indices_: empty where not indexed
   uint32_t vertexCount_ = 0, skirtVertexCount_ = 0;
   std::unique_ptr<vk::ClusterCuller> culler_;  // null: no culling
   double cullSetup_ = 0.0;

@@ -56,6 +56,7 @@ HemicubeSource::HemicubeSource(const vk::Context& ctx, const Geometry& geometry,
   mo.cull = opt_.cull;
   mo.clusterTriangles = opt_.clusterTriangles;
   mo.backfaceCull = opt_.backfaceCull;
+  mo.indexed = opt_.indexed;
   mo.cullCommandBytes = opt_.cullCommandBytes;
   mesh_ = std::make_unique<HemicubeMesh>(ctx, geo_, mo, layers, faces_);
   if (opt_.cull && ctx.indirectCulling) times_["cull_setup"] = mesh_->cullSetupSeconds();

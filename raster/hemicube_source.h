@@ -55,6 +55,8 @@ struct HemicubeOptions {
   // where the solid's front faces hide them (HemicubeMeshOptions::backfaceCull).
   bool backfaceCull = true;
   uint32_t clusterTriangles = 64;
+  // Triangles drawn indexed, sharing vertices (HemicubeMeshOptions::indexed); the same bits.
+  bool indexed = true;
   // Per cluster list (triangles, skirts), the draw commands of a batch may take this much
   // device memory; clusters grow past clusterTriangles to fit (meshes of millions of triangles).
   uint64_t cullCommandBytes = uint64_t(32) << 20;

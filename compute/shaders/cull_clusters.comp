@@ -15,7 +15,10 @@ layout(local_size_x = CULL_GROUP) in;
 
 layout(set = 0, binding = 0, std430) readonly buffer Views { FaceProjection views[]; };
 layout(set = 0, binding = 1, std430) readonly buffer Clusters { CullCluster clusters[]; };
-layout(set = 0, binding = 2, std430) writeonly buffer Commands { DrawCommand commands[]; };
+// VkDrawIndirectCommand or, for an indexed list, VkDrawIndexedIndirectCommand: pc.commandWords
+// words each, the count first, then the instance count, the first vertex (index), the vertex
+// offset (indexed: 0) and the first instance last.
+layout(set = 0, binding = 2, std430) writeonly buffer Commands { uint commands[]; };
 layout(set = 0, binding = 3, std430) buffer Counts { uint counts[]; };
 layout(push_constant) uniform Push { CullPush pc; };
 
@@ -98,7 +101,7 @@ bool mayClip(FaceProjection v, CullCluster c) {
 void closeRun(uint base, uint s, uint openFirst, uint next) {
   CullCluster last = clusters[pc.clusterFirst + next - 1u];
   uint from = s > 0u ? runFirst[s - 1u] : openFirst;
-  commands[base + s - 1u].vertexCount = last.firstVertex + last.vertexCount - from;
+  commands[pc.commandBase + (base + s - 1u) * pc.commandWords] = last.firstVertex + last.vertexCount - from;
 }
 
 const uint kDropped = 0u, kJoins = 1u, kAlone = 2u;  // keeps[]
@@ -107,7 +110,7 @@ void main() {
   const uint lane = gl_LocalInvocationID.x;
   const uint view = gl_WorkGroupID.x;
   FaceProjection v = views[pc.firstView + view];
-  uint base = pc.commandBase + view * pc.clusterCount;
+  uint base = view * pc.clusterCount;  // this view's commands, counted in commands
   // The same in every invocation: commands begun so far, what the chunk before ended with
   // (a kept cluster: its run still open; one that a run may go on from) and where that run began.
   uint kept = 0u;
@@ -139,13 +142,14 @@ void main() {
     if (keep) triangles += clusters[pc.clusterFirst + i].vertexCount / 3u;
     if (begins) {
       CullCluster c = clusters[pc.clusterFirst + i];
-      uint k = base + kept + scan[lane] - 1u;
+      uint k = pc.commandBase + (base + kept + scan[lane] - 1u) * pc.commandWords;
       runFirst[scan[lane] - 1u] = c.firstVertex;
       // A run's vertexCount is written by the invocation that closes it (below), never here,
       // so no word of a command has two writers.
-      commands[k].instanceCount = 1u;
-      commands[k].firstVertex = c.firstVertex;
-      commands[k].firstInstance = pc.firstView + view;
+      commands[k + 1u] = 1u;
+      commands[k + 2u] = c.firstVertex;
+      if (pc.commandWords == 5u) commands[k + 3u] = 0u;
+      commands[k + pc.commandWords - 1u] = pc.firstView + view;
     }
     barrier();
     // Cluster i closes the run that ends at cluster i - 1 (i may be one past the last).

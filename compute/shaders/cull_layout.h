@@ -44,12 +44,12 @@ struct DrawCommand {
 struct CullPush {
   uint clusterFirst;  // this list's clusters: clusters[clusterFirst, clusterFirst + clusterCount)
   uint clusterCount;
-  uint commandBase;   // view v's commands start at commandBase + v * clusterCount
+  uint commandBase;   // the list's commands start at word commandBase, view v's v * clusterCount commands on
   uint countBase;     // view v's command count goes to counts[countBase + v]
   uint statsIndex;    // counts[statsIndex] += triangles kept, over all views
   uint firstView;     // workgroup v culls views[firstView + v], drawn as instance firstView + v
   uint commandStatsIndex;  // counts[commandStatsIndex] += commands written, over all views
-  uint pad0;
+  uint commandWords;  // 4: DrawCommand; 5: VkDrawIndexedIndirectCommand (an indexed list's)
 };
 
 #ifdef __cplusplus

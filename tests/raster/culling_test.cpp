@@ -6,6 +6,7 @@
 #include <gtest/gtest.h>
 
 #include <cstdio>
+#include <random>
 #include <string>
 #include <vector>
 
@@ -48,6 +49,85 @@ TEST(Clusters, CoverEveryTriangleOnceInOrderCutAtGroupsWithBoxesHoldingTheirVert
 
 namespace {
 
+// Clusters of 1 to 3 triangles whose boxes lie in front of an eye at the origin looking along
+// +z ('i'), behind it ('o'), or in front but reaching sideways far out of the frustum ('a':
+// lavapipe may clip it, so it is drawn alone). Seen looking along -z, 'o' is in front instead.
+std::vector<gpu::CullCluster> stateClusters(const std::string& states) {
+  std::vector<gpu::CullCluster> out;
+  uint32_t vertex = 0;
+  for (size_t k = 0; k < states.size(); ++k) {
+    gpu::CullCluster c{};
+    const float z = states[k] == 'o' ? -5.0f : 4.0f, x1 = states[k] == 'a' ? 20.0f : 0.5f;
+    c.boxMin = {-0.5f, -0.5f, z, 0.0f};
+    c.boxMax = {x1, 0.5f, z + 1.0f, 0.0f};
+    c.cone.w = float(CULL_NO_CONE);
+    c.firstVertex = vertex;
+    c.vertexCount = 3 * uint32_t(1 + k % 3);
+    vertex += c.vertexCount;
+    out.push_back(c);
+  }
+  return out;
+}
+
+// What the kernel must write for a view that keeps the clusters whose state is in `kept`:
+// one command per run of consecutive kept clusters, a clipped one ('a') a command of its own.
+std::vector<uint32_t> mergedRuns(const std::string& states, const std::vector<gpu::CullCluster>& c,
+                                 const std::string& kept, uint32_t view, bool indexed) {
+  std::vector<uint32_t> words;
+  bool open = false;
+  for (size_t k = 0; k < states.size(); ++k) {
+    const bool keep = kept.find(states[k]) != std::string::npos, alone = states[k] == 'a';
+    if (keep && open && !alone && states[k - 1] != 'a') {
+      words[words.size() - (indexed ? 5 : 4)] += c[k].vertexCount;
+      continue;
+    }
+    open = keep;
+    if (!keep) continue;
+    words.insert(words.end(), {c[k].vertexCount, 1u, c[k].firstVertex});
+    if (indexed) words.push_back(0u);
+    words.push_back(view);
+  }
+  return words;
+}
+
+}  // namespace
+
+TEST(Culling, RunsOfKeptClustersAreOneDrawCommandAndClustersThatMayBeClippedStayAlone) {
+  ASSERT_TRUE(device().indirectCulling) << device().deviceName << " lacks indirect draw counts: culling untested";
+  // 700 clusters (chunks of CULL_GROUP = 128 in the kernel), random states, then runs that
+  // cross chunk boundaries, end or begin at them, and a clipped cluster at a chunk's last lane.
+  std::mt19937 rng(7);
+  std::string states;
+  for (int k = 0; k < 600; ++k) states += "iiiiiooooa"[rng() % 10];
+  states.replace(120, 20, "iiiiiiiiiiiiiiiiiiii");
+  states[255] = 'a';
+  states[256] = 'i';
+  states.replace(380, 8, "iiiioooo");
+  states.replace(508, 8, "ooooiiii");
+  states += std::string(100, 'i');  // to the end, across the last chunk boundary
+  const std::vector<gpu::CullCluster> clusters = stateClusters(states);
+  vk::Buffer views = vk::createBuffer(device(), 2 * sizeof(FaceProjection), VK_BUFFER_USAGE_STORAGE_BUFFER_BIT,
+                                      vk::Memory::Upload);
+  auto* v = static_cast<FaceProjection*>(views.mapped);
+  v[0] = {{0, 0, 0, 0.01f}, {1, 0, 0, 0}, {0, 1, 0, 0}, {0, 0, 1, 0}};
+  v[1] = {{0, 0, 0, 0.01f}, {-1, 0, 0, 0}, {0, 1, 0, 0}, {0, 0, -1, 0}};
+  for (bool indexed : {false, true}) {
+    vk::ClusterCuller culler(device(), {clusters}, 2, views, {indexed});
+    vk::Submission s = vk::createSubmission(device());
+    vk::begin(device(), s);
+    culler.record(s.cmd, 2);
+    vk::submitAndWait(device(), s);
+    const std::vector<uint32_t> front = culler.commandWords(0, 0), back = culler.commandWords(0, 1);
+    EXPECT_EQ(front, mergedRuns(states, clusters, "ia", 0, indexed)) << "indexed " << indexed;
+    EXPECT_EQ(back, mergedRuns(states, clusters, "o", 1, indexed)) << "indexed " << indexed;
+    const size_t words = indexed ? 5 : 4, commands = (front.size() + back.size()) / words;
+    EXPECT_EQ(culler.commandsWritten(0), commands);
+    std::printf("%zu clusters, indexed %d: %zu draw commands for 2 views\n", states.size(), int(indexed), commands);
+  }
+}
+
+namespace {
+
 struct Items {
   std::vector<uint32_t> items;
   std::vector<SparseRow> rows;
@@ -57,8 +137,9 @@ struct Items {
 
 Items render(const Geometry& geo, uint32_t R, bool cull, const std::vector<ShooterRequest>& req,
              uint64_t cullCommandBytes = HemicubeOptions{}.cullCommandBytes, uint32_t* clusters = nullptr,
-             bool backfaceCull = true) {
+             bool backfaceCull = true, bool indexed = true) {
   HemicubeOptions ho;
+  ho.indexed = indexed;
   ho.resolution = R;
   ho.cull = cull;
   ho.backfaceCull = backfaceCull;
@@ -126,6 +207,34 @@ TEST(Culling, FacesDrawFewerTrianglesAndTheItemBuffersAreBitwiseThoseOfDrawingEv
   }
 }
 
+TEST(Culling, IndexedTrianglesSharingVerticesGiveTheItemBuffersOfTheTriangleList) {
+  // Same triangles, same corners in the same order, the element id from the first corner: the
+  // item buffers are bitwise those of the plain list, culled or not. Quads (Cornell box, a
+  // box in contact) and triangle grids and curved meshes (sphere, torus), where a grid point
+  // is the first corner of several elements.
+  const std::vector<std::pair<const char*, std::vector<Override>>> scenes = {
+      {"cornell_box.json", {{"solver.patch_size", 120}, {"solver.element_size", 30}}},
+      {"hard/contact.json", {}},
+      {"thesis_sphere_torus.json", {{"solver.patch_size", 100}, {"solver.element_size", 50}}},
+  };
+  for (const auto& [file, overrides] : scenes) {
+    Geometry geo = buildGeometry(loadScene(scenePath(file), overrides));
+    std::vector<ShooterRequest> req;
+    const uint32_t step = std::max<uint32_t>(1, uint32_t(geo.patches.size() / 16));
+    for (uint32_t p = 0; p < geo.patches.size(); p += step) req.push_back({p, 500 + p});
+    const uint64_t budget = HemicubeOptions{}.cullCommandBytes;
+    for (bool cull : {false, true}) {
+      Items plain = render(geo, 64, cull, req, budget, nullptr, true, false);
+      Items indexed = render(geo, 64, cull, req, budget, nullptr, true, true);
+      size_t differ = 0;
+      for (size_t i = 0; i < plain.items.size(); ++i) differ += plain.items[i] != indexed.items[i];
+      EXPECT_EQ(differ, 0u) << file << " cull " << cull;
+      EXPECT_EQ(plain.items.size(), size_t(5) * req.size() * 64 * 64);
+      EXPECT_EQ(plain.counters["triangles_drawn"], indexed.counters["triangles_drawn"]) << file;
+    }
+  }
+}
+
 TEST(Culling, ClustersGrowToFitTheCommandBudgetAndTooSmallABudgetDrawsEverything) {
   // Meshes of millions of triangles would need more draw commands per batch than the budget
   // (cullCommandBytes) allows; the clusters then grow (64, 128, 256 ... triangles) until they
@@ -136,7 +245,7 @@ TEST(Culling, ClustersGrowToFitTheCommandBudgetAndTooSmallABudgetDrawsEverything
   Geometry geo = buildGeometry(scene);
   std::vector<ShooterRequest> req;
   for (uint32_t p = 0; p < geo.patches.size(); p += 8) req.push_back({p, 500 + p});
-  const uint64_t perCluster = uint64_t(5) * req.size() * sizeof(gpu::DrawCommand);
+  const uint64_t perCluster = uint64_t(5) * req.size() * sizeof(VkDrawIndexedIndirectCommand);  // indexed triangles
   uint32_t full = 0, grown = 0, none = 0;
   Items all = render(geo, 64, false, req);
   Items fine = render(geo, 64, true, req, HemicubeOptions{}.cullCommandBytes, &full);
@@ -312,7 +421,7 @@ TEST(Culling, WhereTheSolidsClustersCannotFitTheBudgetTheFrustumTestAloneStays) 
   for (uint32_t p = 0; p < geo.patches.size(); p += 6) req.push_back({p, 300 + p});
   const std::vector<uint32_t> surface = triangleSurfaces(geo);
   const uint64_t surfaces = vk::makeClusters(drawnPositions(geo), surface, 1u << 30).size();
-  const uint64_t perCluster = uint64_t(5) * req.size() * sizeof(gpu::DrawCommand);
+  const uint64_t perCluster = uint64_t(5) * req.size() * sizeof(VkDrawIndexedIndirectCommand);  // indexed triangles
   uint32_t clusters = 0;
   Items all = render(geo, 48, false, req);
   Items tight = render(geo, 48, true, req, surfaces * perCluster, &clusters);
