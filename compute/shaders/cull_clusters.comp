@@ -30,8 +30,14 @@ shared uint runFirst[CULL_GROUP];  // first vertex of each run begun in this chu
 // products (~2^-23 relative) can never drop a cluster that reaches into the view.
 const float kSlack = 1.0 / 65536.0;
 
-bool mayBeSeen(FaceProjection v, CullCluster c) {
+// Where lavapipe may clip some triangle of the cluster: a corner nearer than twice the near
+// plane or outside the frustum sideways (its draw module clips at the viewport: it has no
+// guard band; measured: merging clusters out to 4 x the frustum cost more than it saved). A
+// draw with one clipped vertex sends its whole segment of up to 1024 vertices through the
+// draw module's per-triangle pipeline, so such a cluster is drawn alone, not merged into a run.
+bool mayBeSeen(FaceProjection v, CullCluster c, out bool mayClip) {
   uint inside = 0u;  // bit k: some corner is not outside plane k
+  mayClip = false;
   for (int k = 0; k < 8; ++k) {
     vec3 p = vec3((k & 1) != 0 ? c.boxMax.x : c.boxMin.x, (k & 2) != 0 ? c.boxMax.y : c.boxMin.y,
                   (k & 4) != 0 ? c.boxMax.z : c.boxMin.z);
@@ -43,6 +49,7 @@ bool mayBeSeen(FaceProjection v, CullCluster c) {
     if (y <= w + slack) inside |= 4u;
     if (-y <= w + slack) inside |= 8u;
     if (w >= v.eyeNear.w - slack) inside |= 16u;
+    mayClip = mayClip || w < 2.0 * v.eyeNear.w || max(abs(x), abs(y)) > w;
   }
   return inside == 31u;
 }
@@ -78,24 +85,6 @@ bool backFacing(FaceProjection v, CullCluster c) {
   return lhs + slack < c.boxMin.w;
 }
 
-// Where lavapipe may clip some triangle of the cluster: a corner nearer than twice the near
-// plane or outside the frustum sideways (its draw module clips at the viewport: it has no
-// guard band; measured: merging clusters out to 4 x the frustum cost more than it saved). A
-// draw with one clipped vertex sends its whole segment of up to 1024 vertices through the
-// draw module's per-triangle pipeline, so such a cluster is drawn alone, not merged into a run.
-const float kGuard = 1.0;
-
-bool mayClip(FaceProjection v, CullCluster c) {
-  for (int k = 0; k < 8; ++k) {
-    vec3 p = vec3((k & 1) != 0 ? c.boxMax.x : c.boxMin.x, (k & 2) != 0 ? c.boxMax.y : c.boxMin.y,
-                  (k & 4) != 0 ? c.boxMax.z : c.boxMin.z);
-    vec3 q = p - v.eyeNear.xyz;
-    float x = dot(q, v.x.xyz), y = dot(q, v.y.xyz), w = dot(q, v.w.xyz);
-    if (w < 2.0 * v.eyeNear.w || max(abs(x), abs(y)) > kGuard * w) return true;
-  }
-  return false;
-}
-
 // Writes the vertex count of the run that ends before cluster `next`: command base + s - 1,
 // begun at runFirst[s - 1] in this chunk or, where s = 0, at openFirst in a chunk before.
 void closeRun(uint base, uint s, uint openFirst, uint next) {
@@ -120,9 +109,10 @@ void main() {
   for (uint first = 0u; first < pc.clusterCount; first += CULL_GROUP) {
     uint i = first + lane;
     uint state = kDropped;
-    if (i < pc.clusterCount && mayBeSeen(v, clusters[pc.clusterFirst + i]) &&
+    bool mayClip = false;
+    if (i < pc.clusterCount && mayBeSeen(v, clusters[pc.clusterFirst + i], mayClip) &&
         !backFacing(v, clusters[pc.clusterFirst + i]))
-      state = mayClip(v, clusters[pc.clusterFirst + i]) ? kAlone : kJoins;
+      state = mayClip ? kAlone : kJoins;
     keeps[lane] = state;
     barrier();
     bool keep = state != kDropped;
