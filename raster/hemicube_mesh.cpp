@@ -37,29 +37,37 @@ bool clustersFitting(std::span<const glm::vec3> pos, std::span<const uint32_t> g
 // take any vertex at their grid point. A quad element's two triangles share their first
 // corner, and a grid's elements have different ones: about one vertex per element.
 void indexTriangles(const Geometry& geo, std::vector<HemicubeMesh::Vertex>& verts, std::vector<uint32_t>& indices) {
-  std::vector<uint32_t> any(geo.vertices.size(), ~0u);
-  std::unordered_map<uint64_t, uint32_t> provoking;  // (grid vertex, element) -> vertex
+  constexpr uint32_t kNone = ~0u;
+  std::vector<uint32_t> any(geo.vertices.size(), kNone);  // per grid point: a vertex there
+  std::vector<bool> claimed;  // per vertex: some triangle's first corner (its element id counts)
+  std::unordered_map<uint64_t, uint32_t> provoking;  // (grid point, element) -> vertex
   verts.clear();
   indices.clear();
   indices.reserve(geo.triangles.size());
-  auto add = [&](uint32_t gv, uint32_t element) {
+  auto add = [&](uint32_t gv, uint32_t element, bool first) {
     const glm::dvec3& p = geo.vertices[gv];
     verts.push_back({float(p.x), float(p.y), float(p.z), element});
-    if (any[gv] == ~0u) any[gv] = uint32_t(verts.size() - 1);
+    claimed.push_back(first);
+    if (any[gv] == kNone) any[gv] = uint32_t(verts.size() - 1);
     return uint32_t(verts.size() - 1);
   };
   for (size_t t = 0; t < geo.triangleCount(); ++t) {
     const uint32_t e = geo.triangleElement[t], gv0 = geo.triangles[3 * t];
-    const uint64_t key = (uint64_t(gv0) << 32) | e;
-    auto it = provoking.find(key);
-    if (it == provoking.end()) {
-      const bool reuse = any[gv0] != ~0u && verts[any[gv0]].element == e;
-      it = provoking.emplace(key, reuse ? any[gv0] : add(gv0, e)).first;
+    auto [it, inserted] = provoking.try_emplace((uint64_t(gv0) << 32) | e, kNone);
+    if (inserted) {
+      const uint32_t v = any[gv0];
+      if (v != kNone && (!claimed[v] || verts[v].element == e)) {  // unclaimed: no one reads its id
+        verts[v].element = e;
+        claimed[v] = true;
+        it->second = v;
+      } else {
+        it->second = add(gv0, e, true);
+      }
     }
     indices.push_back(it->second);
     for (int k = 1; k < 3; ++k) {
       const uint32_t gv = geo.triangles[3 * t + k];
-      indices.push_back(any[gv] != ~0u ? any[gv] : add(gv, e));
+      indices.push_back(any[gv] != kNone ? any[gv] : add(gv, e, false));
     }
   }
 }
