@@ -1,10 +1,12 @@
-// What the hemicube faces draw, on the device: the scene's triangles and the skirts
-// (skirts.h), each a non-indexed vertex buffer tagged with element ids, and with culling the
-// clusters compute/'s ClusterCuller tests against each face. Owns those buffers; knows how to
+// What the hemicube faces draw, on the device: the scene's triangles (indexed, over vertices
+// shared at grid points) and the skirts (skirts.h, a plain vertex buffer), tagged with element
+// ids, and with culling the clusters compute/'s ClusterCuller tests against each face. Owns those buffers; knows how to
 // draw them into the faces of a batch, not what the faces are.
 #pragma once
 #include <cstdint>
 #include <memory>
+#include <span>
+#include <vector>
 
 #include <glm/vec4.hpp>
 #include <vulkan/vulkan.h>
@@ -26,6 +28,8 @@ struct HemicubeMeshOptions {
   // With culling: the clusters of closed solids (closed_solids.h) also carry normal cones, and
   // a face skips those whose triangles all face away from it, seen from outside the solid.
   bool backfaceCull = true;
+  // The triangles as indexed vertices shared by neighbours (one per element, not six).
+  bool indexed = true;
 };
 
 // The item-buffer pipelines over a HemicubeMesh's two lists: triangles (vertex shader `tri`)
@@ -70,12 +74,24 @@ class HemicubeMesh {
   void cull(VkCommandBuffer cmd, uint32_t views) const;
   // Draws views [0, views) as instances, skirts first (the first drawn of two coincident
   // triangles wins), each list with its pipeline; every view receives its triangles in
-  // vertex-buffer order whether culled or not.
+  // vertex-buffer order whether culled or not. The caller has set the viewport.
   void draw(VkCommandBuffer cmd, VkPipeline triangles, VkPipeline skirts, uint32_t views) const;
+  // Views that share a viewport and scissor (viewport 0), drawn one by one as instance `view`.
+  // A shader that picks its viewport (gl_ViewportIndex) sends every triangle through
+  // lavapipe's primitive assembler, which grows its output by realloc per triangle.
+  struct ViewGroup {
+    VkViewport viewport;
+    VkRect2D scissor;
+    std::vector<uint32_t> views;
+  };
+  void draw(VkCommandBuffer cmd, VkPipeline triangles, VkPipeline skirts, std::span<const ViewGroup> groups) const;
   // Triangles (skirts included) one view draws without culling; after a submission, those all
   // its views drew.
   uint64_t trianglesPerView() const { return vertexCount_ / 3 + skirtVertexCount_ / 3; }
   uint64_t trianglesDrawn(uint32_t views) const;
+  // After a submission: the draws its views made, drawn by groups: one per view and list, with
+  // culling one per run of kept clusters.
+  uint64_t drawCommands(uint32_t views) const;
 
   bool culling() const { return culler_ != nullptr; }
   uint32_t triangleClusters() const { return culler_ ? culler_->clusterCount(kTriangleList) : 0; }
@@ -84,10 +100,13 @@ class HemicubeMesh {
 
  private:
   static constexpr size_t kTriangleList = 0, kSkirtList = 1;  // culler_'s cluster lists
-  void drawList(VkCommandBuffer cmd, VkPipeline pipeline, const vk::Buffer& vertices, uint32_t vertexCount,
-                size_t list, uint32_t views) const;
+  bool indexed() const { return indices_.size > 0; }
+  // Binds list l's pipeline, vertices and indices.
+  void bind(VkCommandBuffer cmd, VkPipeline pipeline, size_t list) const;
+  // List l's draws of views [view, view + instances), as those instances.
+  void drawViews(VkCommandBuffer cmd, size_t list, uint32_t view, uint32_t instances) const;
 
-  vk::Buffer vertices_, skirtVertices_;
+  vk::Buffer vertices_, indices_, skirtVertices_;  // indices_: empty where not indexed
   uint32_t vertexCount_ = 0, skirtVertexCount_ = 0;
   std::unique_ptr<vk::ClusterCuller> culler_;  // null: no culling
   double cullSetup_ = 0.0;
