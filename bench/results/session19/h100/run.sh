@@ -1,0 +1,61 @@
+#!/usr/bin/env bash
+# Device run of 2026-12-18 (issues 11, 13, 15), at most about 7 minutes on an H100, in order of
+# need (each step has its own time limit; later steps are skipped past 260-380 s):
+#   1. raster_tests Culling.* and Clusters.* on the NVIDIA driver (merged runs, indexed draws);
+#   2. the render techniques' frames per second (issue 13's table);
+#   3. the lights' first shots, item buffers against shadow rays (issue 13);
+#   4. async.sh: Cornell adaptive and uniform, warm cache, rows in flight on/off (issue 15);
+#   5. draws: Cornell and thesis_sphere_torus, this build against 0294412 (before merged runs,
+#      indexed triangles and no gl_ViewportIndex) and 4d5456a (before back-face culling),
+#      alternating, with sha256 of the outputs (issue 15 item 3);
+#   6. the image-error sweep bench/experiments/image_error_cornell.json (issue 11);
+#   7. Cornell cold / no pipeline cache, resume, lightmap.
+# Needs .device/gpu.tar.xz (bench/device_bundle.sh build .gpu radiosity tests/raster_tests),
+# .device/gpu_0294412.tar.xz, .device/gpu_4d5456a.tar.xz and .gl/*.deb; carry .gl and .device.
+# Output: $OUT/res.tgz (everything), $OUT/summary.txt, $OUT/async.txt.
+set -u
+R=/tmp/res; mkdir -p $R
+S=$OUT/summary.txt
+for f in .gl/*.deb; do dpkg -x $f /; done; ldconfig; tar xJf .device/gpu.tar.xz
+export LD_LIBRARY_PATH=$PWD/.gpu/lib VK_DRIVER_FILES=/usr/local/nvidia/share/vulkan/icd.d/nvidia_icd.json XDG_CACHE_HOME=/tmp/xdg
+B=$PWD/.gpu/bin/radiosity
+{ nvidia-smi --query-gpu=name,driver_version --format=csv,noheader; nproc; date -u; $B --version; } > $R/machine.txt 2>&1
+cat $R/machine.txt >> $S
+timeout 60 .gpu/bin/raster_tests --gtest_filter='Culling.*:Clusters.*' > $R/raster_tests.log 2>&1
+echo "raster_tests exit $? at $SECONDS s: $(grep -E '^\[  (PASSED|FAILED)' $R/raster_tests.log | tr '\n' ' ')" >> $S
+timeout 100 bench/render_techniques.sh --bin $B --device gpu --frames 300 $R/render_techniques.md > $R/render.log 2>&1
+echo "render exit $? at $SECONDS s" >> $S; cp $R/render_techniques.md $OUT/ 2>/dev/null
+timeout 45 bench/lights_first_shot.sh --bin $B --device gpu --reps 3 > $R/lights.md 2>&1
+echo "lights exit $? at $SECONDS s" >> $S; cp $R/lights.md $OUT/ 2>/dev/null
+timeout 90 bash bench/results/session19/h100/async.sh > /dev/null 2>&1; echo "async done at $SECONDS s" >> $S
+tar czf $OUT/res.tgz -C /tmp res
+if [ $SECONDS -lt 260 ]; then
+  for v in 0294412 4d5456a; do mkdir -p /tmp/b$v && tar xJf .device/gpu_$v.tar.xz -C /tmp/b$v; done
+  for i in 1 2 3; do for v in new 0294412 4d5456a; do for s in cornell_box thesis_sphere_torus; do
+    [ $v = 4d5456a ] && [ $s = cornell_box ] && continue
+    if [ $v = new ]; then d=$PWD/.gpu; else d=/tmp/b$v/.gpu; fi
+    LD_LIBRARY_PATH=$d/lib timeout 30 $d/bin/radiosity bake scenes/$s.json --device gpu --quiet --snapshot-every 0 --out /tmp/d_${v}_$s > /dev/null 2>&1
+    python3 -c "
+import json; r=json.load(open('/tmp/d_${v}_$s/run.json')); t=r['timings']; s=t['stages']; x=r['result']
+print('draws $v $s', 'total_s %.4f' % t['total_s'], 'solve_s %.4f' % t['solve_s'], 'raster_gpu_s %.4f' % s.get('raster_gpu_s',0), 'cull_gpu_s %.4f' % s.get('cull_gpu_s',0), 'drawn/face %.0f' % (x['triangles_drawn']/max(1,5*x['hemicubes'])), 'draw_commands', x.get('draw_commands'), 'hemicubes', x['hemicubes'])" >> $S 2>&1
+  done; done; done
+  for s in cornell_box thesis_sphere_torus; do (cd /tmp && sha256sum d_*_$s/surfaces.csv d_*_$s/radiance.exr d_*_$s/preview.png) >> $S 2>&1; done
+  echo "draws done at $SECONDS s" >> $S
+fi
+[ $SECONDS -lt 300 ] && timeout 110 $B bench bench/experiments/image_error_cornell.json --device gpu --out $R/image_error > $R/image_error.log 2>&1
+echo "image_error exit $? at $SECONDS s" >> $S
+tar czf $OUT/res.tgz -C /tmp res
+c=scenes/cornell_box.json
+if [ $SECONDS -lt 380 ]; then
+  rm -rf /tmp/xdg; $B bake $c --device gpu --out /tmp/cold --quiet --snapshot-every 0 > /dev/null 2>&1
+  RADIOSITY_PIPELINE_CACHE=0 $B bake $c --device gpu --out /tmp/nocache --quiet --snapshot-every 0 > /dev/null 2>&1
+  $B bake $c --device gpu --out /tmp/r --quiet --snapshot-every 0 > /dev/null 2>&1
+  $B bake $c --device gpu --out /tmp/r --quiet --snapshot-every 0 --resume /tmp/r --tolerance 1e-4 > /dev/null 2>&1
+  $B bake $c --device gpu --out /tmp/st --quiet --snapshot-every 0 --tolerance 1e-4 > /dev/null 2>&1
+  cmp /tmp/r/surfaces.csv /tmp/st/surfaces.csv >> $S 2>&1 && echo "resume 1e-3 -> 1e-4 surfaces.csv identical to straight 1e-4" >> $S
+  $B bake $c --device gpu --out /tmp/l --quiet --snapshot-every 0 --lightmap > /dev/null 2>&1
+  for d in cold nocache r st l; do python3 -c "
+import json; r=json.load(open('/tmp/$d/run.json')); t=r['timings']
+print('$d', 'cache', r['device'].get('pipeline_cache'), ' '.join('%s %.4f' % (k, v) for k, v in t.items() if k.endswith('_s')), 'shots', r['result']['shots'])" >> $S 2>&1; done
+fi
+cat $S $OUT/async.txt
