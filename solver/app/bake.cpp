@@ -91,8 +91,9 @@ std::unique_ptr<FormFactorSource> makeRaycast(const vk::Context&, const Scene& s
 
 std::unique_ptr<FormFactorSource> makeHybrid(const vk::Context& ctx, const Scene& scene, const Geometry& geo,
                                              bool occlusion) {
+  const bool adaptive = scene.solver.refinement == Refinement::Adaptive;
   return std::make_unique<HybridSource>(makeHemicube(ctx, scene, geo, occlusion), makeRaycastSource(scene, geo, occlusion), geo,
-                                        scene.solver.hybrid.near_field);
+                                        adaptive ? scene.solver.adaptive.near_field : scene.solver.hybrid.near_field);
 }
 
 // One row per method of scene/methods.h, in its order.

@@ -296,7 +296,8 @@ void Refiner::refine() {
     flush();
     for (const Cell& c : active) {
       if (c.size < 2) continue;
-      if (!shouldSplit(c)) {
+      const bool forced = !o_.minDepth.empty() && c.size > (G_ >> std::min<uint32_t>(o_.minDepth[c.element], 16));
+      if (!forced && !shouldSplit(c)) {
         leaves_.push_back(c);
         continue;
       }

@@ -43,6 +43,10 @@ struct DisplayRefineOptions {
   int maxDepth = 2;          // cells down to element_size / 2^maxDepth; 0: the elements as they are
   double tolerance = 0.02;   // relative interpolation error that splits a cell
   double floor = 0.0;        // values below this count as this (no splitting in the dark)
+  // Per element, the levels its quad is split to whatever the values say (empty: none): on a
+  // curved surface the value is a smooth curve across the facets, which one linear cell per
+  // facet shows as bands along the facet edges.
+  std::vector<uint8_t> minDepth;
 };
 
 struct DisplayMesh {

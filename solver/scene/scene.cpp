@@ -432,7 +432,8 @@ const std::vector<Setting<SolverSettings>>& solverTable() {
                   "(no hemicube aliasing at any element size); `uniform`: one value per element shown as "
                   "grid-vertex averages, as before"),
         R::integer("adaptive.max_depth", member(&S::adaptive, &AdaptiveSettings::max_depth), Integers<int>{0, 8, "levels"},
-                   "`adaptive`: display cells are split down to `element_size` / 2^max_depth"),
+                   "`adaptive`: display cells are split down to `element_size` / 2^max_depth; the quads of a "
+                   "curved surface always are, for its indirect light to show as a smooth (C1) curve"),
         R::real("adaptive.tolerance", member(&S::adaptive, &AdaptiveSettings::tolerance),
                 Reals{0.0, 1.0, true, false, ""},
                 "`adaptive`: a display cell splits where the direct light at its edge midpoints or centre differs "
@@ -440,6 +441,10 @@ const std::vector<Setting<SolverSettings>>& solverTable() {
         R::integer("adaptive.shadow_rays", member(&S::adaptive, &AdaptiveSettings::shadow_rays),
                    Integers<int>{1, 65536, "rays"},
                    "`adaptive`: shadow rays per emitter patch for the direct light at each display vertex"),
+        R::real("adaptive.near_field", member(&S::adaptive, &AdaptiveSettings::near_field),
+                Reals{0.0, kInfinity, false, false, "shooter diameters"},
+                "`adaptive`: the near field of the hybrid rows the adaptive bake shoots with, in place of "
+                "`hybrid.near_field` (same meaning)"),
         R::real("patch_size", member(&S::patch_size), Reals{0.0, kInfinity, true, false, ""},
                 "edge length of a patch, the unit that shoots", "scene diagonal / 20"),
         R::real("element_size", member(&S::element_size), Reals{0.0, kInfinity, true, false, ""},

@@ -90,6 +90,12 @@ struct AdaptiveSettings {
   int max_depth = 2;        // display cells down to element_size / 2^max_depth
   double tolerance = 0.02;  // relative interpolation error that splits a display cell
   int shadow_rays = 16;     // per emitter patch and display vertex
+  // The near field of the hybrid rows the adaptive bake shoots with (hybrid.near_field's
+  // meaning): 2, not 1, because a patch beside a shadow has elements that differ a lot, and
+  // its hemicube, shot from the centre with the patch's mean, misplaces their light on the
+  // receivers between one and two diameters away (the Cornell box's short block front face,
+  // lit only by the half-shadowed floor in front of it: +3% in its middle at 1; p99 6.6% -> 5.85%).
+  double near_field = 2.0;
 };
 
 // The largest solver.hemicube_resolution a scene may ask for (an item buffer of 5 x 8192^2 ids

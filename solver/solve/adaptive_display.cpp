@@ -5,6 +5,7 @@
 #include <cstring>
 #include <limits>
 #include <map>
+#include <unordered_map>
 
 #include <glm/geometric.hpp>
 
@@ -82,7 +83,74 @@ std::vector<dvec3> visibleVertexAverage(const Geometry& g, const std::vector<dve
   return sum;
 }
 
+// Quads whose corners' vertex normals differ by more than kCurvedDegrees: facets of a curved
+// surface coarse enough for the bands to show.
+constexpr double kCurvedDegrees = 2.0;
+std::vector<uint8_t> curvedQuads(const Geometry& g, const std::vector<dvec3>& normals) {
+  std::vector<uint8_t> out(g.elements.size(), 0);
+  const double cosLimit = std::cos(kCurvedDegrees * M_PI / 180.0);
+  for (size_t i = 0; i < g.elements.size(); ++i) {
+    const Element& e = g.elements[i];
+    for (uint32_t a = 0; e.vertexCount == 4 && a < 4 && !out[i]; ++a)
+      for (uint32_t b = a + 1; b < 4; ++b)
+        if (glm::dot(normals[e.vertex[a]], normals[e.vertex[b]]) < cosLimit) out[i] = 1;
+  }
+  return out;
+}
+
 }  // namespace
+
+SmoothField::SmoothField(const Geometry& g, const std::vector<dvec3>& values, const std::vector<uint8_t>& smooth)
+    : g_(g), v_(values) {
+  for (size_t i = 0; i < g.elements.size(); ++i) {
+    const Element& e = g.elements[i];
+    for (uint32_t k = 0; smooth[i] && k < e.vertexCount; ++k) next_[e.vertex[k]];
+  }
+  for (const Element& e : g.elements)  // edge neighbours of the smooth elements' vertices
+    for (uint32_t k = 0; k < e.vertexCount; ++k) {
+      const uint32_t a = e.vertex[k], b = e.vertex[(k + 1) % e.vertexCount];
+      if (auto it = next_.find(a); it != next_.end()) it->second.push_back(b);
+      if (auto it = next_.find(b); it != next_.end()) it->second.push_back(a);
+    }
+}
+
+dvec3 SmoothField::at(const Element& e, double u, double v) const {
+  const uint32_t* c = e.vertex;
+  // Derivatives along +u (corner 0 -> 1, 3 -> 2) and +v (0 -> 3, 1 -> 2) at each corner.
+  const dvec3 du[4] = {tangent(c[0], c[1]), -tangent(c[1], c[0]), -tangent(c[2], c[3]), tangent(c[3], c[2])};
+  const dvec3 dv[4] = {tangent(c[0], c[3]), tangent(c[1], c[2]), -tangent(c[2], c[1]), -tangent(c[3], c[0])};
+  const int cu[4] = {0, 1, 1, 0}, cv[4] = {0, 0, 1, 1};
+  // Hermite's basis: h for the value at end 0 or 1 of [0, 1], d for the derivative there.
+  auto h = [](int end, double t) { return end ? t * t * (3.0 - 2.0 * t) : 1.0 - t * t * (3.0 - 2.0 * t); };
+  auto d = [](int end, double t) { return end ? t * t * (t - 1.0) : t * (1.0 - t) * (1.0 - t); };
+  dvec3 f(0.0);
+  for (int k = 0; k < 4; ++k)
+    f += v_[c[k]] * (h(cu[k], u) * h(cv[k], v)) + du[k] * (d(cu[k], u) * h(cv[k], v)) +
+         dv[k] * (h(cu[k], u) * d(cv[k], v));
+  return glm::max(f, dvec3(0.0));
+}
+
+dvec3 SmoothField::tangent(uint32_t c, uint32_t a) const {
+  const dvec3 &pc = g_.vertices[c], &pa = g_.vertices[a];
+  const double l1 = glm::length(pa - pc);
+  uint32_t o = c;
+  double best = -0.8;  // the neighbour most nearly opposite a, if one is (within about 37 degrees)
+  for (uint32_t n : next_.at(c)) {
+    const dvec3 w = g_.vertices[n] - pc;
+    const double l = glm::length(w), cosine = l > 0.0 ? glm::dot(w, pa - pc) / (l * l1) : 0.0;
+    if (cosine < best) best = cosine, o = n;
+  }
+  const dvec3 s2 = (v_[a] - v_[c]) / l1;
+  if (o == c) return s2 * l1;  // nothing beyond c: the edge's own slope
+  const double l0 = glm::length(pc - g_.vertices[o]);
+  const dvec3 s1 = (v_[c] - v_[o]) / l0;
+  dvec3 m(0.0);  // the parabola's slope through o, c, a; 0 at an extremum; at most 3 x the lesser secant
+  for (int k = 0; k < 3; ++k) {
+    const double limit = 3.0 * std::min(std::abs(s1[k]), std::abs(s2[k]));
+    if (s1[k] * s2[k] > 0.0) m[k] = std::clamp((l1 * s1[k] + l0 * s2[k]) / (l0 + l1), -limit, limit);
+  }
+  return m * l1;
+}
 
 std::vector<dvec3> extrapolateBorders(const Geometry& g, const std::vector<dvec3>& v, const std::vector<uint8_t>& hidden) {
   std::map<std::pair<uint32_t, uint32_t>, int> edgeUse;
@@ -152,6 +220,8 @@ AdaptiveDisplay buildAdaptiveDisplay(const Scene& scene, const Geometry& g, cons
   std::vector<dvec3> vertexIndirect = diffuse(g, visibleVertexAverage(g, indirect, hidden), steps, hidden);
   vertexIndirect = extrapolateBorders(g, vertexIndirect, hidden);
   const std::vector<dvec3> normals = vertexNormals(g);
+  const std::vector<uint8_t> curved = curvedQuads(g, normals);
+  const SmoothField smooth(g, vertexIndirect, curved);
 
   // Radiosity at a display point: the direct part evaluated there, the indirect interpolated.
   auto radiosityAt = [&](const DisplayPoint& p) {
@@ -164,6 +234,7 @@ AdaptiveDisplay buildAdaptiveDisplay(const Scene& scene, const Geometry& g, cons
       n += w[k] * normals[e.vertex[k]];
       hi += w[k] * vertexIndirect[e.vertex[k]];
     }
+    if (curved[p.element]) hi = smooth.at(e, p.u, p.v);
     // Interpolated vertex normals: smooth shading on curved surfaces, the element's own on flat ones.
     n = glm::length(n) > 0.0 ? glm::normalize(n) : e.normal;
     // A hair inside the element: a vertex on the line where a wall meets the floor is the
@@ -177,6 +248,9 @@ AdaptiveDisplay buildAdaptiveDisplay(const Scene& scene, const Geometry& g, cons
   ro.maxDepth = o.maxDepth;
   ro.tolerance = o.tolerance;
   ro.floor = area > 0.0 ? 0.01 * meanB / area : 0.0;
+  // A curved quad is split to the full depth, for the C1 indirect (SmoothField) to show: at one
+  // level, bands remained in the lower half of thesis_sphere_torus's sphere.
+  for (uint8_t c : curved) ro.minDepth.push_back(c ? uint8_t(std::clamp(o.maxDepth, 0, 16)) : uint8_t(0));
   auto evaluate = [&](std::span<const DisplayPoint> pts, std::span<dvec3> out) {
     constexpr size_t kChunk = 64;
     parallelFor((pts.size() + kChunk - 1) / kChunk, [&](size_t c) {

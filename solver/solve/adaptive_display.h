@@ -8,11 +8,14 @@
 //   - H_indirect is the rest of what the solution delivered to each element,
 //     (B_i - E_i) / rho_i - H_direct,i (H_direct,i: what the emitters' first shots gave it),
 //     averaged at the grid vertices (smoothed over indirectSmoothing), extrapolated to the
-//     surfaces' borders (extrapolateBorders) and interpolated across the element as Gouraud would.
+//     surfaces' borders (extrapolateBorders) and interpolated across the element as Gouraud would,
+//     or, on the quads of a curved surface (corner normals more than 2 degrees apart), C1 across
+//     element edges (SmoothField), those quads split to maxDepth so the curve shows.
 // Cells are split where H_direct (as radiosity) differs from what interpolating the cell's
 // corners would show; indirect light changes slowly and needs no finer cells.
 #pragma once
 #include <cstdint>
+#include <unordered_map>
 #include <vector>
 
 #include <glm/vec3.hpp>
@@ -69,6 +72,30 @@ AdaptiveDisplay buildAdaptiveDisplay(const Scene& scene, const Geometry& geometr
                                      const std::vector<glm::dvec3>& elementB,
                                      const std::vector<glm::dvec3>& elementDirect, const std::vector<uint8_t>& hidden,
                                      const AdaptiveDisplayOptions& options);
+
+// C1 interpolation of per-vertex values over quad elements (the adaptive display's indirect on
+// curved quads): along each edge a cubic Hermite curve, its end tangents from the vertex
+// beyond each end (the neighbour across the vertex along the same grid line; none at a border:
+// the edge's own slope), limited as Fritsch & Carlson (1980) do, so nothing overshoots the
+// vertex values (0 at an extremum, at most 3 x the lesser secant); inside the quad the tensor
+// product of the edges' curves, without twist. Neighbouring quads share each edge's curve, and
+// a quadratic along a uniform grid is reproduced exactly. Bilinear interpolation is C0: its
+// slope jumps at every element edge, which the eye sees as bands (Mach bands) along the facets
+// of a curved surface whose light curves (the sphere of thesis_sphere_torus).
+class SmoothField {
+ public:
+  // values: per vertex, kept by reference; smooth: per element, 1 for those `at` is asked about.
+  SmoothField(const Geometry& geometry, const std::vector<glm::dvec3>& values, const std::vector<uint8_t>& smooth);
+  // At (u, v) of a quad element marked smooth (cornerWeights' corner order), clamped at 0.
+  glm::dvec3 at(const Element& e, double u, double v) const;
+
+ private:
+  // The derivative at vertex c of the value along the edge c -> a, in units of the edge.
+  glm::dvec3 tangent(uint32_t c, uint32_t a) const;
+  const Geometry& g_;
+  const std::vector<glm::dvec3>& v_;
+  std::unordered_map<uint32_t, std::vector<uint32_t>> next_;  // edge neighbours of smooth quads' vertices
+};
 
 // Per-vertex values of element means (vertex averages) made exact at surfaces' borders for a
 // linear field. At a border a vertex average is the border element's mean, the value half an

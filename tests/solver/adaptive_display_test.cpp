@@ -104,5 +104,64 @@ TEST(AdaptiveDisplay, SmoothingLengthFallsToNothingWhereAnElementCatchesAPixel) 
   }
 }
 
+// The Hermite interpolant along the middle row of square a's elements at (u, 0.5), u in [0, 1].
+std::vector<double> rowOfSmoothValues(const Geometry& g, const SmoothField& f, double y, int samples) {
+  std::vector<double> out;
+  std::vector<const Element*> row;
+  for (const Element& e : g.elements)
+    if (e.surface == 0 && std::abs(e.centroid.y - y) < 1e-9) row.push_back(&e);
+  std::sort(row.begin(), row.end(), [](const Element* a, const Element* b) { return a->centroid.x < b->centroid.x; });
+  for (const Element* e : row)
+    for (int k = 0; k < samples; ++k) out.push_back(f.at(*e, double(k) / samples, 0.5).x);
+  return out;
+}
+
+TEST(AdaptiveDisplay, SmoothFieldIsExactForAQuadraticAndHasNoSlopeJumps) {
+  // Vertex values x^2 + 1 on square a's uniform 8 x 8 grid: the tangents are the parabola's
+  // slopes, so inside the grid the cubic Hermite curve is x^2 + 1 itself (1e-12), where
+  // bilinear interpolation is h^2 / 4 = 0.0039 off at an element's middle. Its slope is
+  // continuous across element edges: the second difference across an edge is the curve's
+  // own (2 h'^2), not bilinear's jump of 2 h' x h.
+  const Geometry g = buildGeometry(twoSquares());
+  std::vector<glm::dvec3> v(g.vertices.size());
+  for (size_t k = 0; k < v.size(); ++k) v[k] = glm::dvec3(g.vertices[k].x * g.vertices[k].x + 1.0);
+  std::vector<uint8_t> smooth(g.elements.size(), 0);
+  for (size_t i = 0; i < g.elements.size(); ++i) smooth[i] = g.elements[i].surface == 0;
+  const SmoothField f(g, v, smooth);
+  double worst = 0.0;
+  for (const Element& e : g.elements) {
+    if (e.surface != 0 || e.centroid.x < 0.125 || e.centroid.x > 0.875) continue;  // a neighbour beyond each end
+    for (double u : {0.1, 0.5, 0.77})
+      for (double w : {0.0, 0.3, 0.5}) {
+        const glm::dvec3 p = elementPoint(g, e, u, w);
+        worst = std::max(worst, std::abs(f.at(e, u, w).x - (p.x * p.x + 1.0)));
+      }
+  }
+  EXPECT_LT(worst, 1e-12);
+  const int n = 8;  // samples per element, h' = 0.125 / 8
+  const std::vector<double> row = rowOfSmoothValues(g, f, 0.4375, n);
+  const double hs = 0.125 / n;
+  for (size_t k = 2 * n; k + 1 < row.size() - n; k += n)  // at the inner edges x = 0.25 .. 0.75
+    EXPECT_NEAR(row[k - 1] - 2 * row[k] + row[k + 1], 2 * hs * hs, 1e-12) << "edge at sample " << k;
+}
+
+TEST(AdaptiveDisplay, SmoothFieldDoesNotOvershootAStep) {
+  // A step from 1 to 2 between x = 0.375 and 0.5: the limited tangents are 0 at both ends of
+  // the ramp, so every value stays within [1, 2] and the flat parts stay flat (to 1e-12).
+  const Geometry g = buildGeometry(twoSquares());
+  std::vector<glm::dvec3> v(g.vertices.size());
+  for (size_t k = 0; k < v.size(); ++k) v[k] = glm::dvec3(g.vertices[k].x < 0.45 ? 1.0 : 2.0);
+  const std::vector<uint8_t> smooth(g.elements.size(), 1);
+  const SmoothField f(g, v, smooth);
+  const std::vector<double> row = rowOfSmoothValues(g, f, 0.4375, 8);
+  for (size_t k = 0; k < row.size(); ++k) {
+    EXPECT_GE(row[k], 1.0 - 1e-12) << k;
+    EXPECT_LE(row[k], 2.0 + 1e-12) << k;
+    if (k < 3 * 8) EXPECT_NEAR(row[k], 1.0, 1e-12) << k;
+    if (k >= 4 * 8) EXPECT_NEAR(row[k], 2.0, 1e-12) << k;
+  }
+  EXPECT_NEAR(row[3 * 8 + 4], 1.5, 1e-12) << "the ramp's middle";
+}
+
 }  // namespace
 }  // namespace rad

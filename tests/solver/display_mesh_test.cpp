@@ -78,6 +78,25 @@ TEST(DisplayMesh, UniformValuesSplitNothing) {
   expectCrackFree(d, 2.0);
 }
 
+// minDepth (the curved quads of solve/adaptive_display.h): the marked elements split to that
+// depth with uniform values, the others stay whole, and the mesh stays crack-free.
+TEST(DisplayMesh, MinDepthSplitsMarkedElementsWhateverTheValues) {
+  const Geometry g = buildGeometry(twoSquares());
+  DisplayRefineOptions o;
+  o.maxDepth = 3;
+  o.minDepth.assign(g.elements.size(), 0);
+  for (size_t i = 0; i < g.elements.size(); ++i)
+    if (g.elements[i].surface == 0 && g.elements[i].centroid.x < 0.25) o.minDepth[i] = 2;
+  const DisplayMesh d = refineDisplayMesh(g, o, stepAt(10.0));
+  size_t split = 0;
+  for (size_t i = 0; i < g.elements.size(); ++i) {
+    EXPECT_EQ(d.cellsPerElement[i], o.minDepth[i] ? 16u : 1u) << "element " << i;
+    split += o.minDepth[i] ? 1 : 0;
+  }
+  EXPECT_EQ(split, 16u);
+  expectCrackFree(d, 2.0);
+}
+
 // A shadow edge at x = 0.43 (inside a column of elements [0.375, 0.5]): only elements that the
 // edge crosses, or whose test points see it, split, down to 0.125 / 2^3; elements away from it
 // stay whole, and the refined mesh has no T-junction where fine cells meet coarse ones.
