@@ -30,40 +30,74 @@ void cornerWeights(const Element& e, double u, double v, double w[4]) {
   w[0] = (1 - u) * (1 - v), w[1] = u * (1 - v), w[2] = u * v, w[3] = (1 - u) * v;
 }
 
-// Diffusion of per-vertex values over the graph of vertices that share an element (within a
-// surface: surfaces share no vertices), `steps` Jacobi steps of v = (v + mean of neighbours) / 2,
-// the last one a fraction (steps - floor(steps)) of a step, so the spread grows continuously.
-// After n steps a spike has spread over about h sqrt(n / 2) for an element size h.
-// Hidden elements (hiddenElements) link no vertices: light does not diffuse through them.
-std::vector<dvec3> diffuse(const Geometry& g, std::vector<dvec3> v, double steps, const std::vector<uint8_t>& hidden) {
-  if (!(steps > 0.0)) return v;
-  std::vector<std::vector<uint32_t>> next(g.vertices.size());
-  for (size_t i = 0; i < g.elements.size(); ++i) {
-    const Element& e = g.elements[i];
-    if (hidden[i]) continue;
-    for (uint32_t a = 0; a < e.vertexCount; ++a)
-      for (uint32_t b = 0; b < e.vertexCount; ++b)
-        if (a != b) next[e.vertex[a]].push_back(e.vertex[b]);
+// Element centroids in a hash grid of cells `cell` wide: forNear(p, f) calls f(j) for every
+// element in the 27 cells around p's (all those within `cell` of p, and some more).
+class CentroidGrid {
+ public:
+  CentroidGrid(const Geometry& g, const std::vector<uint8_t>& skip, double cell) : cell_(cell) {
+    for (uint32_t j = 0; j < g.elements.size(); ++j)
+      if (!skip[j]) cells_[key(g.elements[j].centroid)].push_back(j);
   }
-  for (auto& n : next) {
-    std::sort(n.begin(), n.end());
-    n.erase(std::unique(n.begin(), n.end()), n.end());
+  template <class F>
+  void forNear(const dvec3& p, F&& f) const {
+    for (int dx = -1; dx <= 1; ++dx)
+      for (int dy = -1; dy <= 1; ++dy)
+        for (int dz = -1; dz <= 1; ++dz)
+          if (const auto it = cells_.find(key(p + cell_ * dvec3(dx, dy, dz))); it != cells_.end())
+            for (uint32_t j : it->second) f(j);
   }
-  std::vector<dvec3> out(v.size());
-  for (int s = 0; s < int(std::ceil(steps)); ++s) {
-    const double w = 0.5 * std::min(1.0, steps - s);  // the neighbours' share of this step
-    for (size_t i = 0; i < v.size(); ++i) {
-      if (next[i].empty()) {
-        out[i] = v[i];
-        continue;
+
+ private:
+  uint64_t key(const dvec3& p) const {
+    const dvec3 q = glm::floor(p / cell_);
+    auto bits = [](double x) { return uint64_t(int64_t(x)) & 0x1FFFFF; };
+    return bits(q.x) << 42 | bits(q.y) << 21 | bits(q.z);
+  }
+  double cell_;
+  std::unordered_map<uint64_t, std::vector<uint32_t>> cells_;
+};
+
+// Local linear regression (Cleveland's loess of degree 1) of per-element values at each grid
+// vertex: a plane through the centroids of the visible elements of the vertex's surface within
+// 2 sigma, weighted by area x exp(-r^2 / 2 sigma^2), taken at the vertex. A linear field comes
+// out exact everywhere, borders and corners included, where diffusing vertex averages over the
+// surface pulled values near borders and hidden elements towards the inside (the tiny-elements
+// box of tests/raster/adaptive_test.cpp with exact rows: 3.3% off diffused, 1.25% so). Where the
+// plane is ill-posed (the elements in reach lie along a line), the weighted mean; where no
+// element is in reach, `fallback`.
+std::vector<dvec3> linearSmooth(const Geometry& g, const std::vector<dvec3>& v, const std::vector<uint8_t>& hidden,
+                                double sigma, const std::vector<dvec3>& fallback) {
+  const CentroidGrid grid(g, hidden, 2.0 * sigma);
+  const std::vector<dvec3> normals = vertexNormals(g);
+  std::vector<dvec3> out = fallback;
+  auto fit = [&](size_t k) {
+    const dvec3 p = g.vertices[k], n = normals[k];
+    const dvec3 t = glm::normalize(glm::cross(n, std::abs(n.x) < 0.9 ? dvec3(1, 0, 0) : dvec3(0, 1, 0))), b = glm::cross(n, t);
+    double m[3][3] = {}, w0 = 0.0;  // the normal equations of the plane a + b1 x + b2 y (x, y in sigmas)
+    dvec3 r[3] = {dvec3(0.0), dvec3(0.0), dvec3(0.0)};
+    grid.forNear(p, [&](uint32_t j) {
+      const Element& e = g.elements[j];
+      const dvec3 d = e.centroid - p;
+      if (e.surface != g.vertexSurface[k] || glm::dot(d, d) > 4.0 * sigma * sigma) return;
+      const double w = e.area * std::exp(-0.5 * glm::dot(d, d) / (sigma * sigma));
+      const double f[3] = {1.0, glm::dot(d, t) / sigma, glm::dot(d, b) / sigma};
+      for (int a = 0; a < 3; ++a) {
+        for (int c = 0; c < 3; ++c) m[a][c] += w * f[a] * f[c];
+        r[a] += w * f[a] * v[j];
       }
-      dvec3 sum(0.0);
-      for (uint32_t j : next[i]) sum += v[j];
-      out[i] = (1.0 - w) * v[i] + w * sum / double(next[i].size());
-    }
-    v.swap(out);
-  }
-  return v;
+      w0 += w;
+    });
+    if (!(w0 > 0.0)) return;
+    // The plane's value at the vertex, a: the first row of m^-1 (cofactors / det) applied to r.
+    const double c0 = m[1][1] * m[2][2] - m[1][2] * m[2][1], c1 = m[1][2] * m[2][0] - m[1][0] * m[2][2],
+                 c2 = m[1][0] * m[2][1] - m[1][1] * m[2][0], det = m[0][0] * c0 + m[0][1] * c1 + m[0][2] * c2;
+    out[k] = det > 1e-6 * w0 * w0 * w0 ? glm::max((c0 * r[0] + c1 * r[1] + c2 * r[2]) / det, dvec3(0.0)) : r[0] / w0;
+  };
+  constexpr size_t kChunk = 256;
+  parallelFor((g.vertices.size() + kChunk - 1) / kChunk, [&](size_t c) {
+    for (size_t k = c * kChunk; k < std::min(g.vertices.size(), (c + 1) * kChunk); ++k) fit(k);
+  });
+  return out;
 }
 
 // Area-weighted average of per-element values at each grid vertex, over the elements not
@@ -211,14 +245,13 @@ AdaptiveDisplay buildAdaptiveDisplay(const Scene& scene, const Geometry& g, cons
     meanB += luminance(elementB[i]) * e.area;
     area += e.area;
   }
-  double steps = 0.0;
-  if (o.indirectSmoothing > 0.0 && o.elementSize > 0.0) {
-    const double rest = o.indirectSmoothing * o.indirectSmoothing - o.elementSize * o.elementSize;
-    const double ratio = std::sqrt(std::max(0.0, rest)) / o.elementSize;
-    steps = std::min(64.0, 2.0 * ratio * ratio);
-  }
-  std::vector<dvec3> vertexIndirect = diffuse(g, visibleVertexAverage(g, indirect, hidden), steps, hidden);
-  vertexIndirect = extrapolateBorders(g, vertexIndirect, hidden);
+  // Smoothed over what the elements' own size leaves of the length (linearSmooth), or averaged
+  // at the vertices and extrapolated at the borders.
+  const double rest = o.indirectSmoothing * o.indirectSmoothing - o.elementSize * o.elementSize;
+  const std::vector<dvec3> averaged = visibleVertexAverage(g, indirect, hidden);
+  const std::vector<dvec3> vertexIndirect = o.elementSize > 0.0 && rest > 0.0
+                                                ? linearSmooth(g, indirect, hidden, std::sqrt(rest), averaged)
+                                                : extrapolateBorders(g, averaged, hidden);
   const std::vector<dvec3> normals = vertexNormals(g);
   const std::vector<uint8_t> curved = curvedQuads(g, normals);
   const SmoothField smooth(g, vertexIndirect, curved);

@@ -35,11 +35,12 @@ struct AdaptiveDisplayOptions {
   uint64_t seed = 1;
   // The length over which the indirect part is smoothed (0: not at all). Rows from hemicubes
   // give an element a count of pixels, which for elements smaller than a pixel's footprint at
-  // the typical shooter distance is noise (stripes and dots at 5 mm); the indirect field is
-  // diffused over the surface's vertex graph until it is smooth at this length, so elements
-  // finer than the hemicube can tell apart take their indirect light from their neighbourhood.
-  // The bake's length: indirectSmoothingLength (below).
-  // An element already averages over its own size h, so the diffusion covers only the rest,
+  // the typical shooter distance is noise (stripes and dots at 5 mm); the indirect field at each
+  // grid vertex is a plane fitted to the surface's element values around it (local linear
+  // regression, Gaussian weights of this sigma), so elements finer than the hemicube can tell
+  // apart take their indirect light from their neighbourhood, and a linear field stays exact
+  // up to the borders. The bake's length: indirectSmoothingLength (below).
+  // An element already averages over its own size h, so the fit's sigma is only the rest,
   // sqrt(length^2 - h^2): none for elements at least this long (smoothing 15 mm elements over
   // 11 mm blurred the Cornell box's corners and block faces: RMS 2.98% against 2.12% without).
   double indirectSmoothing = 0.0;

@@ -65,12 +65,61 @@ std::vector<uint32_t> interiorVertices(const Geometry& g) {
   return out;
 }
 
+// The vertices compared: interior ones (interiorVertices) with B at least a tenth of the mean,
+// not beside elements nothing can light (the ceiling above the lamp: there the reference's
+// plain vertex average mixes in their zeros, which the adaptive display does not).
+std::vector<uint32_t> comparedVertices(const Geometry& geo, const std::vector<glm::dvec3>& refVertex,
+                                       const std::vector<uint8_t>& hidden) {
+  std::vector<uint8_t> besideHidden(geo.vertices.size(), 0);
+  for (size_t i = 0; i < geo.elements.size(); ++i)
+    if (hidden[i])
+      for (uint32_t k = 0; k < geo.elements[i].vertexCount; ++k) besideHidden[geo.elements[i].vertex[k]] = 1;
+  double meanRef = 0.0;
+  for (const glm::dvec3& b : refVertex) meanRef += b.x / double(refVertex.size());
+  std::vector<uint32_t> out;
+  for (uint32_t v : interiorVertices(geo))
+    if (refVertex[v].x >= 0.1 * meanRef && !besideHidden[v]) out.push_back(v);
+  return out;
+}
+
+// The adaptive bake of the box, emitters ray-cast and every other shooter's rows from `inner`,
+// shown at the grid vertices (depth 0: no split): its worst relative error against refVertex.
+double worstAdaptiveError(const Scene& scene, const Geometry& geo, std::unique_ptr<FormFactorSource> inner,
+                          const std::vector<glm::dvec3>& refVertex) {
+  auto rc = std::make_unique<RaycastSource>(geo, RaycastOptions{16});
+  const RaycastSource& embreeOwner = *rc;
+  DirectFirstSource source(scene, geo, std::move(inner), std::move(rc));
+  const Solution solution = ProgressiveSolver(scene, geo, source, testing_support::solveOptions(scene)).solve();
+  AdaptiveDisplayOptions ao;
+  ao.maxDepth = 0;
+  ao.indirectSmoothing = indirectSmoothingLength(geo.diagonal, 24, 1.0 / 48);
+  ao.elementSize = 1.0 / 48;
+  const AdaptiveDisplay shown =
+      buildAdaptiveDisplay(scene, geo, embreeOwner.embree(), solution.B, source.directIrradiance(), source.hidden(), ao);
+  EXPECT_EQ(shown.radiosity.size(), geo.vertices.size()) << "depth 0: the display vertices are the grid's";
+  // Display vertices come in their own order: find each grid vertex's by position (a corner's
+  // position is the grid vertex's, bit for bit).
+  std::map<std::tuple<double, double, double>, uint32_t> byPosition;
+  for (uint32_t d = 0; d < shown.mesh.geometry.vertices.size(); ++d) {
+    const glm::dvec3& p = shown.mesh.geometry.vertices[d];
+    byPosition[{p.x, p.y, p.z}] = d;
+  }
+  double worst = 0.0;
+  for (uint32_t v : comparedVertices(geo, refVertex, source.hidden())) {
+    const auto it = byPosition.find({geo.vertices[v].x, geo.vertices[v].y, geo.vertices[v].z});
+    if (it == byPosition.end()) return INFINITY;
+    worst = std::max(worst, std::abs(shown.radiosity[it->second].x / refVertex[v].x - 1.0));
+  }
+  return worst;
+}
+
 TEST(Adaptive, ElementsSmallerThanAPixelGetTheRayCastValue) {
   const Scene scene = tinyElementsBox();
   const Geometry geo = buildGeometry(scene);
   const SolveOptions so = testing_support::solveOptions(scene);
 
-  // The reference: ray-cast rows with 64 shadow rays, shown as the bake shows them.
+  // The reference: ray-cast rows with 32 shadow rays, shown as the bake shows them. Its own
+  // error: within 0.83% of 128 rays' at every compared vertex (rms 0.03%; 2026-12-18).
   RaycastSource reference(geo, {32});
   const Solution ref = ProgressiveSolver(scene, geo, reference, so).solve();
   const std::vector<glm::dvec3> refVertex = vertexAverage(geo, ref.B);
@@ -81,55 +130,33 @@ TEST(Adaptive, ElementsSmallerThanAPixelGetTheRayCastValue) {
   HemicubeSource plain(device(), geo, ho);
   const Solution uniform = ProgressiveSolver(scene, geo, plain, so).solve();
   const std::vector<glm::dvec3> uniformVertex = vertexAverage(geo, uniform.B);
+  double worstUniform = 0.0;
+  for (uint32_t v : comparedVertices(geo, refVertex, std::vector<uint8_t>(geo.elements.size(), 0)))
+    worstUniform = std::max(worstUniform, std::abs(uniformVertex[v].x / refVertex[v].x - 1.0));
 
-  // The adaptive bake: emitters ray-cast, the rest hybrid, values at the vertices (no split).
-  auto rc = std::make_unique<RaycastSource>(geo, RaycastOptions{16});
-  const RaycastSource& embreeOwner = *rc;
-  auto hybrid = std::make_unique<HybridSource>(std::make_unique<HemicubeSource>(device(), geo, ho),
-                                               std::make_unique<RaycastSource>(geo, RaycastOptions{16}), geo, 1.0);
-  DirectFirstSource adaptiveSource(scene, geo, std::move(hybrid), std::move(rc));
-  const Solution adaptive = ProgressiveSolver(scene, geo, adaptiveSource, so).solve();
-  AdaptiveDisplayOptions ao;
-  ao.maxDepth = 0;
-  ao.indirectSmoothing = indirectSmoothingLength(geo.diagonal, 24, 1.0 / 48);
-  ao.elementSize = 1.0 / 48;
-  const AdaptiveDisplay shown =
-      buildAdaptiveDisplay(scene, geo, embreeOwner.embree(), adaptive.B, adaptiveSource.directIrradiance(),
-                           adaptiveSource.hidden(), ao);
-  ASSERT_EQ(shown.radiosity.size(), geo.vertices.size()) << "depth 0: the display vertices are the grid's";
-  // Display vertices come in their own order: find each grid vertex's by position (a corner's
-  // position is the grid vertex's, bit for bit).
-  std::map<std::tuple<double, double, double>, uint32_t> byPosition;
-  for (uint32_t d = 0; d < shown.mesh.geometry.vertices.size(); ++d) {
-    const glm::dvec3& p = shown.mesh.geometry.vertices[d];
-    byPosition[{p.x, p.y, p.z}] = d;
-  }
-  // Vertices beside elements nothing can light (the ceiling above the lamp) are left out: there
-  // the reference's plain vertex average mixes in their zeros, which the adaptive display does not.
-  const std::vector<uint8_t>& hidden = adaptiveSource.hidden();
-  std::vector<uint8_t> besideHidden(geo.vertices.size(), 0);
-  for (size_t i = 0; i < geo.elements.size(); ++i)
-    if (hidden[i])
-      for (uint32_t k = 0; k < geo.elements[i].vertexCount; ++k) besideHidden[geo.elements[i].vertex[k]] = 1;
-  double worstUniform = 0.0, worstAdaptive = 0.0, meanRef = 0.0;
-  for (const glm::dvec3& b : refVertex) meanRef += b.x / double(refVertex.size());
-  for (uint32_t v : interiorVertices(geo)) {
-    const double r = refVertex[v].x;
-    // Not the ceiling hidden behind the lamp (B near 0, where a relative error means nothing).
-    if (r < 0.1 * meanRef || besideHidden[v]) continue;
-    worstUniform = std::max(worstUniform, std::abs(uniformVertex[v].x / r - 1.0));
-    const auto it = byPosition.find({geo.vertices[v].x, geo.vertices[v].y, geo.vertices[v].z});
-    ASSERT_NE(it, byPosition.end());
-    worstAdaptive = std::max(worstAdaptive, std::abs(shown.radiosity[it->second].x / r - 1.0));
-  }
-  // Tolerance 4%, not the 2% issue 11 asks for (measured 3.6% at worst, 2026-12-15): the direct
-  // part is exact, but the indirect part (a third of B here) is hemicube rows at a sixteenth of
-  // a pixel per element, smoothed over indirectSmoothingLength (1.44 diagonal / R here); what is
-  // left is their noise.
+  // The display's own error: the adaptive display of exact (ray-cast) rows. Measured 1.25%
+  // (2026-12-18; 3.33% when the indirect was diffused over the vertex graph, 0.75% unsmoothed):
+  // what the smoothing's fitted planes miss of the field's curvature near the walls.
+  const double worstExactRows =
+      worstAdaptiveError(scene, geo, std::make_unique<RaycastSource>(geo, RaycastOptions{16}), refVertex);
+  EXPECT_LT(worstExactRows, 0.015) << "adaptive display of ray-cast rows";
+  // The bake's rows: hemicube rows with their near field (AdaptiveSettings::near_field) ray-cast.
+  const double worstAdaptive = worstAdaptiveError(
+      scene, geo,
+      std::make_unique<HybridSource>(std::make_unique<HemicubeSource>(device(), geo, ho),
+                                     std::make_unique<RaycastSource>(geo, RaycastOptions{16}), geo,
+                                     AdaptiveSettings{}.near_field),
+      refVertex);
+  // Tolerance 4%, not the 2% issue 11 asks for: measured 3.84% (2026-12-18), all of it beyond
+  // the display's 1.25%, on the ceiling 3 elements from the walls and beside the lamp, lit only
+  // indirectly. It is the far field's hemicube rows: a point-to-area factor from the shooter's
+  // centre, at a sixteenth of a pixel per element; with hemicube_samples 4 the same bake is
+  // 2.09% off, with near field 3 (nearly every row ray-cast) 2.41%.
   EXPECT_LT(worstAdaptive, 0.04) << "adaptive display against ray-cast rows";
   // The scene really is one where hemicube rows alias: the plain bake is off by more.
   EXPECT_GT(worstUniform, 0.05) << "plain hemicube rows at a quarter pixel per element";
-  std::printf("worst vertex error: plain hemicube %.2f%%, adaptive %.2f%%\n", 100 * worstUniform, 100 * worstAdaptive);
+  std::printf("worst vertex error: plain hemicube %.2f%%, adaptive %.2f%% (of exact rows %.2f%%)\n", 100 * worstUniform,
+              100 * worstAdaptive, 100 * worstExactRows);
 }
 
 }  // namespace

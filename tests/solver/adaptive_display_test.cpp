@@ -157,8 +157,12 @@ TEST(AdaptiveDisplay, SmoothFieldDoesNotOvershootAStep) {
   for (size_t k = 0; k < row.size(); ++k) {
     EXPECT_GE(row[k], 1.0 - 1e-12) << k;
     EXPECT_LE(row[k], 2.0 + 1e-12) << k;
-    if (k < 3 * 8) EXPECT_NEAR(row[k], 1.0, 1e-12) << k;
-    if (k >= 4 * 8) EXPECT_NEAR(row[k], 2.0, 1e-12) << k;
+    if (k < 3 * 8) {
+      EXPECT_NEAR(row[k], 1.0, 1e-12) << k;
+    }
+    if (k >= 4 * 8) {
+      EXPECT_NEAR(row[k], 2.0, 1e-12) << k;
+    }
   }
   EXPECT_NEAR(row[3 * 8 + 4], 1.5, 1e-12) << "the ramp's middle";
 }
