@@ -17,10 +17,10 @@ $s0 << EOD
 30 0.102951934 ""
 EOD
 $s1 << EOD
-5 0.0144152156 ""
-10 0.0146853177 ""
-15 0.0152985816 ""
-30 0.041466093 ""
+5 0.0107766101 ""
+10 0.0138421546 ""
+15 0.0142431573 ""
+30 0.0415276066 ""
 EOD
 plot $s0 using 1:2 with linespoints lw 2 pt 7 ps 1.2 lc 1 title "refinement=uniform", \
      $s1 using 1:2 with linespoints lw 2 pt 7 ps 1.2 lc 2 title "refinement=adaptive"
