@@ -5,6 +5,7 @@
 #include <cstring>
 #include <limits>
 #include <map>
+#include <unordered_map>
 
 #include <glm/geometric.hpp>
 
@@ -29,40 +30,74 @@ void cornerWeights(const Element& e, double u, double v, double w[4]) {
   w[0] = (1 - u) * (1 - v), w[1] = u * (1 - v), w[2] = u * v, w[3] = (1 - u) * v;
 }
 
-// Diffusion of per-vertex values over the graph of vertices that share an element (within a
-// surface: surfaces share no vertices), `steps` Jacobi steps of v = (v + mean of neighbours) / 2,
-// the last one a fraction (steps - floor(steps)) of a step, so the spread grows continuously.
-// After n steps a spike has spread over about h sqrt(n / 2) for an element size h.
-// Hidden elements (hiddenElements) link no vertices: light does not diffuse through them.
-std::vector<dvec3> diffuse(const Geometry& g, std::vector<dvec3> v, double steps, const std::vector<uint8_t>& hidden) {
-  if (!(steps > 0.0)) return v;
-  std::vector<std::vector<uint32_t>> next(g.vertices.size());
-  for (size_t i = 0; i < g.elements.size(); ++i) {
-    const Element& e = g.elements[i];
-    if (hidden[i]) continue;
-    for (uint32_t a = 0; a < e.vertexCount; ++a)
-      for (uint32_t b = 0; b < e.vertexCount; ++b)
-        if (a != b) next[e.vertex[a]].push_back(e.vertex[b]);
+// Element centroids in a hash grid of cells `cell` wide: forNear(p, f) calls f(j) for every
+// element in the 27 cells around p's (all those within `cell` of p, and some more).
+class CentroidGrid {
+ public:
+  CentroidGrid(const Geometry& g, const std::vector<uint8_t>& skip, double cell) : cell_(cell) {
+    for (uint32_t j = 0; j < g.elements.size(); ++j)
+      if (!skip[j]) cells_[key(g.elements[j].centroid)].push_back(j);
   }
-  for (auto& n : next) {
-    std::sort(n.begin(), n.end());
-    n.erase(std::unique(n.begin(), n.end()), n.end());
+  template <class F>
+  void forNear(const dvec3& p, F&& f) const {
+    for (int dx = -1; dx <= 1; ++dx)
+      for (int dy = -1; dy <= 1; ++dy)
+        for (int dz = -1; dz <= 1; ++dz)
+          if (const auto it = cells_.find(key(p + cell_ * dvec3(dx, dy, dz))); it != cells_.end())
+            for (uint32_t j : it->second) f(j);
   }
-  std::vector<dvec3> out(v.size());
-  for (int s = 0; s < int(std::ceil(steps)); ++s) {
-    const double w = 0.5 * std::min(1.0, steps - s);  // the neighbours' share of this step
-    for (size_t i = 0; i < v.size(); ++i) {
-      if (next[i].empty()) {
-        out[i] = v[i];
-        continue;
+
+ private:
+  uint64_t key(const dvec3& p) const {
+    const dvec3 q = glm::floor(p / cell_);
+    auto bits = [](double x) { return uint64_t(int64_t(x)) & 0x1FFFFF; };
+    return bits(q.x) << 42 | bits(q.y) << 21 | bits(q.z);
+  }
+  double cell_;
+  std::unordered_map<uint64_t, std::vector<uint32_t>> cells_;
+};
+
+// Local linear regression (Cleveland's loess of degree 1) of per-element values at each grid
+// vertex: a plane through the centroids of the visible elements of the vertex's surface within
+// 2 sigma, weighted by area x exp(-r^2 / 2 sigma^2), taken at the vertex. A linear field comes
+// out exact everywhere, borders and corners included, where diffusing vertex averages over the
+// surface pulled values near borders and hidden elements towards the inside (the tiny-elements
+// box of tests/raster/adaptive_test.cpp with exact rows: 3.3% off diffused, 1.25% so). Where the
+// plane is ill-posed (the elements in reach lie along a line), the weighted mean; where no
+// element is in reach, `fallback`.
+std::vector<dvec3> linearSmooth(const Geometry& g, const std::vector<dvec3>& v, const std::vector<uint8_t>& hidden,
+                                double sigma, const std::vector<dvec3>& fallback) {
+  const CentroidGrid grid(g, hidden, 2.0 * sigma);
+  const std::vector<dvec3> normals = vertexNormals(g);
+  std::vector<dvec3> out = fallback;
+  auto fit = [&](size_t k) {
+    const dvec3 p = g.vertices[k], n = normals[k];
+    const dvec3 t = glm::normalize(glm::cross(n, std::abs(n.x) < 0.9 ? dvec3(1, 0, 0) : dvec3(0, 1, 0))), b = glm::cross(n, t);
+    double m[3][3] = {}, w0 = 0.0;  // the normal equations of the plane a + b1 x + b2 y (x, y in sigmas)
+    dvec3 r[3] = {dvec3(0.0), dvec3(0.0), dvec3(0.0)};
+    grid.forNear(p, [&](uint32_t j) {
+      const Element& e = g.elements[j];
+      const dvec3 d = e.centroid - p;
+      if (e.surface != g.vertexSurface[k] || glm::dot(d, d) > 4.0 * sigma * sigma) return;
+      const double w = e.area * std::exp(-0.5 * glm::dot(d, d) / (sigma * sigma));
+      const double f[3] = {1.0, glm::dot(d, t) / sigma, glm::dot(d, b) / sigma};
+      for (int a = 0; a < 3; ++a) {
+        for (int c = 0; c < 3; ++c) m[a][c] += w * f[a] * f[c];
+        r[a] += w * f[a] * v[j];
       }
-      dvec3 sum(0.0);
-      for (uint32_t j : next[i]) sum += v[j];
-      out[i] = (1.0 - w) * v[i] + w * sum / double(next[i].size());
-    }
-    v.swap(out);
-  }
-  return v;
+      w0 += w;
+    });
+    if (!(w0 > 0.0)) return;
+    // The plane's value at the vertex, a: the first row of m^-1 (cofactors / det) applied to r.
+    const double c0 = m[1][1] * m[2][2] - m[1][2] * m[2][1], c1 = m[1][2] * m[2][0] - m[1][0] * m[2][2],
+                 c2 = m[1][0] * m[2][1] - m[1][1] * m[2][0], det = m[0][0] * c0 + m[0][1] * c1 + m[0][2] * c2;
+    out[k] = det > 1e-6 * w0 * w0 * w0 ? glm::max((c0 * r[0] + c1 * r[1] + c2 * r[2]) / det, dvec3(0.0)) : r[0] / w0;
+  };
+  constexpr size_t kChunk = 256;
+  parallelFor((g.vertices.size() + kChunk - 1) / kChunk, [&](size_t c) {
+    for (size_t k = c * kChunk; k < std::min(g.vertices.size(), (c + 1) * kChunk); ++k) fit(k);
+  });
+  return out;
 }
 
 // Area-weighted average of per-element values at each grid vertex, over the elements not
@@ -82,7 +117,74 @@ std::vector<dvec3> visibleVertexAverage(const Geometry& g, const std::vector<dve
   return sum;
 }
 
+// Quads whose corners' vertex normals differ by more than kCurvedDegrees: facets of a curved
+// surface coarse enough for the bands to show.
+constexpr double kCurvedDegrees = 2.0;
+std::vector<uint8_t> curvedQuads(const Geometry& g, const std::vector<dvec3>& normals) {
+  std::vector<uint8_t> out(g.elements.size(), 0);
+  const double cosLimit = std::cos(kCurvedDegrees * M_PI / 180.0);
+  for (size_t i = 0; i < g.elements.size(); ++i) {
+    const Element& e = g.elements[i];
+    for (uint32_t a = 0; e.vertexCount == 4 && a < 4 && !out[i]; ++a)
+      for (uint32_t b = a + 1; b < 4; ++b)
+        if (glm::dot(normals[e.vertex[a]], normals[e.vertex[b]]) < cosLimit) out[i] = 1;
+  }
+  return out;
+}
+
 }  // namespace
+
+SmoothField::SmoothField(const Geometry& g, const std::vector<dvec3>& values, const std::vector<uint8_t>& smooth)
+    : g_(g), v_(values) {
+  for (size_t i = 0; i < g.elements.size(); ++i) {
+    const Element& e = g.elements[i];
+    for (uint32_t k = 0; smooth[i] && k < e.vertexCount; ++k) next_[e.vertex[k]];
+  }
+  for (const Element& e : g.elements)  // edge neighbours of the smooth elements' vertices
+    for (uint32_t k = 0; k < e.vertexCount; ++k) {
+      const uint32_t a = e.vertex[k], b = e.vertex[(k + 1) % e.vertexCount];
+      if (auto it = next_.find(a); it != next_.end()) it->second.push_back(b);
+      if (auto it = next_.find(b); it != next_.end()) it->second.push_back(a);
+    }
+}
+
+dvec3 SmoothField::at(const Element& e, double u, double v) const {
+  const uint32_t* c = e.vertex;
+  // Derivatives along +u (corner 0 -> 1, 3 -> 2) and +v (0 -> 3, 1 -> 2) at each corner.
+  const dvec3 du[4] = {tangent(c[0], c[1]), -tangent(c[1], c[0]), -tangent(c[2], c[3]), tangent(c[3], c[2])};
+  const dvec3 dv[4] = {tangent(c[0], c[3]), tangent(c[1], c[2]), -tangent(c[2], c[1]), -tangent(c[3], c[0])};
+  const int cu[4] = {0, 1, 1, 0}, cv[4] = {0, 0, 1, 1};
+  // Hermite's basis: h for the value at end 0 or 1 of [0, 1], d for the derivative there.
+  auto h = [](int end, double t) { return end ? t * t * (3.0 - 2.0 * t) : 1.0 - t * t * (3.0 - 2.0 * t); };
+  auto d = [](int end, double t) { return end ? t * t * (t - 1.0) : t * (1.0 - t) * (1.0 - t); };
+  dvec3 f(0.0);
+  for (int k = 0; k < 4; ++k)
+    f += v_[c[k]] * (h(cu[k], u) * h(cv[k], v)) + du[k] * (d(cu[k], u) * h(cv[k], v)) +
+         dv[k] * (h(cu[k], u) * d(cv[k], v));
+  return glm::max(f, dvec3(0.0));
+}
+
+dvec3 SmoothField::tangent(uint32_t c, uint32_t a) const {
+  const dvec3 &pc = g_.vertices[c], &pa = g_.vertices[a];
+  const double l1 = glm::length(pa - pc);
+  uint32_t o = c;
+  double best = -0.8;  // the neighbour most nearly opposite a, if one is (within about 37 degrees)
+  for (uint32_t n : next_.at(c)) {
+    const dvec3 w = g_.vertices[n] - pc;
+    const double l = glm::length(w), cosine = l > 0.0 ? glm::dot(w, pa - pc) / (l * l1) : 0.0;
+    if (cosine < best) best = cosine, o = n;
+  }
+  const dvec3 s2 = (v_[a] - v_[c]) / l1;
+  if (o == c) return s2 * l1;  // nothing beyond c: the edge's own slope
+  const double l0 = glm::length(pc - g_.vertices[o]);
+  const dvec3 s1 = (v_[c] - v_[o]) / l0;
+  dvec3 m(0.0);  // the parabola's slope through o, c, a; 0 at an extremum; at most 3 x the lesser secant
+  for (int k = 0; k < 3; ++k) {
+    const double limit = 3.0 * std::min(std::abs(s1[k]), std::abs(s2[k]));
+    if (s1[k] * s2[k] > 0.0) m[k] = std::clamp((l1 * s1[k] + l0 * s2[k]) / (l0 + l1), -limit, limit);
+  }
+  return m * l1;
+}
 
 std::vector<dvec3> extrapolateBorders(const Geometry& g, const std::vector<dvec3>& v, const std::vector<uint8_t>& hidden) {
   std::map<std::pair<uint32_t, uint32_t>, int> edgeUse;
@@ -143,15 +245,16 @@ AdaptiveDisplay buildAdaptiveDisplay(const Scene& scene, const Geometry& g, cons
     meanB += luminance(elementB[i]) * e.area;
     area += e.area;
   }
-  double steps = 0.0;
-  if (o.indirectSmoothing > 0.0 && o.elementSize > 0.0) {
-    const double rest = o.indirectSmoothing * o.indirectSmoothing - o.elementSize * o.elementSize;
-    const double ratio = std::sqrt(std::max(0.0, rest)) / o.elementSize;
-    steps = std::min(64.0, 2.0 * ratio * ratio);
-  }
-  std::vector<dvec3> vertexIndirect = diffuse(g, visibleVertexAverage(g, indirect, hidden), steps, hidden);
-  vertexIndirect = extrapolateBorders(g, vertexIndirect, hidden);
+  // Smoothed over what the elements' own size leaves of the length (linearSmooth), or averaged
+  // at the vertices and extrapolated at the borders.
+  const double rest = o.indirectSmoothing * o.indirectSmoothing - o.elementSize * o.elementSize;
+  const std::vector<dvec3> averaged = visibleVertexAverage(g, indirect, hidden);
+  const std::vector<dvec3> vertexIndirect = o.elementSize > 0.0 && rest > 0.0
+                                                ? linearSmooth(g, indirect, hidden, std::sqrt(rest), averaged)
+                                                : extrapolateBorders(g, averaged, hidden);
   const std::vector<dvec3> normals = vertexNormals(g);
+  const std::vector<uint8_t> curved = curvedQuads(g, normals);
+  const SmoothField smooth(g, vertexIndirect, curved);
 
   // Radiosity at a display point: the direct part evaluated there, the indirect interpolated.
   auto radiosityAt = [&](const DisplayPoint& p) {
@@ -164,6 +267,7 @@ AdaptiveDisplay buildAdaptiveDisplay(const Scene& scene, const Geometry& g, cons
       n += w[k] * normals[e.vertex[k]];
       hi += w[k] * vertexIndirect[e.vertex[k]];
     }
+    if (curved[p.element]) hi = smooth.at(e, p.u, p.v);
     // Interpolated vertex normals: smooth shading on curved surfaces, the element's own on flat ones.
     n = glm::length(n) > 0.0 ? glm::normalize(n) : e.normal;
     // A hair inside the element: a vertex on the line where a wall meets the floor is the
@@ -177,6 +281,9 @@ AdaptiveDisplay buildAdaptiveDisplay(const Scene& scene, const Geometry& g, cons
   ro.maxDepth = o.maxDepth;
   ro.tolerance = o.tolerance;
   ro.floor = area > 0.0 ? 0.01 * meanB / area : 0.0;
+  // A curved quad is split to the full depth, for the C1 indirect (SmoothField) to show: at one
+  // level, bands remained in the lower half of thesis_sphere_torus's sphere.
+  for (uint8_t c : curved) ro.minDepth.push_back(c ? uint8_t(std::clamp(o.maxDepth, 0, 16)) : uint8_t(0));
   auto evaluate = [&](std::span<const DisplayPoint> pts, std::span<dvec3> out) {
     constexpr size_t kChunk = 64;
     parallelFor((pts.size() + kChunk - 1) / kChunk, [&](size_t c) {

@@ -8,11 +8,14 @@
 //   - H_indirect is the rest of what the solution delivered to each element,
 //     (B_i - E_i) / rho_i - H_direct,i (H_direct,i: what the emitters' first shots gave it),
 //     averaged at the grid vertices (smoothed over indirectSmoothing), extrapolated to the
-//     surfaces' borders (extrapolateBorders) and interpolated across the element as Gouraud would.
+//     surfaces' borders (extrapolateBorders) and interpolated across the element as Gouraud would,
+//     or, on the quads of a curved surface (corner normals more than 2 degrees apart), C1 across
+//     element edges (SmoothField), those quads split to maxDepth so the curve shows.
 // Cells are split where H_direct (as radiosity) differs from what interpolating the cell's
 // corners would show; indirect light changes slowly and needs no finer cells.
 #pragma once
 #include <cstdint>
+#include <unordered_map>
 #include <vector>
 
 #include <glm/vec3.hpp>
@@ -32,11 +35,12 @@ struct AdaptiveDisplayOptions {
   uint64_t seed = 1;
   // The length over which the indirect part is smoothed (0: not at all). Rows from hemicubes
   // give an element a count of pixels, which for elements smaller than a pixel's footprint at
-  // the typical shooter distance is noise (stripes and dots at 5 mm); the indirect field is
-  // diffused over the surface's vertex graph until it is smooth at this length, so elements
-  // finer than the hemicube can tell apart take their indirect light from their neighbourhood.
-  // The bake's length: indirectSmoothingLength (below).
-  // An element already averages over its own size h, so the diffusion covers only the rest,
+  // the typical shooter distance is noise (stripes and dots at 5 mm); the indirect field at each
+  // grid vertex is a plane fitted to the surface's element values around it (local linear
+  // regression, Gaussian weights of this sigma), so elements finer than the hemicube can tell
+  // apart take their indirect light from their neighbourhood, and a linear field stays exact
+  // up to the borders. The bake's length: indirectSmoothingLength (below).
+  // An element already averages over its own size h, so the fit's sigma is only the rest,
   // sqrt(length^2 - h^2): none for elements at least this long (smoothing 15 mm elements over
   // 11 mm blurred the Cornell box's corners and block faces: RMS 2.98% against 2.12% without).
   double indirectSmoothing = 0.0;
@@ -69,6 +73,30 @@ AdaptiveDisplay buildAdaptiveDisplay(const Scene& scene, const Geometry& geometr
                                      const std::vector<glm::dvec3>& elementB,
                                      const std::vector<glm::dvec3>& elementDirect, const std::vector<uint8_t>& hidden,
                                      const AdaptiveDisplayOptions& options);
+
+// C1 interpolation of per-vertex values over quad elements (the adaptive display's indirect on
+// curved quads): along each edge a cubic Hermite curve, its end tangents from the vertex
+// beyond each end (the neighbour across the vertex along the same grid line; none at a border:
+// the edge's own slope), limited as Fritsch & Carlson (1980) do, so nothing overshoots the
+// vertex values (0 at an extremum, at most 3 x the lesser secant); inside the quad the tensor
+// product of the edges' curves, without twist. Neighbouring quads share each edge's curve, and
+// a quadratic along a uniform grid is reproduced exactly. Bilinear interpolation is C0: its
+// slope jumps at every element edge, which the eye sees as bands (Mach bands) along the facets
+// of a curved surface whose light curves (the sphere of thesis_sphere_torus).
+class SmoothField {
+ public:
+  // values: per vertex, kept by reference; smooth: per element, 1 for those `at` is asked about.
+  SmoothField(const Geometry& geometry, const std::vector<glm::dvec3>& values, const std::vector<uint8_t>& smooth);
+  // At (u, v) of a quad element marked smooth (cornerWeights' corner order), clamped at 0.
+  glm::dvec3 at(const Element& e, double u, double v) const;
+
+ private:
+  // The derivative at vertex c of the value along the edge c -> a, in units of the edge.
+  glm::dvec3 tangent(uint32_t c, uint32_t a) const;
+  const Geometry& g_;
+  const std::vector<glm::dvec3>& v_;
+  std::unordered_map<uint32_t, std::vector<uint32_t>> next_;  // edge neighbours of smooth quads' vertices
+};
 
 // Per-vertex values of element means (vertex averages) made exact at surfaces' borders for a
 // linear field. At a border a vertex average is the border element's mean, the value half an
