@@ -36,18 +36,6 @@ print('cull $v', 'solve_s %.4f' % t['solve_s'], 'total_s %.4f' % t['total_s'], '
   done; done
   cmp /tmp/cull_new/surfaces.csv /tmp/cull_old/surfaces.csv >> $S 2>&1 && echo "thesis_sphere_torus surfaces.csv identical new/old" >> $S
 fi
-c=scenes/cornell_box.json
-if [ $SECONDS -lt 340 ]; then
-  rm -rf /tmp/xdg; $B bake $c --device gpu --out /tmp/cold --quiet --snapshot-every 0 > /dev/null 2>&1
-  RADIOSITY_PIPELINE_CACHE=0 $B bake $c --device gpu --out /tmp/nocache --quiet --snapshot-every 0 > /dev/null 2>&1
-  $B bake $c --device gpu --out /tmp/r --quiet --snapshot-every 0 > /dev/null 2>&1
-  $B bake $c --device gpu --out /tmp/r --quiet --snapshot-every 0 --resume /tmp/r --tolerance 1e-4 > /dev/null 2>&1
-  $B bake $c --device gpu --out /tmp/st --quiet --snapshot-every 0 --tolerance 1e-4 > /dev/null 2>&1
-  cmp /tmp/r/surfaces.csv /tmp/st/surfaces.csv >> $S 2>&1 && echo "resume 1e-3 -> 1e-4 surfaces.csv identical to straight 1e-4" >> $S
-  $B bake $c --device gpu --out /tmp/l --quiet --snapshot-every 0 --lightmap > /dev/null 2>&1
-  for d in cold nocache r st l; do python3 -c "
-import json; r=json.load(open('/tmp/$d/run.json')); t=r['timings']
-print('$d', 'cache', r['device'].get('pipeline_cache'), ' '.join('%s %.4f' % (k, v) for k, v in t.items() if k.endswith('_s')), 'shots', r['result']['shots'])" >> $S 2>&1; done
-fi
+if [ $SECONDS -lt 340 ]; then B=$B S=$S bash bench/results/session18/h100/fixed_costs.sh; fi
 cp $R/render_techniques.md $R/lights.md $OUT/ 2>/dev/null
 cat $S $OUT/async.txt

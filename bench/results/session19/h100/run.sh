@@ -27,7 +27,7 @@ timeout 100 bench/render_techniques.sh --bin $B --device gpu --frames 300 $R/ren
 echo "render exit $? at $SECONDS s" >> $S; cp $R/render_techniques.md $OUT/ 2>/dev/null
 timeout 45 bench/lights_first_shot.sh --bin $B --device gpu --reps 3 > $R/lights.md 2>&1
 echo "lights exit $? at $SECONDS s" >> $S; cp $R/lights.md $OUT/ 2>/dev/null
-timeout 90 bash bench/results/session19/h100/async.sh > /dev/null 2>&1; echo "async done at $SECONDS s" >> $S
+timeout 90 bash bench/results/session18/h100/async.sh > /dev/null 2>&1; echo "async done at $SECONDS s" >> $S
 tar czf $OUT/res.tgz -C /tmp res
 if [ $SECONDS -lt 260 ]; then
   for v in 0294412 4d5456a; do mkdir -p /tmp/b$v && tar xJf .device/gpu_$v.tar.xz -C /tmp/b$v; done
@@ -45,17 +45,5 @@ fi
 [ $SECONDS -lt 300 ] && timeout 110 $B bench bench/experiments/image_error_cornell.json --device gpu --out $R/image_error > $R/image_error.log 2>&1
 echo "image_error exit $? at $SECONDS s" >> $S
 tar czf $OUT/res.tgz -C /tmp res
-c=scenes/cornell_box.json
-if [ $SECONDS -lt 380 ]; then
-  rm -rf /tmp/xdg; $B bake $c --device gpu --out /tmp/cold --quiet --snapshot-every 0 > /dev/null 2>&1
-  RADIOSITY_PIPELINE_CACHE=0 $B bake $c --device gpu --out /tmp/nocache --quiet --snapshot-every 0 > /dev/null 2>&1
-  $B bake $c --device gpu --out /tmp/r --quiet --snapshot-every 0 > /dev/null 2>&1
-  $B bake $c --device gpu --out /tmp/r --quiet --snapshot-every 0 --resume /tmp/r --tolerance 1e-4 > /dev/null 2>&1
-  $B bake $c --device gpu --out /tmp/st --quiet --snapshot-every 0 --tolerance 1e-4 > /dev/null 2>&1
-  cmp /tmp/r/surfaces.csv /tmp/st/surfaces.csv >> $S 2>&1 && echo "resume 1e-3 -> 1e-4 surfaces.csv identical to straight 1e-4" >> $S
-  $B bake $c --device gpu --out /tmp/l --quiet --snapshot-every 0 --lightmap > /dev/null 2>&1
-  for d in cold nocache r st l; do python3 -c "
-import json; r=json.load(open('/tmp/$d/run.json')); t=r['timings']
-print('$d', 'cache', r['device'].get('pipeline_cache'), ' '.join('%s %.4f' % (k, v) for k, v in t.items() if k.endswith('_s')), 'shots', r['result']['shots'])" >> $S 2>&1; done
-fi
+if [ $SECONDS -lt 380 ]; then B=$B S=$S bash bench/results/session18/h100/fixed_costs.sh; fi
 cat $S $OUT/async.txt
