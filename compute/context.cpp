@@ -160,10 +160,8 @@ Probe probe(VkPhysicalDevice pd) {
   VkPhysicalDeviceFeatures2 f{VK_STRUCTURE_TYPE_PHYSICAL_DEVICE_FEATURES_2, &f12};
   vkGetPhysicalDeviceFeatures2(pd, &f);
   if (!f.features.shaderInt64) miss.push_back("no shaderInt64");
-  if (!f.features.multiViewport) miss.push_back("no multiViewport");
   if (!f12.shaderBufferInt64Atomics) miss.push_back("no shaderBufferInt64Atomics");
   if (!f12.shaderOutputLayer) miss.push_back("no shaderOutputLayer");
-  if (!f12.shaderOutputViewportIndex) miss.push_back("no shaderOutputViewportIndex");
   if (!f13.dynamicRendering) miss.push_back("no dynamicRendering");
   p.indirectCulling = f.features.multiDrawIndirect && f.features.drawIndirectFirstInstance && f12.drawIndirectCount;
   if (!formatHas(pd, VK_FORMAT_R32_UINT,
@@ -240,7 +238,7 @@ void createInstance(Context& ctx) {
     throw RuntimeError(
         "no Vulkan 1.3 driver found: looked for Vulkan ICDs through the loader (VK_DRIVER_FILES / VK_ICD_FILENAMES, "
         "else /usr/share/vulkan/icd.d and /etc/vulkan/icd.d) for a device with Vulkan 1.3, shaderInt64, "
-        "shaderBufferInt64Atomics, multiViewport, shaderOutputLayer and shaderOutputViewportIndex; install one "
+        "shaderBufferInt64Atomics and shaderOutputLayer; install one "
         "(Debian: mesa-vulkan-drivers gives the CPU driver lavapipe)");
   VK_CHECK(r);
 }
@@ -294,11 +292,9 @@ void createDevice(Context& ctx, const Probe& p) {
   VkPhysicalDeviceVulkan12Features f12{VK_STRUCTURE_TYPE_PHYSICAL_DEVICE_VULKAN_1_2_FEATURES, &f13};
   f12.shaderBufferInt64Atomics = VK_TRUE;
   f12.shaderOutputLayer = VK_TRUE;
-  f12.shaderOutputViewportIndex = VK_TRUE;
   f12.drawIndirectCount = p.indirectCulling;
   VkPhysicalDeviceFeatures2 f{VK_STRUCTURE_TYPE_PHYSICAL_DEVICE_FEATURES_2, &f12};
   f.features.shaderInt64 = VK_TRUE;
-  f.features.multiViewport = VK_TRUE;
   f.features.multiDrawIndirect = p.indirectCulling;
   f.features.drawIndirectFirstInstance = p.indirectCulling;
   ctx.indirectCulling = p.indirectCulling;

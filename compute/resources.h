@@ -118,7 +118,7 @@ void copyImageToBuffer(VkCommandBuffer cmd, const Image& img, uint32_t layers, c
 
 namespace rad::vk {
 // What raster/ needs of a graphics pipeline: no culling (facing is decided in the fragment
-// shader), dynamic viewports and scissors, dynamic rendering, one colour and one depth target.
+// shader), one dynamic viewport and scissor, dynamic rendering, one colour and one depth target.
 struct GraphicsPipelineDesc {
   const uint32_t* vertCode = nullptr;
   size_t vertBytes = 0;
@@ -126,7 +126,6 @@ struct GraphicsPipelineDesc {
   size_t fragBytes = 0;
   std::vector<VkVertexInputAttributeDescription> attributes;  // all from binding 0
   uint32_t stride = 0;
-  uint32_t viewports = 1;
   VkFormat colorFormat = VK_FORMAT_UNDEFINED;
   VkFormat depthFormat = VK_FORMAT_D32_SFLOAT;
   VkCompareOp depthCompare = VK_COMPARE_OP_GREATER;  // reverse-Z

@@ -74,8 +74,7 @@ void indexTriangles(const Geometry& geo, std::vector<HemicubeMesh::Vertex>& vert
 
 }  // namespace
 
-ItemPipelines createItemPipelines(const vk::Context& ctx, VkPipelineLayout layout, const ItemShaders& sh,
-                                  uint32_t viewports) {
+ItemPipelines createItemPipelines(const vk::Context& ctx, VkPipelineLayout layout, const ItemShaders& sh) {
   vk::GraphicsPipelineDesc d;
   d.vertCode = sh.tri;
   d.vertBytes = sh.triBytes;
@@ -83,7 +82,6 @@ ItemPipelines createItemPipelines(const vk::Context& ctx, VkPipelineLayout layou
   d.fragBytes = sh.fragBytes;
   d.attributes = {{0, 0, VK_FORMAT_R32G32B32_SFLOAT, 0}, {1, 0, VK_FORMAT_R32_UINT, 12}};
   d.stride = sizeof(HemicubeMesh::Vertex);
-  d.viewports = viewports;
   d.colorFormat = VK_FORMAT_R32_UINT;
   ItemPipelines p;
   p.triangles = vk::createGraphicsPipeline(ctx, layout, d);

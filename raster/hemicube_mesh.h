@@ -45,8 +45,7 @@ struct ItemShaders {
   const uint32_t* frag;
   size_t fragBytes;
 };
-ItemPipelines createItemPipelines(const vk::Context& ctx, VkPipelineLayout layout, const ItemShaders& shaders,
-                                  uint32_t viewports);
+ItemPipelines createItemPipelines(const vk::Context& ctx, VkPipelineLayout layout, const ItemShaders& shaders);
 // Begins dynamic rendering into `layers` layers of R x R item and depth images (GENERAL and
 // DEPTH_ATTACHMENT_OPTIMAL), cleared to "no element" and infinitely far.
 void beginItemRendering(VkCommandBuffer cmd, const vk::Image& items, const vk::Image& depth, uint32_t R,

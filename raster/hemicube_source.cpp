@@ -94,7 +94,7 @@ void HemicubeSource::createPipelines() {
   layout_ = vk::createPipelineLayout(ctx_, set_.layout, 0, 0);
   const ItemShaders shaders{k_hemicube_vert,      sizeof(k_hemicube_vert), k_hemicube_skirt_vert,
                             sizeof(k_hemicube_skirt_vert), k_hemicube_frag, sizeof(k_hemicube_frag)};
-  ItemPipelines p = createItemPipelines(ctx_, layout_, shaders, 1);
+  ItemPipelines p = createItemPipelines(ctx_, layout_, shaders);
   pipeline_ = std::move(p.triangles);
   skirtPipeline_ = std::move(p.skirts);
 }

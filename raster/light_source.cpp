@@ -141,7 +141,7 @@ LightRaster::LightRaster(const vk::Context& ctx, const Geometry& geometry, const
   layout_ = vk::createPipelineLayout(ctx, set_.layout, 0, 0);
   const ItemShaders shaders{k_light_vert,    sizeof(k_light_vert), k_light_skirt_vert, sizeof(k_light_skirt_vert),
                             k_hemicube_frag, sizeof(k_hemicube_frag)};
-  pipelines_ = createItemPipelines(ctx, layout_, shaders, 1);
+  pipelines_ = createItemPipelines(ctx, layout_, shaders);
   submission_ = vk::createSubmission(ctx);
   kernels_ = std::make_unique<vk::FormFactorKernels>(
       ctx, R_, uint32_t(geo_.elements.size()), 1, items_img_.view,

@@ -43,19 +43,20 @@ void clipToHemisphere(const dvec3& p, const dvec3& n, std::span<const dvec3> pol
   }
 }
 
+// One edge's term of Lambert's sum, its ends a and b relative to the receiving point.
+double edgeTerm(const dvec3& n, const dvec3& a, const dvec3& b) {
+  const dvec3 c = glm::cross(a, b);
+  const double len = glm::length(c);
+  // An edge in line with the point subtends no angle (a repeated vertex, or p on its line).
+  if (!(len > 1e-14 * glm::length(a) * glm::length(b))) return 0.0;
+  return std::atan2(len, glm::dot(a, b)) * glm::dot(n, c) / len;
+}
+
 // Lambert's sum over the edges of a polygon given relative to the receiving point.
 double lambertSum(const dvec3& n, const std::vector<dvec3>& R) {
   if (R.size() < 3) return 0.0;
   double sum = 0.0;
-  for (size_t k = 0; k < R.size(); ++k) {
-    const dvec3& a = R[k];
-    const dvec3& b = R[(k + 1) % R.size()];
-    dvec3 c = glm::cross(a, b);
-    double len = glm::length(c);
-    // An edge in line with the point subtends no angle (a repeated vertex, or p on its line).
-    if (!(len > 1e-14 * glm::length(a) * glm::length(b))) continue;
-    sum += std::atan2(len, glm::dot(a, b)) * glm::dot(n, c) / len;
-  }
+  for (size_t k = 0; k < R.size(); ++k) sum += edgeTerm(n, R[k], R[(k + 1) % R.size()]);
   return std::abs(sum) / (2.0 * M_PI);
 }
 
@@ -63,12 +64,7 @@ double lambertSum(const dvec3& n, const std::vector<dvec3>& R) {
 // shared ones cancel, in the sum as in the list), all in front of p's tangent plane.
 double contourSum(const dvec3& p, const dvec3& n, const std::vector<std::pair<dvec3, dvec3>>& contour) {
   double sum = 0.0;
-  for (const auto& [A, B] : contour) {
-    const dvec3 a = A - p, b = B - p, c = glm::cross(a, b);
-    const double len = glm::length(c);
-    if (!(len > 1e-14 * glm::length(a) * glm::length(b))) continue;
-    sum += std::atan2(len, glm::dot(a, b)) * glm::dot(n, c) / len;
-  }
+  for (const auto& [A, B] : contour) sum += edgeTerm(n, A - p, B - p);
   return std::abs(sum) / (2.0 * M_PI);
 }
 

@@ -66,9 +66,8 @@ class CentroidGrid {
 // plane is ill-posed (the elements in reach lie along a line), the weighted mean; where no
 // element is in reach, `fallback`.
 std::vector<dvec3> linearSmooth(const Geometry& g, const std::vector<dvec3>& v, const std::vector<uint8_t>& hidden,
-                                double sigma, const std::vector<dvec3>& fallback) {
+                                const std::vector<dvec3>& normals, double sigma, const std::vector<dvec3>& fallback) {
   const CentroidGrid grid(g, hidden, 2.0 * sigma);
-  const std::vector<dvec3> normals = vertexNormals(g);
   std::vector<dvec3> out = fallback;
   auto fit = [&](size_t k) {
     const dvec3 p = g.vertices[k], n = normals[k];
@@ -249,10 +248,10 @@ AdaptiveDisplay buildAdaptiveDisplay(const Scene& scene, const Geometry& g, cons
   // at the vertices and extrapolated at the borders.
   const double rest = o.indirectSmoothing * o.indirectSmoothing - o.elementSize * o.elementSize;
   const std::vector<dvec3> averaged = visibleVertexAverage(g, indirect, hidden);
-  const std::vector<dvec3> vertexIndirect = o.elementSize > 0.0 && rest > 0.0
-                                                ? linearSmooth(g, indirect, hidden, std::sqrt(rest), averaged)
-                                                : extrapolateBorders(g, averaged, hidden);
   const std::vector<dvec3> normals = vertexNormals(g);
+  const std::vector<dvec3> vertexIndirect = o.elementSize > 0.0 && rest > 0.0
+                                                ? linearSmooth(g, indirect, hidden, normals, std::sqrt(rest), averaged)
+                                                : extrapolateBorders(g, averaged, hidden);
   const std::vector<uint8_t> curved = curvedQuads(g, normals);
   const SmoothField smooth(g, vertexIndirect, curved);
 

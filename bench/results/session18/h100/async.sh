@@ -7,13 +7,9 @@
 # As session17/h100/run.sh: a bundle from bench/device_bundle.sh in .device/gpu.tar.xz, Debian's
 # libvulkan1 and glvnd in .gl/, the NVIDIA ICD. Output: $OUT/async.txt (also printed).
 set -u
-for f in .gl/*.deb; do dpkg -x $f /; done; ldconfig
-tar xJf .device/gpu.tar.xz
-export LD_LIBRARY_PATH=$PWD/.gpu/lib VK_DRIVER_FILES=/usr/local/nvidia/share/vulkan/icd.d/nvidia_icd.json
-export XDG_CACHE_HOME=/tmp/xdg
-B=$PWD/.gpu/bin/radiosity
+source bench/results/session18/h100/device_env.sh
 T=$OUT/async.txt
-{ nvidia-smi --query-gpu=name,driver_version --format=csv,noheader; nproc; date -u; $B --version; } > $T 2>&1
+cp $R/machine.txt $T
 row() {  # label run.json
   python3 - "$1" "$2" >> $T <<'PY' 2>/dev/null || echo "$1 (no run.json)" >> $T
 import json, sys

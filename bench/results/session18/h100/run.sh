@@ -11,12 +11,8 @@
 # Needs .device/gpu.tar.xz (bench/device_bundle.sh build .gpu radiosity) and .gl/*.deb; carry both.
 # Output: $OUT/res.tgz (everything), $OUT/async.txt, $OUT/summary.txt.
 set -u
-R=/tmp/res; mkdir -p $R
+source bench/results/session18/h100/device_env.sh
 S=$OUT/summary.txt
-for f in .gl/*.deb; do dpkg -x $f /; done; ldconfig; tar xJf .device/gpu.tar.xz
-export LD_LIBRARY_PATH=$PWD/.gpu/lib VK_DRIVER_FILES=/usr/local/nvidia/share/vulkan/icd.d/nvidia_icd.json XDG_CACHE_HOME=/tmp/xdg
-B=$PWD/.gpu/bin/radiosity
-{ nvidia-smi --query-gpu=name,driver_version --format=csv,noheader; nproc; date -u; $B --version; } > $R/machine.txt 2>&1
 timeout 100 bench/render_techniques.sh --bin $B --device gpu --frames 300 $R/render_techniques.md > $R/render.log 2>&1
 echo "render exit $? at $SECONDS s" >> $S
 timeout 45 bench/lights_first_shot.sh --bin $B --device gpu --reps 3 > $R/lights.md 2>&1

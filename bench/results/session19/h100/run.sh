@@ -14,12 +14,8 @@
 # .device/gpu_0294412.tar.xz, .device/gpu_4d5456a.tar.xz and .gl/*.deb; carry .gl and .device.
 # Output: $OUT/res.tgz (everything), $OUT/summary.txt, $OUT/async.txt.
 set -u
-R=/tmp/res; mkdir -p $R
+source bench/results/session18/h100/device_env.sh
 S=$OUT/summary.txt
-for f in .gl/*.deb; do dpkg -x $f /; done; ldconfig; tar xJf .device/gpu.tar.xz
-export LD_LIBRARY_PATH=$PWD/.gpu/lib VK_DRIVER_FILES=/usr/local/nvidia/share/vulkan/icd.d/nvidia_icd.json XDG_CACHE_HOME=/tmp/xdg
-B=$PWD/.gpu/bin/radiosity
-{ nvidia-smi --query-gpu=name,driver_version --format=csv,noheader; nproc; date -u; $B --version; } > $R/machine.txt 2>&1
 cat $R/machine.txt >> $S
 timeout 60 .gpu/bin/raster_tests --gtest_filter='Culling.*:Clusters.*' > $R/raster_tests.log 2>&1
 echo "raster_tests exit $? at $SECONDS s: $(grep -E '^\[  (PASSED|FAILED)' $R/raster_tests.log | tr '\n' ' ')" >> $S
