@@ -499,6 +499,7 @@ AdaptiveDisplayOptions adaptiveOptions(const Scene& scene, const Geometry& geo) 
   ao.maxDepth = scene.solver.adaptive.max_depth;
   ao.tolerance = scene.solver.adaptive.tolerance;
   ao.shadowRays = scene.solver.adaptive.shadow_rays;
+  ao.penumbraRays = scene.solver.adaptive.penumbra_rays;
   ao.seed = scene.solver.seed;
   // Hemicube rows resolve receivers down to a few pixels' footprint at a typical shooter
   // distance (a quarter of the scene's diagonal): 1.5 diagonal / R, 11 mm for the Cornell box at

@@ -37,12 +37,62 @@ DirectLight::DirectLight(const Scene& scene, const Geometry& geometry, const Emb
       emitters_.push_back({p, geometry.patches[p].surface, exitance[p]});
 }
 
-glm::dvec3 DirectLight::irradiance(const glm::dvec3& x, const glm::dvec3& n, uint32_t surface) const {
-  const int N = opt_.shadowRays, side = std::max(1, int(std::lround(std::sqrt(double(N)))));
+// The visible fraction of emitter `em` from x (facing n), by N shadow rays to stratified
+// jittered points of the patch, weighted by the form-factor kernel; `stream` picks the points
+// (the same for every x). partial: some rays blocked and some not.
+double DirectLight::visibleFraction(const Emitter& em, const dvec3& x, const dvec3& n, int N, uint64_t stream,
+                                    bool& partial) const {
+  const Patch& p = geo_.patches[em.patch];
+  const int side = std::max(1, int(std::lround(std::sqrt(double(N)))));
   const double off = embree_.offset();
-  std::vector<WorldRay> rays;
-  std::vector<double> weight;
-  std::vector<uint8_t> blocked;
+  thread_local std::vector<WorldRay> rays;
+  thread_local std::vector<double> weight;
+  thread_local std::vector<uint8_t> blocked;
+  // The same stratified points on an emitter patch for every receiver point: a penumbra is
+  // then a smooth function of position (steps of 1/N of the patch), not N-ray noise that
+  // differs from vertex to vertex (the speckle it made on the sphere of thesis_sphere_torus).
+  Rng rng{mix(opt_.seed ^ mix(uint64_t(em.patch) + 0x9E3779B97F4A7C15ull) ^ stream)};
+  rays.clear();
+  weight.clear();
+  double total = 0.0, visible = 0.0;
+  // Stratified: `side` rows of cells, the last row taking what N leaves over.
+  for (int k = 0; k < N; ++k) {
+    const int row = std::min(k / side, side - 1), perRow = row == side - 1 ? N - side * (side - 1) : side;
+    const int col = k - row * side;
+    double jac = 0.0;
+    const dvec3 y = pointOn(p.corner, p.cornerCount, (col + rng.next()) / perRow, (row + rng.next()) / side, jac);
+    const dvec3 w = y - x;
+    const double r2 = glm::dot(w, w), cx = glm::dot(n, w), cy = -glm::dot(p.normal, w);
+    if (!(cx > 0.0 && cy > 0.0 && r2 > 0.0)) continue;
+    const double kw = jac * cx * cy / (r2 * r2) / perRow;
+    total += kw;
+    const dvec3 origin = x + off * n, d = y - origin;
+    const double len = glm::length(d);
+    if (!(len > 2.0 * off)) {
+      visible += kw;
+      continue;
+    }
+    rays.push_back({origin, d / len, len - off});
+    weight.push_back(kw);
+  }
+  partial = false;
+  if (!(total > 0.0)) return 0.0;  // the visible sliver of the patch got no sample: negligible
+  if (!opt_.occlusion) {
+    for (double w : weight) visible += w;
+  } else if (!rays.empty()) {
+    blocked.resize(rays.size());
+    embree_.occluded(rays, blocked);
+    rays_.fetch_add(rays.size(), std::memory_order_relaxed);
+    size_t hits = 0;
+    for (size_t k = 0; k < rays.size(); ++k)
+      if (!blocked[k]) visible += weight[k];
+      else ++hits;
+    partial = hits > 0 && hits < rays.size();
+  }
+  return visible / total;
+}
+
+glm::dvec3 DirectLight::irradiance(const glm::dvec3& x, const glm::dvec3& n, uint32_t surface) const {
   dvec3 H(0.0);
   for (const Emitter& em : emitters_) {
     const Patch& p = geo_.patches[em.patch];
@@ -50,44 +100,12 @@ glm::dvec3 DirectLight::irradiance(const glm::dvec3& x, const glm::dvec3& n, uin
     if (!(glm::dot(p.normal, x - p.centroid) > 1e-9 * geo_.diagonal)) continue;  // behind the emitter
     const double F0 = pointToPolygonFactor(x, n, std::span<const dvec3>(p.corner, p.cornerCount));
     if (!(F0 > 0.0)) continue;
-    // The same stratified points on an emitter patch for every receiver point: a penumbra is
-    // then a smooth function of position (steps of 1/N of the patch), not N-ray noise that
-    // differs from vertex to vertex (the speckle it made on the sphere of thesis_sphere_torus).
-    Rng rng{mix(opt_.seed ^ mix(uint64_t(em.patch) + 0x9E3779B97F4A7C15ull))};
-    rays.clear();
-    weight.clear();
-    double total = 0.0, visible = 0.0;
-    // Stratified: `side` rows of cells, the last row taking what N leaves over.
-    for (int k = 0; k < N; ++k) {
-      const int row = std::min(k / side, side - 1), perRow = row == side - 1 ? N - side * (side - 1) : side;
-      const int col = k - row * side;
-      double jac = 0.0;
-      const dvec3 y = pointOn(p.corner, p.cornerCount, (col + rng.next()) / perRow, (row + rng.next()) / side, jac);
-      const dvec3 w = y - x;
-      const double r2 = glm::dot(w, w), cx = glm::dot(n, w), cy = -glm::dot(p.normal, w);
-      if (!(cx > 0.0 && cy > 0.0 && r2 > 0.0)) continue;
-      const double kw = jac * cx * cy / (r2 * r2) / perRow;
-      total += kw;
-      const dvec3 origin = x + off * n, d = y - origin;
-      const double len = glm::length(d);
-      if (!(len > 2.0 * off)) {
-        visible += kw;
-        continue;
-      }
-      rays.push_back({origin, d / len, len - off});
-      weight.push_back(kw);
-    }
-    if (!(total > 0.0)) continue;  // the visible sliver of the patch got no sample: negligible
-    if (!opt_.occlusion) {
-      for (double w : weight) visible += w;
-    } else if (!rays.empty()) {
-      blocked.resize(rays.size());
-      embree_.occluded(rays, blocked);
-      rays_.fetch_add(rays.size(), std::memory_order_relaxed);
-      for (size_t k = 0; k < rays.size(); ++k)
-        if (!blocked[k]) visible += weight[k];
-    }
-    H += em.exitance * (F0 * visible / total);
+    bool partial = false;
+    double v = visibleFraction(em, x, n, opt_.shadowRays, 0, partial);
+    // In a penumbra the N points' hard shadows show as steps of 1/N that the display's cells
+    // catch here and there (a ragged shadow edge); there, penumbraRays points make them fine.
+    if (partial && opt_.penumbraRays > opt_.shadowRays) v = visibleFraction(em, x, n, opt_.penumbraRays, 1, partial);
+    H += em.exitance * (F0 * v);
   }
   return H;
 }

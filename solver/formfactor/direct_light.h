@@ -22,6 +22,9 @@ std::vector<glm::dvec3> patchExitance(const Scene& scene, const Geometry& geomet
 
 struct DirectLightOptions {
   int shadowRays = 16;  // per emitter patch and point
+  // Where those rays find the patch partly hidden (a penumbra), the point is evaluated again
+  // with this many (when more than shadowRays); 0: never.
+  int penumbraRays = 0;
   uint64_t seed = 1;
   bool occlusion = true;  // false: no shadow rays (nothing can block anything)
 };
@@ -42,6 +45,8 @@ class DirectLight {
     uint32_t patch, surface;
     glm::dvec3 exitance;  // area-weighted emission of the patch's elements
   };
+  double visibleFraction(const Emitter& em, const glm::dvec3& x, const glm::dvec3& n, int rays, uint64_t stream,
+                         bool& partial) const;
   const Geometry& geo_;
   const EmbreeScene& embree_;
   DirectLightOptions opt_;

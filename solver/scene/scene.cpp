@@ -441,6 +441,11 @@ const std::vector<Setting<SolverSettings>>& solverTable() {
         R::integer("adaptive.shadow_rays", member(&S::adaptive, &AdaptiveSettings::shadow_rays),
                    Integers<int>{1, 65536, "rays"},
                    "`adaptive`: shadow rays per emitter patch for the direct light at each display vertex"),
+        R::integer("adaptive.penumbra_rays", member(&S::adaptive, &AdaptiveSettings::penumbra_rays),
+                   Integers<int>{0, 65536, "rays"},
+                   "`adaptive`: where `adaptive.shadow_rays` find an emitter patch partly hidden (a penumbra), "
+                   "the display vertex's direct light from it is cast again with this many rays, so the "
+                   "penumbra shows no steps of 1/`shadow_rays` (none when not more than `shadow_rays`)"),
         R::real("adaptive.near_field", member(&S::adaptive, &AdaptiveSettings::near_field),
                 Reals{0.0, kInfinity, false, false, "shooter diameters"},
                 "`adaptive`: the near field of the hybrid rows the adaptive bake shoots with, in place of "

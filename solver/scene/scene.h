@@ -90,6 +90,7 @@ struct AdaptiveSettings {
   int max_depth = 2;        // display cells down to element_size / 2^max_depth
   double tolerance = 0.02;  // relative interpolation error that splits a display cell
   int shadow_rays = 16;     // per emitter patch and display vertex
+  int penumbra_rays = 256;  // again, where those find the patch partly hidden
   // The near field of the hybrid rows the adaptive bake shoots with (hybrid.near_field's
   // meaning): 2, not 1, because a patch beside a shadow has elements that differ a lot, and
   // its hemicube, shot from the centre with the patch's mean, misplaces their light on the

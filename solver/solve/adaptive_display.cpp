@@ -131,7 +131,28 @@ std::vector<uint8_t> curvedQuads(const Geometry& g, const std::vector<dvec3>& no
   return out;
 }
 
+// Elements whose corners' vertex normals are not all their own: facets of a curved surface.
+std::vector<uint8_t> curvedFacets(const Geometry& g, const std::vector<dvec3>& normals) {
+  std::vector<uint8_t> out(g.elements.size(), 0);
+  for (size_t i = 0; i < g.elements.size(); ++i)
+    for (uint32_t k = 0; k < g.elements[i].vertexCount; ++k)
+      if (glm::dot(normals[g.elements[i].vertex[k]], g.elements[i].normal) < 1.0 - 1e-9) out[i] = 1;
+  return out;
+}
+
 }  // namespace
+
+dvec3 smoothSurfacePoint(const Geometry& g, const Element& e, const std::vector<dvec3>& normals, double u, double v,
+                         const dvec3& x) {
+  double w[4];
+  cornerWeights(e, u, v, w);
+  dvec3 out = x;
+  for (uint32_t k = 0; k < e.vertexCount; ++k) {
+    const dvec3& nk = normals[e.vertex[k]];
+    out -= w[k] * std::min(0.0, glm::dot(x - g.vertices[e.vertex[k]], nk)) * nk;
+  }
+  return out;
+}
 
 SmoothField::SmoothField(const Geometry& g, const std::vector<dvec3>& values, const std::vector<uint8_t>& smooth)
     : g_(g), v_(values) {
@@ -231,7 +252,7 @@ AdaptiveDisplay buildAdaptiveDisplay(const Scene& scene, const Geometry& g, cons
                                      const std::vector<dvec3>& elementB, const std::vector<dvec3>& elementDirect,
                                      const std::vector<uint8_t>& hidden, const AdaptiveDisplayOptions& o) {
   const double t0 = now();
-  DirectLight direct(scene, g, embree, {o.shadowRays, o.seed, o.occlusion});
+  DirectLight direct(scene, g, embree, {o.shadowRays, o.penumbraRays, o.seed, o.occlusion});
   const uint64_t lightRays0 = o.lights ? o.lights->raysCast() : 0;
   // Indirect irradiance per element, then per grid vertex (the average Gouraud shows).
   std::vector<dvec3> indirect(g.elements.size(), dvec3(0.0));
@@ -252,7 +273,7 @@ AdaptiveDisplay buildAdaptiveDisplay(const Scene& scene, const Geometry& g, cons
   const std::vector<dvec3> vertexIndirect = o.elementSize > 0.0 && rest > 0.0
                                                 ? linearSmooth(g, indirect, hidden, normals, std::sqrt(rest), averaged)
                                                 : extrapolateBorders(g, averaged, hidden);
-  const std::vector<uint8_t> curved = curvedQuads(g, normals);
+  const std::vector<uint8_t> curved = curvedQuads(g, normals), facets = curvedFacets(g, normals);
   const SmoothField smooth(g, vertexIndirect, curved);
 
   // Radiosity at a display point: the direct part evaluated there, the indirect interpolated.
@@ -271,7 +292,8 @@ AdaptiveDisplay buildAdaptiveDisplay(const Scene& scene, const Geometry& g, cons
     n = glm::length(n) > 0.0 ? glm::normalize(n) : e.normal;
     // A hair inside the element: a vertex on the line where a wall meets the floor is the
     // limit of the floor's values, not a point of both.
-    const dvec3 x = p.position + 1e-4 * (e.centroid - p.position);
+    dvec3 x = p.position + 1e-4 * (e.centroid - p.position);
+    if (facets[p.element]) x = smoothSurfacePoint(g, e, normals, p.u, p.v, x);
     dvec3 hd = direct.irradiance(x, n, e.surface);
     if (o.lights) hd += o.lights->at(x, n);
     return m.emission + m.reflectance * (hd + hi);

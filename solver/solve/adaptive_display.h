@@ -32,6 +32,7 @@ struct AdaptiveDisplayOptions {
   int maxDepth = 2;         // display cells down to element_size / 2^maxDepth
   double tolerance = 0.02;  // relative interpolation error of the direct light that splits a cell
   int shadowRays = 16;      // per emitter patch and display vertex
+  int penumbraRays = 0;     // per emitter patch, where shadowRays find it partly hidden (DirectLightOptions)
   uint64_t seed = 1;
   // The length over which the indirect part is smoothed (0: not at all). Rows from hemicubes
   // give an element a count of pixels, which for elements smaller than a pixel's footprint at
@@ -97,6 +98,16 @@ class SmoothField {
   const std::vector<glm::dvec3>& v_;
   std::unordered_map<uint32_t, std::vector<uint32_t>> next_;  // edge neighbours of smooth quads' vertices
 };
+
+// A point x at (u, v) of a curved surface's facet, moved out to the smooth surface its vertex
+// normals describe, as Hanika (2021, "Hacking the shadow terminator") does: the weighted
+// mean of x projected onto each corner's tangent plane, where x lies below that plane. The
+// facet itself is inside the curve: from it, a shadow ray towards a light just above the
+// horizon of the interpolated normal goes into the surface and hits a neighbouring facet,
+// which darkened the terminator of thesis_sphere_torus's sphere facet by facet (a band with
+// half its direct light lost). Flat and concave surfaces keep x.
+glm::dvec3 smoothSurfacePoint(const Geometry& geometry, const Element& e, const std::vector<glm::dvec3>& normals,
+                              double u, double v, const glm::dvec3& x);
 
 // Per-vertex values of element means (vertex averages) made exact at surfaces' borders for a
 // linear field. At a border a vertex average is the border element's mean, the value half an
