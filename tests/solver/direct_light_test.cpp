@@ -84,6 +84,44 @@ TEST(DirectLight, CurvedSurfacesDoNotShadowTheirOwnTerminator) {
   EXPECT_LT(selfShadowLoss(true), 1e-4);
 }
 
+TEST(DirectLight, TheAdaptiveDisplayShadesCurvedSurfacesFromTheSmoothSurface) {
+  // The display of the lone sphere with no indirect light (element values = emission): every
+  // vertex of the sphere must hold rho x its unoccluded direct light, from the point and
+  // normal the display shades (0.01% of the brightest, as above); shaded from the facets,
+  // the vertices just above the terminator lost up to all of theirs.
+  const Scene scene = sceneOf(json::array({lightSurface(2.0),
+                                           {{"name", "sphere"},
+                                            {"material", "white"},
+                                            {"sphere", {{"radius", 0.4}, {"segments", {32, 16}}}},
+                                            {"transform", {{"translate", {0.0, 0.4, 0.0}}}}}}),
+                              0.25);
+  const Geometry g = buildGeometry(scene);
+  const EmbreeScene embree(g);
+  const std::vector<dvec3> normals = vertexNormals(g);
+  std::vector<dvec3> elementB(g.elements.size()), none(g.elements.size(), dvec3(0.0));
+  for (size_t i = 0; i < g.elements.size(); ++i) elementB[i] = scene.materials[g.elements[i].material].emission;
+  AdaptiveDisplayOptions o;
+  o.elementSize = scene.solver.element_size;
+  o.maxDepth = 1;
+  const AdaptiveDisplay d = buildAdaptiveDisplay(scene, g, embree, elementB, none, std::vector<uint8_t>(g.elements.size(), 0), o);
+  const DirectLight open(scene, g, embree, {16, 0, 1, false});
+  double worst = 0.0, top = 0.0;
+  size_t checked = 0;
+  for (size_t v = 0; v < d.mesh.points.size(); ++v) {
+    const DisplayPoint& p = d.mesh.points[v];
+    const Element& e = g.elements[p.element];
+    if (scene.surfaces[e.surface].name != "sphere" || e.vertexCount != 4) continue;
+    const dvec3 n = shadingNormal(g, e, normals, p.u, p.v);
+    const dvec3 x = smoothSurfacePoint(g, e, normals, p.u, p.v, p.position + 1e-4 * (e.centroid - p.position));
+    const double want = 0.75 * open.irradiance(x, n, e.surface).y;
+    top = std::max(top, want);
+    worst = std::max(worst, want - d.radiosity[v].y);
+    ++checked;
+  }
+  EXPECT_GT(checked, 1000u);
+  EXPECT_LT(worst, 1e-4 * top);
+}
+
 TEST(DirectLight, SmoothSurfacePointKeepsFlatSurfaces) {
   // A flat polygon's vertex normals are its own: every point stays where it is, bit for bit.
   const Scene scene = sceneOf(json::array({lightSurface(2.0)}), 0.25);
