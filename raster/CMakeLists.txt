@@ -2,6 +2,7 @@
 add_library(rad_raster STATIC
   hemicube_source.cpp
   hemicube_mesh.cpp
+  patch_draw.cpp
   closed_solids.cpp
   batch_plan.cpp
   skirts.cpp
@@ -11,7 +12,8 @@ add_library(rad_raster STATIC
 target_include_directories(rad_raster PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(rad_raster PUBLIC rad_compute)
 radiosity_embed_shaders(TARGET rad_raster
-  SOURCES shaders/hemicube.vert shaders/hemicube_skirt.vert shaders/hemicube.frag shaders/view.vert shaders/view.frag
+  SOURCES shaders/hemicube.vert shaders/hemicube_skirt.vert shaders/hemicube.frag
+          shaders/hemicube_patch.vert shaders/hemicube_patch.frag shaders/view.vert shaders/view.frag
           shaders/lit_vertex.vert shaders/lit_pixel.vert shaders/lit_pixel.frag
           shaders/light.vert shaders/light_skirt.vert
   DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/shaders/raster_layout.h ${CMAKE_CURRENT_SOURCE_DIR}/shaders/shade.glsl

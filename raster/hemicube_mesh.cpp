@@ -8,6 +8,7 @@
 #include "base/clock.h"
 #include "closed_solids.h"
 #include "formfactor/hemicube_layout.h"
+#include "patch_draw.h"
 #include "skirts.h"
 
 namespace rad {
@@ -35,15 +36,17 @@ bool clustersFitting(std::span<const glm::vec3> pos, std::span<const uint32_t> g
 // its neighbours, not once per corner. The element id is flat, taken from a triangle's first
 // (provoking) vertex, so a first corner is a vertex of that element's own; the other corners
 // take any vertex at their grid point. A quad element's two triangles share their first
-// corner, and a grid's elements have different ones: about one vertex per element.
-void indexTriangles(const Geometry& geo, std::vector<HemicubeMesh::Vertex>& verts, std::vector<uint32_t>& indices) {
+// corner, and a grid's elements have different ones: about one vertex per element. A patch
+// draw's triangles (whose vertices carry the patch's frame) take their own at every corner.
+void indexTriangles(const Geometry& geo, const DrawTriangles& list, std::vector<HemicubeMesh::Vertex>& verts,
+                    std::vector<uint32_t>& indices) {
   constexpr uint32_t kNone = ~0u;
   std::vector<uint32_t> any(geo.vertices.size(), kNone);  // per grid point: a vertex there
   std::vector<bool> claimed;  // per vertex: some triangle's first corner (its element id counts)
   std::unordered_map<uint64_t, uint32_t> provoking;  // (grid point, element) -> vertex
   verts.clear();
   indices.clear();
-  indices.reserve(geo.triangles.size());
+  indices.reserve(list.corners.size());
   auto add = [&](uint32_t gv, uint32_t element, bool first) {
     const glm::dvec3& p = geo.vertices[gv];
     verts.push_back({float(p.x), float(p.y), float(p.z), element});
@@ -51,23 +54,26 @@ void indexTriangles(const Geometry& geo, std::vector<HemicubeMesh::Vertex>& vert
     if (any[gv] == kNone) any[gv] = uint32_t(verts.size() - 1);
     return uint32_t(verts.size() - 1);
   };
-  for (size_t t = 0; t < geo.triangleCount(); ++t) {
-    const uint32_t e = geo.triangleElement[t], gv0 = geo.triangles[3 * t];
-    auto [it, inserted] = provoking.try_emplace((uint64_t(gv0) << 32) | e, kNone);
+  auto own = [&](uint32_t gv, uint32_t e) {  // a vertex at gv whose id is e
+    auto [it, inserted] = provoking.try_emplace((uint64_t(gv) << 32) | e, kNone);
     if (inserted) {
-      const uint32_t v = any[gv0];
+      const uint32_t v = any[gv];
       if (v != kNone && (!claimed[v] || verts[v].element == e)) {  // unclaimed: no one reads its id
         verts[v].element = e;
         claimed[v] = true;
         it->second = v;
       } else {
-        it->second = add(gv0, e, true);
+        it->second = add(gv, e, true);
       }
     }
-    indices.push_back(it->second);
+    return it->second;
+  };
+  for (size_t t = 0; t < list.count(); ++t) {
+    const uint32_t e = list.tag[t];
+    indices.push_back(own(list.corners[3 * t], e));
     for (int k = 1; k < 3; ++k) {
-      const uint32_t gv = geo.triangles[3 * t + k];
-      indices.push_back(any[gv] != kNone ? any[gv] : add(gv, e, false));
+      const uint32_t gv = list.corners[3 * t + k];
+      indices.push_back((e & RAD_PATCH_DRAW) ? own(gv, e) : any[gv] != kNone ? any[gv] : add(gv, e, false));
     }
   }
 }
@@ -78,13 +84,15 @@ ItemPipelines createItemPipelines(const vk::Context& ctx, VkPipelineLayout layou
   vk::GraphicsPipelineDesc d;
   d.vertCode = sh.tri;
   d.vertBytes = sh.triBytes;
-  d.fragCode = sh.frag;
-  d.fragBytes = sh.fragBytes;
+  d.fragCode = sh.triFrag ? sh.triFrag : sh.frag;
+  d.fragBytes = sh.triFrag ? sh.triFragBytes : sh.fragBytes;
   d.attributes = {{0, 0, VK_FORMAT_R32G32B32_SFLOAT, 0}, {1, 0, VK_FORMAT_R32_UINT, 12}};
   d.stride = sizeof(HemicubeMesh::Vertex);
   d.colorFormat = VK_FORMAT_R32_UINT;
   ItemPipelines p;
   p.triangles = vk::createGraphicsPipeline(ctx, layout, d);
+  d.fragCode = sh.frag;
+  d.fragBytes = sh.fragBytes;
   d.vertCode = sh.skirt;
   d.vertBytes = sh.skirtBytes;
   d.attributes = {{0, 0, VK_FORMAT_R32G32B32_SFLOAT, 0},
@@ -121,17 +129,22 @@ void beginItemRendering(VkCommandBuffer cmd, const vk::Image& items, const vk::I
 
 HemicubeMesh::HemicubeMesh(const vk::Context& ctx, const Geometry& geo, const HemicubeMeshOptions& opt,
                            uint32_t maxViews, const vk::Buffer& views) {
+  const DrawTriangles list = drawTriangles(geo, opt.patchDraw);
+  patchDrawCount_ = uint32_t(list.patches.size());
+  if (patchDrawCount_)
+    patchDraws_ = vk::uploadBuffer(ctx, list.patches.data(), list.patches.size() * sizeof(gpu::PatchDraw),
+                                   VK_BUFFER_USAGE_STORAGE_BUFFER_BIT);
   std::vector<Vertex> verts;
-  verts.reserve(geo.triangleCount() * 3);
-  for (size_t t = 0; t < geo.triangleCount(); ++t)
+  verts.reserve(list.corners.size());
+  for (size_t t = 0; t < list.count(); ++t)
     for (int k = 0; k < 3; ++k) {
-      const glm::dvec3& p = geo.vertices[geo.triangles[3 * t + k]];
-      verts.push_back({float(p.x), float(p.y), float(p.z), geo.triangleElement[t]});
+      const glm::dvec3& p = geo.vertices[list.corners[3 * t + k]];
+      verts.push_back({float(p.x), float(p.y), float(p.z), list.tag[t]});
     }
   vertexCount_ = uint32_t(verts.size());
   std::vector<Vertex> shared;
   std::vector<uint32_t> indices;
-  if (opt.indexed) indexTriangles(geo, shared, indices);
+  if (opt.indexed) indexTriangles(geo, list, shared, indices);
   // Devices without fullDrawIndexUint32 may take indices below 2^24 only.
   if (!shared.empty() && shared.size() - 1 <= ctx.props.limits.maxDrawIndexedIndexValue) {
     vertices_ = vk::uploadBuffer(ctx, shared.data(), shared.size() * sizeof(Vertex), VK_BUFFER_USAGE_VERTEX_BUFFER_BIT);
@@ -163,7 +176,7 @@ HemicubeMesh::HemicubeMesh(const vk::Context& ctx, const Geometry& geo, const He
   std::vector<uint32_t> group;
   pos.reserve(verts.size());
   for (const Vertex& v : verts) pos.push_back({v.x, v.y, v.z});
-  for (size_t t = 0; t < geo.triangleCount(); ++t) group.push_back(geo.elements[geo.triangleElement[t]].surface);
+  group = list.surface;
   // Skirts stay out of it: they hang under surfaces and are no solid's faces.
   const vk::ClusterSolids solids = opt.backfaceCull ? closedSolids(pos, group) : vk::ClusterSolids{};
   bool fits = clustersFitting(pos, group, opt.clusterTriangles, fit, lists[kTriangleList],
@@ -233,7 +246,7 @@ uint64_t HemicubeMesh::drawCommands(uint32_t views) const {
 }
 
 size_t HemicubeMesh::deviceBytes() const {
-  return vertices_.size + indices_.size + skirtVertices_.size + (culler_ ? culler_->deviceBytes() : 0);
+  return vertices_.size + indices_.size + skirtVertices_.size + patchDraws_.size + (culler_ ? culler_->deviceBytes() : 0);
 }
 
 }  // namespace rad

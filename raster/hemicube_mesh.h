@@ -30,6 +30,9 @@ struct HemicubeMeshOptions {
   bool backfaceCull = true;
   // The triangles as indexed vertices shared by neighbours (one per element, not six).
   bool indexed = true;
+  // Planar grid patches as their 2 triangles (patch_draw.h); their pipeline is
+  // hemicube_patch.vert/.frag with patchDraws() at binding 1.
+  bool patchDraw = false;
 };
 
 // The item-buffer pipelines over a HemicubeMesh's two lists: triangles (vertex shader `tri`)
@@ -44,6 +47,8 @@ struct ItemShaders {
   size_t skirtBytes;
   const uint32_t* frag;
   size_t fragBytes;
+  const uint32_t* triFrag = nullptr;  // the triangles' own fragment shader; null: frag
+  size_t triFragBytes = 0;
 };
 ItemPipelines createItemPipelines(const vk::Context& ctx, VkPipelineLayout layout, const ItemShaders& shaders);
 // Begins dynamic rendering into `layers` layers of R x R item and depth images (GENERAL and
@@ -93,6 +98,9 @@ class HemicubeMesh {
   uint64_t drawCommands(uint32_t views) const;
 
   bool culling() const { return culler_ != nullptr; }
+  // With patchDraw: the patches drawn as 2 triangles, and their PatchDraw buffer (empty: none).
+  uint32_t patchDrawCount() const { return patchDrawCount_; }
+  const vk::Buffer& patchDraws() const { return patchDraws_; }
   uint32_t triangleClusters() const { return culler_ ? culler_->clusterCount(kTriangleList) : 0; }
   double cullSetupSeconds() const { return cullSetup_; }
   size_t deviceBytes() const;
@@ -106,7 +114,8 @@ class HemicubeMesh {
   void drawViews(VkCommandBuffer cmd, size_t list, uint32_t view, uint32_t instances) const;
 
   vk::Buffer vertices_, indices_, skirtVertices_;  // indices_: empty where not indexed
-  uint32_t vertexCount_ = 0, skirtVertexCount_ = 0;
+  vk::Buffer patchDraws_;
+  uint32_t vertexCount_ = 0, skirtVertexCount_ = 0, patchDrawCount_ = 0;
   std::unique_ptr<vk::ClusterCuller> culler_;  // null: no culling
   double cullSetup_ = 0.0;
 };

@@ -5,6 +5,8 @@
 
 #include "base/clock.h"
 #include "hemicube_frag.spv.h"
+#include "hemicube_patch_frag.spv.h"
+#include "hemicube_patch_vert.spv.h"
 #include "hemicube_skirt_vert.spv.h"
 #include "hemicube_vert.spv.h"
 #include "shaders/raster_layout.h"
@@ -57,6 +59,7 @@ HemicubeSource::HemicubeSource(const vk::Context& ctx, const Geometry& geometry,
   mo.clusterTriangles = opt_.clusterTriangles;
   mo.backfaceCull = opt_.backfaceCull;
   mo.indexed = opt_.indexed;
+  mo.patchDraw = opt_.patchDraw;
   mo.cullCommandBytes = opt_.cullCommandBytes;
   mesh_ = std::make_unique<HemicubeMesh>(ctx, geo_, mo, layers, faces_);
   if (opt_.cull && ctx.indirectCulling) times_["cull_setup"] = mesh_->cullSetupSeconds();
@@ -89,11 +92,21 @@ HemicubeSource::HemicubeSource(const vk::Context& ctx, const Geometry& geometry,
 }
 
 void HemicubeSource::createPipelines() {
-  set_ = vk::createDescriptorSet(ctx_, {VK_DESCRIPTOR_TYPE_STORAGE_BUFFER}, VK_SHADER_STAGE_VERTEX_BIT);
+  // The patch draw's pipeline only where some patch is drawn whole: elsewhere the plain one.
+  const bool patches = mesh_->patchDrawCount() > 0;
+  std::vector<VkDescriptorType> types(patches ? 2 : 1, VK_DESCRIPTOR_TYPE_STORAGE_BUFFER);
+  set_ = vk::createDescriptorSet(ctx_, types, VK_SHADER_STAGE_VERTEX_BIT);
   vk::writeBuffer(ctx_, set_, 0, VK_DESCRIPTOR_TYPE_STORAGE_BUFFER, faces_);
+  if (patches) vk::writeBuffer(ctx_, set_, 1, VK_DESCRIPTOR_TYPE_STORAGE_BUFFER, mesh_->patchDraws());
   layout_ = vk::createPipelineLayout(ctx_, set_.layout, 0, 0);
-  const ItemShaders shaders{k_hemicube_vert,      sizeof(k_hemicube_vert), k_hemicube_skirt_vert,
-                            sizeof(k_hemicube_skirt_vert), k_hemicube_frag, sizeof(k_hemicube_frag)};
+  ItemShaders shaders{k_hemicube_vert,      sizeof(k_hemicube_vert), k_hemicube_skirt_vert,
+                      sizeof(k_hemicube_skirt_vert), k_hemicube_frag, sizeof(k_hemicube_frag)};
+  if (patches) {
+    shaders.tri = k_hemicube_patch_vert;
+    shaders.triBytes = sizeof(k_hemicube_patch_vert);
+    shaders.triFrag = k_hemicube_patch_frag;
+    shaders.triFragBytes = sizeof(k_hemicube_patch_frag);
+  }
   ItemPipelines p = createItemPipelines(ctx_, layout_, shaders);
   pipeline_ = std::move(p.triangles);
   skirtPipeline_ = std::move(p.skirts);

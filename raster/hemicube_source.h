@@ -57,6 +57,9 @@ struct HemicubeOptions {
   uint32_t clusterTriangles = 64;
   // Triangles drawn indexed, sharing vertices (HemicubeMeshOptions::indexed); the same bits.
   bool indexed = true;
+  // Planar grid patches drawn as 2 triangles, the element found per fragment (patch_draw.h);
+  // the same ids but where a pixel centre lies within rounding of an element edge.
+  bool patchDraw = false;
   // Per cluster list (triangles, skirts), the draw commands of a batch may take this much
   // device memory; clusters grow past clusterTriangles to fit (meshes of millions of triangles).
   uint64_t cullCommandBytes = uint64_t(32) << 20;
@@ -79,6 +82,8 @@ class HemicubeSource final : public FormFactorSource {
   bool culling() const { return mesh_->culling(); }
   // Clusters in the triangle list (0 without culling).
   uint32_t triangleClusters() const { return mesh_->triangleClusters(); }
+  // Patches drawn as their 2 triangles (0 without patchDraw).
+  uint32_t patchDraws() const { return mesh_->patchDrawCount(); }
 
   // The frame of hemicube `sample` of a request: a point of the patch (its centroid for one
   // sample), pushed off along the normal, rotated by an angle drawn from the request's seed.

@@ -17,6 +17,23 @@ using uvec4 = glm::uvec4;
 // than kTwoSidedOffset and any wall thickness worth modelling at hemicube distances (1e-4).
 #define RASTER_BACK_FACE_PUSH (1.0 / 65536.0)
 
+// The hemicube's patch draw (raster/patch_draw.h): a planar grid patch drawn as its 2 triangles,
+// the element found per fragment. A triangle's tag is an element id, or RAD_PATCH_DRAW | the
+// index of its PatchDraw (element ids stay below 2^31: buildGeometry allows 5 x 10^7).
+#define RAD_PATCH_DRAW 0x80000000u
+
+// In the patch's 2D frame (origin corner 0, unit = the patch's longer diagonal), its corners
+// are c0 = 0, c1 = e, c3 = f and c2 = e + f + g; its elements are the nu x nv cells of that
+// quad's bilinear map, row by row from c0 (v along f, u along e).
+struct PatchDraw {
+  vec4 origin;  // xyz: corner 0 (world)
+  vec4 axisX;   // xyz: the frame's x axis / the patch diagonal (world to frame)
+  vec4 axisY;   // xyz: its y axis (normal x axisX) / the diagonal
+  vec4 edges;   // xy: e, zw: f
+  vec4 twist;   // xy: g (0 for a parallelogram)
+  uvec4 grid;   // x: first element, y: nu, z: nv
+};
+
 struct ViewPush {
   vec4 eye;  // xyz camera position, w near plane
   vec4 x;    // right / tan(half fov x)

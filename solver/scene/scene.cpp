@@ -399,6 +399,12 @@ const std::vector<Setting<SolverSettings>>& solverTable() {
                    "everything. Off, or on a device without "
                    "`multiDrawIndirect`, `drawIndirectFirstInstance` and `drawIndirectCount`, every face "
                    "draws every triangle"),
+        R::boolean("hemicube_patch_draw", member(&S::hemicube_patch_draw),
+                   "the hemicube faces draw each patch that is a planar convex quad whose elements are exactly "
+                   "a grid of its bilinear map (to 1e-6 of its size) as its 2 triangles, and find the element "
+                   "per pixel by inverting that map: the same item buffers but for pixels whose centres lie "
+                   "within rounding of an element edge, with far fewer triangles (16 x fewer on the Cornell "
+                   "box's 4 x 4 patches). Off: every element's triangles, as before"),
         R::choice("accumulation", member(&S::accumulation), accumulations,
                   "where delta form factors are summed: a compute shader with 64-bit fixed-point atomics "
                   "(deterministic), the CPU after reading the item buffers back, or a compute shader with "
