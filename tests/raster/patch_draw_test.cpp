@@ -106,10 +106,12 @@ struct Items {
   uint32_t patchDraws = 0;
 };
 
-Items render(const Geometry& geo, uint32_t R, bool patchDraw, const std::vector<ShooterRequest>& req) {
+Items render(const Geometry& geo, uint32_t R, bool patchDraw, const std::vector<ShooterRequest>& req,
+             bool cull = true) {
   HemicubeOptions ho;
   ho.resolution = R;
   ho.patchDraw = patchDraw;
+  ho.cull = cull;
   ho.keepItems = true;
   ho.batch = uint32_t(req.size());  // one batch: lastItems() holds every hemicube
   HemicubeSource source(device(), geo, ho);
@@ -150,7 +152,7 @@ TEST(PatchDraw, ItemBuffersAreThoseOfTheElementTrianglesButWithinRoundingOfEleme
   // element touches the other, or a back face next to it ("no element"). Bounded at 2e-3 of the
   // covered pixels, and those without a touching pair at 1e-5 (measured on lavapipe: 3.9e-4 and
   // 0 at R 128, 8.7e-5 and 1.3e-7 at R 512 on the Cornell box; 1e-5 and 0 on the skew quad,
-  // where an affine (u, v) would move every element edge by up to a sixth of the quad).
+  // where an affine (u, v), the twist g dropped, gets 60% of the pixels wrong).
   struct Case {
     Scene scene;
     uint32_t R;
@@ -187,5 +189,32 @@ TEST(PatchDraw, ItemBuffersAreThoseOfTheElementTrianglesButWithinRoundingOfEleme
     EXPECT_LE(double(differ), 2e-3 * double(covered)) << c.scene.file;
     EXPECT_LE(double(apart), 1e-5 * double(covered)) << c.scene.file;
     EXPECT_LT(whole.counters["triangles_drawn"], plain.counters["triangles_drawn"]);
+  }
+}
+
+TEST(PatchDraw, CullingTheWholePatchesChangesNoPixel) {
+  // Clusters, normal cones and merged runs over the patch draw's list: the item buffers are
+  // bitwise those of every face drawing every triangle of it (as culling_test.cpp checks for the
+  // element triangles), on the Cornell box (eyes on their own walls, patches reaching out of
+  // the frustum, which the culler keeps as draws of their own) and the faceted sphere and torus
+  // (closed solids: back-face culled clusters).
+  const std::vector<std::pair<const char*, std::vector<Override>>> scenes = {
+      {"cornell_box.json", {}},
+      {"thesis_sphere_torus.json", {}},
+  };
+  for (const auto& [file, overrides] : scenes) {
+    Geometry geo = buildGeometry(loadScene(scenePath(file), overrides));
+    std::vector<ShooterRequest> req;
+    const uint32_t step = std::max<uint32_t>(1, uint32_t(geo.patches.size() / 16));
+    for (uint32_t p = 0; p < geo.patches.size(); p += step) req.push_back({p, 300 + p});
+    Items all = render(geo, 128, true, req, false), culled = render(geo, 128, true, req, true);
+    ASSERT_GT(culled.patchDraws, 0u);
+    size_t differ = 0;
+    for (size_t i = 0; i < all.items.size(); ++i) differ += all.items[i] != culled.items[i];
+    std::printf("%s: %llu of %llu triangles drawn with culling, %llu draws, %zu pixels differ\n", file,
+                (unsigned long long)culled.counters["triangles_drawn"], (unsigned long long)all.counters["triangles_drawn"],
+                (unsigned long long)culled.counters["draw_commands"], differ);
+    EXPECT_EQ(differ, 0u) << file;
+    EXPECT_LT(culled.counters["triangles_drawn"], all.counters["triangles_drawn"]) << file;
   }
 }
