@@ -122,7 +122,7 @@ size_t HemicubeSource::deviceBytes() const {
 
 Counters HemicubeSource::counters() const {
   return {{"triangles_drawn", trianglesDrawn_}, {"triangles_unculled", trianglesUnculled_},
-          {"draw_commands", drawCommands_}};
+          {"draw_commands", drawCommands_}, {"patches_drawn_whole", mesh_->patchDrawCount()}};
 }
 
 HemicubeFrame HemicubeSource::frameFor(const ShooterRequest& r, uint32_t sample) const {

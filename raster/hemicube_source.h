@@ -77,7 +77,8 @@ class HemicubeSource final : public FormFactorSource {
   uint64_t rowsComputed() const override { return hemicubes_; }
   // "triangles_drawn": triangles the faces drew; "triangles_unculled": what drawing every
   // triangle in every face would have been (skirts included in both); "draw_commands": the
-  // draws that rasterized them (on lavapipe each has a fixed cost).
+  // draws that rasterized them (on lavapipe each has a fixed cost); "patches_drawn_whole": the
+  // patches each face draws as 2 triangles (patchDraw).
   Counters counters() const override;
   bool culling() const { return mesh_->culling(); }
   // Clusters in the triangle list (0 without culling).

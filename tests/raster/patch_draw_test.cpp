@@ -107,16 +107,18 @@ struct Items {
 };
 
 Items render(const Geometry& geo, uint32_t R, bool patchDraw, const std::vector<ShooterRequest>& req,
-             bool cull = true) {
+             bool cull = true, bool indexed = true) {
   HemicubeOptions ho;
   ho.resolution = R;
   ho.patchDraw = patchDraw;
   ho.cull = cull;
+  ho.indexed = indexed;
   ho.keepItems = true;
   ho.batch = uint32_t(req.size());  // one batch: lastItems() holds every hemicube
   HemicubeSource source(device(), geo, ho);
   std::vector<SparseRow> rows(req.size());
   source.computeRows(req, rows);
+  EXPECT_EQ(source.counters()["patches_drawn_whole"], source.patchDraws());
   return {source.lastItems(), source.counters(), source.patchDraws()};
 }
 
@@ -192,10 +194,10 @@ TEST(PatchDraw, ItemBuffersAreThoseOfTheElementTrianglesButWithinRoundingOfEleme
   }
 }
 
-TEST(PatchDraw, CullingTheWholePatchesChangesNoPixel) {
+TEST(PatchDraw, CullingOrIndexingTheWholePatchesChangesNoPixel) {
   // Clusters, normal cones and merged runs over the patch draw's list: the item buffers are
-  // bitwise those of every face drawing every triangle of it (as culling_test.cpp checks for the
-  // element triangles), on the Cornell box (eyes on their own walls, patches reaching out of
+  // bitwise those of every face drawing every triangle of it, and those of the plain
+  // (non-indexed) list (as culling_test.cpp checks for the element triangles), on the Cornell box (eyes on their own walls, patches reaching out of
   // the frustum, which the culler keeps as draws of their own) and the faceted sphere and torus
   // (closed solids: back-face culled clusters).
   const std::vector<std::pair<const char*, std::vector<Override>>> scenes = {
@@ -207,10 +209,15 @@ TEST(PatchDraw, CullingTheWholePatchesChangesNoPixel) {
     std::vector<ShooterRequest> req;
     const uint32_t step = std::max<uint32_t>(1, uint32_t(geo.patches.size() / 16));
     for (uint32_t p = 0; p < geo.patches.size(); p += step) req.push_back({p, 300 + p});
-    Items all = render(geo, 128, true, req, false), culled = render(geo, 128, true, req, true);
+    Items all = render(geo, 128, true, req, false), culled = render(geo, 128, true, req, true),
+          plain = render(geo, 128, true, req, true, false);
     ASSERT_GT(culled.patchDraws, 0u);
-    size_t differ = 0;
-    for (size_t i = 0; i < all.items.size(); ++i) differ += all.items[i] != culled.items[i];
+    size_t differ = 0, differPlain = 0;
+    for (size_t i = 0; i < all.items.size(); ++i) {
+      differ += all.items[i] != culled.items[i];
+      differPlain += plain.items[i] != culled.items[i];
+    }
+    EXPECT_EQ(differPlain, 0u) << file;
     std::printf("%s: %llu of %llu triangles drawn with culling, %llu draws, %zu pixels differ\n", file,
                 (unsigned long long)culled.counters["triangles_drawn"], (unsigned long long)all.counters["triangles_drawn"],
                 (unsigned long long)culled.counters["draw_commands"], differ);
