@@ -154,7 +154,9 @@ TEST(PatchDraw, ItemBuffersAreThoseOfTheElementTrianglesButWithinRoundingOfEleme
   // element touches the other, or a back face next to it ("no element"). Bounded at 2e-3 of the
   // covered pixels, and those without a touching pair at 1e-5 (measured on lavapipe: 3.9e-4 and
   // 0 at R 128, 8.7e-5 and 1.3e-7 at R 512 on the Cornell box; 1e-5 and 0 on the skew quad,
-  // where an affine (u, v), the twist g dropped, gets 60% of the pixels wrong).
+  // where an affine (u, v), the twist g dropped, gets 60% of the pixels wrong; 2.4e-4 and 4e-7
+  // on the faceted sphere and torus; 1.05e-3 and 5.5e-6 on scale_100k, whose small elements put
+  // more edges under each pixel).
   struct Case {
     Scene scene;
     uint32_t R;
@@ -163,6 +165,8 @@ TEST(PatchDraw, ItemBuffersAreThoseOfTheElementTrianglesButWithinRoundingOfEleme
   cases.push_back({loadScene(scenePath("cornell_box.json")), 128});
   cases.push_back({loadScene(scenePath("cornell_box.json")), 512});
   cases.push_back({parseScene(kSkewQuad, "skew.json"), 256});
+  cases.push_back({loadScene(scenePath("thesis_sphere_torus.json")), 192});
+  cases.push_back({loadScene(scenePath("scale/scale_100k.json")), 128});
   for (const Case& c : cases) {
     Geometry geo = buildGeometry(c.scene);
     std::vector<ShooterRequest> req;
