@@ -12,11 +12,19 @@ namespace {
 
 using glm::dvec3;
 
-// The vertex ids of an nu x nv grid from its elements (row by row, each counter-clockwise from
-// its (i, j) corner): the first corners, and the last column's and row's others. Empty where
-// some element is not the cell of those ids.
-std::vector<uint32_t> gridIds(const Geometry& geo, const Patch& p, uint32_t nu, uint32_t nv) {
-  auto el = [&](uint32_t i, uint32_t j) -> const Element& { return geo.elements[p.firstElement + j * nu + i]; };
+// Element (i, j) of a patch's grid: row by row, or (transposed: a two-sided surface's reversed
+// copy) column by column.
+uint32_t cellIndex(uint32_t i, uint32_t j, uint32_t nu, uint32_t nv, bool transposed) {
+  return transposed ? i * nv + j : j * nu + i;
+}
+
+// The vertex ids of an nu x nv grid from its elements (each counter-clockwise from its (i, j)
+// corner): the first corners, and the last column's and row's others. Empty where some element
+// is not the cell of those ids.
+std::vector<uint32_t> gridIds(const Geometry& geo, const Patch& p, uint32_t nu, uint32_t nv, bool transposed) {
+  auto el = [&](uint32_t i, uint32_t j) -> const Element& {
+    return geo.elements[p.firstElement + cellIndex(i, j, nu, nv, transposed)];
+  };
   std::vector<uint32_t> id(size_t(nu + 1) * (nv + 1));
   auto at = [&](uint32_t i, uint32_t j) -> uint32_t& { return id[size_t(j) * (nu + 1) + i]; };
   for (uint32_t j = 0; j < nv; ++j)
@@ -63,22 +71,27 @@ std::optional<PatchGrid> planarGrid(const Geometry& geo, uint32_t patch, double 
   const uint32_t n = p.elementCount;
   // One element: its 2 triangles already.
   if (p.cornerCount != 4 || n < 2 || geo.elements[p.firstElement].vertexCount != 4) return std::nullopt;
-  // The first row: elements whose first corner is the previous one's second.
-  uint32_t nu = 1;
-  while (nu < n && geo.elements[p.firstElement + nu].vertex[0] == geo.elements[p.firstElement + nu - 1].vertex[1]) ++nu;
-  if (n % nu) return std::nullopt;
-  const uint32_t nv = n / nu;
-  const std::vector<uint32_t> id = gridIds(geo, p, nu, nv);
-  if (id.empty() || !planarBilinear(geo, id, nu, nv, tolerance)) return std::nullopt;
-  PatchGrid g;
-  g.nu = nu;
-  g.nv = nv;
-  const size_t row = nu + 1;
-  g.corner[0] = id[0];
-  g.corner[1] = id[nu];
-  g.corner[2] = id[nv * row + nu];
-  g.corner[3] = id[nv * row];
-  return g;
+  auto vertex = [&](uint32_t k, int corner) { return geo.elements[p.firstElement + k].vertex[corner]; };
+  for (bool transposed : {false, true}) {
+    // The first row (column): elements whose first corner is the previous one's second (fourth).
+    uint32_t run = 1;
+    while (run < n && vertex(run, 0) == vertex(run - 1, transposed ? 3 : 1)) ++run;
+    if (n % run) continue;
+    const uint32_t nu = transposed ? n / run : run, nv = transposed ? run : n / run;
+    const std::vector<uint32_t> id = gridIds(geo, p, nu, nv, transposed);
+    if (id.empty() || !planarBilinear(geo, id, nu, nv, tolerance)) continue;
+    PatchGrid g;
+    g.nu = nu;
+    g.nv = nv;
+    g.transposed = transposed;
+    const size_t row = nu + 1;
+    g.corner[0] = id[0];
+    g.corner[1] = id[nu];
+    g.corner[2] = id[nv * row + nu];
+    g.corner[3] = id[nv * row];
+    return g;
+  }
+  return std::nullopt;
 }
 
 gpu::PatchDraw patchDraw(const Geometry& geo, const Patch& patch, const PatchGrid& grid) {
@@ -98,7 +111,7 @@ gpu::PatchDraw patchDraw(const Geometry& geo, const Patch& patch, const PatchGri
   d.axisY = glm::vec4(glm::vec3(y), 0.0f);
   d.edges = glm::vec4(e.x, e.y, f.x, f.y);
   d.twist = glm::vec4(g.x, g.y, 0.0f, 0.0f);
-  d.grid = glm::uvec4(patch.firstElement, grid.nu, grid.nv, 0u);
+  d.grid = glm::uvec4(patch.firstElement, grid.nu, grid.nv, grid.transposed ? 1u : 0u);
   return d;
 }
 

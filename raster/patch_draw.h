@@ -24,10 +24,12 @@ namespace rad {
 inline constexpr double kPatchDrawTolerance = 1e-6;
 
 // A patch's element grid: its corner vertices (counter-clockwise, Geometry::vertices ids) and
-// cell counts; element (i, j) is firstElement + j nu + i.
+// cell counts, i from corner 0 towards 1, j towards 3; element (i, j) is firstElement + j nu + i,
+// or, transposed (the reversed copy of a two-sided surface), firstElement + i nv + j.
 struct PatchGrid {
   uint32_t corner[4] = {0, 0, 0, 0};
   uint32_t nu = 0, nv = 0;
+  bool transposed = false;
 };
 // The grid, where the patch is a strictly convex planar quad whose elements are its bilinear
 // grid, checked from the elements' vertex ids and positions; nothing otherwise.

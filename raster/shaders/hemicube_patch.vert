@@ -12,7 +12,7 @@ layout(location = 0) flat out uint vElement;
 layout(location = 1) out vec2 vPoint;
 layout(location = 2) flat out vec4 vEdges;
 layout(location = 3) flat out vec2 vTwist;
-layout(location = 4) flat out uvec3 vGrid;  // y = 0: an element's triangle
+layout(location = 4) flat out uvec4 vGrid;  // y = 0: an element's triangle
 
 layout(set = 0, binding = 0, std430) readonly buffer Faces { FaceProjection faces[]; };
 layout(set = 0, binding = 1, std430) readonly buffer Patches { PatchDraw patches[]; };
@@ -26,13 +26,13 @@ void main() {
   vPoint = vec2(0.0);
   vEdges = vec4(0.0);
   vTwist = vec2(0.0);
-  vGrid = uvec3(0u);
+  vGrid = uvec4(0u);
   if ((element & RAD_PATCH_DRAW) != 0u) {
     PatchDraw d = patches[element & ~RAD_PATCH_DRAW];
     vec3 r = position - d.origin.xyz;
     vPoint = vec2(dot(r, d.axisX.xyz), dot(r, d.axisY.xyz));
     vEdges = d.edges;
     vTwist = d.twist.xy;
-    vGrid = d.grid.xyz;
+    vGrid = d.grid;
   }
 }

@@ -24,14 +24,14 @@ using uvec4 = glm::uvec4;
 
 // In the patch's 2D frame (origin corner 0, unit = the patch's longer diagonal), its corners
 // are c0 = 0, c1 = e, c3 = f and c2 = e + f + g; its elements are the nu x nv cells of that
-// quad's bilinear map, row by row from c0 (v along f, u along e).
+// quad's bilinear map, row by row from c0 (u along e, v along f), or column by column.
 struct PatchDraw {
   vec4 origin;  // xyz: corner 0 (world)
   vec4 axisX;   // xyz: the frame's x axis / the patch diagonal (world to frame)
   vec4 axisY;   // xyz: its y axis (normal x axisX) / the diagonal
   vec4 edges;   // xy: e, zw: f
   vec4 twist;   // xy: g (0 for a parallelogram)
-  uvec4 grid;   // x: first element, y: nu, z: nv
+  uvec4 grid;   // x: first element, y: nu, z: nv, w: 1 where column by column (patch_draw.h)
 };
 
 struct ViewPush {

@@ -34,6 +34,16 @@ const char* kSkewQuad = R"({"materials": {"m": {"reflectance": [0.5, 0.5, 0.5]},
       {"name": "lamp", "material": "lamp", "polygon": [[1.5,1,1],[2,1,1],[2,1,1.5],[1.5,1,1.5]]}],
     "solver": {"patch_size": 10, "element_size": 0.5}})";
 
+// The same quad two-sided (its reversed copy lists its elements column by column), lit from
+// above and below.
+std::string twoSidedSkewQuad() {
+  std::string s = kSkewQuad;
+  s.replace(s.find("\"polygon\": [[0,0,0]"), 0, "\"two_sided\": true, ");
+  s.replace(s.find("]}],"), 4, R"(]}, {"name": "lamp2", "material": "lamp",
+      "polygon": [[1.5,-1,1],[1.5,-1,1.5],[2,-1,1.5],[2,-1,1]]}],)");
+  return s;
+}
+
 std::map<std::string, std::pair<size_t, size_t>> drawablePerSurface(const Scene& scene, const Geometry& geo) {
   std::map<std::string, std::pair<size_t, size_t>> out;  // name -> (drawn whole, patches)
   for (uint32_t p = 0; p < geo.patches.size(); ++p) {
@@ -90,6 +100,16 @@ TEST(PatchDraw, PlanarGridPatchesAreDrawnWholeAndTwistedCurvedOrTriangularOnesAr
       "solver": {"patch_size": 0.5, "element_size": 0.25}})", "tri.json");
   Geometry tg = buildGeometry(tri);
   for (uint32_t p = 0; p < tg.patches.size(); ++p) EXPECT_FALSE(planarGrid(tg, p)) << p;
+  // Both sides of a two-sided quad, the back one transposed.
+  Geometry two = buildGeometry(parseScene(twoSidedSkewQuad(), "skew2.json"));
+  size_t transposed = 0, whole2 = 0;
+  for (uint32_t p = 0; p < two.patches.size(); ++p)
+    if (auto g = planarGrid(two, p)) {
+      ++whole2;
+      transposed += g->transposed;
+    }
+  EXPECT_EQ(whole2, 2u);  // the skew quad's two sides; the lamps are one element each
+  EXPECT_EQ(transposed, 1u);
   // A grid point moved off the plane by 1e-4 of the patch: not drawn whole.
   Scene skew = parseScene(kSkewQuad, "skew.json");
   Geometry sg = buildGeometry(skew);
@@ -165,6 +185,7 @@ TEST(PatchDraw, ItemBuffersAreThoseOfTheElementTrianglesButWithinRoundingOfEleme
   cases.push_back({loadScene(scenePath("cornell_box.json")), 128});
   cases.push_back({loadScene(scenePath("cornell_box.json")), 512});
   cases.push_back({parseScene(kSkewQuad, "skew.json"), 256});
+  cases.push_back({parseScene(twoSidedSkewQuad(), "skew2.json"), 256});
   cases.push_back({loadScene(scenePath("thesis_sphere_torus.json")), 192});
   cases.push_back({loadScene(scenePath("scale/scale_100k.json")), 128});
   for (const Case& c : cases) {
