@@ -1,6 +1,6 @@
 // What the hemicube faces draw, on the device: the scene's triangles (indexed, over vertices
-// shared at grid points) and the skirts (skirts.h, a plain vertex buffer), tagged with element
-// ids, and with culling the clusters compute/'s ClusterCuller tests against each face. Owns those buffers; knows how to
+// shared at grid points; with patchDraw, planar grid patches as 2 triangles each, patch_draw.h)
+// and the skirts (skirts.h, a plain vertex buffer), tagged with element ids, and with culling the clusters compute/'s ClusterCuller tests against each face. Owns those buffers; knows how to
 // draw them into the faces of a batch, not what the faces are.
 #pragma once
 #include <cstdint>
