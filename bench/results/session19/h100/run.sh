@@ -1,13 +1,15 @@
 #!/usr/bin/env bash
 # Device run of 2026-12-18 (issues 11, 13, 15), at most about 7 minutes on an H100, in order of
 # need (each step has its own time limit; later steps are skipped past 260-380 s):
-#   1. raster_tests Culling.* and Clusters.* on the NVIDIA driver (merged runs, indexed draws);
+#   1. raster_tests Culling.*, Clusters.* and PatchDraw.* on the NVIDIA driver (merged runs,
+#      indexed draws, patches drawn whole: the 2e-3 bound on differing pixels);
 #   2. the render techniques' frames per second (issue 13's table);
 #   3. the lights' first shots, item buffers against shadow rays (issue 13);
 #   4. async.sh: Cornell adaptive and uniform, warm cache, rows in flight on/off (issue 15);
 #   5. draws: Cornell and thesis_sphere_torus, this build against 0294412 (before merged runs,
 #      indexed triangles and no gl_ViewportIndex) and 4d5456a (before back-face culling),
-#      alternating, with sha256 of the outputs (issue 15 item 3);
+#      alternating, and this build with solver.hemicube_patch_draw=false ("off"), with sha256 of
+#      the outputs (issue 15 item 3);
 #   6. the image-error sweep bench/experiments/image_error_cornell.json (issue 11);
 #   7. Cornell cold / no pipeline cache, resume, lightmap.
 # Needs .device/gpu.tar.xz (bench/device_bundle.sh build .gpu radiosity tests/raster_tests),
@@ -17,7 +19,7 @@ set -u
 source bench/results/session18/h100/device_env.sh
 S=$OUT/summary.txt
 cat $R/machine.txt >> $S
-timeout 60 .gpu/bin/raster_tests --gtest_filter='Culling.*:Clusters.*' > $R/raster_tests.log 2>&1
+timeout 60 .gpu/bin/raster_tests --gtest_filter='Culling.*:Clusters.*:PatchDraw.*' > $R/raster_tests.log 2>&1
 echo "raster_tests exit $? at $SECONDS s: $(grep -E '^\[  (PASSED|FAILED)' $R/raster_tests.log | tr '\n' ' ')" >> $S
 timeout 100 bench/render_techniques.sh --bin $B --device gpu --frames 300 $R/render_techniques.md > $R/render.log 2>&1
 echo "render exit $? at $SECONDS s" >> $S; cp $R/render_techniques.md $OUT/ 2>/dev/null
@@ -27,10 +29,11 @@ timeout 90 bash bench/results/session18/h100/async.sh > /dev/null 2>&1; echo "as
 tar czf $OUT/res.tgz -C /tmp res
 if [ $SECONDS -lt 260 ]; then
   for v in 0294412 4d5456a; do mkdir -p /tmp/b$v && tar xJf .device/gpu_$v.tar.xz -C /tmp/b$v; done
-  for i in 1 2 3; do for v in new 0294412 4d5456a; do for s in cornell_box thesis_sphere_torus; do
+  for i in 1 2 3; do for v in new off 0294412 4d5456a; do for s in cornell_box thesis_sphere_torus; do
     [ $v = 4d5456a ] && [ $s = cornell_box ] && continue
-    if [ $v = new ]; then d=$PWD/.gpu; else d=/tmp/b$v/.gpu; fi
-    LD_LIBRARY_PATH=$d/lib timeout 30 $d/bin/radiosity bake scenes/$s.json --device gpu --quiet --snapshot-every 0 --out /tmp/d_${v}_$s > /dev/null 2>&1
+    x=""; if [ $v = new ] || [ $v = off ]; then d=$PWD/.gpu; else d=/tmp/b$v/.gpu; fi
+    [ $v = off ] && x="--set solver.hemicube_patch_draw=false"
+    LD_LIBRARY_PATH=$d/lib timeout 30 $d/bin/radiosity bake scenes/$s.json --device gpu --quiet --snapshot-every 0 $x --out /tmp/d_${v}_$s > /dev/null 2>&1
     python3 -c "
 import json; r=json.load(open('/tmp/d_${v}_$s/run.json')); t=r['timings']; s=t['stages']; x=r['result']
 print('draws $v $s', 'total_s %.4f' % t['total_s'], 'solve_s %.4f' % t['solve_s'], 'raster_gpu_s %.4f' % s.get('raster_gpu_s',0), 'cull_gpu_s %.4f' % s.get('cull_gpu_s',0), 'drawn/face %.0f' % (x['triangles_drawn']/max(1,5*x['hemicubes'])), 'draw_commands', x.get('draw_commands'), 'hemicubes', x['hemicubes'])" >> $S 2>&1
