@@ -44,17 +44,22 @@ dvec3 shadingNormal(const Geometry& g, const Element& e, const std::vector<dvec3
   return glm::normalize(n);
 }
 
+// thesis_sphere_torus's sphere (32 x 16 facets) alone under a ceiling light.
+Scene loneSphere() {
+  return sceneOf(json::array({lightSurface(2.0),
+                              {{"name", "sphere"},
+                               {"material", "white"},
+                               {"sphere", {{"radius", 0.4}, {"segments", {32, 16}}}},
+                               {"transform", {{"translate", {0.0, 0.4, 0.0}}}}}}),
+                 0.25);
+}
+
 // The most a convex faceted sphere's own facets take from its direct light, over 5 x 5 points of
 // every element, as a fraction of the largest unoccluded value: shadow rays from the facet (as
 // is) or from smoothSurfacePoint. Nothing else is in the scene, so the smooth sphere the
 // normals describe blocks nothing: all of it is the facets' doing.
 double selfShadowLoss(bool moveToSmoothSurface) {
-  const Scene scene = sceneOf(json::array({lightSurface(2.0),
-                                           {{"name", "sphere"},
-                                            {"material", "white"},
-                                            {"sphere", {{"radius", 0.4}, {"segments", {32, 16}}}},
-                                            {"transform", {{"translate", {0.0, 0.4, 0.0}}}}}}),
-                              0.25);
+  const Scene scene = loneSphere();
   const Geometry g = buildGeometry(scene);
   const EmbreeScene embree(g);
   const std::vector<dvec3> normals = vertexNormals(g);
@@ -89,12 +94,7 @@ TEST(DirectLight, TheAdaptiveDisplayShadesCurvedSurfacesFromTheSmoothSurface) {
   // vertex of the sphere must hold rho x its unoccluded direct light, from the point and
   // normal the display shades (0.01% of the brightest, as above); shaded from the facets,
   // the vertices just above the terminator lost up to all of theirs.
-  const Scene scene = sceneOf(json::array({lightSurface(2.0),
-                                           {{"name", "sphere"},
-                                            {"material", "white"},
-                                            {"sphere", {{"radius", 0.4}, {"segments", {32, 16}}}},
-                                            {"transform", {{"translate", {0.0, 0.4, 0.0}}}}}}),
-                              0.25);
+  const Scene scene = loneSphere();
   const Geometry g = buildGeometry(scene);
   const EmbreeScene embree(g);
   const std::vector<dvec3> normals = vertexNormals(g);
