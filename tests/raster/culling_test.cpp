@@ -18,6 +18,7 @@
 #include "scene/scene.h"
 
 #include "test_support.h"
+#include "raster/item_buffers.h"
 #include "raster/raster_device.h"
 
 using namespace rad;
@@ -128,12 +129,7 @@ TEST(Culling, RunsOfKeptClustersAreOneDrawCommandAndClustersThatMayBeClippedStay
 
 namespace {
 
-struct Items {
-  std::vector<uint32_t> items;
-  std::vector<SparseRow> rows;
-  Counters counters;
-  bool culled = false;
-};
+using Items = RenderedItems;
 
 Items render(const Geometry& geo, uint32_t R, bool cull, const std::vector<ShooterRequest>& req,
              uint64_t cullCommandBytes = HemicubeOptions{}.cullCommandBytes, uint32_t* clusters = nullptr,
@@ -144,16 +140,8 @@ Items render(const Geometry& geo, uint32_t R, bool cull, const std::vector<Shoot
   ho.cull = cull;
   ho.backfaceCull = backfaceCull;
   ho.cullCommandBytes = cullCommandBytes;
-  ho.keepItems = true;
-  ho.batch = uint32_t(req.size());  // one computeRows call, one batch: lastItems() holds all
-  HemicubeSource source(device(), geo, ho);
-  Items out;
-  out.rows.resize(req.size());
-  source.computeRows(req, out.rows);
-  out.items = source.lastItems();
-  out.counters = source.counters();
-  out.culled = source.culling();
-  if (clusters) *clusters = source.triangleClusters();
+  Items out = renderItems(geo, ho, req);
+  if (clusters) *clusters = out.clusters;
   return out;
 }
 

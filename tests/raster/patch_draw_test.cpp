@@ -17,6 +17,7 @@
 #include "patch_draw.h"
 #include "scene/scene.h"
 
+#include "raster/item_buffers.h"
 #include "raster/raster_device.h"
 #include "test_support.h"
 
@@ -120,11 +121,7 @@ TEST(PatchDraw, PlanarGridPatchesAreDrawnWholeAndTwistedCurvedOrTriangularOnesAr
 
 namespace {
 
-struct Items {
-  std::vector<uint32_t> items;
-  Counters counters;
-  uint32_t patchDraws = 0;
-};
+using Items = RenderedItems;
 
 Items render(const Geometry& geo, uint32_t R, bool patchDraw, const std::vector<ShooterRequest>& req,
              bool cull = true, bool indexed = true) {
@@ -133,13 +130,9 @@ Items render(const Geometry& geo, uint32_t R, bool patchDraw, const std::vector<
   ho.patchDraw = patchDraw;
   ho.cull = cull;
   ho.indexed = indexed;
-  ho.keepItems = true;
-  ho.batch = uint32_t(req.size());  // one batch: lastItems() holds every hemicube
-  HemicubeSource source(device(), geo, ho);
-  std::vector<SparseRow> rows(req.size());
-  source.computeRows(req, rows);
-  EXPECT_EQ(source.counters()["patches_drawn_whole"], source.patchDraws());
-  return {source.lastItems(), source.counters(), source.patchDraws()};
+  Items out = renderItems(geo, ho, req);
+  EXPECT_EQ(out.counters["patches_drawn_whole"], out.patchDraws);
+  return out;
 }
 
 // Element boxes, and whether two of them touch (within 1e-6 of the scene): where a pixel centre
