@@ -13,6 +13,7 @@ packages=(
   libtinyobjloader-dev libtinygltf-dev
   gnuplot-nox
   clang libclang-rt-14-dev
+  vulkan-validationlayers
 )
 missing=()
 for p in "${packages[@]}"; do

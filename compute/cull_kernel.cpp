@@ -171,8 +171,11 @@ ClusterCuller::ClusterCuller(const Context& ctx, const std::vector<std::vector<g
   if (all.empty()) all.push_back(gpu::CullCluster{});  // buffers may not be empty; never read
   clusters_ = uploadBuffer(ctx, all.data(), all.size() * sizeof(gpu::CullCluster), VK_BUFFER_USAGE_STORAGE_BUFFER_BIT);
   if (words >= (uint64_t(1) << 32)) throw RuntimeError("cluster culling: more than 2^32 words of draw commands");
+  // TRANSFER_SRC: commandWords() copies them out (tests).
   commands_ = createBuffer(ctx, std::max<uint64_t>(words, 1) * sizeof(uint32_t),
-                           VK_BUFFER_USAGE_STORAGE_BUFFER_BIT | VK_BUFFER_USAGE_INDIRECT_BUFFER_BIT, Memory::Device);
+                           VK_BUFFER_USAGE_STORAGE_BUFFER_BIT | VK_BUFFER_USAGE_INDIRECT_BUFFER_BIT |
+                               VK_BUFFER_USAGE_TRANSFER_SRC_BIT,
+                           Memory::Device);
   // Per list and view its number of commands, then per list the triangle total and the command
   // total, copied to `stats_` for the host.
   const uint64_t L = lists_.size();

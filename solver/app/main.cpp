@@ -162,7 +162,8 @@ file per device and driver; a corrupt or stale file is ignored with a note.
 RADIOSITY_PIPELINE_CACHE=0 turns the cache off. On a GPU, rows are made on a worker thread
 while the solver shoots, a batch in 4 slices after the shooter's row, with the same result bit
 for bit; RADIOSITY_OVERLAP=N takes N slices (1-64), 0 (the default on a CPU device) makes each
-batch at once before its first shot.
+batch at once before its first shot. RADIOSITY_VALIDATION=1 turns on the Khronos validation
+layer (Debian: vulkan-validationlayers), which prints what it finds to stdout.
 
 Exit codes: 0 ok; 1 runtime failure (device, I/O, interrupted, non-finite radiosity); 2 bad
 input or usage (also: another bake holds --out); 3 not converged with --require-converged.
