@@ -18,5 +18,6 @@ radiosity_embed_shaders(TARGET rad_raster
           shaders/light.vert shaders/light_skirt.vert
   DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/shaders/raster_layout.h ${CMAKE_CURRENT_SOURCE_DIR}/shaders/shade.glsl
           ${CMAKE_CURRENT_SOURCE_DIR}/shaders/lit_inputs.glsl
+          ${CMAKE_CURRENT_SOURCE_DIR}/shaders/hemicube_face.glsl ${CMAKE_CURRENT_SOURCE_DIR}/shaders/hemicube_item.glsl
           ${CMAKE_CURRENT_SOURCE_DIR}/shaders/light_view.glsl ${PROJECT_SOURCE_DIR}/solver/formfactor/hemicube_layout.h
   INCLUDE_DIRS ${CMAKE_CURRENT_SOURCE_DIR}/shaders ${PROJECT_SOURCE_DIR}/solver)

@@ -1,19 +1,10 @@
 #version 460
 #extension GL_GOOGLE_include_directive : require
-// The item buffer: the element id where a polygon shows its front, "no element" where it
-// shows its back (one-sided polygons occlude from behind but receive nothing there).
+// The item buffer of a face: hemicube_item.glsl's rule for the triangle's element.
 #include "raster_layout.h"
 
 layout(location = 0) flat in uint vElement;
-layout(location = 0) out uint outId;
 
-// Depth ties: with reverse-Z (depth = near / distance, GREATER passes) the first-drawn of two
-// coincident triangles wins (skirts are drawn first: hemicube_source.h). Back faces move 2^-16
-// of their distance farther, so a front face always beats a back face in the same place (a
-// wall modelled as two back-to-back polygons). depth_less keeps early depth rejection.
-layout(depth_less) out float gl_FragDepth;
+#include "hemicube_item.glsl"
 
-void main() {
-  outId = gl_FrontFacing ? vElement : RAD_NO_ELEMENT;
-  gl_FragDepth = gl_FrontFacing ? gl_FragCoord.z : gl_FragCoord.z * float(1.0 - RASTER_BACK_FACE_PUSH);
-}
+void main() { writeItem(vElement); }

@@ -9,9 +9,8 @@ layout(location = 1) in vec2 vPoint;
 layout(location = 2) flat in vec4 vEdges;
 layout(location = 3) flat in vec2 vTwist;
 layout(location = 4) flat in uvec4 vGrid;
-layout(location = 0) out uint outId;
 
-layout(depth_less) out float gl_FragDepth;  // as in hemicube.frag
+#include "hemicube_item.glsl"
 
 float cross2(vec2 a, vec2 b) { return a.x * b.y - a.y * b.x; }
 
@@ -35,6 +34,5 @@ void main() {
     uvec2 cell = uvec2(clamp(uv * vec2(n), vec2(0.0), vec2(n) - 0.5));  // truncation: floor, in the grid
     id = vGrid.x + (vGrid.w != 0u ? cell.x * n.y + cell.y : cell.y * n.x + cell.x);
   }
-  outId = gl_FrontFacing ? id : RAD_NO_ELEMENT;
-  gl_FragDepth = gl_FrontFacing ? gl_FragCoord.z : gl_FragCoord.z * float(1.0 - RASTER_BACK_FACE_PUSH);
+  writeItem(id);
 }

@@ -14,14 +14,11 @@ layout(location = 2) flat out vec4 vEdges;
 layout(location = 3) flat out vec2 vTwist;
 layout(location = 4) flat out uvec4 vGrid;  // y = 0: an element's triangle
 
-layout(set = 0, binding = 0, std430) readonly buffer Faces { FaceProjection faces[]; };
+#include "hemicube_face.glsl"
 layout(set = 0, binding = 1, std430) readonly buffer Patches { PatchDraw patches[]; };
 
 void main() {
-  FaceProjection f = faces[gl_InstanceIndex];
-  vec3 q = position - f.eyeNear.xyz;  // eye-relative first, so large coordinates keep precision
-  gl_Position = vec4(dot(q, f.x.xyz), dot(q, f.y.xyz), f.eyeNear.w, dot(q, f.w.xyz));
-  gl_Layer = gl_InstanceIndex;
+  placeOnFace(position);
   vElement = element;
   vPoint = vec2(0.0);
   vEdges = vec4(0.0);

@@ -13,13 +13,10 @@ layout(location = 2) in vec4 plane0;
 layout(location = 3) in vec4 plane1;
 layout(location = 0) flat out uint vElement;
 
-layout(set = 0, binding = 0, std430) readonly buffer Faces { FaceProjection faces[]; };
+#include "hemicube_face.glsl"
 
 void main() {
-  FaceProjection f = faces[gl_InstanceIndex];
-  vec3 q = position - f.eyeNear.xyz;
-  gl_Position = vec4(dot(q, f.x.xyz), dot(q, f.y.xyz), f.eyeNear.w, dot(q, f.w.xyz));
-  gl_Layer = gl_InstanceIndex;
+  FaceProjection f = placeOnFace(position);
   vec3 e = f.eyeNear.xyz;
   bool seen = dot(plane0.xyz, e) + plane0.w > 0.0 && dot(plane1.xyz, e) + plane1.w > 0.0;
   vElement = seen ? element : RAD_NO_ELEMENT;
