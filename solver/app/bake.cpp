@@ -693,69 +693,127 @@ LightmapReport lightmapReport(const Scene& scene, const Lightmap& map) {
   return r;
 }
 
+// Files being written into the output set's stage, each by its own task, which syncs it; they
+// are committed (renamed in the stage) once all are written.
+class StagedFiles {
+ public:
+  explicit StagedFiles(OutputSet& outputs) : outputs_(outputs) {}
+  void add(const std::string& name, std::function<void(AtomicFile&)> write) {
+    files_.push_back(std::make_unique<AtomicFile>(outputs_.stagePath(name)));
+    tasks_.push_back([f = files_.back().get(), write = std::move(write)] {
+      write(*f);
+      f->sync();
+    });
+  }
+  AtomicFile& file(const std::string& name) {  // written by the caller
+    files_.push_back(std::make_unique<AtomicFile>(outputs_.stagePath(name)));
+    return *files_.back();
+  }
+  void runAll() {
+    rad::runAll(tasks_);
+    tasks_.clear();
+  }
+  void append(StagedFiles&& other) {
+    for (auto& f : other.files_) files_.push_back(std::move(f));
+    other.files_.clear();
+  }
+  std::vector<std::string> commit() {
+    std::vector<std::string> written;
+    for (auto& f : files_) {
+      f->commit();
+      written.push_back(outputs_.finalPath(std::filesystem::path(f->path()).filename().string()));
+    }
+    return written;
+  }
+
+ private:
+  OutputSet& outputs_;
+  std::vector<std::unique_ptr<AtomicFile>> files_;
+  std::vector<std::function<void()>> tasks_;
+};
+
+std::function<void(AtomicFile&)> textWriter(std::string body) {
+  return [body = std::move(body)](AtomicFile& f) {
+    std::ofstream os(f.tmpPath(), std::ios::binary);
+    os << body;
+    os.close();
+    if (!os) throw RuntimeError(f.path() + ": cannot write: " + std::strerror(errno ? errno : EIO));
+  };
+}
+
+// The files that need only the solve (surfaces.csv, convergence.csv, state.bin,
+// convergence.png), written on a thread from the end of the solve, beside the adaptive display
+// and the camera view: what they wait for (gnuplot, the disk) is off the critical path. The
+// bytes are those of writing them after the display. The thread is joined by finish() or, on
+// a failure elsewhere, by the destructor (files_ outlives done_), which removes the files.
+class SolveFiles {
+ public:
+  SolveFiles(const Solved& s, const Scene& scene, const std::vector<SurfaceSummary>& surfaces, OutputSet& outputs)
+      : files_(outputs) {
+    files_.add("surfaces.csv", [&surfaces](AtomicFile& f) { textWriter(surfacesCsv(surfaces))(f); });
+    files_.add("convergence.csv", [&s](AtomicFile& f) { textWriter(convergenceCsv(s.solution.history))(f); });
+    files_.add("state.bin", [&s](AtomicFile& f) { textWriter(encodeState(s.state))(f); });
+    const std::string png = outputs.stagePath("convergence.png");
+    done_ = std::async(std::launch::async, [this, &s, &scene, png] {
+      std::future<bool> plot = std::async(std::launch::async, [&, png] { return drawConvergence(s.solution, scene, png, warnings_); });
+      files_.runAll();
+      plotted_ = plot.get();
+    });
+  }
+  // Waits for the files (rethrowing a writer's error), moves them into `into`; whether
+  // convergence.png was drawn, and the warnings when it was not.
+  bool finish(StagedFiles& into, std::vector<std::string>& warnings) {
+    done_.get();
+    into.append(std::move(files_));
+    warnings.insert(warnings.end(), warnings_.begin(), warnings_.end());
+    return plotted_;
+  }
+
+ private:
+  StagedFiles files_;
+  std::vector<std::string> warnings_;
+  bool plotted_ = false;
+  std::future<void> done_;
+};
+
 // Writes every output file into the output set's stage (output/output_set.h), each complete
 // before the set is swapped in as a whole, so a reader sees the old set or the new one and a
 // failure leaves the old one as it was. The writers are independent (each reads the solution
-// and writes its own file), so they run in parallel; the bytes are those of writing them one
-// by one. Laps Write before run.json, which holds it. Returns the final paths.
+// and writes its own file), so they run in parallel, and with `solveFiles` (those begun at the
+// end of the solve); the bytes are those of writing them one by one. Laps Write before
+// run.json, which holds it. Returns the final paths.
 std::vector<std::string> writeFiles(const Prepared& p, const BakeOptions& o, const Solved& s, const Presented& view,
-                                    BakeResult& result, StageClock& clock, OutputSet& outputs) {
-  namespace fs = std::filesystem;
+                                    BakeResult& result, StageClock& clock, OutputSet& outputs, SolveFiles& solveFiles) {
   const Scene& scene = p.scene;
-  std::vector<std::unique_ptr<AtomicFile>> files;
-  std::vector<std::function<void()>> tasks;
-  auto add = [&](const char* name, std::function<void(AtomicFile&)> write) {
-    files.push_back(std::make_unique<AtomicFile>(outputs.stagePath(name)));
-    tasks.push_back([f = files.back().get(), write = std::move(write)] { write(*f); });
-  };
-  auto text = [](const std::string& body) {
-    return [body](AtomicFile& f) {
-      std::ofstream os(f.tmpPath(), std::ios::binary);
-      os << body;
-      os.close();
-      if (!os) throw RuntimeError(f.path() + ": cannot write: " + std::strerror(errno ? errno : EIO));
-    };
-  };
+  StagedFiles files(outputs);
   if (scene.camera) {
-    add("radiance.exr", [&](AtomicFile& f) { writeExr(f, view.image); });
-    add("preview.png", [&](AtomicFile& f) {
+    files.add("radiance.exr", [&](AtomicFile& f) { writeExr(f, view.image); });
+    files.add("preview.png", [&](AtomicFile& f) {
       writePng(f, view.image.width, view.image.height, toneMapSrgb8(view.image, view.toneMap));
     });
   }
   // Meshes for viewers (solver/output/mesh_export.h), coloured as preview.png when there is one.
-  add("baked.glb", [&](AtomicFile& f) { writeGlb(f, scene, *view.geo, view.vertexL, view.toneMap); });
-  add("baked.ply", [&](AtomicFile& f) { writePly(f, *view.geo, view.vertexL); });
+  files.add("baked.glb", [&](AtomicFile& f) { writeGlb(f, scene, *view.geo, view.vertexL, view.toneMap); });
+  files.add("baked.ply", [&](AtomicFile& f) { writePly(f, *view.geo, view.vertexL); });
   // What `radiosity render` draws again (solver/output/render_data.h).
-  add("render.bin", [&](AtomicFile& f) {
+  files.add("render.bin", [&](AtomicFile& f) {
     writeRenderData(f, makeRenderData(scene, p.geo, *view.geo, view.vertexL, s.solution.B));
   });
-  add("surfaces.csv", text(surfacesCsv(result.surfaces)));
-  add("convergence.csv", text(convergenceCsv(s.solution.history)));
-  add("state.bin", text(encodeState(s.state)));
-  runAll(tasks);
-  const bool plotted = drawConvergence(s.solution, scene, outputs.stagePath("convergence.png"), result.report.warnings);
-  auto file = [&](const std::string& name) -> AtomicFile& {
-    files.push_back(std::make_unique<AtomicFile>(outputs.stagePath(name)));
-    return *files.back();
-  };
+  files.runAll();
+  const bool plotted = solveFiles.finish(files, result.report.warnings);
   if (o.lightmap) {
-    const LightmapFiles lm{file("lightmap.exr"), file("lightmap.png"), file("baked_lightmap.glb")};
+    const LightmapFiles lm{files.file("lightmap.exr"), files.file("lightmap.png"), files.file("baked_lightmap.glb")};
     result.report.lightmap = lightmapReport(scene, writeLightmapFiles(lm, scene, *view.geo, view.vertexL, view.toneMap,
                                                                       lightmapOptions(scene), view.lightmapFlat));
   }
   for (const auto& [name, image] : view.debugViews)
-    writePng(file(debugViewFile(name)), image.width, image.height, debugViewSrgb8(image));
-  if (!view.debugViews.empty()) text(patchShotsCsv(scene, p.geo, s.solution.patchShots))(file("debug_shots.csv"));
+    writePng(files.file(debugViewFile(name)), image.width, image.height, debugViewSrgb8(image));
+  if (!view.debugViews.empty()) textWriter(patchShotsCsv(scene, p.geo, s.solution.patchShots))(files.file("debug_shots.csv"));
   BakeTimings& t = result.report.timings;
   t.stages.set(BakeStage::Write, clock.sinceLap());
   t.total = clock.sinceStart();
-  add("run.json", text(toJson(result.report).dump(2) + "\n"));
-  tasks.back()();
-  std::vector<std::string> written;
-  for (auto& f : files) {
-    f->commit();
-    written.push_back(outputs.finalPath(fs::path(f->path()).filename().string()));
-  }
+  textWriter(toJson(result.report).dump(2) + "\n")(files.file("run.json"));
+  std::vector<std::string> written = files.commit();
   if (plotted) written.push_back(outputs.finalPath("convergence.png"));
   outputs.commit(bakeOutputNames());  // an earlier bake's lightmap or debug views, not made now, go
   return written;
@@ -789,6 +847,8 @@ BakeResult runBake(const BakeOptions& o) {
   result.converged = s.solution.reason == StopReason::Converged;
   result.interrupted = s.solution.reason == StopReason::Interrupted;
   result.surfaces = summarize(p.scene, p.geo, s.solution.B);
+  std::optional<SolveFiles> solveFiles;
+  if (outputs) solveFiles.emplace(s, p.scene, result.surfaces, *outputs);
   result.elementB = s.solution.B;
   for (const Element& e : p.geo.elements) result.elementArea.push_back(e.area);
   Presented view = present(p, o, s, clock);
@@ -798,7 +858,7 @@ BakeResult runBake(const BakeOptions& o) {
   printStage(o.progress, "write: the outputs");
   // Every pipeline is built by now; the cache file is written beside the outputs.
   std::future<void> cacheSaved = std::async(std::launch::async, [&] { vk::savePipelineCache(*p.ctx); });
-  if (outputs) result.files = writeFiles(p, o, s, view, result, clock, *outputs);
+  if (outputs) result.files = writeFiles(p, o, s, view, result, clock, *outputs, *solveFiles);
   cacheSaved.get();
   printStage(o.progress, nullptr);
   result.report.timings.total = clock.sinceStart();

@@ -22,6 +22,7 @@
 #include "reference.h"
 #include "render.h"
 #include "base/error.h"
+#include "base/process_memory.h"
 #include "base/stop.h"
 #include "scene/override_check.h"
 #include "vk_check.h"
@@ -432,6 +433,7 @@ int audit(const std::vector<std::string>& args) {
 }  // namespace
 
 int main(int argc, char** argv) {
+  rad::keepFreedMemory();
   for (int i = 0; i < argc; ++i) {
     const std::string a = i == 0 ? "radiosity" : argv[i];
     const bool quote = a.empty() || a.find_first_of(" \t\"'\\$") != std::string::npos;

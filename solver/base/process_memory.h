@@ -8,6 +8,9 @@
 #include <fstream>
 #include <string>
 #include <sys/resource.h>
+#ifdef __GLIBC__
+#include <malloc.h>
+#endif
 
 namespace rad {
 
@@ -25,6 +28,20 @@ inline uint64_t peakRssBytes() {
     if (line.rfind("VmHWM:", 0) == 0) return uint64_t(std::stoull(line.substr(6))) * 1024;  // kB
   rusage u{};
   return getrusage(RUSAGE_SELF, &u) == 0 ? uint64_t(u.ru_maxrss) * 1024 : 0;  // kB on Linux
+}
+
+// glibc gives a thread arena's freed top back to the kernel (madvise) as soon as it passes
+// 128 KiB, and serves blocks over a threshold of 128 KiB to 32 MiB with mmap, so memory that
+// the solve frees and takes again every batch (lavapipe's bins, rows, ray buffers) is faulted
+// in and zeroed again each time: the Cornell bake on lavapipe spent 0.4-0.8 s of its 5 s of
+// CPU in the kernel so, 0.2-0.3 s with these (bench/RESULTS.md, "Fixed costs off the critical
+// path"). Freed memory is kept up to 256 MiB at each arena's top, blocks under 32 MiB come
+// from the arenas. Called first thing in main; nothing computed depends on it.
+inline void keepFreedMemory() {
+#ifdef __GLIBC__
+  mallopt(M_MMAP_THRESHOLD, 32 << 20);
+  mallopt(M_TRIM_THRESHOLD, 256 << 20);
+#endif
 }
 
 }  // namespace rad

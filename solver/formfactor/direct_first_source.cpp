@@ -3,6 +3,8 @@
 #include "formfactor/direct_light.h"
 #include "formfactor/hidden_elements.h"
 
+#include <future>
+
 namespace rad {
 
 DirectFirstSource::DirectFirstSource(const Scene& scene, const Geometry& geometry, std::unique_ptr<FormFactorSource> inner,
@@ -40,20 +42,24 @@ void DirectFirstSource::computeRows(std::span<const ShooterRequest> shooters, st
     if (rayCast_[shooters[k].patch]) direct.push_back(shooters[k]), directAt.push_back(k);
     else other.push_back(shooters[k]), otherAt.push_back(k);
   }
-  if (!direct.empty()) {
-    std::vector<SparseRow> out(direct.size());
-    raycast_->computeRows(direct, out);
-    for (size_t k = 0; k < direct.size(); ++k) {
-      const uint32_t patch = direct[k].patch;
-      if (emitter_[patch]) emitterRows_.try_emplace(patch, out[k]);  // the first row shot is the direct one
-      rows[directAt[k]] = std::move(out[k]);
-    }
+  // The ray-cast rows are made on the host while the inner source makes the others (on the
+  // device): the two share nothing, so the rows are those of making them one after the other.
+  std::vector<SparseRow> directRows(direct.size()), otherRows(other.size());
+  std::future<void> directDone;
+  if (!direct.empty()) directDone = std::async(std::launch::async, [&] { raycast_->computeRows(direct, directRows); });
+  try {
+    if (!other.empty()) inner_->computeRows(other, otherRows);
+  } catch (...) {
+    if (directDone.valid()) directDone.wait();
+    throw;
   }
-  if (!other.empty()) {
-    std::vector<SparseRow> out(other.size());
-    inner_->computeRows(other, out);
-    for (size_t k = 0; k < other.size(); ++k) rows[otherAt[k]] = std::move(out[k]);
+  if (directDone.valid()) directDone.get();
+  for (size_t k = 0; k < direct.size(); ++k) {
+    const uint32_t patch = direct[k].patch;
+    if (emitter_[patch]) emitterRows_.try_emplace(patch, directRows[k]);  // the first row shot is the direct one
+    rows[directAt[k]] = std::move(directRows[k]);
   }
+  for (size_t k = 0; k < other.size(); ++k) rows[otherAt[k]] = std::move(otherRows[k]);
 }
 
 StageTimes DirectFirstSource::stageTimes() const {

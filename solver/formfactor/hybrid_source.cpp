@@ -1,9 +1,11 @@
 #include "formfactor/hybrid_source.h"
 #include "base/clock.h"
+#include "base/parallel.h"
 
 #include <algorithm>
 #include <chrono>
 #include <cmath>
+#include <future>
 
 #include <glm/geometric.hpp>
 
@@ -95,17 +97,27 @@ std::vector<uint32_t> HybridSource::nearField(uint32_t patchId) const {
 }
 
 void HybridSource::computeRows(std::span<const ShooterRequest> shooters, std::span<SparseRow> rows) {
-  hemicube_.computeRows(shooters, rows);
-  double t0 = now();
   std::vector<std::vector<uint32_t>> near(shooters.size());
-  for (size_t s = 0; s < shooters.size(); ++s) near[s] = nearField(shooters[s].patch);
-  double t1 = now();
   std::vector<std::vector<float>> values(shooters.size());
   std::vector<RaycastSource::NearWeights> weights(shooters.size());
-  raycast_.factors(shooters, near, values, weights);
-  double t2 = now();
-  selectSeconds_ += t1 - t0;
-  raycastSeconds_ += t2 - t1;
+  // The near field is ray-cast on the host while the device draws the hemicubes: neither reads
+  // what the other makes, so the rows are those of making them one after the other. (A device
+  // on the CPU, lavapipe, keeps about 1.4 of 2 cores busy drawing: the ray caster takes the rest.)
+  std::future<void> nearDone = std::async(std::launch::async, [&] {
+    const double t0 = now();
+    parallelFor(shooters.size(), [&](size_t s) { near[s] = nearField(shooters[s].patch); });
+    const double t1 = now();
+    raycast_.factors(shooters, near, values, weights);
+    selectSeconds_ += t1 - t0;
+    raycastSeconds_ += now() - t1;
+  });
+  try {
+    hemicube_.computeRows(shooters, rows);
+  } catch (...) {
+    nearDone.wait();
+    throw;
+  }
+  nearDone.get();
   // Merge: the hemicube's entries outside the near field, the ray-cast ones inside it.
   for (size_t s = 0; s < shooters.size(); ++s) {
     const SparseRow& h = rows[s];

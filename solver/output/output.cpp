@@ -65,10 +65,8 @@ AtomicFile::~AtomicFile() {
   }
 }
 
-void AtomicFile::commit() {
-  if (committed_) throw RuntimeError(path_ + ": already committed");
-  // Flush the data to disk before the rename so a crash cannot leave the final name pointing
-  // at an empty file. A read-only descriptor is enough for fsync on Linux.
+void AtomicFile::sync() {
+  // A read-only descriptor is enough for fsync on Linux.
   const int fd = ::open(tmp_.c_str(), O_RDONLY | O_CLOEXEC);
   if (fd < 0) throw RuntimeError(path_ + ": cannot open temporary file " + tmp_ + ": " + errnoText(errno));
   if (::fsync(fd) != 0) {
@@ -77,6 +75,14 @@ void AtomicFile::commit() {
     throw RuntimeError(path_ + ": cannot sync temporary file " + tmp_ + ": " + errnoText(err));
   }
   ::close(fd);
+  synced_ = true;
+}
+
+void AtomicFile::commit() {
+  if (committed_) throw RuntimeError(path_ + ": already committed");
+  // Flush the data to disk before the rename so a crash cannot leave the final name pointing
+  // at an empty file.
+  if (!synced_) sync();
   if (std::rename(tmp_.c_str(), path_.c_str()) != 0)
     throw RuntimeError(path_ + ": cannot rename " + tmp_ + " into place: " + errnoText(errno));
   committed_ = true;

@@ -25,11 +25,14 @@ class AtomicFile {
   AtomicFile& operator=(const AtomicFile&) = delete;
   const std::string& tmpPath() const { return tmp_; }
   const std::string& path() const { return path_; }
+  // Flushes the written data to disk (fsync), which commit() does too when not done before:
+  // writers running side by side each sync their own file, so the syncs overlap.
+  void sync();    // throws RuntimeError
   void commit();  // throws RuntimeError
 
  private:
   std::string path_, tmp_;
-  bool committed_ = false;
+  bool synced_ = false, committed_ = false;
 };
 
 // Throws RuntimeError naming the file when the directory cannot be created or written.
