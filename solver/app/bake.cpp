@@ -357,7 +357,35 @@ struct Solved {
   std::vector<glm::dvec3> lightE;            // per element, what the lights' first shots delivered
   LightReport lightReport;
   std::vector<std::string> lightWarnings;    // lights that light nothing
+  // The adaptive display's direct light at the points that need no solution, made during the
+  // solve (solve/adaptive_display.h); declared last, so its thread stops first.
+  std::unique_ptr<DisplayDirectAhead> displayAhead;
 };
+
+AdaptiveDisplayOptions adaptiveOptions(const Scene& scene, const Geometry& geo) {
+  AdaptiveDisplayOptions ao;
+  ao.maxDepth = scene.solver.adaptive.max_depth;
+  ao.tolerance = scene.solver.adaptive.tolerance;
+  ao.shadowRays = scene.solver.adaptive.shadow_rays;
+  ao.penumbraRays = scene.solver.adaptive.penumbra_rays;
+  ao.seed = scene.solver.seed;
+  // Hemicube rows resolve receivers down to a few pixels' footprint at a typical shooter
+  // distance (a quarter of the scene's diagonal): 1.5 diagonal / R, 11 mm for the Cornell box at
+  // R = 128, less for elements that catch nearly a pixel (indirectSmoothingLength: 8.4 mm at
+  // 5 mm, none from 7.5 mm up). Ray-cast rows have no such limit.
+  if (scene.solver.form_factors != FormFactorMethod::Raycast)
+    ao.indirectSmoothing = indirectSmoothingLength(geo.diagonal, scene.solver.hemicube_resolution, scene.solver.element_size);
+  ao.elementSize = scene.solver.element_size;
+  return ao;
+}
+
+// The display's options (present) with the lights the solve shot.
+AdaptiveDisplayOptions displayOptions(const Prepared& p, const Solved& s) {
+  AdaptiveDisplayOptions ao = adaptiveOptions(p.scene, p.geo);
+  ao.lights = s.lights.get();
+  ao.occlusion = p.effects.occlusion.simulated;
+  return ao;
+}
 
 // The lights' first shots: item buffers on the device (raster/light_source.h) or shadow rays
 // (formfactor/light_irradiance.h), as solver.light_method says. The ray caster is built either
@@ -425,6 +453,7 @@ Solved solve(const Prepared& p, const BakeOptions& o, const SolverState* resume,
     std::fprintf(stderr, "%s\n", effectSummary(p.effects).c_str());
   }
   shootLights(p, s);
+  if (direct) s.displayAhead = std::make_unique<DisplayDirectAhead>(scene, p.geo, direct->raycast().embree(), displayOptions(p, s));
 
   if (scene.solver.form_factors != FormFactorMethod::Raycast)
     if (std::string w = slowHemicubeWarning(scene.solver.hemicube_resolution,
@@ -495,22 +524,6 @@ struct Presented {
   std::vector<std::optional<glm::dvec3>> lightmapFlat;
 };
 
-AdaptiveDisplayOptions adaptiveOptions(const Scene& scene, const Geometry& geo) {
-  AdaptiveDisplayOptions ao;
-  ao.maxDepth = scene.solver.adaptive.max_depth;
-  ao.tolerance = scene.solver.adaptive.tolerance;
-  ao.shadowRays = scene.solver.adaptive.shadow_rays;
-  ao.penumbraRays = scene.solver.adaptive.penumbra_rays;
-  ao.seed = scene.solver.seed;
-  // Hemicube rows resolve receivers down to a few pixels' footprint at a typical shooter
-  // distance (a quarter of the scene's diagonal): 1.5 diagonal / R, 11 mm for the Cornell box at
-  // R = 128, less for elements that catch nearly a pixel (indirectSmoothingLength: 8.4 mm at
-  // 5 mm, none from 7.5 mm up). Ray-cast rows have no such limit.
-  if (scene.solver.form_factors != FormFactorMethod::Raycast)
-    ao.indirectSmoothing = indirectSmoothingLength(geo.diagonal, scene.solver.hemicube_resolution, scene.solver.element_size);
-  ao.elementSize = scene.solver.element_size;
-  return ao;
-}
 
 // What refinement did, per surface name (faces that share a name add up, as in surfaces.csv).
 RefinementReport refinementReport(const Scene& scene, const Geometry& geo, const AdaptiveDisplay& d,
@@ -560,12 +573,11 @@ Presented present(const Prepared& p, const BakeOptions& o, const Solved& s, Stag
   out.geo = &p.geo;
   if (const auto* direct = dynamic_cast<const DirectFirstSource*>(s.source.get())) {
     printStage(o.progress, "refine: the adaptive display mesh");
-    AdaptiveDisplayOptions ao = adaptiveOptions(p.scene, p.geo);
-    ao.lights = s.lights.get();
-    ao.occlusion = p.effects.occlusion.simulated;
+    const AdaptiveDisplayOptions ao = displayOptions(p, s);
     std::vector<glm::dvec3> direct0 = direct->directIrradiance();
     for (size_t i = 0; i < s.lightE.size(); ++i) direct0[i] += s.lightE[i];
-    out.adaptive = buildAdaptiveDisplay(p.scene, p.geo, direct->raycast().embree(), shown, direct0, direct->hidden(), ao);
+    out.adaptive = buildAdaptiveDisplay(p.scene, p.geo, direct->raycast().embree(), shown, direct0, direct->hidden(), ao,
+                                        s.displayAhead.get());
     out.refinement = refinementReport(p.scene, p.geo, *out.adaptive, *direct, ao);
     out.vertexL = out.adaptive->radiosity;
     out.geo = &out.adaptive->mesh.geometry;

@@ -1,10 +1,17 @@
 #include "solve/adaptive_display.h"
 
+#include <sys/resource.h>
+#include <sys/syscall.h>
+#include <unistd.h>
+
 #include <algorithm>
+#include <array>
+#include <atomic>
 #include <cmath>
 #include <cstring>
 #include <limits>
 #include <map>
+#include <thread>
 #include <unordered_map>
 
 #include <glm/geometric.hpp>
@@ -140,7 +147,143 @@ std::vector<uint8_t> curvedFacets(const Geometry& g, const std::vector<dvec3>& n
   return out;
 }
 
+// Per element, the levels refineDisplayMesh splits a quad to whatever the values say: the full
+// depth on curved quads, for the C1 indirect (SmoothField) to show (at one level, bands
+// remained in the lower half of thesis_sphere_torus's sphere).
+std::vector<uint8_t> forcedDepth(const std::vector<uint8_t>& curved, int maxDepth) {
+  std::vector<uint8_t> out;
+  for (uint8_t c : curved) out.push_back(c ? uint8_t(std::clamp(maxDepth, 0, 16)) : uint8_t(0));
+  return out;
+}
+
+// The direct irradiance (emitters and lights) at a display point, what the display adds to
+// the interpolated indirect part: a function of the point alone (DirectLight aims at the same
+// points of each emitter for every point).
+class DirectAtPoint {
+ public:
+  DirectAtPoint(const Scene& scene, const Geometry& g, const EmbreeScene& embree, const AdaptiveDisplayOptions& o)
+      : g_(g),
+        normals_(vertexNormals(g)),
+        facets_(curvedFacets(g, normals_)),
+        direct_(scene, g, embree, {o.shadowRays, o.penumbraRays, o.seed, o.occlusion}),
+        lights_(o.lights) {}
+  dvec3 operator()(const DisplayPoint& p) const {
+    const Element& e = g_.elements[p.element];
+    double w[4];
+    cornerWeights(e, p.u, p.v, w);
+    dvec3 n(0.0);
+    for (uint32_t k = 0; k < e.vertexCount; ++k) n += w[k] * normals_[e.vertex[k]];
+    // Interpolated vertex normals: smooth shading on curved surfaces, the element's own on flat ones.
+    n = glm::length(n) > 0.0 ? glm::normalize(n) : e.normal;
+    // A hair inside the element: a vertex on the line where a wall meets the floor is the
+    // limit of the floor's values, not a point of both.
+    dvec3 x = p.position + 1e-4 * (e.centroid - p.position);
+    if (facets_[p.element]) x = smoothSurfacePoint(g_, e, normals_, p.u, p.v, x);
+    dvec3 hd = direct_.irradiance(x, n, e.surface);
+    if (lights_) hd += lights_->at(x, n);
+    return hd;
+  }
+  uint64_t raysCast() const { return direct_.raysCast(); }
+  const std::vector<dvec3>& normals() const { return normals_; }
+
+ private:
+  const Geometry& g_;
+  std::vector<dvec3> normals_;
+  std::vector<uint8_t> facets_;
+  DirectLight direct_;
+  const LightIrradiance* lights_;
+};
+
+// A display point bit for bit: element, u, v and position.
+struct PointKey {
+  std::array<uint64_t, 6> bits;
+  explicit PointKey(const DisplayPoint& p) {
+    const double d[5] = {p.u, p.v, p.position.x, p.position.y, p.position.z};
+    bits[0] = p.element;
+    std::memcpy(&bits[1], d, sizeof d);
+  }
+  bool operator==(const PointKey& o) const { return bits == o.bits; }
+};
+struct PointKeyHash {
+  size_t operator()(const PointKey& k) const {
+    uint64_t h = 0xcbf29ce484222325ull;
+    for (uint64_t b : k.bits) h = (h ^ b) * 0x100000001B3ull;
+    return size_t(h ^ (h >> 29));
+  }
+};
+
 }  // namespace
+
+struct DisplayDirectAhead::State {
+  State(const Scene& scene, const Geometry& geometry, const EmbreeScene& embree, const AdaptiveDisplayOptions& o)
+      : g(geometry), at(scene, geometry, embree, o), maxDepth(o.maxDepth), lights(o.lights) {}
+  void run();
+  const Geometry& g;
+  DirectAtPoint at;
+  int maxDepth;
+  const LightIrradiance* lights;
+  std::vector<DisplayPoint> points;
+  std::vector<dvec3> direct;
+  std::unique_ptr<std::atomic<uint8_t>[]> done;
+  std::unordered_map<PointKey, size_t, PointKeyHash> index;
+  std::atomic<bool> ready{false}, stopping{false}, complete{false};
+  std::thread thread;
+};
+
+// The points: those a refinement that never splits a cell by its values asks for (an infinite
+// tolerance; the forced splits of curved quads stay), in its order; then their direct light,
+// at the lowest priority (nice 19), so that it takes only what the solve leaves idle, one point
+// at a time, so that stop() is heeded within one point's rays even on a busy machine.
+void DisplayDirectAhead::State::run() {
+  DisplayRefineOptions ro;
+  ro.maxDepth = maxDepth;
+  ro.tolerance = std::numeric_limits<double>::infinity();
+  ro.minDepth = forcedDepth(curvedQuads(g, at.normals()), maxDepth);
+  refineDisplayMesh(g, ro, [&](std::span<const DisplayPoint> pts, std::span<dvec3> out) {
+    if (stopping.load(std::memory_order_relaxed)) return;
+    points.insert(points.end(), pts.begin(), pts.end());
+    std::fill(out.begin(), out.end(), dvec3(0.0));
+  });
+  if (stopping) return;
+  direct.resize(points.size());
+  done = std::make_unique<std::atomic<uint8_t>[]>(points.size());
+  for (size_t k = 0; k < points.size(); ++k) {
+    done[k].store(0, std::memory_order_relaxed);
+    index.try_emplace(PointKey(points[k]), k);
+  }
+  ready.store(true, std::memory_order_release);
+  setpriority(PRIO_PROCESS, pid_t(syscall(SYS_gettid)), 19);  // this thread's nice value (Linux)
+  for (size_t k = 0; k < points.size() && !stopping.load(std::memory_order_relaxed); ++k) {
+    direct[k] = at(points[k]);
+    done[k].store(1, std::memory_order_release);
+    if (k + 1 == points.size()) complete.store(true, std::memory_order_release);
+  }
+}
+
+DisplayDirectAhead::DisplayDirectAhead(const Scene& scene, const Geometry& geometry, const EmbreeScene& embree,
+                                       const AdaptiveDisplayOptions& options)
+    : state_(std::make_unique<State>(scene, geometry, embree, options)) {
+  state_->thread = std::thread([s = state_.get()] { s->run(); });
+}
+
+DisplayDirectAhead::~DisplayDirectAhead() {
+  stop();
+  if (state_->thread.joinable()) state_->thread.join();
+}
+
+void DisplayDirectAhead::stop() { state_->stopping.store(true, std::memory_order_relaxed); }
+
+bool DisplayDirectAhead::find(const DisplayPoint& p, dvec3& direct) const {
+  if (!state_->ready.load(std::memory_order_acquire)) return false;
+  const auto it = state_->index.find(PointKey(p));
+  if (it == state_->index.end() || !state_->done[it->second].load(std::memory_order_acquire)) return false;
+  direct = state_->direct[it->second];
+  return true;
+}
+
+bool DisplayDirectAhead::complete() const { return state_->complete.load(std::memory_order_acquire); }
+
+uint64_t DisplayDirectAhead::raysCast() const { return state_->at.raysCast(); }
 
 dvec3 smoothSurfacePoint(const Geometry& g, const Element& e, const std::vector<dvec3>& normals, double u, double v,
                          const dvec3& x) {
@@ -250,9 +393,10 @@ double indirectSmoothingLength(double diagonal, int resolution, double elementSi
 
 AdaptiveDisplay buildAdaptiveDisplay(const Scene& scene, const Geometry& g, const EmbreeScene& embree,
                                      const std::vector<dvec3>& elementB, const std::vector<dvec3>& elementDirect,
-                                     const std::vector<uint8_t>& hidden, const AdaptiveDisplayOptions& o) {
+                                     const std::vector<uint8_t>& hidden, const AdaptiveDisplayOptions& o,
+                                     DisplayDirectAhead* ahead) {
   const double t0 = now();
-  DirectLight direct(scene, g, embree, {o.shadowRays, o.penumbraRays, o.seed, o.occlusion});
+  const DirectAtPoint directAt(scene, g, embree, o);
   const uint64_t lightRays0 = o.lights ? o.lights->raysCast() : 0;
   // Indirect irradiance per element, then per grid vertex (the average Gouraud shows).
   std::vector<dvec3> indirect(g.elements.size(), dvec3(0.0));
@@ -269,42 +413,32 @@ AdaptiveDisplay buildAdaptiveDisplay(const Scene& scene, const Geometry& g, cons
   // at the vertices and extrapolated at the borders.
   const double rest = o.indirectSmoothing * o.indirectSmoothing - o.elementSize * o.elementSize;
   const std::vector<dvec3> averaged = visibleVertexAverage(g, indirect, hidden);
-  const std::vector<dvec3> normals = vertexNormals(g);
+  const std::vector<dvec3>& normals = directAt.normals();
   const std::vector<dvec3> vertexIndirect = o.elementSize > 0.0 && rest > 0.0
                                                 ? linearSmooth(g, indirect, hidden, normals, std::sqrt(rest), averaged)
                                                 : extrapolateBorders(g, averaged, hidden);
-  const std::vector<uint8_t> curved = curvedQuads(g, normals), facets = curvedFacets(g, normals);
+  const std::vector<uint8_t> curved = curvedQuads(g, normals);
   const SmoothField smooth(g, vertexIndirect, curved);
 
-  // Radiosity at a display point: the direct part evaluated there, the indirect interpolated.
+  // Radiosity at a display point: the direct part evaluated there (or before, by `ahead`), the
+  // indirect interpolated.
   auto radiosityAt = [&](const DisplayPoint& p) {
     const Element& e = g.elements[p.element];
     const Material& m = scene.materials[e.material];
     double w[4];
     cornerWeights(e, p.u, p.v, w);
-    dvec3 n(0.0), hi(0.0);
-    for (uint32_t k = 0; k < e.vertexCount; ++k) {
-      n += w[k] * normals[e.vertex[k]];
-      hi += w[k] * vertexIndirect[e.vertex[k]];
-    }
+    dvec3 hi(0.0);
+    for (uint32_t k = 0; k < e.vertexCount; ++k) hi += w[k] * vertexIndirect[e.vertex[k]];
     if (curved[p.element]) hi = smooth.at(e, p.u, p.v);
-    // Interpolated vertex normals: smooth shading on curved surfaces, the element's own on flat ones.
-    n = glm::length(n) > 0.0 ? glm::normalize(n) : e.normal;
-    // A hair inside the element: a vertex on the line where a wall meets the floor is the
-    // limit of the floor's values, not a point of both.
-    dvec3 x = p.position + 1e-4 * (e.centroid - p.position);
-    if (facets[p.element]) x = smoothSurfacePoint(g, e, normals, p.u, p.v, x);
-    dvec3 hd = direct.irradiance(x, n, e.surface);
-    if (o.lights) hd += o.lights->at(x, n);
+    dvec3 hd;
+    if (!ahead || !ahead->find(p, hd)) hd = directAt(p);
     return m.emission + m.reflectance * (hd + hi);
   };
   DisplayRefineOptions ro;
   ro.maxDepth = o.maxDepth;
   ro.tolerance = o.tolerance;
   ro.floor = area > 0.0 ? 0.01 * meanB / area : 0.0;
-  // A curved quad is split to the full depth, for the C1 indirect (SmoothField) to show: at one
-  // level, bands remained in the lower half of thesis_sphere_torus's sphere.
-  for (uint8_t c : curved) ro.minDepth.push_back(c ? uint8_t(std::clamp(o.maxDepth, 0, 16)) : uint8_t(0));
+  ro.minDepth = forcedDepth(curved, o.maxDepth);
   auto evaluate = [&](std::span<const DisplayPoint> pts, std::span<dvec3> out) {
     constexpr size_t kChunk = 64;
     parallelFor((pts.size() + kChunk - 1) / kChunk, [&](size_t c) {
@@ -313,8 +447,10 @@ AdaptiveDisplay buildAdaptiveDisplay(const Scene& scene, const Geometry& g, cons
   };
   AdaptiveDisplay d;
   d.mesh = refineDisplayMesh(g, ro, evaluate);
+  if (ahead) ahead->stop();
   d.radiosity = d.mesh.values;
-  d.directRays = direct.raysCast() + (o.lights ? o.lights->raysCast() - lightRays0 : 0);
+  // Rays cast for the display (the lights' since the display began), those made ahead included.
+  d.directRays = directAt.raysCast() + (ahead ? ahead->raysCast() : 0) + (o.lights ? o.lights->raysCast() - lightRays0 : 0);
   d.seconds = now() - t0;
   return d;
 }

@@ -15,6 +15,7 @@
 // corners would show; indirect light changes slowly and needs no finer cells.
 #pragma once
 #include <cstdint>
+#include <memory>
 #include <unordered_map>
 #include <vector>
 
@@ -70,10 +71,40 @@ struct AdaptiveDisplay {
 // elementDirect: per element, the irradiance the emitters' first shots delivered;
 // hidden: per element, 1 where nothing can light it (formfactor/hidden_elements.h), as the
 // solve found them (DirectFirstSource::hidden).
+class DisplayDirectAhead;
+
+// ahead (may be null): the direct light at the points that need no solution, made beforehand.
 AdaptiveDisplay buildAdaptiveDisplay(const Scene& scene, const Geometry& geometry, const EmbreeScene& embree,
                                      const std::vector<glm::dvec3>& elementB,
                                      const std::vector<glm::dvec3>& elementDirect, const std::vector<uint8_t>& hidden,
-                                     const AdaptiveDisplayOptions& options);
+                                     const AdaptiveDisplayOptions& options, DisplayDirectAhead* ahead = nullptr);
+
+// The direct light (emitters and lights) at the display points that do not depend on the
+// solution, made on a thread of the lowest priority while the solve runs: the grid's corners, every
+// element's first midpoints and centre, and the cells curved quads split whatever the values
+// (refineDisplayMesh asks for these before any value can split a cell). The direct light at a
+// point depends on the point alone, so buildAdaptiveDisplay takes those made in time and makes
+// the rest itself: the display is bitwise the same however far the thread got. On lavapipe the
+// device leaves a core partly idle during the solve (its queue thread is serial); this fills it.
+class DisplayDirectAhead {
+ public:
+  // options' lights, if any, and embree must outlive this.
+  DisplayDirectAhead(const Scene& scene, const Geometry& geometry, const EmbreeScene& embree,
+                     const AdaptiveDisplayOptions& options);
+  ~DisplayDirectAhead();  // stops the thread and waits for it
+  DisplayDirectAhead(const DisplayDirectAhead&) = delete;
+  DisplayDirectAhead& operator=(const DisplayDirectAhead&) = delete;
+  // The direct irradiance at p when made already.
+  bool find(const DisplayPoint& p, glm::dvec3& direct) const;
+  void stop();  // nothing more is made
+  bool complete() const;  // every point made
+  uint64_t raysCast() const;
+
+  struct State;
+
+ private:
+  std::unique_ptr<State> state_;
+};
 
 // C1 interpolation of per-vertex values over quad elements (the adaptive display's indirect on
 // curved quads): along each edge a cubic Hermite curve, its end tangents from the vertex

@@ -2,7 +2,11 @@
 #include <gtest/gtest.h>
 
 #include <algorithm>
+#include <chrono>
 #include <cmath>
+#include <cstdio>
+#include <cstring>
+#include <thread>
 
 #include <glm/geometric.hpp>
 #include <nlohmann/json.hpp>
@@ -120,6 +124,40 @@ TEST(DirectLight, TheAdaptiveDisplayShadesCurvedSurfacesFromTheSmoothSurface) {
   }
   EXPECT_GT(checked, 1000u);
   EXPECT_LT(worst, 1e-4 * top);
+}
+
+TEST(DirectLight, TheDisplayIsTheSameWithTheDirectLightMadeAhead) {
+  // The lone sphere (curved quads split whatever the values, flat walls split by the light):
+  // the display made with DisplayDirectAhead's points, all of them or however many it made
+  // before being stopped, is bit for bit the one made without; and the points made ahead are
+  // most of those the display evaluates (else they would only cost time).
+  const Scene scene = loneSphere();
+  const Geometry g = buildGeometry(scene);
+  const EmbreeScene embree(g);
+  std::vector<dvec3> elementB(g.elements.size()), none(g.elements.size(), dvec3(0.0));
+  for (size_t i = 0; i < g.elements.size(); ++i) elementB[i] = scene.materials[g.elements[i].material].emission;
+  AdaptiveDisplayOptions o;
+  o.elementSize = scene.solver.element_size;
+  o.penumbraRays = 64;
+  const std::vector<uint8_t> hidden(g.elements.size(), 0);
+  const AdaptiveDisplay plain = buildAdaptiveDisplay(scene, g, embree, elementB, none, hidden, o);
+  DisplayDirectAhead ahead(scene, g, embree, o);
+  for (int k = 0; k < 60000 && !ahead.complete(); ++k) std::this_thread::sleep_for(std::chrono::milliseconds(1));
+  ASSERT_TRUE(ahead.complete());
+  size_t found = 0;
+  dvec3 h;
+  for (const DisplayPoint& p : plain.mesh.points) found += ahead.find(p, h);
+  const AdaptiveDisplay full = buildAdaptiveDisplay(scene, g, embree, elementB, none, hidden, o, &ahead);
+  DisplayDirectAhead cut(scene, g, embree, o);
+  cut.stop();
+  const AdaptiveDisplay partly = buildAdaptiveDisplay(scene, g, embree, elementB, none, hidden, o, &cut);
+  std::printf("display points %zu (%llu evaluations), made ahead %zu\n", plain.mesh.points.size(),
+              (unsigned long long)plain.mesh.evaluations, found);
+  EXPECT_GT(found, plain.mesh.points.size() / 2);
+  for (const AdaptiveDisplay* d : {&full, &partly}) {
+    ASSERT_EQ(d->radiosity.size(), plain.radiosity.size());
+    EXPECT_EQ(std::memcmp(d->radiosity.data(), plain.radiosity.data(), plain.radiosity.size() * sizeof(dvec3)), 0);
+  }
 }
 
 TEST(DirectLight, SmoothSurfacePointKeepsFlatSurfaces) {
