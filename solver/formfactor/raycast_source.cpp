@@ -68,6 +68,48 @@ double contourSum(const dvec3& p, const dvec3& n, const std::vector<std::pair<dv
   return std::abs(sum) / (2.0 * M_PI);
 }
 
+// The same contour with the edges along one line merged: Lambert's edge terms of collinear
+// edges add (one plane through the point and the line, angles that add up), and opposite ones
+// cancel, so the sum is the same while the pieces' outline (runs of lit cells beside whole
+// elements: 58 edges a patch on average in the Cornell box) shrinks to the outline proper.
+// Edges lie on one line when their directions agree and their distance is under 1e-9 of
+// `scale`; on each line the net count of edges over each stretch (+1 along the line's
+// direction, -1 against) gives the merged edges.
+std::vector<std::pair<dvec3, dvec3>> mergeCollinear(const std::vector<std::pair<dvec3, dvec3>>& edges, double scale) {
+  const double tol = 1e-9 * std::max(scale, 1e-300);
+  std::vector<std::pair<dvec3, dvec3>> out;
+  std::vector<uint8_t> used(edges.size(), 0);
+  for (size_t i = 0; i < edges.size(); ++i) {
+    if (used[i]) continue;
+    const dvec3 o = edges[i].first, d = glm::normalize(edges[i].second - edges[i].first);
+    std::vector<std::pair<double, int>> events;  // (position along d, +1 or -1 from there)
+    for (size_t j = i; j < edges.size(); ++j) {
+      if (used[j]) continue;
+      const dvec3 a = edges[j].first - o, b = edges[j].second - o;
+      if (glm::length(glm::cross(d, a)) > tol || glm::length(glm::cross(d, b)) > tol) continue;
+      used[j] = 1;
+      double ta = glm::dot(a, d), tb = glm::dot(b, d);
+      const int sign = tb > ta ? 1 : -1;
+      if (sign < 0) std::swap(ta, tb);
+      events.push_back({ta, sign}), events.push_back({tb, -sign});
+    }
+    std::sort(events.begin(), events.end());
+    int net = 0;
+    double from = 0.0;
+    for (size_t k = 0; k < events.size();) {
+      const double t = events[k].first;
+      int next = net;
+      while (k < events.size() && events[k].first - t <= tol) next += events[k++].second;
+      if (next != net) {
+        for (int r = 0; r < std::abs(net); ++r)  // the stretch [from, t] counted net times
+          out.push_back(net > 0 ? std::pair{o + from * d, o + t * d} : std::pair{o + t * d, o + from * d});
+        from = t, net = next;
+      }
+    }
+  }
+  return out;
+}
+
 std::vector<uint32_t>& scratchPerm() {
   thread_local std::vector<uint32_t> perm;
   return perm;
@@ -233,8 +275,10 @@ void RaycastSource::litPieces(Shooter& s) const {
       if (reverse != edges.end() && --reverse->second == 0) edges.erase(reverse);
       else if (reverse == edges.end()) ++edges[{a.x, a.y, a.z, b.x, b.y, b.z}];
     }
+  std::vector<std::pair<dvec3, dvec3>> pieces;
   for (const auto& [k, n] : edges)
-    for (int r = 0; r < n; ++r) s.contour.push_back({dvec3(k[0], k[1], k[2]), dvec3(k[3], k[4], k[5])});
+    for (int r = 0; r < n; ++r) pieces.push_back({dvec3(k[0], k[1], k[2]), dvec3(k[3], k[4], k[5])});
+  s.contour = mergeCollinear(pieces, s.diameter);
 }
 
 void RaycastSource::groupElements(Shooter& s) const {
