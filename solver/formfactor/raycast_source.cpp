@@ -70,8 +70,9 @@ double contourSum(const dvec3& p, const dvec3& n, const std::vector<std::pair<dv
 
 // The same contour with the edges along one line merged: Lambert's edge terms of collinear
 // edges add (one plane through the point and the line, angles that add up), and opposite ones
-// cancel, so the sum is the same while the pieces' outline (runs of lit cells beside whole
-// elements: 58 edges a patch on average in the Cornell box) shrinks to the outline proper.
+// cancel, so the sum is the same (up to rounding; the rows keep floats) while the pieces'
+// outline (runs of lit cells beside whole elements: 58 edges a patch on average in the Cornell
+// box) shrinks to the outline proper.
 // Edges lie on one line when their directions agree and their distance is under 1e-9 of
 // `scale`; on each line the net count of edges over each stretch (+1 along the line's
 // direction, -1 against) gives the merged edges.
