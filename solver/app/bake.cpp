@@ -33,6 +33,7 @@
 #include "hemicube_source.h"
 #include "formfactor/direct_first_source.h"
 #include "formfactor/hybrid_source.h"
+#include "formfactor/receiver_split.h"
 #include "output/gnuplot.h"
 #include "output/lightmap.h"
 #include "formfactor/light_irradiance.h"
@@ -93,7 +94,13 @@ std::unique_ptr<FormFactorSource> makeRaycast(const vk::Context&, const Scene& s
 std::unique_ptr<FormFactorSource> makeHybrid(const vk::Context& ctx, const Scene& scene, const Geometry& geo,
                                              bool occlusion) {
   const bool adaptive = scene.solver.refinement == Refinement::Adaptive;
-  return std::make_unique<HybridSource>(makeHemicube(ctx, scene, geo, occlusion), makeRaycastSource(scene, geo, occlusion), geo,
+  std::unique_ptr<FormFactorSource> hemicube = makeHemicube(ctx, scene, geo, occlusion);
+  std::unique_ptr<RaycastSource> raycast = makeRaycastSource(scene, geo, occlusion);
+  // The adaptive bake's elements smaller than a pixel take their share of the hemicube's
+  // factor by analytic factors (formfactor/receiver_split.h).
+  if (adaptive && splitsReceivers(geo.diagonal, scene.solver.hemicube_resolution, scene.solver.element_size))
+    hemicube = std::make_unique<ReceiverSplitSource>(std::move(hemicube), geo, scene.solver.hemicube_resolution);
+  return std::make_unique<HybridSource>(std::move(hemicube), std::move(raycast), geo,
                                         adaptive ? scene.solver.adaptive.near_field : scene.solver.hybrid.near_field);
 }
 

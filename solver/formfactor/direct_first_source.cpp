@@ -30,6 +30,9 @@ DirectFirstSource::DirectFirstSource(const Scene& scene, const Geometry& geometr
     const glm::dvec3& m = patchExitance_[p];
     if (m.x > 0.0 || m.y > 0.0 || m.z > 0.0) emitter_[p] = 1, rayCast_[p] = 1;
   }
+  std::vector<double> litShare(cells.size());
+  for (size_t e = 0; e < cells.size(); ++e) litShare[e] = litFraction(cells[e]);
+  inner_->setLitShare(litShare);
   raycast_->setHidden(hidden_, std::move(cells));
 }
 

@@ -67,6 +67,10 @@ class FormFactorSource {
   virtual uint64_t rowsComputed() const = 0;
   // Device memory held (buffers and images), 0 for CPU sources.
   virtual size_t deviceBytes() const { return 0; }
+  // Per element, the share of its area anything can light (formfactor/hidden_elements.h: 0 for a
+  // hidden element, litFraction of its cells for one a wall crosses), for sources that weight
+  // receivers by it (ReceiverSplitSource); the adaptive bake's DirectFirstSource hands it on.
+  virtual void setLitShare(const std::vector<double>&) {}
 };
 
 }  // namespace rad

@@ -53,6 +53,7 @@ class HybridSource final : public FormFactorSource {
   Counters counters() const override { return hemicube_.counters(); }
   uint64_t rowsComputed() const override { return hemicube_.rowsComputed(); }
   size_t deviceBytes() const override { return hemicube_.deviceBytes(); }
+  void setLitShare(const std::vector<double>& lit) override { hemicube_.setLitShare(lit); }
 
   // The near field of a patch, sorted by element id.
   std::vector<uint32_t> nearField(uint32_t patch) const;

@@ -16,6 +16,7 @@
 #include "formfactor/direct_first_source.h"
 #include "formfactor/hybrid_source.h"
 #include "formfactor/raycast_source.h"
+#include "formfactor/receiver_split.h"
 #include "hemicube_source.h"
 #include "mesh/geometry.h"
 #include "scene/scene.h"
@@ -140,19 +141,21 @@ TEST(Adaptive, ElementsSmallerThanAPixelGetTheRayCastValue) {
   const double worstExactRows =
       worstAdaptiveError(scene, geo, std::make_unique<RaycastSource>(geo, RaycastOptions{16}), refVertex);
   EXPECT_LT(worstExactRows, 0.015) << "adaptive display of ray-cast rows";
-  // The bake's rows: hemicube rows with their near field (AdaptiveSettings::near_field) ray-cast.
+  // The bake's rows: hemicube rows split over the receivers by analytic factors where elements
+  // catch less than a pixel (formfactor/receiver_split.h), their near field
+  // (AdaptiveSettings::near_field) ray-cast.
+  ASSERT_TRUE(splitsReceivers(geo.diagonal, 24, 1.0 / 48)) << "the bake splits these rows";
+  auto split = std::make_unique<ReceiverSplitSource>(std::make_unique<HemicubeSource>(device(), geo, ho), geo, 24);
   const double worstAdaptive = worstAdaptiveError(
       scene, geo,
-      std::make_unique<HybridSource>(std::make_unique<HemicubeSource>(device(), geo, ho),
-                                     std::make_unique<RaycastSource>(geo, RaycastOptions{16}), geo,
+      std::make_unique<HybridSource>(std::move(split), std::make_unique<RaycastSource>(geo, RaycastOptions{16}), geo,
                                      AdaptiveSettings{}.near_field),
       refVertex);
-  // Tolerance 4%, not the 2% issue 11 asks for: measured 3.84% (2026-12-18), all of it beyond
-  // the display's 1.25%, on the ceiling 3 elements from the walls and beside the lamp, lit only
-  // indirectly. It is the far field's hemicube rows: a point-to-area factor from the shooter's
-  // centre, at a sixteenth of a pixel per element; with hemicube_samples 4 the same bake is
-  // 2.09% off, with near field 3 (nearly every row ray-cast) 2.41%.
-  EXPECT_LT(worstAdaptive, 0.04) << "adaptive display against ray-cast rows";
+  // Measured 1.36% (2026-12-18), on the ceiling's edge, of which the display's part is 1.25%.
+  // Before the split 3.84% (the hemicube's 0 or 1 pixel per element, at a sixteenth of a pixel
+  // each); split without leaving out the ceiling above the lamp (hidden elements, which then
+  // took a share of the ceiling's pixels) 3.42%.
+  EXPECT_LT(worstAdaptive, 0.02) << "adaptive display against ray-cast rows";
   // The scene really is one where hemicube rows alias: the plain bake is off by more.
   EXPECT_GT(worstUniform, 0.05) << "plain hemicube rows at a quarter pixel per element";
   std::printf("worst vertex error: plain hemicube %.2f%%, adaptive %.2f%% (of exact rows %.2f%%)\n", 100 * worstUniform,
