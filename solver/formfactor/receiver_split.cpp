@@ -100,9 +100,10 @@ SparseRow ReceiverSplitSource::split(uint32_t patchId, const SparseRow& row, std
   std::vector<uint32_t> hits;
   for (uint32_t h = 0; h < row.element.size(); ++h)
     if (row.factor[h] > 0.0f) reach(row.element[h]), hits.push_back(uint32_t(element.size() - 1));
-  // Seen: within a footprint of a hit (the pixels' centres leave no larger holes), less what
-  // lies within half a footprint of an element facing the shooter that no pixel came near (a
-  // shadow: a dilation alone would move its edge half a footprint into it on average).
+  // Seen: the hits, and what lies within a footprint of one (the pixels' centres leave no larger
+  // holes) but not within 3/4 of a footprint of an element facing the shooter that no pixel
+  // came near (a shadow: the dilation alone moved its edge into it; 3/4 measured, Cornell 5 mm
+  // image RMS 1.19% at 0, 1.01% at 3/4, 1.02% at 1, against 1.03% without the split).
   const std::vector<double> toHit = spread(hits, 1.0, true, [&](uint32_t m) { return factor[m] > 0.0; });
   std::vector<uint32_t> dark;
   for (uint32_t m = 0; m < element.size(); ++m)
@@ -111,7 +112,7 @@ SparseRow ReceiverSplitSource::split(uint32_t patchId, const SparseRow& row, std
       spread(dark, kErode * kErode, false, [&](uint32_t m) { return factor[m] > 0.0 && toHit[m] <= reach2[m]; });
   std::vector<uint8_t> seen(element.size(), 0);
   for (uint32_t m = 0; m < element.size(); ++m)
-    seen[m] = factor[m] > 0.0 && toHit[m] <= reach2[m] && !(toDark[m] <= kErode * kErode * reach2[m]);
+    seen[m] = factor[m] > 0.0 && (toHit[m] == 0.0 || (toHit[m] <= reach2[m] && !(toDark[m] <= kErode * kErode * reach2[m])));
   // Per receiving surface: the hemicube's sum and the analytic factors of the elements seen.
   std::vector<std::pair<double, double>> sums(surfaces_, {0.0, 0.0});
   for (uint32_t h = 0; h < row.element.size(); ++h) sums[geo_.elements[row.element[h]].surface].first += row.factor[h];

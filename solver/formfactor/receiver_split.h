@@ -7,11 +7,13 @@
 // how the pixel grid happened to fall. This source keeps the hemicube's sum over each receiving
 // surface (the covered part of the hemisphere, which the pixel count measures well) and splits
 // it over the surface's elements by their analytic point-to-element factors from the shooter's
-// centre, cos_s cos_r A / (pi r^2), among the elements the hemicube saw: those within one pixel
-// footprint of an element that caught a pixel (footprint at distance r: r x 2/R / sqrt(cos_r)),
-// found by spreading from the hit elements over the surface's element adjacency. Visibility is
-// so taken at the hemicube's resolution, the split below it; the row's sum per surface is the
-// hemicube's bit for bit in double (rows are float), so power is conserved as before.
+// centre, cos_s cos_r A / (pi r^2) times the element's lit share (setLitShare: 0 for hidden
+// elements, the lit cells' share for those a wall crosses), among the elements the hemicube
+// saw: those that caught a pixel, and those within one pixel footprint of one (footprint at
+// distance r: r x 2/R / sqrt(cos_r)) but not within 3/4 of a footprint of a facing element
+// that no pixel came near (a shadow), found by spreading over the surface's element adjacency.
+// Visibility is so taken at the hemicube's resolution, the split below it; the row's sum per
+// surface is the hemicube's (to float rounding), so power is conserved as before.
 //
 // The adaptive bake wraps its hemicube rows in it where elements catch less than a pixel at the
 // scene's scale (splitsReceivers), the same test that turns on the display's smoothing.

@@ -151,10 +151,10 @@ TEST(Adaptive, ElementsSmallerThanAPixelGetTheRayCastValue) {
       std::make_unique<HybridSource>(std::move(split), std::make_unique<RaycastSource>(geo, RaycastOptions{16}), geo,
                                      AdaptiveSettings{}.near_field),
       refVertex);
-  // Measured 1.36% (2026-12-18), on the ceiling's edge, of which the display's part is 1.25%.
-  // Before the split 3.84% (the hemicube's 0 or 1 pixel per element, at a sixteenth of a pixel
-  // each); split without leaving out the ceiling above the lamp (hidden elements, which then
-  // took a share of the ceiling's pixels) 3.42%.
+  // Measured 1.47% (2026-12-18), of which the display's own part is 1.25%. Without the split
+  // 3.84% (the hemicube's 0 or 1 pixel per element, at a sixteenth of a pixel each, on the
+  // ceiling 3 elements from the walls and beside the lamp); split without the lit share (the
+  // ceiling above the lamp, hidden, then took a share of the ceiling's pixels) 3.42%.
   EXPECT_LT(worstAdaptive, 0.02) << "adaptive display against ray-cast rows";
   // The scene really is one where hemicube rows alias: the plain bake is off by more.
   EXPECT_GT(worstUniform, 0.05) << "plain hemicube rows at a quarter pixel per element";
