@@ -509,6 +509,7 @@ AdaptiveDisplayOptions adaptiveOptions(const Scene& scene, const Geometry& geo) 
   if (scene.solver.form_factors != FormFactorMethod::Raycast)
     ao.indirectSmoothing = indirectSmoothingLength(geo.diagonal, scene.solver.hemicube_resolution, scene.solver.element_size);
   ao.elementSize = scene.solver.element_size;
+  ao.contactReach = scene.solver.adaptive.contact_reach;
   return ao;
 }
 

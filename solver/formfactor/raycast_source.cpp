@@ -76,7 +76,7 @@ std::vector<uint32_t>& scratchPerm() {
 }  // namespace
 
 double pointToPolygonFactor(const dvec3& p, const dvec3& n, std::span<const dvec3> polygon) {
-  std::vector<dvec3> clipped;
+  thread_local std::vector<dvec3> clipped;  // no allocation per call
   clipToHemisphere(p, n, polygon, clipped);
   return lambertSum(n, clipped);
 }

@@ -379,6 +379,15 @@ DisplayMesh Refiner::run() {
 
 }  // namespace
 
+// Weights of an element's corners at (u, v): bilinear for quads, barycentric for triangles.
+void cornerWeights(const Element& e, double u, double v, double w[4]) {
+  if (e.vertexCount == 3) {
+    w[0] = 1.0 - u - v, w[1] = u, w[2] = v, w[3] = 0.0;
+    return;
+  }
+  w[0] = (1 - u) * (1 - v), w[1] = u * (1 - v), w[2] = u * v, w[3] = (1 - u) * v;
+}
+
 glm::dvec3 elementPoint(const Geometry& g, const Element& e, double u, double v) {
   const dvec3 &c0 = g.vertices[e.vertex[0]], &c1 = g.vertices[e.vertex[1]], &c2 = g.vertices[e.vertex[2]];
   if (e.vertexCount == 3) return (1.0 - u - v) * c0 + u * c1 + v * c2;

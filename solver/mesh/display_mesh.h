@@ -63,6 +63,9 @@ struct DisplayMesh {
 // The bilinear point of a quad element at (u, v), or barycentric point of a triangle.
 glm::dvec3 elementPoint(const Geometry& g, const Element& e, double u, double v);
 
+// Weights of an element's corners at (u, v): bilinear for quads, barycentric for triangles.
+void cornerWeights(const Element& e, double u, double v, double w[4]);
+
 DisplayMesh refineDisplayMesh(const Geometry& g, const DisplayRefineOptions& options, const DisplayEvaluator& evaluate);
 
 // Counts per surface of elements split and leaf cells, for run.json.

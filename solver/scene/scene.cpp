@@ -456,6 +456,12 @@ const std::vector<Setting<SolverSettings>>& solverTable() {
                 Reals{0.0, kInfinity, false, false, "shooter diameters"},
                 "`adaptive`: the near field of the hybrid rows the adaptive bake shoots with, in place of "
                 "`hybrid.near_field` (same meaning)"),
+        R::real("adaptive.contact_reach", member(&S::adaptive, &AdaptiveSettings::contact_reach),
+                Reals{0.0, kInfinity, false, false, "element sizes"},
+                "`adaptive`: where a surface touches or nearly touches another facing it (a block on the floor), "
+                "each display vertex within this reach gathers the other's display cells' light with exact "
+                "factors, in place of their elements' means, and elements at the contact take the finest "
+                "display cells; 0: off"),
         R::real("patch_size", member(&S::patch_size), Reals{0.0, kInfinity, true, false, ""},
                 "edge length of a patch, the unit that shoots", "scene diagonal / 20"),
         R::real("element_size", member(&S::element_size), Reals{0.0, kInfinity, true, false, ""},

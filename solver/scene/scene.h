@@ -97,6 +97,11 @@ struct AdaptiveSettings {
   // receivers between one and two diameters away (the Cornell box's short block front face,
   // lit only by the half-shadowed floor in front of it: +3% in its middle at 1; p99 6.6% -> 5.85%).
   double near_field = 2.0;
+  // The near field gathered at contacts from the neighbours' display cells (solve/contact_gather.h),
+  // in element sizes; 0: off. Off by default: at 4 the Cornell box's bright strip at the short
+  // block's base halves and the image's RMS falls (1.39% -> 1.24%), but p99 rises a little
+  // (5.76% -> 5.84%) and the refine stage costs about 0.5 s more on lavapipe (bench/RESULTS.md).
+  double contact_reach = 0.0;
 };
 
 // The largest solver.hemicube_resolution a scene may ask for (an item buffer of 5 x 8192^2 ids

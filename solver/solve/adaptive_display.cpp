@@ -12,6 +12,8 @@
 #include "base/clock.h"
 #include "base/parallel.h"
 #include "formfactor/direct_light.h"
+#include "solve/centroid_grid.h"
+#include "solve/contact_gather.h"
 
 namespace rad {
 
@@ -20,42 +22,6 @@ namespace {
 using glm::dvec3;
 
 double luminance(const dvec3& c) { return 0.2126 * c.x + 0.7152 * c.y + 0.0722 * c.z; }
-
-// Weights of an element's corners at (u, v): bilinear for quads, barycentric for triangles.
-void cornerWeights(const Element& e, double u, double v, double w[4]) {
-  if (e.vertexCount == 3) {
-    w[0] = 1.0 - u - v, w[1] = u, w[2] = v, w[3] = 0.0;
-    return;
-  }
-  w[0] = (1 - u) * (1 - v), w[1] = u * (1 - v), w[2] = u * v, w[3] = (1 - u) * v;
-}
-
-// Element centroids in a hash grid of cells `cell` wide: forNear(p, f) calls f(j) for every
-// element in the 27 cells around p's (all those within `cell` of p, and some more).
-class CentroidGrid {
- public:
-  CentroidGrid(const Geometry& g, const std::vector<uint8_t>& skip, double cell) : cell_(cell) {
-    for (uint32_t j = 0; j < g.elements.size(); ++j)
-      if (!skip[j]) cells_[key(g.elements[j].centroid)].push_back(j);
-  }
-  template <class F>
-  void forNear(const dvec3& p, F&& f) const {
-    for (int dx = -1; dx <= 1; ++dx)
-      for (int dy = -1; dy <= 1; ++dy)
-        for (int dz = -1; dz <= 1; ++dz)
-          if (const auto it = cells_.find(key(p + cell_ * dvec3(dx, dy, dz))); it != cells_.end())
-            for (uint32_t j : it->second) f(j);
-  }
-
- private:
-  uint64_t key(const dvec3& p) const {
-    const dvec3 q = glm::floor(p / cell_);
-    auto bits = [](double x) { return uint64_t(int64_t(x)) & 0x1FFFFF; };
-    return bits(q.x) << 42 | bits(q.y) << 21 | bits(q.z);
-  }
-  double cell_;
-  std::unordered_map<uint64_t, std::vector<uint32_t>> cells_;
-};
 
 // Local linear regression (Cleveland's loess of degree 1) of per-element values at each grid
 // vertex: a plane through the centroids of the visible elements of the vertex's surface within
@@ -268,11 +234,13 @@ AdaptiveDisplay buildAdaptiveDisplay(const Scene& scene, const Geometry& g, cons
   // Smoothed over what the elements' own size leaves of the length (linearSmooth), or averaged
   // at the vertices and extrapolated at the borders.
   const double rest = o.indirectSmoothing * o.indirectSmoothing - o.elementSize * o.elementSize;
-  const std::vector<dvec3> averaged = visibleVertexAverage(g, indirect, hidden);
   const std::vector<dvec3> normals = vertexNormals(g);
-  const std::vector<dvec3> vertexIndirect = o.elementSize > 0.0 && rest > 0.0
-                                                ? linearSmooth(g, indirect, hidden, normals, std::sqrt(rest), averaged)
-                                                : extrapolateBorders(g, averaged, hidden);
+  const ToVertices toVertices = [&](const std::vector<dvec3>& perElement) {
+    const std::vector<dvec3> av = visibleVertexAverage(g, perElement, hidden);
+    return o.elementSize > 0.0 && rest > 0.0 ? linearSmooth(g, perElement, hidden, normals, std::sqrt(rest), av)
+                                             : extrapolateBorders(g, av, hidden);
+  };
+  const std::vector<dvec3> vertexIndirect = toVertices(indirect);
   const std::vector<uint8_t> curved = curvedQuads(g, normals), facets = curvedFacets(g, normals);
   const SmoothField smooth(g, vertexIndirect, curved);
 
@@ -304,7 +272,10 @@ AdaptiveDisplay buildAdaptiveDisplay(const Scene& scene, const Geometry& g, cons
   ro.floor = area > 0.0 ? 0.01 * meanB / area : 0.0;
   // A curved quad is split to the full depth, for the C1 indirect (SmoothField) to show: at one
   // level, bands remained in the lower half of thesis_sphere_torus's sphere.
-  for (uint8_t c : curved) ro.minDepth.push_back(c ? uint8_t(std::clamp(o.maxDepth, 0, 16)) : uint8_t(0));
+  // So is an element at a contact (solve/contact_gather.h), for the gathered light to show.
+  const std::vector<uint8_t> contact = contactElements(g, hidden, o.contactReach > 0.0 ? o.elementSize : 0.0);
+  for (size_t i = 0; i < curved.size(); ++i)
+    ro.minDepth.push_back(curved[i] || contact[i] ? uint8_t(std::clamp(o.maxDepth, 0, 16)) : uint8_t(0));
   auto evaluate = [&](std::span<const DisplayPoint> pts, std::span<dvec3> out) {
     constexpr size_t kChunk = 64;
     parallelFor((pts.size() + kChunk - 1) / kChunk, [&](size_t c) {
@@ -313,6 +284,8 @@ AdaptiveDisplay buildAdaptiveDisplay(const Scene& scene, const Geometry& g, cons
   };
   AdaptiveDisplay d;
   d.mesh = refineDisplayMesh(g, ro, evaluate);
+  d.contact = gatherAtContacts(scene, g, elementB, indirect, vertexIndirect, hidden, toVertices,
+                               o.contactReach * o.elementSize, d.mesh);
   d.radiosity = d.mesh.values;
   d.directRays = direct.raysCast() + (o.lights ? o.lights->raysCast() - lightRays0 : 0);
   d.seconds = now() - t0;

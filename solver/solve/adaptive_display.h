@@ -25,6 +25,7 @@
 #include "mesh/display_mesh.h"
 #include "mesh/geometry.h"
 #include "scene/scene.h"
+#include "solve/contact_gather.h"
 
 namespace rad {
 
@@ -50,6 +51,8 @@ struct AdaptiveDisplayOptions {
   // each, exact); null: none. elementDirect must then include what they gave each element.
   const LightIrradiance* lights = nullptr;
   bool occlusion = true;  // false (the effect plan): the emitters' direct light casts no shadow rays
+  // The near field gathered at contacts (solve/contact_gather.h), in element sizes; 0: none.
+  double contactReach = 0.0;
 };
 
 // The smoothing length for hemicube rows of resolution R in a scene of this diagonal:
@@ -63,6 +66,7 @@ struct AdaptiveDisplay {
   DisplayMesh mesh;                  // mesh.geometry: what the camera view and mesh writers show
   std::vector<glm::dvec3> radiosity;  // per display vertex
   uint64_t directRays = 0;
+  ContactGatherStats contact;
   double seconds = 0.0;
 };
 

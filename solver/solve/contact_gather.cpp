@@ -1,0 +1,183 @@
+#include "solve/contact_gather.h"
+
+#include <algorithm>
+#include <array>
+#include <cmath>
+#include <span>
+
+#include <glm/geometric.hpp>
+
+#include "base/clock.h"
+#include "base/parallel.h"
+#include "formfactor/raycast_source.h"
+#include "solve/centroid_grid.h"
+
+namespace rad {
+
+namespace {
+
+using glm::dvec3;
+
+// Two elements' planes are one where their normals agree this closely.
+constexpr double kCoplanarCosine = 0.999;
+
+bool facing(const dvec3& xa, const dvec3& na, const dvec3& xb, const dvec3& nb) {
+  return glm::dot(na, xb - xa) > 0.0 && glm::dot(nb, xa - xb) > 0.0 && glm::dot(na, nb) < kCoplanarCosine;
+}
+
+// The window of the near field: 1 up to reach / 2, a cosine down to 0 at reach.
+double window(double distance, double reach) {
+  if (distance <= 0.5 * reach) return 1.0;
+  if (distance >= reach) return 0.0;
+  return 0.5 * (1.0 + std::cos(M_PI * (distance - 0.5 * reach) / (0.5 * reach)));
+}
+
+// Beyond this many element sizes an element shoots as one polygon at its display cells' mean,
+// nearer each of its display triangles at its own display radiosity.
+constexpr double kCellsWithin = 2.0;
+
+// The elements that shoot in the near field: all but hidden ones and emitters (the emitters'
+// light is evaluated at each display point already), with their display triangles, each
+// triangle's display radiosity (the mean of its corners) and the elements' display means.
+struct NearSources {
+  const Geometry& g;
+  const Geometry& tri;
+  const std::vector<dvec3>& elementB;
+  const std::vector<uint32_t>& source;  // per display triangle, its element
+  std::vector<dvec3> display, elementDisplay;
+  std::vector<uint32_t> first, order;  // element j's triangles: order[first[j] .. first[j + 1])
+  CentroidGrid grid;
+  double reach;
+
+  NearSources(const Scene& scene, const Geometry& geo, const std::vector<dvec3>& B, const std::vector<uint8_t>& hidden,
+              const DisplayMesh& d, double r)
+      : g(geo), tri(d.geometry), elementB(B), source(d.sourceElement), display(tri.elements.size()),
+        first(geo.elements.size() + 1, 0), grid(geo, skipped(scene, geo, hidden), r), reach(r) {
+    for (size_t t = 0; t < tri.elements.size(); ++t) ++first[source[t] + 1];
+    for (size_t j = 0; j < g.elements.size(); ++j) first[j + 1] += first[j];
+    order.resize(tri.elements.size());
+    std::vector<uint32_t> next(first.begin(), first.end() - 1);
+    for (uint32_t t = 0; t < tri.elements.size(); ++t) order[next[source[t]]++] = t;
+    setDisplay(d.values);
+  }
+  // The display radiosity per display vertex the triangles shoot with.
+  void setDisplay(const std::vector<dvec3>& values) {
+    elementDisplay.assign(g.elements.size(), dvec3(0.0));
+    std::vector<double> area(g.elements.size(), 0.0);
+    for (size_t t = 0; t < tri.elements.size(); ++t) {
+      const Element& e = tri.elements[t];
+      display[t] = (values[e.vertex[0]] + values[e.vertex[1]] + values[e.vertex[2]]) / 3.0;
+      elementDisplay[source[t]] += e.area * display[t], area[source[t]] += e.area;
+    }
+    for (size_t j = 0; j < g.elements.size(); ++j)
+      if (area[j] > 0.0) elementDisplay[j] /= area[j];
+  }
+  static std::vector<uint8_t> skipped(const Scene& scene, const Geometry& g, const std::vector<uint8_t>& hidden) {
+    std::vector<uint8_t> out(g.elements.size(), 0);
+    for (size_t j = 0; j < out.size(); ++j)
+      out[j] = hidden[j] || glm::length(scene.materials[g.elements[j].material].emission) > 0.0 || !(g.elements[j].area > 0.0);
+    return out;
+  }
+
+  // The windowed gather at x (normal n): the display's (first) and the elements' (second).
+  // factors counts the point-to-polygon factors evaluated.
+  std::pair<dvec3, dvec3> gather(const dvec3& x, const dvec3& n, uint64_t& factors) const {
+    dvec3 nd(0.0), ne(0.0);
+    grid.forNear(x, [&](uint32_t j) {
+      const Element& e = g.elements[j];
+      const double distance = glm::length(e.centroid - x);
+      if (distance > kCellsWithin * std::sqrt(e.area)) {
+        const double w = window(distance, reach);
+        if (w == 0.0 || !facing(x, n, e.centroid, e.normal)) return;
+        std::array<dvec3, 4> poly;
+        for (uint32_t k = 0; k < e.vertexCount; ++k) poly[k] = g.vertices[e.vertex[k]];
+        const double f = w * pointToPolygonFactor(x, n, std::span<const dvec3>(poly.data(), e.vertexCount));
+        ++factors;
+        nd += f * elementDisplay[j], ne += f * elementB[j];
+        return;
+      }
+      for (uint32_t o = first[j]; o < first[j + 1]; ++o) {
+        const Element& c = tri.elements[order[o]];
+        const double w = window(glm::length(c.centroid - x), reach);
+        if (w == 0.0 || !facing(x, n, c.centroid, c.normal)) continue;
+        const std::array<dvec3, 3> poly = {tri.vertices[c.vertex[0]], tri.vertices[c.vertex[1]], tri.vertices[c.vertex[2]]};
+        const double f = w * pointToPolygonFactor(x, n, poly);
+        ++factors;
+        nd += f * display[order[o]], ne += f * elementB[j];
+      }
+    });
+    return {nd, ne};
+  }
+};
+
+}  // namespace
+
+std::vector<uint8_t> contactElements(const Geometry& g, const std::vector<uint8_t>& skip, double distance) {
+  std::vector<uint8_t> out(g.elements.size(), 0);
+  if (!(distance > 0.0)) return out;
+  const CentroidGrid grid(g, skip, distance);
+  for (uint32_t i = 0; i < g.elements.size(); ++i) {
+    if (skip[i]) continue;
+    const Element& a = g.elements[i];
+    grid.forNear(a.centroid, [&](uint32_t j) {
+      const Element& b = g.elements[j];
+      if (!out[i] && glm::length(b.centroid - a.centroid) < distance && facing(a.centroid, a.normal, b.centroid, b.normal))
+        out[i] = 1;
+    });
+  }
+  return out;
+}
+
+ContactGatherStats gatherAtContacts(const Scene& scene, const Geometry& g, const std::vector<dvec3>& elementB,
+                                    const std::vector<dvec3>& indirect, const std::vector<dvec3>& vertexIndirect,
+                                    const std::vector<uint8_t>& hidden, const ToVertices& toVertices, double reach,
+                                    DisplayMesh& d) {
+  ContactGatherStats stats;
+  if (!(reach > 0.0)) return stats;
+  const double t0 = now();
+  const NearSources src(scene, g, elementB, hidden, d, reach);
+  // Each element's far part: its indirect light less what its near field gave it, G at its
+  // centroid, where the ray-cast near field of the solve evaluates the factors to its shooters
+  // (formfactor/raycast_source.h); interpolated as the indirect light is.
+  std::vector<dvec3> far = indirect;
+  std::vector<uint8_t> near(g.elements.size(), 0);
+  std::vector<uint64_t> factors(g.elements.size(), 0);
+  parallelFor(g.elements.size(), [&](size_t i) {
+    if (hidden[i]) return;
+    far[i] -= src.gather(g.elements[i].centroid, g.elements[i].normal, factors[i]).second;
+    near[i] = factors[i] > 0;
+  });
+  const std::vector<dvec3> farV = toVertices(far);
+  // At the display vertices on those elements: far part + N(x) in place of the indirect light
+  // the display interpolated; x a hair inside, as the display's own points.
+  std::vector<dvec3> change(d.points.size(), dvec3(0.0));
+  for (size_t k = 0; k < d.points.size(); ++k) {
+    const DisplayPoint& p = d.points[k];
+    const Element& e = g.elements[p.element];
+    if (!near[p.element]) continue;
+    double w[4];
+    cornerWeights(e, p.u, p.v, w);
+    for (uint32_t c = 0; c < e.vertexCount; ++c) change[k] += w[c] * (farV[e.vertex[c]] - vertexIndirect[e.vertex[c]]);
+    ++stats.vertices;
+  }
+  // One pass: each side gathers the other's display as it was (the floor's light at a block's
+  // base is nearly all direct, evaluated at its points; a second pass, the floor corrected by the
+  // face, moved the Cornell box's strip by under 2%).
+  std::vector<uint64_t> vertexFactors(d.points.size(), 0);
+  std::vector<dvec3> out = d.values;
+  parallelFor(d.points.size(), [&](size_t k) {
+    const DisplayPoint& p = d.points[k];
+    const Element& e = g.elements[p.element];
+    if (!near[p.element]) return;
+    const dvec3 x = p.position + 1e-4 * (e.centroid - p.position);
+    const Material& m = scene.materials[e.material];
+    out[k] = glm::max(d.values[k] + m.reflectance * (change[k] + src.gather(x, e.normal, vertexFactors[k]).first), m.emission);
+  });
+  d.values = std::move(out);
+  for (uint64_t f : factors) stats.factors += f;
+  for (uint64_t f : vertexFactors) stats.factors += f;
+  stats.seconds = now() - t0;
+  return stats;
+}
+
+}  // namespace rad

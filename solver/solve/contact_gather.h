@@ -1,0 +1,56 @@
+// The adaptive display's near field at contacts: where a surface touches or nearly touches
+// another that faces it (a block's face standing on the floor), each receives most of its light
+// within a few millimetres of the contact line, from the other's light there, which changes
+// below element size (the floor's contact shadow is 15-40 mm wide beside the Cornell box's short
+// block). Element means cannot carry that: the face's bottom element gathered the floor
+// elements' means, brighter than the floor's shadowed strip it sees up close, and showed a
+// bright strip at its base (+13% to +100% in its lowest rows). Here, at each display vertex x
+// near a contact, the light from the neighbours' display cells within `reach` is gathered with
+// exact point-to-polygon factors, each cell at its display radiosity (its direct light
+// ray-cast at display resolution, its indirect interpolated), in place of what the element
+// solution delivered from the same cells at their elements' means:
+//   H(x) = F(x) + N(x),  N(x) = sum_c w(|c - x|) F(x -> c) B_display(c),
+// F(x) the far part, interpolated as the indirect light is (toVertices) from each element's
+// indirect light less G_i, the same sum at its centroid with B_element(c) (where the solve's
+// ray-cast near field evaluates a receiver's factors). w is 1 up to reach / 2 and fades to 0 at
+// reach; the far part, what lies beyond, changes over the window's length, so a reach of a few
+// elements keeps its interpolation error small (at 2 elements the Cornell box's room corners
+// came out 2-3% dark one element up). Nearer than 2 element sizes each display triangle
+// shoots, farther its element as one polygon at its triangles' mean. No shadow rays: within
+// reach of a contact the neighbours see each other (an occluder inside a few centimetres is
+// not looked for). Deterministic: fixed points, fixed summation order.
+#pragma once
+#include <cstdint>
+#include <functional>
+#include <vector>
+
+#include <glm/vec3.hpp>
+
+#include "mesh/display_mesh.h"
+#include "mesh/geometry.h"
+#include "scene/scene.h"
+
+namespace rad {
+
+// Per element: 1 where its centroid lies within `distance` of the centroid of an element not
+// in its plane that faces it and that it faces, and neither is skipped (hidden). These take
+// display cells of the finest level, for the gathered light to show.
+std::vector<uint8_t> contactElements(const Geometry& g, const std::vector<uint8_t>& skip, double distance);
+
+// Per-element values to per-grid-vertex values, the way the display interpolates the indirect.
+using ToVertices = std::function<std::vector<glm::dvec3>(const std::vector<glm::dvec3>&)>;
+
+struct ContactGatherStats {
+  uint64_t vertices = 0;  // display vertices corrected
+  uint64_t factors = 0;   // point-to-polygon factors evaluated
+  double seconds = 0.0;   // wall clock of the gather
+};
+
+// Adds rho (N(x) - G(x)) to d.values at the display vertices within reach of a contact.
+// elementB: the solution per element, as the display shows it.
+ContactGatherStats gatherAtContacts(const Scene& scene, const Geometry& g, const std::vector<glm::dvec3>& elementB,
+                                    const std::vector<glm::dvec3>& indirect, const std::vector<glm::dvec3>& vertexIndirect,
+                                    const std::vector<uint8_t>& hidden, const ToVertices& toVertices, double reach,
+                                    DisplayMesh& d);
+
+}  // namespace rad

@@ -1,0 +1,153 @@
+// solve/contact_gather.h without a device: a wall standing on a floor whose light changes
+// below element size beside it (a contact shadow), as the Cornell box's short block stands.
+#include <gtest/gtest.h>
+
+#include <algorithm>
+#include <array>
+#include <cmath>
+
+#include <glm/geometric.hpp>
+#include <nlohmann/json.hpp>
+
+#include "formfactor/raycast_source.h"
+#include "mesh/display_mesh.h"
+#include "mesh/geometry.h"
+#include "scene/scene.h"
+#include "solve/adaptive_display.h"
+#include "solve/contact_gather.h"
+
+namespace rad {
+namespace {
+
+using glm::dvec3;
+
+constexpr double kL = 1.2, kD = 0.8, kH = 0.4, kS = 0.1;  // floor kL x kD, wall kL x kH, elements kS
+constexpr double kShadow = 0.06;  // the floor is dark within this of the wall (below an element), B = 1 beyond
+constexpr double kRho = 0.75;
+
+// A floor (y = 0, facing up) and a wall standing on its edge z = 0, facing the floor (+z).
+Scene wallOnFloor() {
+  using nlohmann::json;
+  json j = {{"materials", {{"white", {{"reflectance", {kRho, kRho, kRho}}}}}},
+            {"surfaces",
+             {{{"name", "floor"}, {"material", "white"}, {"polygon", {{0, 0, 0}, {0, 0, kD}, {kL, 0, kD}, {kL, 0, 0}}}},
+              {{"name", "wall"}, {"material", "white"}, {"polygon", {{0, 0, 0}, {kL, 0, 0}, {kL, kH, 0}, {0, kH, 0}}}}}},
+            {"solver", {{"patch_size", 0.4}, {"element_size", kS}}}};
+  return parseScene(j.dump(), "wall_on_floor.json");
+}
+
+double floorB(const dvec3& p) { return p.z < kShadow ? 0.0 : 1.0; }
+
+// The exact irradiance at x on the wall from the floor's lit part.
+double exactH(const dvec3& x) {
+  const std::array<dvec3, 4> lit = {dvec3(0, 0, kShadow), dvec3(0, 0, kD), dvec3(kL, 0, kD), dvec3(kL, 0, kShadow)};
+  return pointToPolygonFactor(x, dvec3(0, 0, 1), lit);
+}
+
+struct Case {
+  Geometry g;
+  std::vector<dvec3> elementB, indirect, vertexIndirect;
+  std::vector<uint8_t> hidden;
+  DisplayMesh display;
+  uint32_t wall = 1;
+};
+
+// The element solution an exact element solver would give (each wall element's irradiance at
+// its centroid from the floor elements' means, the floor's means of the step), and the display
+// the adaptive bake shows of it: the floor's step at display points, the wall's interpolated.
+Case makeCase(const Scene& scene) {
+  Case c{buildGeometry(scene)};
+  const Geometry& g = c.g;
+  c.hidden.assign(g.elements.size(), 0);
+  c.elementB.assign(g.elements.size(), dvec3(0.0));
+  c.indirect.assign(g.elements.size(), dvec3(0.0));
+  for (size_t j = 0; j < g.elements.size(); ++j) {  // the floor's means: the lit fraction
+    const Element& e = g.elements[j];
+    if (e.surface == c.wall) continue;
+    const double z0 = std::min({g.vertices[e.vertex[0]].z, g.vertices[e.vertex[1]].z, g.vertices[e.vertex[2]].z}),
+                 z1 = std::max({g.vertices[e.vertex[0]].z, g.vertices[e.vertex[1]].z, g.vertices[e.vertex[2]].z});
+    c.elementB[j] = dvec3(std::clamp((z1 - kShadow) / (z1 - z0), 0.0, 1.0));
+  }
+  for (size_t i = 0; i < g.elements.size(); ++i) {
+    const Element& e = g.elements[i];
+    if (e.surface != c.wall) continue;
+    for (size_t j = 0; j < g.elements.size(); ++j) {
+      const Element& f = g.elements[j];
+      if (f.surface == c.wall) continue;
+      const std::array<dvec3, 4> poly = {g.vertices[f.vertex[0]], g.vertices[f.vertex[1]], g.vertices[f.vertex[2]],
+                                         g.vertices[f.vertex[3]]};
+      c.indirect[i] += pointToPolygonFactor(e.centroid, e.normal, poly) * c.elementB[j];
+    }
+    c.elementB[i] = kRho * c.indirect[i];
+  }
+  c.vertexIndirect = extrapolateBorders(g, vertexAverage(g, c.indirect), c.hidden);
+  DisplayRefineOptions ro;
+  ro.maxDepth = 2;
+  ro.minDepth.assign(g.elements.size(), 2);
+  c.display = refineDisplayMesh(g, ro, [&](std::span<const DisplayPoint> pts, std::span<dvec3> out) {
+    for (size_t k = 0; k < pts.size(); ++k) {
+      const Element& e = g.elements[pts[k].element];
+      if (e.surface != c.wall) {
+        out[k] = dvec3(floorB(pts[k].position + 1e-4 * (e.centroid - pts[k].position)));
+        continue;
+      }
+      double w[4];
+      cornerWeights(e, pts[k].u, pts[k].v, w);
+      out[k] = dvec3(0.0);
+      for (uint32_t v = 0; v < e.vertexCount; ++v) out[k] += kRho * w[v] * c.vertexIndirect[e.vertex[v]];
+    }
+  });
+  return c;
+}
+
+// The largest error of the wall's display values in its lowest element, away from its ends,
+// against the exact rho H(x), as a fraction of the exact value one element up.
+double worstAtTheBase(const Case& c) {
+  const double scale = kRho * exactH(dvec3(0.5 * kL, kS, 0.0));
+  double worst = 0.0;
+  for (size_t k = 0; k < c.display.points.size(); ++k) {
+    const DisplayPoint& p = c.display.points[k];
+    if (c.g.elements[p.element].surface != c.wall || p.position.y > kS || std::abs(p.position.x - 0.5 * kL) > 0.2) continue;
+    worst = std::max(worst, std::abs(c.display.values[k].y - kRho * exactH(p.position + dvec3(0, 1e-9, 0))) / scale);
+  }
+  return worst;
+}
+
+TEST(ContactGather, WallBaseFollowsTheFloorsContactShadowBelowElementSize) {
+  const Scene scene = wallOnFloor();
+  Case c = makeCase(scene);
+  const double before = worstAtTheBase(c);
+  const ToVertices toVertices = [&](const std::vector<dvec3>& v) {
+    return extrapolateBorders(c.g, vertexAverage(c.g, v), c.hidden);
+  };
+  const ContactGatherStats stats =
+      gatherAtContacts(scene, c.g, c.elementB, c.indirect, c.vertexIndirect, c.hidden, toVertices, 4.0 * kS, c.display);
+  const double after = worstAtTheBase(c);
+  EXPECT_GT(stats.vertices, 0u);
+  // Element means put the dark strip's light (0 at the base) at the mean of the floor's first row
+  // (40% lit): the base is 0.78 of the scale too bright. Gathered from the display cells the base
+  // follows the strip (0.026 for 0 at h = 0, 0.145 for 0.130 at a quarter element); what is left,
+  // up to 0.1 of the scale, is the far part's interpolation (-6% at 1.5 elements up, where the
+  // window's edge makes it concave) and the display cells' quadrature.
+  EXPECT_GT(before, 0.5) << "the case no longer shows the element means' error";
+  EXPECT_LT(after, 0.12) << "before " << before;
+}
+
+TEST(ContactGather, NoContactNoChange) {
+  const Scene scene = wallOnFloor();
+  Case c = makeCase(scene);
+  const std::vector<dvec3> values = c.display.values;
+  const ToVertices toVertices = [&](const std::vector<dvec3>& v) {
+    return extrapolateBorders(c.g, vertexAverage(c.g, v), c.hidden);
+  };
+  gatherAtContacts(scene, c.g, c.elementB, c.indirect, c.vertexIndirect, c.hidden, toVertices, 0.0, c.display);
+  EXPECT_EQ(values, c.display.values);
+  EXPECT_EQ(contactElements(c.g, c.hidden, 0.0), std::vector<uint8_t>(c.g.elements.size(), 0));
+  const std::vector<uint8_t> touching = contactElements(c.g, c.hidden, kS);
+  size_t count = 0;  // the floor's and the wall's rows along the edge: 12 elements each
+  for (uint8_t t : touching) count += t;
+  EXPECT_EQ(count, 24u);
+}
+
+}  // namespace
+}  // namespace rad
