@@ -21,6 +21,16 @@ S=$OUT/summary.txt
 cat $R/machine.txt >> $S
 timeout 60 .gpu/bin/raster_tests --gtest_filter='Culling.*:Clusters.*:PatchDraw.*' > $R/raster_tests.log 2>&1
 echo "raster_tests exit $? at $SECONDS s: $(grep -E '^\[  (PASSED|FAILED)' $R/raster_tests.log | tr '\n' ' ')" >> $S
+# The Cornell box as shipped and uniform, warm pipeline cache, 3 whole bakes each (issues 11, 15).
+$B bake scenes/cornell_box.json --device gpu --quiet --snapshot-every 0 --out /tmp/q_warm > /dev/null 2>&1
+for i in 1 2 3; do for m in adaptive uniform; do
+  timeout 30 $B bake scenes/cornell_box.json --device gpu --quiet --snapshot-every 0 --set solver.refinement=$m --out /tmp/q_$m > /dev/null 2>&1
+  python3 -c "
+import json; r=json.load(open('/tmp/q_$m/run.json')); t=r['timings']; s=t['stages']
+g=sum(s.get(k,0) for k in ('cull_gpu_s','raster_gpu_s','accumulate_gpu_s','compact_gpu_s'))
+print('quick $m', ' '.join('%s %.4f'%(k,t.get(k,0)) for k in ('total_s','device_start_s','solve_s','rows_s','shooting_s','refine_s','render_view_s','write_s')), 'gpu %.4f busy %.3f'%(g,g/t['solve_s']))" >> $S 2>&1
+done; done
+echo "quick done at $SECONDS s" >> $S
 timeout 100 bench/render_techniques.sh --bin $B --device gpu --frames 300 $R/render_techniques.md > $R/render.log 2>&1
 echo "render exit $? at $SECONDS s" >> $S; cp $R/render_techniques.md $OUT/ 2>/dev/null
 timeout 45 bench/lights_first_shot.sh --bin $B --device gpu --reps 3 > $R/lights.md 2>&1
