@@ -98,7 +98,12 @@ void FormFactorKernels::record(VkCommandBuffer cmd, uint32_t shooters, const Tim
   vkCmdBindDescriptorSets(cmd, VK_PIPELINE_BIND_POINT_COMPUTE, accLayout_, 0, 1, &accSet_.set, 0, nullptr);
   vkCmdPushConstants(cmd, accLayout_, VK_SHADER_STAGE_COMPUTE_BIT, 0, sizeof(ap), &ap);
   uint32_t tiles = (R_ + FF_TILE - 1) / FF_TILE;
-  vkCmdDispatch(cmd, tiles, tiles, layers);
+  if (pixelFaces_ || accumulation_ == Accumulation::Float) {
+    vkCmdDispatch(cmd, tiles, tiles, layers);
+  } else {  // ff_accumulate.comp: runs of FF_RUN pixels, 6 half layers per shooter
+    const uint32_t runs = (R_ + FF_RUN - 1) / FF_RUN, rows = (R_ + 1) / 2;
+    vkCmdDispatch(cmd, (runs + FF_TILE - 1) / FF_TILE, (rows + FF_TILE - 1) / FF_TILE, 6 * shooters);
+  }
   if (ts) write(cmd, *ts, mark, VK_PIPELINE_STAGE_COMPUTE_SHADER_BIT);
 
   vkCmdFillBuffer(cmd, counts_.buffer, 0, VK_WHOLE_SIZE, 0);

@@ -11,6 +11,8 @@ using uint = uint32_t;
 
 // Accumulation runs in FF_TILE x FF_TILE workgroups over each hemicube layer.
 #define FF_TILE 16
+// ff_accumulate.comp: pixels per invocation, along a row.
+#define FF_RUN 8
 // Compaction: one invocation per element, FF_COMPACT_GROUP per workgroup.
 #define FF_COMPACT_GROUP 256
 

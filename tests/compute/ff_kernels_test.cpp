@@ -145,3 +145,33 @@ TEST_F(Kernels, FullCoverageRowSumsToOne) {
   std::vector<SparseRow> rows = runKernels(*ctx_, R, N, 1, ids);
   EXPECT_NEAR(rows[0].sum(), 1.0, 1e-6);
 }
+
+TEST_F(Kernels, RowsAreTheExactFixedPointSumsAtAnyResolution) {
+  // The accumulation kernel sums runs of neighbouring pixels that show one element before one
+  // atomic, over half layers (FF_RUN pixels an invocation): an integer sum in any grouping, so
+  // each entry is exactly the host's sum of the same fixed-point weights, also where R is no
+  // multiple of the runs or tiles (R = 36: side faces 18 rows, runs cut at the row's end).
+  const uint32_t R = 36, N = 40, shooters = 2;
+  std::mt19937 rng(11);
+  std::vector<uint32_t> ids(size_t(5) * shooters * R * R);
+  uint32_t id = 0;
+  for (size_t i = 0; i < ids.size(); ++i) {
+    if (rng() % 5 == 0) id = uint32_t(rng() % (N + 8));  // runs of about 5 pixels, some empty
+    ids[i] = id < N ? id : kNoElement;
+  }
+  std::vector<SparseRow> rows = runKernels(*ctx_, R, N, shooters, ids);
+  const std::vector<uint64_t> w = fixedPointWeights(int(R));
+  for (uint32_t s = 0; s < shooters; ++s) {
+    std::vector<uint64_t> sum(N, 0);
+    for (uint32_t face = 0; face < 5; ++face)
+      for (uint32_t r = 0; r < (face ? R / 2 : R); ++r)
+        for (uint32_t c = 0; c < R; ++c) {
+          const uint32_t e = ids[((size_t(s) * 5 + face) * R + r) * R + c];
+          if (e < N) sum[e] += w[(face ? R * R : 0) + r * R + c];
+        }
+    std::vector<float> got(N, 0.0f);
+    for (size_t k = 0; k < rows[s].element.size(); ++k) got[rows[s].element[k]] = rows[s].factor[k];
+    for (uint32_t e = 0; e < N; ++e)
+      EXPECT_EQ(got[e], float(sum[e]) * (1.0f / 1099511627776.0f)) << "shooter " << s << " element " << e;
+  }
+}
