@@ -215,9 +215,10 @@ void ClusterCuller::record(VkCommandBuffer cmd, uint32_t views) {
     const List& d = lists_[l];
     if (d.count == 0) continue;  // its counts stay 0: draws nothing
     const uint32_t stats = L * maxViews_;  // triangles at stats + l, commands at stats + L + l
-    gpu::CullPush p{d.first, d.count, uint32_t(d.commandBase), l * maxViews_, stats + l, 0, stats + L + l, d.words};
+    gpu::CullPush p{d.first, d.count, uint32_t(d.commandBase), l * maxViews_, stats + l, 0, stats + L + l, d.words,
+                    views};
     vkCmdPushConstants(cmd, layout_, VK_SHADER_STAGE_COMPUTE_BIT, 0, sizeof(p), &p);
-    vkCmdDispatch(cmd, views, 1, 1);
+    vkCmdDispatch(cmd, (views + CULL_GROUP - 1) / CULL_GROUP, 1, 1);
   }
   barrier(cmd, VK_PIPELINE_STAGE_COMPUTE_SHADER_BIT, VK_ACCESS_SHADER_WRITE_BIT,
           VK_PIPELINE_STAGE_DRAW_INDIRECT_BIT | VK_PIPELINE_STAGE_TRANSFER_BIT,

@@ -95,8 +95,8 @@ std::vector<uint32_t> mergedRuns(const std::string& states, const std::vector<gp
 
 TEST(Culling, RunsOfKeptClustersAreOneDrawCommandAndClustersThatMayBeClippedStayAlone) {
   ASSERT_TRUE(device().indirectCulling) << device().deviceName << " lacks indirect draw counts: culling untested";
-  // 700 clusters (chunks of CULL_GROUP = 128 in the kernel), random states, then runs that
-  // cross chunk boundaries, end or begin at them, and a clipped cluster at a chunk's last lane.
+  // 700 clusters, random states, then runs that cross what were the kernel's chunk boundaries
+  // (128 clusters a step), end or begin at them, and a clipped cluster at a chunk's last lane.
   std::mt19937 rng(7);
   std::string states;
   for (int k = 0; k < 600; ++k) states += "iiiiiooooa"[rng() % 10];
