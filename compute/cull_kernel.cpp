@@ -9,6 +9,7 @@
 #include <glm/geometric.hpp>
 
 #include "cull_clusters_comp.spv.h"
+#include "cull_clusters_serial_comp.spv.h"
 #include "base/error.h"
 #include "vk_check.h"
 
@@ -142,7 +143,7 @@ std::vector<gpu::CullCluster> makeClusters(std::span<const glm::vec3> positions,
 }
 
 ClusterCuller::ClusterCuller(const Context& ctx, const std::vector<std::vector<gpu::CullCluster>>& lists,
-                             uint32_t maxViews, const Buffer& views, const std::vector<bool>& indexed)
+                             uint32_t maxViews, const Buffer& views, const std::vector<bool>& indexed, Kernel kernel)
     : ctx_(ctx), maxViews_(maxViews) {
   if (!ctx.indirectCulling)
     throw RuntimeError("cluster culling needs multiDrawIndirect, drawIndirectFirstInstance and drawIndirectCount, "
@@ -193,7 +194,11 @@ ClusterCuller::ClusterCuller(const Context& ctx, const std::vector<std::vector<g
   writeBuffer(ctx, set_, 2, VK_DESCRIPTOR_TYPE_STORAGE_BUFFER, commands_);
   writeBuffer(ctx, set_, 3, VK_DESCRIPTOR_TYPE_STORAGE_BUFFER, counts_);
   layout_ = createPipelineLayout(ctx, set_.layout, sizeof(gpu::CullPush), VK_SHADER_STAGE_COMPUTE_BIT);
-  pipeline_ = createComputePipeline(ctx, layout_, k_cull_clusters_comp, sizeof(k_cull_clusters_comp));
+  perInvocation_ = kernel == Kernel::InvocationPerView ||
+                   (kernel == Kernel::Auto && ctx.props.deviceType == VK_PHYSICAL_DEVICE_TYPE_CPU);
+  pipeline_ = perInvocation_ ? createComputePipeline(ctx, layout_, k_cull_clusters_serial_comp,
+                                                     sizeof(k_cull_clusters_serial_comp))
+                             : createComputePipeline(ctx, layout_, k_cull_clusters_comp, sizeof(k_cull_clusters_comp));
 }
 
 ClusterCuller::~ClusterCuller() { vkDeviceWaitIdle(ctx_.device); }
@@ -218,7 +223,7 @@ void ClusterCuller::record(VkCommandBuffer cmd, uint32_t views) {
     gpu::CullPush p{d.first, d.count, uint32_t(d.commandBase), l * maxViews_, stats + l, 0, stats + L + l, d.words,
                     views};
     vkCmdPushConstants(cmd, layout_, VK_SHADER_STAGE_COMPUTE_BIT, 0, sizeof(p), &p);
-    vkCmdDispatch(cmd, (views + CULL_GROUP - 1) / CULL_GROUP, 1, 1);
+    vkCmdDispatch(cmd, perInvocation_ ? (views + CULL_SERIAL_GROUP - 1) / CULL_SERIAL_GROUP : views, 1, 1);
   }
   barrier(cmd, VK_PIPELINE_STAGE_COMPUTE_SHADER_BIT, VK_ACCESS_SHADER_WRITE_BIT,
           VK_PIPELINE_STAGE_DRAW_INDIRECT_BIT | VK_PIPELINE_STAGE_TRANSFER_BIT,

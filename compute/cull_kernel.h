@@ -42,12 +42,15 @@ std::vector<gpu::CullCluster> makeClusters(std::span<const glm::vec3> positions,
 // with one pipeline and one set of buffers.
 class ClusterCuller {
  public:
+  // Which kernel: a workgroup per view (GPUs) or an invocation per view walking its clusters
+  // (CPU devices: no barriers); Auto picks by the device's type. The commands are the same.
+  enum class Kernel { Auto, WorkgroupPerView, InvocationPerView };
   // views: a buffer of maxViews gpu::FaceProjection that the host fills before each submission.
   // An empty list is allowed (it draws nothing).
   // indexed[l]: list l is drawn indexed (its clusters count indices, its commands are
   // VkDrawIndexedIndirectCommand).
   ClusterCuller(const Context& ctx, const std::vector<std::vector<gpu::CullCluster>>& lists, uint32_t maxViews,
-                const Buffer& views, const std::vector<bool>& indexed = {});
+                const Buffer& views, const std::vector<bool>& indexed = {}, Kernel kernel = Kernel::Auto);
   ~ClusterCuller();  // waits for the device: recorded commands may still use the buffers
   ClusterCuller(const ClusterCuller&) = delete;
   ClusterCuller& operator=(const ClusterCuller&) = delete;
@@ -75,6 +78,7 @@ class ClusterCuller {
   };
   const Context& ctx_;
   uint32_t maxViews_ = 0;
+  bool perInvocation_ = false;  // Kernel::InvocationPerView
   std::vector<List> lists_;
   Buffer clusters_, commands_, counts_, stats_;
   DescriptorSet set_;

@@ -12,9 +12,11 @@ using uint = uint32_t;
 using vec4 = glm::vec4;
 #endif
 
-// One invocation per view scans that view's clusters in order; CULL_GROUP views a workgroup
-// (lavapipe's SIMD width on this machine: one vector of lanes).
-#define CULL_GROUP 8
+// cull_clusters.comp: one workgroup per view scans that view's clusters in order, CULL_GROUP
+// at a time. cull_clusters_serial.comp (CPU devices): one invocation per view, CULL_SERIAL_GROUP
+// views a workgroup (lavapipe's SIMD width here: one vector of lanes).
+#define CULL_GROUP 128
+#define CULL_SERIAL_GROUP 8
 
 // A run of consecutive triangles of a non-indexed vertex buffer and its bounding box, and,
 // where its triangles belong to one closed solid (cull_kernel.h's ClusterSolids), their normal
@@ -48,10 +50,10 @@ struct CullPush {
   uint commandBase;   // the list's commands start at word commandBase, view v's v * clusterCount commands on
   uint countBase;     // view v's command count goes to counts[countBase + v]
   uint statsIndex;    // counts[statsIndex] += triangles kept, over all views
-  uint firstView;     // invocation v culls views[firstView + v], drawn as instance firstView + v
+  uint firstView;     // view v (its workgroup or invocation) culls views[firstView + v], drawn as instance firstView + v
   uint commandStatsIndex;  // counts[commandStatsIndex] += commands written, over all views
   uint commandWords;  // 4: DrawCommand; 5: VkDrawIndexedIndirectCommand (an indexed list's)
-  uint views;         // views culled: invocations firstView + [0, views)
+  uint views;         // views culled (cull_clusters_serial.comp: invocations [0, views))
 };
 
 #ifdef __cplusplus

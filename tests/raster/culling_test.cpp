@@ -112,18 +112,23 @@ TEST(Culling, RunsOfKeptClustersAreOneDrawCommandAndClustersThatMayBeClippedStay
   auto* v = static_cast<FaceProjection*>(views.mapped);
   v[0] = {{0, 0, 0, 0.01f}, {1, 0, 0, 0}, {0, 1, 0, 0}, {0, 0, 1, 0}};
   v[1] = {{0, 0, 0, 0.01f}, {-1, 0, 0, 0}, {0, 1, 0, 0}, {0, 0, -1, 0}};
-  for (bool indexed : {false, true}) {
-    vk::ClusterCuller culler(device(), {clusters}, 2, views, {indexed});
-    vk::Submission s = vk::createSubmission(device());
-    vk::begin(device(), s);
-    culler.record(s.cmd, 2);
-    vk::submitAndWait(device(), s);
-    const std::vector<uint32_t> front = culler.commandWords(0, 0), back = culler.commandWords(0, 1);
-    EXPECT_EQ(front, mergedRuns(states, clusters, "ia", 0, indexed)) << "indexed " << indexed;
-    EXPECT_EQ(back, mergedRuns(states, clusters, "o", 1, indexed)) << "indexed " << indexed;
-    const size_t words = indexed ? 5 : 4, commands = (front.size() + back.size()) / words;
-    EXPECT_EQ(culler.commandsWritten(0), commands);
-    std::printf("%zu clusters, indexed %d: %zu draw commands for 2 views\n", states.size(), int(indexed), commands);
+  // Both kernels (a workgroup per view, an invocation per view) write the same words.
+  using Kernel = vk::ClusterCuller::Kernel;
+  for (Kernel kernel : {Kernel::WorkgroupPerView, Kernel::InvocationPerView}) {
+    for (bool indexed : {false, true}) {
+      vk::ClusterCuller culler(device(), {clusters}, 2, views, {indexed}, kernel);
+      vk::Submission s = vk::createSubmission(device());
+      vk::begin(device(), s);
+      culler.record(s.cmd, 2);
+      vk::submitAndWait(device(), s);
+      const std::vector<uint32_t> front = culler.commandWords(0, 0), back = culler.commandWords(0, 1);
+      const int k = int(kernel);
+      EXPECT_EQ(front, mergedRuns(states, clusters, "ia", 0, indexed)) << "indexed " << indexed << " kernel " << k;
+      EXPECT_EQ(back, mergedRuns(states, clusters, "o", 1, indexed)) << "indexed " << indexed << " kernel " << k;
+      const size_t words = indexed ? 5 : 4, commands = (front.size() + back.size()) / words;
+      EXPECT_EQ(culler.commandsWritten(0), commands);
+      std::printf("%zu clusters, indexed %d: %zu draw commands for 2 views\n", states.size(), int(indexed), commands);
+    }
   }
 }
 

@@ -1,0 +1,77 @@
+// What both cluster-culling kernels share (cull_clusters.comp, a workgroup per view, and
+// cull_clusters_serial.comp, an invocation per view): the bindings and the tests of a cluster
+// against a view. The kernel's contract (in cluster order, runs merged, a cluster dropped only
+// where none of its triangles can cover a pixel centre) is cull_clusters.comp's comment.
+#ifndef RAD_CULL_TESTS_GLSL
+#define RAD_CULL_TESTS_GLSL
+#include "cull_layout.h"
+
+layout(set = 0, binding = 0, std430) readonly buffer Views { FaceProjection views[]; };
+layout(set = 0, binding = 1, std430) readonly buffer Clusters { CullCluster clusters[]; };
+// VkDrawIndirectCommand or, for an indexed list, VkDrawIndexedIndirectCommand: pc.commandWords
+// words each, the count first, then the instance count, the first vertex (index), the vertex
+// offset (indexed: 0) and the first instance last.
+layout(set = 0, binding = 2, std430) writeonly buffer Commands { uint commands[]; };
+layout(set = 0, binding = 3, std430) buffer Counts { uint counts[]; };
+layout(push_constant) uniform Push { CullPush pc; };
+
+// Outside by more than a relative 2^-16: float rounding of the box corners and of the dot
+// products (~2^-23 relative) can never drop a cluster that reaches into the view.
+const float kSlack = 1.0 / 65536.0;
+
+// Where lavapipe may clip some triangle of the cluster: a corner nearer than twice the near
+// plane or outside the frustum sideways (its draw module clips at the viewport: it has no
+// guard band; measured: merging clusters out to 4 x the frustum cost more than it saved). A
+// draw with one clipped vertex sends its whole segment of up to 1024 vertices through the
+// draw module's per-triangle pipeline, so such a cluster is drawn alone, not merged into a run.
+bool mayBeSeen(FaceProjection v, CullCluster c, out bool mayClip) {
+  uint inside = 0u;  // bit k: some corner is not outside plane k
+  mayClip = false;
+  for (int k = 0; k < 8; ++k) {
+    vec3 p = vec3((k & 1) != 0 ? c.boxMax.x : c.boxMin.x, (k & 2) != 0 ? c.boxMax.y : c.boxMin.y,
+                  (k & 4) != 0 ? c.boxMax.z : c.boxMin.z);
+    vec3 q = p - v.eyeNear.xyz;
+    float x = dot(q, v.x.xyz), y = dot(q, v.y.xyz), w = dot(q, v.w.xyz);
+    float slack = kSlack * (abs(x) + abs(y) + abs(w) + v.eyeNear.w);
+    if (x <= w + slack) inside |= 1u;
+    if (-x <= w + slack) inside |= 2u;
+    if (y <= w + slack) inside |= 4u;
+    if (-y <= w + slack) inside |= 8u;
+    if (w >= v.eyeNear.w - slack) inside |= 16u;
+    mayClip = mayClip || w < 2.0 * v.eyeNear.w || max(abs(x), abs(y)) > w;
+  }
+  return inside == 31u;
+}
+
+// Back-face culling of a closed solid's cluster (cull_kernel.h's ClusterSolids), where the
+// eye sees the solid from outside. A ray from an eye outside the solid that meets one of its
+// back faces has entered it through a front face nearer along the ray (the solid is watertight
+// in the vertex buffer's floats, so its rasterized front faces cover every pixel its back faces
+// do), and hemicube.frag pushes back faces behind front faces at equal depth: such a back face
+// never wins a pixel, and dropping it changes none. Three conditions keep that true as drawn:
+// - Outside: the eye lies outside the solid's box by more than twice the near distance. A point
+//   of a face's frustum (|q.X|, |q.Y| <= q.F in the face's orthonormal frame, hemicube.h) that
+//   the near plane clips (q.F < near) lies within sqrt(3) near of the eye, so no front face is
+//   clipped away in front of a back face.
+// - Off the silhouette: the cone covers the cluster's triangles and those sharing a vertex
+//   with them (makeClusters), so none of them meets a front face. Along a silhouette edge
+//   the back face's interpolated depth can beat the front face's by rounding where the two
+//   nearly coincide (measured on lavapipe: a box's top, seen at 8 degrees from below, won a
+//   pixel of the side in front of it).
+// - Not grazing: every plane has the eye behind it by more than kGrazing of the distance
+//   (about 3.6 degrees), so no culled triangle is a sliver on screen, tested on the cone with
+//   slack for the float rounding of the eye, the cone and these products.
+const float kGrazing = 1.0 / 16.0;
+
+bool backFacing(FaceProjection v, CullCluster c) {
+  if (c.cone.w > 1.0) return false;
+  vec3 e = v.eyeNear.xyz;
+  float m = 2.0 * v.eyeNear.w + kSlack * (dot(abs(e), vec3(1.0)) + dot(abs(c.solidMax.xyz - c.solidMin.xyz), vec3(1.0)));
+  if (all(greaterThanEqual(e, c.solidMin.xyz - m)) && all(lessThanEqual(e, c.solidMax.xyz + m))) return false;
+  vec3 u = e - c.apex.xyz;
+  float lhs = c.cone.w * dot(c.cone.xyz, u) + c.apex.w * length(cross(c.cone.xyz, u));
+  float slack = kGrazing * (length(u) + c.boxMax.w) + kSlack * (dot(abs(e), vec3(1.0)) + dot(abs(c.apex.xyz), vec3(1.0)));
+  return lhs + slack < c.boxMin.w;
+}
+
+#endif
