@@ -124,6 +124,40 @@ double pointToPolygonFactor(const dvec3& p, const dvec3& n, std::span<const dvec
   return lambertSum(n, clipped);
 }
 
+// Each contour edge's part in front of the plane, and along the plane the union's stretches.
+// Those lie on one line in the plane, where an edge's term is the signed angle it subtends
+// about n, and signed angles along a line add up: the stretches' terms telescope to the angles
+// (from any one point of the line) of the points where contour edges cross the plane, entries
+// minus exits, whichever exit a stretch joins to which entry.
+double pointToContourFactor(const dvec3& p, const dvec3& n, const std::vector<std::pair<dvec3, dvec3>>& contour) {
+  double scale = 0.0;  // every end of an edge is the start of another: the starts are all the corners
+  for (const auto& edge : contour) scale = std::max(scale, glm::length(edge.first - p));
+  const double tol = 1e-12 * scale;
+  auto height = [&](const dvec3& r) {
+    double d = glm::dot(n, r);
+    return std::abs(d) <= tol ? 0.0 : d;
+  };
+  double sum = 0.0;
+  bool crossed = false;
+  dvec3 from(0.0);  // the first crossing: where the angles along the line are measured from
+  auto crossing = [&](const dvec3& x, double sign) {
+    if (crossed) sum += sign * edgeTerm(n, from, x);
+    else from = x, crossed = true;
+  };
+  for (const auto& [A, B] : contour) {
+    const dvec3 a = A - p, b = B - p;
+    const double da = height(a), db = height(b);
+    if (da >= 0.0 && db >= 0.0) {
+      sum += edgeTerm(n, a, b);
+    } else if (da >= 0.0 || db >= 0.0) {
+      const dvec3 x = a + (b - a) * (da / (da - db));
+      if (da >= 0.0) sum += edgeTerm(n, a, x), crossing(x, -1.0);  // leaves: a stretch along the plane begins
+      else sum += edgeTerm(n, x, b), crossing(x, 1.0);             // enters: a stretch ends
+    }
+  }
+  return std::abs(sum) / (2.0 * M_PI);
+}
+
 std::vector<uint8_t> flatSurfaces(const Geometry& g) {
   uint32_t surfaces = 0;
   for (const Element& e : g.elements) surfaces = std::max(surfaces, e.surface + 1);
@@ -390,11 +424,8 @@ double RaycastSource::factor(const Shooter& s, uint32_t j, std::vector<WorldRay>
     F0 = lambertSum(e.normal, clipped);
   } else if (inFront(e, s.corner, s.cornerCount)) {  // the union of the lit pieces: Lambert's sum over its contour
     F0 = contourSum(e.centroid, e.normal, s.contour);
-  } else {  // the union of the lit pieces, clipped: their factors add up
-    for (const Shooter::Piece& piece : s.lit) {
-      clipToHemisphere(e.centroid, e.normal, std::span<const dvec3>(piece.c, piece.count), clipped);
-      F0 += lambertSum(e.normal, clipped);
-    }
+  } else {  // the union of the lit pieces, clipped
+    F0 = pointToContourFactor(e.centroid, e.normal, s.contour);
     // The fallback ray below aims at the part of the patch in view.
     clipToHemisphere(e.centroid, e.normal, std::span<const dvec3>(s.corner, s.cornerCount), clipped);
   }

@@ -11,6 +11,7 @@
 #include <functional>
 #include <memory>
 #include <span>
+#include <utility>
 #include <vector>
 
 #include <glm/vec3.hpp>
@@ -27,6 +28,14 @@ namespace rad {
 // front of p's tangent plane, so a polygon that crosses the horizon counts only its visible
 // part; a vertex within 1e-12 (relative) of the plane counts as on it. Either orientation.
 double pointToPolygonFactor(const glm::dvec3& p, const glm::dvec3& n, std::span<const glm::dvec3> polygon);
+
+// The same for a union of polygons of one plane, all wound the same way, given by the edges of
+// its contour (each piece's edges, those two pieces share cancelled; runs along a line may be
+// merged), which p's tangent plane may cut: equal, up to rounding, to the sum of
+// pointToPolygonFactor over the pieces, at the cost of the contour's edges (a partly hidden
+// patch of the Cornell box: 29 pieces on average against 16 edges).
+double pointToContourFactor(const glm::dvec3& p, const glm::dvec3& n,
+                            const std::vector<std::pair<glm::dvec3, glm::dvec3>>& contour);
 
 // Per surface: 1 when all its elements face the same way (within 2.6 degrees, either side),
 // so its elements cannot see each other (a polygon, or a flat mesh) and pairs within it are

@@ -4,10 +4,12 @@
 // determinism, and the hybrid source's near field and row merge.
 #include <gtest/gtest.h>
 
+#include <array>
 #include <cmath>
 #include <fstream>
 #include <limits>
 #include <map>
+#include <random>
 
 #include <glm/geometric.hpp>
 #include <nlohmann/json.hpp>
@@ -131,6 +133,46 @@ TEST(Lambert, PolygonCrossingTheHorizonCountsOnlyItsUpperPart) {
   // A whole hemisphere's worth: a huge square above dA sees almost everything, F -> 1.
   std::vector<dvec3> sky = {{-1e4, -1e4, 1}, {1e4, -1e4, 1}, {1e4, 1e4, 1}, {-1e4, 1e4, 1}};
   EXPECT_NEAR(pointToPolygonFactor(dvec3(0), dvec3(0, 0, 1), sky), 1.0, 1e-4);
+}
+
+TEST(Lambert, UnionByItsContourEqualsTheSumOverItsPiecesWherePlanesCutIt) {
+  // Random cells of a 6 x 6 grid on the plane x = 1 (holes and islands), wound alike; the
+  // contour is their edges with the shared ones cancelled. Points in front with tangent planes
+  // that cut the union, some through grid vertices and along grid lines (z = 0.5): the contour's
+  // clipped sum is the pieces' clipped sums added up, to rounding.
+  std::mt19937 rng(3);
+  std::uniform_real_distribution<double> u(0.0, 1.0);
+  const int n = 6;
+  std::vector<std::array<dvec3, 4>> pieces;
+  std::map<std::array<double, 6>, int> edges;
+  for (int y = 0; y < n; ++y)
+    for (int z = 0; z < n; ++z) {
+      if (u(rng) < 0.4) continue;
+      const double y0 = double(y) / n, y1 = double(y + 1) / n, z0 = double(z) / n, z1 = double(z + 1) / n;
+      pieces.push_back({dvec3(1, y0, z0), dvec3(1, y1, z0), dvec3(1, y1, z1), dvec3(1, y0, z1)});
+      for (int k = 0; k < 4; ++k) {
+        const dvec3 &a = pieces.back()[k], &b = pieces.back()[(k + 1) % 4];
+        auto reverse = edges.find({b.x, b.y, b.z, a.x, a.y, a.z});
+        if (reverse != edges.end()) edges.erase(reverse);
+        else ++edges[{a.x, a.y, a.z, b.x, b.y, b.z}];
+      }
+    }
+  std::vector<std::pair<dvec3, dvec3>> contour;
+  for (const auto& [k, count] : edges) contour.push_back({dvec3(k[0], k[1], k[2]), dvec3(k[3], k[4], k[5])});
+  int cut = 0;
+  for (int t = 0; t < 200; ++t) {
+    const dvec3 p(0.05 + 0.9 * u(rng), u(rng), t % 4 == 0 ? 0.5 : u(rng));
+    const dvec3 nrm = t % 4 == 0 ? dvec3(0, 0, 1) : glm::normalize(dvec3(u(rng) - 0.3, u(rng) - 0.5, u(rng) - 0.5));
+    double pieceSum = 0.0;
+    bool allIn = true;
+    for (const auto& piece : pieces) {
+      pieceSum += pointToPolygonFactor(p, nrm, piece);
+      for (const dvec3& c : piece) allIn = allIn && glm::dot(nrm, c - p) > 0.0;
+    }
+    cut += !allIn && pieceSum > 0.0;
+    EXPECT_NEAR(pointToContourFactor(p, nrm, contour), pieceSum, 1e-12) << "point " << t;
+  }
+  EXPECT_GT(cut, 100) << "most tangent planes should cut the union";
 }
 
 TEST(Embree, FrontFacesShowTheirElementBackFacesOccludeAndShowNone) {
