@@ -34,39 +34,54 @@ DirectLight::DirectLight(const Scene& scene, const Geometry& geometry, const Emb
   const std::vector<dvec3> exitance = patchExitance(scene, geometry);
   for (uint32_t p = 0; p < geometry.patches.size(); ++p)
     if (exitance[p].x > 0.0 || exitance[p].y > 0.0 || exitance[p].z > 0.0)
-      emitters_.push_back({p, geometry.patches[p].surface, exitance[p]});
+      emitters_.push_back({p, geometry.patches[p].surface, exitance[p], {}, {}});
+  for (Emitter& em : emitters_) {  // stream 0 for the first rays, 1 for a penumbra's
+    em.points = samples(em, opt_.shadowRays, 0);
+    if (opt_.penumbraRays > opt_.shadowRays) em.penumbraPoints = samples(em, opt_.penumbraRays, 1);
+  }
 }
 
-// The visible fraction of emitter `em` from x (facing n), by N shadow rays to stratified
-// jittered points of the patch, weighted by the form-factor kernel; `stream` picks the points
-// (the same for every x). partial: some rays blocked and some not.
-double DirectLight::visibleFraction(const Emitter& em, const dvec3& x, const dvec3& n, int N, uint64_t stream,
-                                    bool& partial) const {
+// The N stratified jittered points of emitter patch `em` that `stream` picks (the same for
+// every receiving point), with their area elements.
+std::vector<DirectLight::Sample> DirectLight::samples(const Emitter& em, int N, uint64_t stream) const {
   const Patch& p = geo_.patches[em.patch];
   const int side = std::max(1, int(std::lround(std::sqrt(double(N)))));
-  const double off = embree_.offset();
-  thread_local std::vector<WorldRay> rays;
-  thread_local std::vector<double> weight;
-  thread_local std::vector<uint8_t> blocked;
   // The same stratified points on an emitter patch for every receiver point: a penumbra is
   // then a smooth function of position (steps of 1/N of the patch), not N-ray noise that
   // differs from vertex to vertex (the speckle it made on the sphere of thesis_sphere_torus).
   Rng rng{mix(opt_.seed ^ mix(uint64_t(em.patch) + 0x9E3779B97F4A7C15ull) ^ stream)};
-  rays.clear();
-  weight.clear();
-  double total = 0.0, visible = 0.0;
+  std::vector<Sample> out(size_t(std::max(N, 0)));
   // Stratified: `side` rows of cells, the last row taking what N leaves over.
   for (int k = 0; k < N; ++k) {
     const int row = std::min(k / side, side - 1), perRow = row == side - 1 ? N - side * (side - 1) : side;
     const int col = k - row * side;
     double jac = 0.0;
     const dvec3 y = pointOn(p.corner, p.cornerCount, (col + rng.next()) / perRow, (row + rng.next()) / side, jac);
-    const dvec3 w = y - x;
+    out[size_t(k)] = {y, jac, perRow};
+  }
+  return out;
+}
+
+// The visible fraction of emitter `em` from x (facing n), by shadow rays to its points
+// `points` (samples()), weighted by the form-factor kernel. partial: some rays blocked and
+// some not.
+double DirectLight::visibleFraction(const Emitter& em, const dvec3& x, const dvec3& n, const std::vector<Sample>& points,
+                                    bool& partial) const {
+  const Patch& p = geo_.patches[em.patch];
+  const double off = embree_.offset();
+  thread_local std::vector<WorldRay> rays;
+  thread_local std::vector<double> weight;
+  thread_local std::vector<uint8_t> blocked;
+  rays.clear();
+  weight.clear();
+  double total = 0.0, visible = 0.0;
+  for (const Sample& s : points) {
+    const dvec3 w = s.y - x;
     const double r2 = glm::dot(w, w), cx = glm::dot(n, w), cy = -glm::dot(p.normal, w);
     if (!(cx > 0.0 && cy > 0.0 && r2 > 0.0)) continue;
-    const double kw = jac * cx * cy / (r2 * r2) / perRow;
+    const double kw = s.jac * cx * cy / (r2 * r2) / s.perRow;
     total += kw;
-    const dvec3 origin = x + off * n, d = y - origin;
+    const dvec3 origin = x + off * n, d = s.y - origin;
     const double len = glm::length(d);
     if (!(len > 2.0 * off)) {
       visible += kw;
@@ -101,10 +116,10 @@ glm::dvec3 DirectLight::irradiance(const glm::dvec3& x, const glm::dvec3& n, uin
     const double F0 = pointToPolygonFactor(x, n, std::span<const dvec3>(p.corner, p.cornerCount));
     if (!(F0 > 0.0)) continue;
     bool partial = false;
-    double v = visibleFraction(em, x, n, opt_.shadowRays, 0, partial);
+    double v = visibleFraction(em, x, n, em.points, partial);
     // In a penumbra the N points' hard shadows show as steps of 1/N that the display's cells
     // catch here and there (a ragged shadow edge); there, penumbraRays points make them fine.
-    if (partial && opt_.penumbraRays > opt_.shadowRays) v = visibleFraction(em, x, n, opt_.penumbraRays, 1, partial);
+    if (partial && opt_.penumbraRays > opt_.shadowRays) v = visibleFraction(em, x, n, em.penumbraPoints, partial);
     H += em.exitance * (F0 * v);
   }
   return H;

@@ -41,11 +41,20 @@ class DirectLight {
   uint64_t raysCast() const { return rays_; }
 
  private:
+  struct Sample {
+    glm::dvec3 y;   // a point of the emitter patch
+    double jac;     // the area element there
+    int perRow;     // points in its row of strata
+  };
   struct Emitter {
     uint32_t patch, surface;
     glm::dvec3 exitance;  // area-weighted emission of the patch's elements
+    // The points every receiving point's shadow rays aim at, made once: shadowRays of them,
+    // and penumbraRays for a penumbra (empty unless more).
+    std::vector<Sample> points, penumbraPoints;
   };
-  double visibleFraction(const Emitter& em, const glm::dvec3& x, const glm::dvec3& n, int rays, uint64_t stream,
+  std::vector<Sample> samples(const Emitter& em, int N, uint64_t stream) const;
+  double visibleFraction(const Emitter& em, const glm::dvec3& x, const glm::dvec3& n, const std::vector<Sample>& points,
                          bool& partial) const;
   const Geometry& geo_;
   const EmbreeScene& embree_;
