@@ -66,7 +66,7 @@ std::vector<DirectLight::Sample> DirectLight::samples(const Emitter& em, int N, 
 // `points` (samples()), weighted by the form-factor kernel. partial: some rays blocked and
 // some not.
 double DirectLight::visibleFraction(const Emitter& em, const dvec3& x, const dvec3& n, const std::vector<Sample>& points,
-                                    bool& partial) const {
+                                    bool& partial, uint64_t& cast) const {
   const Patch& p = geo_.patches[em.patch];
   const double off = embree_.offset();
   thread_local std::vector<WorldRay> rays;
@@ -98,6 +98,7 @@ double DirectLight::visibleFraction(const Emitter& em, const dvec3& x, const dve
     blocked.resize(rays.size());
     embree_.occluded(rays, blocked);
     rays_.fetch_add(rays.size(), std::memory_order_relaxed);
+    cast += rays.size();
     size_t hits = 0;
     for (size_t k = 0; k < rays.size(); ++k)
       if (!blocked[k]) visible += weight[k];
@@ -107,8 +108,9 @@ double DirectLight::visibleFraction(const Emitter& em, const dvec3& x, const dve
   return visible / total;
 }
 
-glm::dvec3 DirectLight::irradiance(const glm::dvec3& x, const glm::dvec3& n, uint32_t surface) const {
+glm::dvec3 DirectLight::irradiance(const glm::dvec3& x, const glm::dvec3& n, uint32_t surface, uint64_t* rays) const {
   dvec3 H(0.0);
+  uint64_t cast = 0;
   for (const Emitter& em : emitters_) {
     const Patch& p = geo_.patches[em.patch];
     if (em.surface == surface && flat_[surface]) continue;
@@ -116,12 +118,13 @@ glm::dvec3 DirectLight::irradiance(const glm::dvec3& x, const glm::dvec3& n, uin
     const double F0 = pointToPolygonFactor(x, n, std::span<const dvec3>(p.corner, p.cornerCount));
     if (!(F0 > 0.0)) continue;
     bool partial = false;
-    double v = visibleFraction(em, x, n, em.points, partial);
+    double v = visibleFraction(em, x, n, em.points, partial, cast);
     // In a penumbra the N points' hard shadows show as steps of 1/N that the display's cells
     // catch here and there (a ragged shadow edge); there, penumbraRays points make them fine.
-    if (partial && opt_.penumbraRays > opt_.shadowRays) v = visibleFraction(em, x, n, em.penumbraPoints, partial);
+    if (partial && opt_.penumbraRays > opt_.shadowRays) v = visibleFraction(em, x, n, em.penumbraPoints, partial, cast);
     H += em.exitance * (F0 * v);
   }
+  if (rays) *rays += cast;
   return H;
 }
 

@@ -37,7 +37,8 @@ class DirectLight {
   // Irradiance (W/m^2 per channel) at x, facing n, on `surface` (a flat surface does not light
   // itself). The shadow rays aim at the same jittered stratified points of each emitter patch
   // for every x, so a penumbra varies smoothly with x (no per-point noise).
-  glm::dvec3 irradiance(const glm::dvec3& x, const glm::dvec3& n, uint32_t surface) const;
+  // `rays`, when given, is added the shadow rays this call cast (a function of x, n, surface).
+  glm::dvec3 irradiance(const glm::dvec3& x, const glm::dvec3& n, uint32_t surface, uint64_t* rays = nullptr) const;
   uint64_t raysCast() const { return rays_; }
 
  private:
@@ -55,7 +56,7 @@ class DirectLight {
   };
   std::vector<Sample> samples(const Emitter& em, int N, uint64_t stream) const;
   double visibleFraction(const Emitter& em, const glm::dvec3& x, const glm::dvec3& n, const std::vector<Sample>& points,
-                         bool& partial) const;
+                         bool& partial, uint64_t& cast) const;
   const Geometry& geo_;
   const EmbreeScene& embree_;
   DirectLightOptions opt_;

@@ -55,7 +55,7 @@ LightIrradiance::LightIrradiance(const Scene& scene, const Geometry& geometry, c
   far_ = 2.0 * reach + 1.0;
 }
 
-dvec3 LightIrradiance::at(const dvec3& x, const dvec3& n) const {
+dvec3 LightIrradiance::at(const dvec3& x, const dvec3& n, uint64_t* cast) const {
   dvec3 E(0.0);
   const double off = embree_.offset();
   WorldRay rays[1];
@@ -69,6 +69,7 @@ dvec3 LightIrradiance::at(const dvec3& x, const dvec3& n) const {
       rays[0] = {x + off * n, dir, d - off};
       embree_.occluded(rays, blocked, RayBatching::Single);
       rays_.fetch_add(1, std::memory_order_relaxed);
+      if (cast) ++*cast;
       if (blocked[0]) continue;
     }
     E += e;

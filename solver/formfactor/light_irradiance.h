@@ -39,8 +39,9 @@ class LightIrradiance {
   LightIrradiance(const Scene& scene, const Geometry& geometry, const EmbreeScene& embree, bool occlusion = true);
 
   bool empty() const { return lights_.empty(); }
-  // Irradiance at x facing n from every light, one shadow ray each.
-  glm::dvec3 at(const glm::dvec3& x, const glm::dvec3& n) const;
+  // Irradiance at x facing n from every light, one shadow ray each (`rays`, when given, is added
+  // those this call cast).
+  glm::dvec3 at(const glm::dvec3& x, const glm::dvec3& n, uint64_t* rays = nullptr) const;
   // Per element, the mean irradiance over side x side points (cell centres of the element's
   // parameter square, weighted by the area they stand for): the lights' first shot.
   std::vector<glm::dvec3> perElement(int side = 4) const;

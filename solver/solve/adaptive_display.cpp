@@ -133,7 +133,8 @@ class DirectAtPoint {
         facets_(curvedFacets(g, normals_)),
         direct_(scene, g, embree, {o.shadowRays, o.penumbraRays, o.seed, o.occlusion}),
         lights_(o.lights) {}
-  dvec3 operator()(const DisplayPoint& p) const {
+  // `rays` is added the shadow rays cast for p: a function of p alone, as the value is.
+  dvec3 operator()(const DisplayPoint& p, uint64_t& rays) const {
     const Element& e = g_.elements[p.element];
     double w[4];
     cornerWeights(e, p.u, p.v, w);
@@ -145,11 +146,10 @@ class DirectAtPoint {
     // limit of the floor's values, not a point of both.
     dvec3 x = p.position + 1e-4 * (e.centroid - p.position);
     if (facets_[p.element]) x = smoothSurfacePoint(g_, e, normals_, p.u, p.v, x);
-    dvec3 hd = direct_.irradiance(x, n, e.surface);
-    if (lights_) hd += lights_->at(x, n);
+    dvec3 hd = direct_.irradiance(x, n, e.surface, &rays);
+    if (lights_) hd += lights_->at(x, n, &rays);
     return hd;
   }
-  uint64_t raysCast() const { return direct_.raysCast(); }
   const std::vector<dvec3>& normals() const { return normals_; }
 
  private:
@@ -190,6 +190,7 @@ struct DisplayDirectAhead::State {
   const LightIrradiance* lights;
   std::vector<DisplayPoint> points;
   std::vector<dvec3> direct;
+  std::vector<uint64_t> rays;  // the shadow rays cast for each point
   std::unique_ptr<std::atomic<uint8_t>[]> done;
   std::unordered_map<PointKey, size_t, PointKeyHash> index;
   std::atomic<bool> ready{false}, stopping{false}, complete{false};
@@ -212,6 +213,7 @@ void DisplayDirectAhead::State::run() {
   });
   if (stopping) return;
   direct.resize(points.size());
+  rays.assign(points.size(), 0);
   done = std::make_unique<std::atomic<uint8_t>[]>(points.size());
   for (size_t k = 0; k < points.size(); ++k) {
     done[k].store(0, std::memory_order_relaxed);
@@ -220,7 +222,7 @@ void DisplayDirectAhead::State::run() {
   ready.store(true, std::memory_order_release);
   setpriority(PRIO_PROCESS, pid_t(syscall(SYS_gettid)), 19);  // this thread's nice value (Linux)
   for (size_t k = 0; k < points.size() && !stopping.load(std::memory_order_relaxed); ++k) {
-    direct[k] = at(points[k]);
+    direct[k] = at(points[k], rays[k]);
     done[k].store(1, std::memory_order_release);
     if (k + 1 == points.size()) complete.store(true, std::memory_order_release);
   }
@@ -239,17 +241,17 @@ DisplayDirectAhead::~DisplayDirectAhead() {
 
 void DisplayDirectAhead::stop() { state_->stopping.store(true, std::memory_order_relaxed); }
 
-bool DisplayDirectAhead::find(const DisplayPoint& p, dvec3& direct) const {
+bool DisplayDirectAhead::find(const DisplayPoint& p, dvec3& direct, uint64_t& rays) const {
   if (!state_->ready.load(std::memory_order_acquire)) return false;
   const auto it = state_->index.find(PointKey(p));
   if (it == state_->index.end() || !state_->done[it->second].load(std::memory_order_acquire)) return false;
   direct = state_->direct[it->second];
+  rays += state_->rays[it->second];
   return true;
 }
 
 bool DisplayDirectAhead::complete() const { return state_->complete.load(std::memory_order_acquire); }
 
-uint64_t DisplayDirectAhead::raysCast() const { return state_->at.raysCast(); }
 
 dvec3 smoothSurfacePoint(const Geometry& g, const Element& e, const std::vector<dvec3>& normals, double u, double v,
                          const dvec3& x) {
@@ -363,7 +365,7 @@ AdaptiveDisplay buildAdaptiveDisplay(const Scene& scene, const Geometry& g, cons
                                      DisplayDirectAhead* ahead) {
   const double t0 = now();
   const DirectAtPoint directAt(scene, g, embree, o);
-  const uint64_t lightRays0 = o.lights ? o.lights->raysCast() : 0;
+  std::atomic<uint64_t> rays{0};  // the shadow rays of the display's points, those made ahead included
   // Indirect irradiance per element, then per grid vertex (the average Gouraud shows).
   std::vector<dvec3> indirect(g.elements.size(), dvec3(0.0));
   double meanB = 0.0, area = 0.0;
@@ -399,7 +401,9 @@ AdaptiveDisplay buildAdaptiveDisplay(const Scene& scene, const Geometry& g, cons
     for (uint32_t k = 0; k < e.vertexCount; ++k) hi += w[k] * vertexIndirect[e.vertex[k]];
     if (curved[p.element]) hi = smooth.at(e, p.u, p.v);
     dvec3 hd;
-    if (!ahead || !ahead->find(p, hd)) hd = directAt(p);
+    uint64_t r = 0;
+    if (!ahead || !ahead->find(p, hd, r)) hd = directAt(p, r);
+    rays.fetch_add(r, std::memory_order_relaxed);
     return m.emission + m.reflectance * (hd + hi);
   };
   DisplayRefineOptions ro;
@@ -423,8 +427,9 @@ AdaptiveDisplay buildAdaptiveDisplay(const Scene& scene, const Geometry& g, cons
   d.contact = gatherAtContacts(scene, g, elementB, indirect, vertexIndirect, hidden, toVertices,
                                o.contactReach * o.elementSize, d.mesh);
   d.radiosity = d.mesh.values;
-  // Rays cast for the display (the lights' since the display began), those made ahead included.
-  d.directRays = directAt.raysCast() + (ahead ? ahead->raysCast() : 0) + (o.lights ? o.lights->raysCast() - lightRays0 : 0);
+  // The shadow rays of the points shown, wherever made: a function of the points alone, so
+  // run.json's count does not depend on how far DisplayDirectAhead got.
+  d.directRays = rays.load();
   d.seconds = now() - t0;
   return d;
 }

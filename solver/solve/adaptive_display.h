@@ -98,11 +98,10 @@ class DisplayDirectAhead {
   ~DisplayDirectAhead();  // stops the thread and waits for it
   DisplayDirectAhead(const DisplayDirectAhead&) = delete;
   DisplayDirectAhead& operator=(const DisplayDirectAhead&) = delete;
-  // The direct irradiance at p when made already.
-  bool find(const DisplayPoint& p, glm::dvec3& direct) const;
+  // The direct irradiance at p when made already; `rays` is then added the shadow rays it took.
+  bool find(const DisplayPoint& p, glm::dvec3& direct, uint64_t& rays) const;
   void stop();  // nothing more is made
   bool complete() const;  // every point made
-  uint64_t raysCast() const;
 
   struct State;
 

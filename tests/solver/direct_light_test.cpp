@@ -146,7 +146,8 @@ TEST(DirectLight, TheDisplayIsTheSameWithTheDirectLightMadeAhead) {
   ASSERT_TRUE(ahead.complete());
   size_t found = 0;
   dvec3 h;
-  for (const DisplayPoint& p : plain.mesh.points) found += ahead.find(p, h);
+  uint64_t aheadRays = 0;
+  for (const DisplayPoint& p : plain.mesh.points) found += ahead.find(p, h, aheadRays);
   const AdaptiveDisplay full = buildAdaptiveDisplay(scene, g, embree, elementB, none, hidden, o, &ahead);
   DisplayDirectAhead cut(scene, g, embree, o);
   cut.stop();
@@ -154,9 +155,13 @@ TEST(DirectLight, TheDisplayIsTheSameWithTheDirectLightMadeAhead) {
   std::printf("display points %zu (%llu evaluations), made ahead %zu\n", plain.mesh.points.size(),
               (unsigned long long)plain.mesh.evaluations, found);
   EXPECT_GT(found, plain.mesh.points.size() / 2);
+  EXPECT_GT(aheadRays, 0u);
+  EXPECT_LE(aheadRays, plain.directRays);
   for (const AdaptiveDisplay* d : {&full, &partly}) {
     ASSERT_EQ(d->radiosity.size(), plain.radiosity.size());
     EXPECT_EQ(std::memcmp(d->radiosity.data(), plain.radiosity.data(), plain.radiosity.size() * sizeof(dvec3)), 0);
+    // run.json's refinement.direct_rays: the rays of the points shown, wherever they were made.
+    EXPECT_EQ(d->directRays, plain.directRays);
   }
 }
 
