@@ -19,6 +19,7 @@ set -u
 source bench/results/session18/h100/device_env.sh
 S=$OUT/summary.txt
 cat $R/machine.txt >> $S
+timeout 30 .gpu/bin/compute_tests --gtest_filter='Kernels.*' > $R/compute_tests.log 2>&1; echo "compute_tests exit $?: $(grep -E '^\[  (PASSED|FAILED)' $R/compute_tests.log | tr '\n' ' ')" >> $S
 timeout 60 .gpu/bin/raster_tests --gtest_filter='Culling.*:Clusters.*:PatchDraw.*' > $R/raster_tests.log 2>&1
 echo "raster_tests exit $? at $SECONDS s: $(grep -E '^\[  (PASSED|FAILED)' $R/raster_tests.log | tr '\n' ' ')" >> $S
 # The Cornell box as shipped and uniform, warm pipeline cache, 3 whole bakes each (issues 11, 15).
