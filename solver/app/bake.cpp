@@ -384,6 +384,7 @@ AdaptiveDisplayOptions adaptiveOptions(const Scene& scene, const Geometry& geo) 
     ao.indirectSmoothing = indirectSmoothingLength(geo.diagonal, scene.solver.hemicube_resolution, scene.solver.element_size);
   ao.elementSize = scene.solver.element_size;
   ao.contactReach = scene.solver.adaptive.contact_reach;
+  ao.contactRays = scene.solver.adaptive.contact_rays;
   return ao;
 }
 

@@ -462,6 +462,12 @@ const std::vector<Setting<SolverSettings>>& solverTable() {
                 "each display vertex within this reach gathers the other's display cells' light with exact "
                 "factors, in place of their elements' means, and elements at the contact take the finest "
                 "display cells; 0: off"),
+        R::integer("adaptive.contact_rays", member(&S::adaptive, &AdaptiveSettings::contact_rays),
+                   Integers<int>{0, 65536, "rays"},
+                   "`adaptive`, with `adaptive.contact_reach`: at display vertices on elements within one "
+                   "element size of a contact, the light from beyond the reach is cast with this many fixed "
+                   "rays (k x k, k the square root rounded down), so an occluder near the vertex (the block "
+                   "beside its foot) hides what it hides there, not at the element's centroid; 0: off"),
         R::real("patch_size", member(&S::patch_size), Reals{0.0, kInfinity, true, false, ""},
                 "edge length of a patch, the unit that shoots", "scene diagonal / 20"),
         R::real("element_size", member(&S::element_size), Reals{0.0, kInfinity, true, false, ""},

@@ -102,6 +102,9 @@ struct AdaptiveSettings {
   // block's base halves and the image's RMS falls (1.39% -> 1.24%), but p99 rises a little
   // (5.76% -> 5.84%) and the refine stage costs about 0.5 s more on lavapipe (bench/RESULTS.md).
   double contact_reach = 0.0;
+  // With contact_reach: rays per display vertex near a contact for the far part's visibility
+  // (solve/contact_gather.h, ContactVisibility); 0: none.
+  int contact_rays = 0;
 };
 
 // The largest solver.hemicube_resolution a scene may ask for (an item buffer of 5 x 8192^2 ids

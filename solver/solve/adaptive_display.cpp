@@ -421,7 +421,7 @@ AdaptiveDisplay buildAdaptiveDisplay(const Scene& scene, const Geometry& g, cons
   d.mesh = refineDisplayMesh(g, ro, evaluate);
   if (ahead) ahead->stop();
   d.contact = gatherAtContacts(scene, g, elementB, indirect, vertexIndirect, hidden, toVertices,
-                               o.contactReach * o.elementSize, d.mesh);
+                               o.contactReach * o.elementSize, d.mesh, {&embree, o.contactRays, o.elementSize});
   d.radiosity = d.mesh.values;
   // Rays cast for the display (the lights' since the display began), those made ahead included.
   d.directRays = directAt.raysCast() + (ahead ? ahead->raysCast() : 0) + (o.lights ? o.lights->raysCast() - lightRays0 : 0);

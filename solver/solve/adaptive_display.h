@@ -54,6 +54,9 @@ struct AdaptiveDisplayOptions {
   bool occlusion = true;  // false (the effect plan): the emitters' direct light casts no shadow rays
   // The near field gathered at contacts (solve/contact_gather.h), in element sizes; 0: none.
   double contactReach = 0.0;
+  // With contactReach: rays per display vertex for the far part's visibility at contacts
+  // (ContactVisibility); 0: none.
+  int contactRays = 0;
 };
 
 // The smoothing length for hemicube rows of resolution R in a scene of this diagonal:

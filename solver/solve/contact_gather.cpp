@@ -3,12 +3,15 @@
 #include <algorithm>
 #include <array>
 #include <cmath>
+#include <optional>
 #include <span>
 
 #include <glm/geometric.hpp>
 
 #include "base/clock.h"
 #include "base/parallel.h"
+#include "formfactor/embree_scene.h"
+#include "formfactor/hemicube.h"
 #include "formfactor/raycast_source.h"
 #include "solve/centroid_grid.h"
 
@@ -110,6 +113,72 @@ struct NearSources {
   }
 };
 
+
+// The far part as x sees it, occluders near x in the way: the reflected radiosity (B - E) of
+// what side x side fixed cosine-distributed directions meet first, each times 1 - w of the
+// element it meets, w the weight the near field gives that element at x (the gather above; 0
+// where the element does not face x), averaged. `inside` (optional) is set where a quarter of
+// the rays meet the back of a surface: x under a block, where nothing is seen.
+struct FarVisibility {
+  const Scene& scene;
+  const Geometry& g;
+  const EmbreeScene& embree;
+  const std::vector<dvec3>& elementB;
+  double reach;
+  int side;
+
+  dvec3 at(const dvec3& x, const dvec3& n, bool* inside = nullptr) const {
+    const dvec3 t = glm::normalize(glm::cross(n, std::abs(n.x) < 0.9 ? dvec3(1, 0, 0) : dvec3(0, 1, 0))), b = glm::cross(n, t);
+    const size_t count = size_t(side) * side;
+    thread_local std::vector<WorldRay> rays;
+    thread_local std::vector<uint32_t> hit;
+    thread_local std::vector<float> distance;
+    rays.resize(count), hit.resize(count), distance.resize(count);
+    for (int i = 0; i < side; ++i)
+      for (int j = 0; j < side; ++j) {
+        const double u = (i + 0.5) / side, phi = 2.0 * M_PI * (j + 0.5) / side, r = std::sqrt(u);
+        WorldRay& ray = rays[size_t(i) * side + j];
+        ray.origin = x + embree.offset() * n;
+        ray.dir = r * std::cos(phi) * t + r * std::sin(phi) * b + std::sqrt(1.0 - u) * n;
+        ray.tfar = 1e30;
+      }
+    embree.firstHit(rays, hit, RayBatching::Packet16, distance);
+    dvec3 sum(0.0);
+    size_t back = 0;
+    for (size_t k = 0; k < count; ++k) {
+      if (hit[k] == kNoElement) {
+        back += std::isfinite(distance[k]);
+        continue;
+      }
+      const Element& e = g.elements[hit[k]];
+      const double near = facing(x, n, e.centroid, e.normal) ? window(glm::length(e.centroid - x), reach) : 0.0;
+      sum += (1.0 - near) * glm::max(elementB[hit[k]] - scene.materials[e.material].emission, dvec3(0.0));
+    }
+    if (inside) *inside = 4 * back > count;
+    return sum / double(count);
+  }
+};
+
+// FarVisibility at the centroids of the contact elements and two rings of their neighbours
+// (what their points' interpolation reads: vertex averages, the borders' extrapolation one
+// vertex inwards), 0 elsewhere and at hidden elements, as per-grid-vertex values.
+std::vector<dvec3> farAtCentroids(const Geometry& g, const FarVisibility& fv, const std::vector<uint8_t>& contact,
+                                  const std::vector<uint8_t>& hidden, const ToVertices& toVertices) {
+  std::vector<uint8_t> need = contact;
+  for (int ring = 0; ring < 2; ++ring) {
+    std::vector<uint8_t> atVertex(g.vertices.size(), 0);
+    for (size_t i = 0; i < g.elements.size(); ++i)
+      for (uint32_t c = 0; need[i] && c < g.elements[i].vertexCount; ++c) atVertex[g.elements[i].vertex[c]] = 1;
+    for (size_t i = 0; i < g.elements.size(); ++i)
+      for (uint32_t c = 0; c < g.elements[i].vertexCount; ++c) need[i] |= atVertex[g.elements[i].vertex[c]];
+  }
+  std::vector<dvec3> atCentroid(g.elements.size(), dvec3(0.0));
+  parallelFor(g.elements.size(), [&](size_t i) {
+    if (!hidden[i] && need[i]) atCentroid[i] = fv.at(g.elements[i].centroid, g.elements[i].normal);
+  });
+  return toVertices(atCentroid);
+}
+
 }  // namespace
 
 std::vector<uint8_t> contactElements(const Geometry& g, const std::vector<uint8_t>& skip, double distance) {
@@ -131,7 +200,7 @@ std::vector<uint8_t> contactElements(const Geometry& g, const std::vector<uint8_
 ContactGatherStats gatherAtContacts(const Scene& scene, const Geometry& g, const std::vector<dvec3>& elementB,
                                     const std::vector<dvec3>& indirect, const std::vector<dvec3>& vertexIndirect,
                                     const std::vector<uint8_t>& hidden, const ToVertices& toVertices, double reach,
-                                    DisplayMesh& d) {
+                                    DisplayMesh& d, const ContactVisibility& visibility) {
   ContactGatherStats stats;
   if (!(reach > 0.0)) return stats;
   const double t0 = now();
@@ -148,6 +217,14 @@ ContactGatherStats gatherAtContacts(const Scene& scene, const Geometry& g, const
     near[i] = factors[i] > 0;
   });
   const std::vector<dvec3> farV = toVertices(far);
+  // The far part's change by the occluders near the points of contact elements: FarVisibility
+  // there less as interpolated from their elements' centroids.
+  const int side = int(std::floor(std::sqrt(double(visibility.rays) + 1e-9)));
+  const bool vis = visibility.embree && side > 0;
+  const std::vector<uint8_t> contact = contactElements(g, hidden, vis ? visibility.distance : 0.0);
+  const std::optional<FarVisibility> fv =
+      vis ? std::optional<FarVisibility>(FarVisibility{scene, g, *visibility.embree, elementB, reach, side}) : std::nullopt;
+  const std::vector<dvec3> farVisV = vis ? farAtCentroids(g, *fv, contact, hidden, toVertices) : std::vector<dvec3>();
   // At the display vertices on those elements: far part + N(x) in place of the indirect light
   // the display interpolated; x a hair inside, as the display's own points.
   std::vector<dvec3> change(d.points.size(), dvec3(0.0));
@@ -170,8 +247,18 @@ ContactGatherStats gatherAtContacts(const Scene& scene, const Geometry& g, const
     const Element& e = g.elements[p.element];
     if (!near[p.element]) return;
     const dvec3 x = p.position + 1e-4 * (e.centroid - p.position);
+    dvec3 visible(0.0);
+    if (vis && contact[p.element]) {
+      bool inside = false;
+      visible = fv->at(x, e.normal, &inside);
+      double w[4];
+      cornerWeights(e, p.u, p.v, w);
+      for (uint32_t c = 0; c < e.vertexCount; ++c) visible -= w[c] * farVisV[e.vertex[c]];
+      if (inside) visible = dvec3(0.0);
+      ++stats.visibilityPoints;
+    }
     const Material& m = scene.materials[e.material];
-    out[k] = glm::max(d.values[k] + m.reflectance * (change[k] + src.gather(x, e.normal, vertexFactors[k]).first), m.emission);
+    out[k] = glm::max(d.values[k] + m.reflectance * (change[k] + visible + src.gather(x, e.normal, vertexFactors[k]).first), m.emission);
   });
   d.values = std::move(out);
   for (uint64_t f : factors) stats.factors += f;

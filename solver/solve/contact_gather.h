@@ -26,6 +26,7 @@
 
 #include <glm/vec3.hpp>
 
+#include "formfactor/embree_scene.h"
 #include "mesh/display_mesh.h"
 #include "mesh/geometry.h"
 #include "scene/scene.h"
@@ -44,13 +45,32 @@ struct ContactGatherStats {
   uint64_t vertices = 0;  // display vertices corrected
   uint64_t factors = 0;   // point-to-polygon factors evaluated
   double seconds = 0.0;   // wall clock of the gather
+  uint64_t visibilityPoints = 0;  // display vertices whose far part was ray-cast (ContactVisibility)
 };
 
-// Adds rho (N(x) - G(x)) to d.values at the display vertices within reach of a contact.
+// The far part's visibility at contacts. The gather has no shadow rays; the far part F is
+// interpolated from element centroids, so a near occluder that hides far light from part of an
+// element does not show: beside the Cornell box's short block near its end, the floor sees the
+// room past the block's corner from 15 mm out but not at the contact line, and its display was
+// 44% too bright there (against a close-up path-traced reference), which the face's base then
+// gathered. With rays > 0, at display vertices on elements within `distance` of a facing
+// element, V(x) = the far part as x sees it (rays cast, FarVisibility in contact_gather.cpp) is
+// added less its interpolation from the centroids: H(x) = F(x) + N(x) + V(x) - V_interp(x).
+// Deterministic (fixed directions); the fixed directions alias where a bright far surface lies
+// at grazing angles (the lit floor seen from a face's base): 256 rays leave +-15% there, 1024
+// about half that (bench/RESULTS.md).
+struct ContactVisibility {
+  const EmbreeScene* embree = nullptr;
+  int rays = 0;           // per display vertex, as k x k, k = floor(sqrt(rays)); 0: off
+  double distance = 0.0;  // the contact elements' distance (contactElements)
+};
+
+// Adds rho (N(x) - G(x)) to d.values at the display vertices within reach of a contact, and
+// rho (V(x) - V_interp(x)) where `visibility` asks for it.
 // elementB: the solution per element, as the display shows it.
 ContactGatherStats gatherAtContacts(const Scene& scene, const Geometry& g, const std::vector<glm::dvec3>& elementB,
                                     const std::vector<glm::dvec3>& indirect, const std::vector<glm::dvec3>& vertexIndirect,
                                     const std::vector<uint8_t>& hidden, const ToVertices& toVertices, double reach,
-                                    DisplayMesh& d);
+                                    DisplayMesh& d, const ContactVisibility& visibility = {});
 
 }  // namespace rad
