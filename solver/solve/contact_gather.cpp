@@ -159,6 +159,8 @@ struct FarVisibility {
   }
 };
 
+int raySide(int rays) { return int(std::floor(std::sqrt(double(std::max(rays, 0)) + 1e-9))); }
+
 // FarVisibility at the centroids of the contact elements and two rings of their neighbours
 // (what their points' interpolation reads: vertex averages, the borders' extrapolation one
 // vertex inwards), 0 elsewhere and at hidden elements, as per-grid-vertex values.
@@ -180,6 +182,12 @@ std::vector<dvec3> farAtCentroids(const Geometry& g, const FarVisibility& fv, co
 }
 
 }  // namespace
+
+dvec3 farPartAt(const Scene& scene, const Geometry& g, const EmbreeScene& embree, const std::vector<dvec3>& elementB,
+                double reach, int rays, const dvec3& x, const dvec3& n) {
+  const FarVisibility fv{scene, g, embree, elementB, reach, raySide(rays)};
+  return fv.at(x, n);
+}
 
 std::vector<uint8_t> contactElements(const Geometry& g, const std::vector<uint8_t>& skip, double distance) {
   std::vector<uint8_t> out(g.elements.size(), 0);
@@ -219,7 +227,7 @@ ContactGatherStats gatherAtContacts(const Scene& scene, const Geometry& g, const
   const std::vector<dvec3> farV = toVertices(far);
   // The far part's change by the occluders near the points of contact elements: FarVisibility
   // there less as interpolated from their elements' centroids.
-  const int side = int(std::floor(std::sqrt(double(visibility.rays) + 1e-9)));
+  const int side = raySide(visibility.rays);
   const bool vis = visibility.embree && side > 0;
   const std::vector<uint8_t> contact = contactElements(g, hidden, vis ? visibility.distance : 0.0);
   const std::optional<FarVisibility> fv =

@@ -65,6 +65,13 @@ struct ContactVisibility {
   double distance = 0.0;  // the contact elements' distance (contactElements)
 };
 
+// V(x) of ContactVisibility at a point x with normal n, cast with `rays` (k x k) directions:
+// the reflected radiosity of what they meet, each times 1 - the near field's window at the
+// element it meets (within the reach / 2: 0). For tests.
+glm::dvec3 farPartAt(const Scene& scene, const Geometry& g, const EmbreeScene& embree,
+                     const std::vector<glm::dvec3>& elementB, double reach, int rays, const glm::dvec3& x,
+                     const glm::dvec3& n);
+
 // Adds rho (N(x) - G(x)) to d.values at the display vertices within reach of a contact, and
 // rho (V(x) - V_interp(x)) where `visibility` asks for it.
 // elementB: the solution per element, as the display shows it.

@@ -9,6 +9,7 @@
 #include <glm/geometric.hpp>
 #include <nlohmann/json.hpp>
 
+#include "formfactor/embree_scene.h"
 #include "formfactor/raycast_source.h"
 #include "mesh/display_mesh.h"
 #include "mesh/geometry.h"
@@ -147,6 +148,35 @@ TEST(ContactGather, NoContactNoChange) {
   size_t count = 0;  // the floor's and the wall's rows along the edge: 12 elements each
   for (uint8_t t : touching) count += t;
   EXPECT_EQ(count, 24u);
+}
+
+
+// A floor point 0.1 in front of a screen standing across the left half of the floor, with a far
+// wall of radiosity 1 behind the screen (0.7 away, beyond the reach): the far part the point
+// sees (ContactVisibility's V) is the far wall's right half only, the half the screen does not
+// hide, whose exact factor pointToPolygonFactor gives. Cast without the screen in the way it
+// would be the whole wall's, twice that.
+TEST(ContactGather, TheFarPartIsHiddenByANearOccluder) {
+  using nlohmann::json;
+  json j = {{"materials", {{"white", {{"reflectance", {kRho, kRho, kRho}}}}}},
+            {"surfaces",
+             {{{"name", "floor"}, {"material", "white"}, {"polygon", {{0, 0, 0}, {0, 0, kD}, {kL, 0, kD}, {kL, 0, 0}}}},
+              {{"name", "far"}, {"material", "white"}, {"polygon", {{0, 0, kD}, {0, 0.6, kD}, {kL, 0.6, kD}, {kL, 0, kD}}}},
+              {{"name", "screen"}, {"material", "white"},
+               {"polygon", {{0, 0, 0.3}, {0, 0.6, 0.3}, {0.6, 0.6, 0.3}, {0.6, 0, 0.3}}}}}},
+            {"solver", {{"patch_size", 0.4}, {"element_size", kS}}}};
+  const Scene scene = parseScene(j.dump(), "screen.json");
+  const Geometry g = buildGeometry(scene);
+  const EmbreeScene embree(g);
+  std::vector<dvec3> B(g.elements.size(), dvec3(0.0));
+  for (size_t i = 0; i < g.elements.size(); ++i) B[i] = dvec3(g.elements[i].surface == 1 ? 1.0 : 0.0);
+  const dvec3 x(0.6, 0.0, 0.1), up(0, 1, 0);
+  const std::array<dvec3, 4> right = {dvec3(0.6, 0, kD), dvec3(0.6, 0.6, kD), dvec3(kL, 0.6, kD), dvec3(kL, 0, kD)};
+  const std::array<dvec3, 4> whole = {dvec3(0, 0, kD), dvec3(0, 0.6, kD), dvec3(kL, 0.6, kD), dvec3(kL, 0, kD)};
+  const double want = pointToPolygonFactor(x, up, right), all = pointToPolygonFactor(x, up, whole);
+  ASSERT_GT(all, 1.8 * want) << "the screen hides about half of the far wall's light";
+  const double got = farPartAt(scene, g, embree, B, 4 * kS, 4096, x, up).x;
+  EXPECT_NEAR(got, want, 0.03 * want) << "whole wall " << all;
 }
 
 }  // namespace
