@@ -39,9 +39,13 @@ double window(double distance, double reach) {
 // nearer each of its display triangles at its own display radiosity.
 constexpr double kCellsWithin = 2.0;
 
-// The elements that shoot in the near field: all but hidden ones and emitters (the emitters'
-// light is evaluated at each display point already), with their display triangles, each
-// triangle's display radiosity (the mean of its corners) and the elements' display means.
+// The elements that shoot in the near field: all but emitters (the emitters' light is evaluated
+// at each display point already), hidden ones too: an element the face of a block crosses with
+// its centroid just under the block is hidden, yet part of it lies in front of the face, where
+// the face's foot sees it up close (skipped, the Cornell box's short block showed dark dashes
+// along its base where the floor's grid crosses it); what lies behind the receiver's plane is
+// clipped away by pointToPolygonFactor. With their display triangles, each triangle's display
+// radiosity (the mean of its corners) and the elements' display means.
 struct NearSources {
   const Geometry& g;
   const Geometry& tri;
@@ -52,10 +56,10 @@ struct NearSources {
   CentroidGrid grid;
   double reach;
 
-  NearSources(const Scene& scene, const Geometry& geo, const std::vector<dvec3>& B, const std::vector<uint8_t>& hidden,
+  NearSources(const Scene& scene, const Geometry& geo, const std::vector<dvec3>& B,
               const DisplayMesh& d, double r)
       : g(geo), tri(d.geometry), elementB(B), source(d.sourceElement), display(tri.elements.size()),
-        first(geo.elements.size() + 1, 0), grid(geo, skipped(scene, geo, hidden), r), reach(r) {
+        first(geo.elements.size() + 1, 0), grid(geo, skipped(scene, geo), r), reach(r) {
     for (size_t t = 0; t < tri.elements.size(); ++t) ++first[source[t] + 1];
     for (size_t j = 0; j < g.elements.size(); ++j) first[j + 1] += first[j];
     order.resize(tri.elements.size());
@@ -75,10 +79,10 @@ struct NearSources {
     for (size_t j = 0; j < g.elements.size(); ++j)
       if (area[j] > 0.0) elementDisplay[j] /= area[j];
   }
-  static std::vector<uint8_t> skipped(const Scene& scene, const Geometry& g, const std::vector<uint8_t>& hidden) {
+  static std::vector<uint8_t> skipped(const Scene& scene, const Geometry& g) {
     std::vector<uint8_t> out(g.elements.size(), 0);
     for (size_t j = 0; j < out.size(); ++j)
-      out[j] = hidden[j] || glm::length(scene.materials[g.elements[j].material].emission) > 0.0 || !(g.elements[j].area > 0.0);
+      out[j] = glm::length(scene.materials[g.elements[j].material].emission) > 0.0 || !(g.elements[j].area > 0.0);
     return out;
   }
 
@@ -212,7 +216,7 @@ ContactGatherStats gatherAtContacts(const Scene& scene, const Geometry& g, const
   ContactGatherStats stats;
   if (!(reach > 0.0)) return stats;
   const double t0 = now();
-  const NearSources src(scene, g, elementB, hidden, d, reach);
+  const NearSources src(scene, g, elementB, d, reach);
   // Each element's far part: its indirect light less what its near field gave it, G at its
   // centroid, where the ray-cast near field of the solve evaluates the factors to its shooters
   // (formfactor/raycast_source.h); interpolated as the indirect light is.

@@ -134,6 +134,24 @@ TEST(ContactGather, WallBaseFollowsTheFloorsContactShadowBelowElementSize) {
   EXPECT_LT(after, 0.12) << "before " << before;
 }
 
+// The same with the floor's row along the wall marked hidden, as the centroid test marks an
+// element a block's face crosses with its centroid just under the block: its lit part in front
+// of the wall still lights the wall's base up close, so it must shoot in the near field (skipped,
+// the Cornell box's short block showed dark dashes where the floor's grid crosses its foot).
+TEST(ContactGather, AHiddenElementsLitPartStillLightsTheBase) {
+  const Scene scene = wallOnFloor();
+  Case c = makeCase(scene);
+  size_t marked = 0;
+  for (size_t j = 0; j < c.g.elements.size(); ++j)
+    if (c.g.elements[j].surface != c.wall && c.g.elements[j].centroid.z < kS) c.hidden[j] = 1, ++marked;
+  ASSERT_EQ(marked, 12u);
+  const ToVertices toVertices = [&](const std::vector<dvec3>& v) {
+    return extrapolateBorders(c.g, vertexAverage(c.g, v), c.hidden);
+  };
+  gatherAtContacts(scene, c.g, c.elementB, c.indirect, c.vertexIndirect, c.hidden, toVertices, 4.0 * kS, c.display);
+  EXPECT_LT(worstAtTheBase(c), 0.12);
+}
+
 TEST(ContactGather, NoContactNoChange) {
   const Scene scene = wallOnFloor();
   Case c = makeCase(scene);
