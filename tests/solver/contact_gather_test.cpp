@@ -9,6 +9,7 @@
 #include <glm/geometric.hpp>
 #include <nlohmann/json.hpp>
 
+#include "formfactor/embree_scene.h"
 #include "formfactor/raycast_source.h"
 #include "mesh/display_mesh.h"
 #include "mesh/geometry.h"
@@ -133,6 +134,24 @@ TEST(ContactGather, WallBaseFollowsTheFloorsContactShadowBelowElementSize) {
   EXPECT_LT(after, 0.12) << "before " << before;
 }
 
+// The same with the floor's row along the wall marked hidden, as the centroid test marks an
+// element a block's face crosses with its centroid just under the block: its lit part in front
+// of the wall still lights the wall's base up close, so it must shoot in the near field (skipped,
+// the Cornell box's short block showed dark dashes where the floor's grid crosses its foot).
+TEST(ContactGather, AHiddenElementsLitPartStillLightsTheBase) {
+  const Scene scene = wallOnFloor();
+  Case c = makeCase(scene);
+  size_t marked = 0;
+  for (size_t j = 0; j < c.g.elements.size(); ++j)
+    if (c.g.elements[j].surface != c.wall && c.g.elements[j].centroid.z < kS) c.hidden[j] = 1, ++marked;
+  ASSERT_EQ(marked, 12u);
+  const ToVertices toVertices = [&](const std::vector<dvec3>& v) {
+    return extrapolateBorders(c.g, vertexAverage(c.g, v), c.hidden);
+  };
+  gatherAtContacts(scene, c.g, c.elementB, c.indirect, c.vertexIndirect, c.hidden, toVertices, 4.0 * kS, c.display);
+  EXPECT_LT(worstAtTheBase(c), 0.12);
+}
+
 TEST(ContactGather, NoContactNoChange) {
   const Scene scene = wallOnFloor();
   Case c = makeCase(scene);
@@ -147,6 +166,35 @@ TEST(ContactGather, NoContactNoChange) {
   size_t count = 0;  // the floor's and the wall's rows along the edge: 12 elements each
   for (uint8_t t : touching) count += t;
   EXPECT_EQ(count, 24u);
+}
+
+
+// A floor point 0.1 in front of a screen standing across the left half of the floor, with a far
+// wall of radiosity 1 behind the screen (0.7 away, beyond the reach): the far part the point
+// sees (ContactVisibility's V) is the far wall's right half only, the half the screen does not
+// hide, whose exact factor pointToPolygonFactor gives. Cast without the screen in the way it
+// would be the whole wall's, twice that.
+TEST(ContactGather, TheFarPartIsHiddenByANearOccluder) {
+  using nlohmann::json;
+  json j = {{"materials", {{"white", {{"reflectance", {kRho, kRho, kRho}}}}}},
+            {"surfaces",
+             {{{"name", "floor"}, {"material", "white"}, {"polygon", {{0, 0, 0}, {0, 0, kD}, {kL, 0, kD}, {kL, 0, 0}}}},
+              {{"name", "far"}, {"material", "white"}, {"polygon", {{0, 0, kD}, {0, 0.6, kD}, {kL, 0.6, kD}, {kL, 0, kD}}}},
+              {{"name", "screen"}, {"material", "white"},
+               {"polygon", {{0, 0, 0.3}, {0, 0.6, 0.3}, {0.6, 0.6, 0.3}, {0.6, 0, 0.3}}}}}},
+            {"solver", {{"patch_size", 0.4}, {"element_size", kS}}}};
+  const Scene scene = parseScene(j.dump(), "screen.json");
+  const Geometry g = buildGeometry(scene);
+  const EmbreeScene embree(g);
+  std::vector<dvec3> B(g.elements.size(), dvec3(0.0));
+  for (size_t i = 0; i < g.elements.size(); ++i) B[i] = dvec3(g.elements[i].surface == 1 ? 1.0 : 0.0);
+  const dvec3 x(0.6, 0.0, 0.1), up(0, 1, 0);
+  const std::array<dvec3, 4> right = {dvec3(0.6, 0, kD), dvec3(0.6, 0.6, kD), dvec3(kL, 0.6, kD), dvec3(kL, 0, kD)};
+  const std::array<dvec3, 4> whole = {dvec3(0, 0, kD), dvec3(0, 0.6, kD), dvec3(kL, 0.6, kD), dvec3(kL, 0, kD)};
+  const double want = pointToPolygonFactor(x, up, right), all = pointToPolygonFactor(x, up, whole);
+  ASSERT_GT(all, 1.8 * want) << "the screen hides about half of the far wall's light";
+  const double got = farPartAt(scene, g, embree, B, 4 * kS, 4096, x, up).x;
+  EXPECT_NEAR(got, want, 0.03 * want) << "whole wall " << all;
 }
 
 }  // namespace
