@@ -370,6 +370,45 @@ Camera parseCamera(const Node& n) {
   return c;
 }
 
+// The adaptive bake's settings (solver.adaptive), in the solver table after `refinement`.
+std::vector<Setting<SolverSettings>> adaptiveRows() {
+  using S = SolverSettings;
+  using R = Rows<S>;
+  return {
+        R::integer("adaptive.max_depth", member(&S::adaptive, &AdaptiveSettings::max_depth), Integers<int>{0, 8, "levels"},
+                   "`adaptive`: display cells are split down to `element_size` / 2^max_depth; the quads of a "
+                   "curved surface always are, for its indirect light to show as a smooth (C1) curve"),
+        R::real("adaptive.tolerance", member(&S::adaptive, &AdaptiveSettings::tolerance),
+                Reals{0.0, 1.0, true, false, ""},
+                "`adaptive`: a display cell splits where the direct light at its edge midpoints or centre differs "
+                "from what interpolating its corners shows by more than this fraction"),
+        R::integer("adaptive.shadow_rays", member(&S::adaptive, &AdaptiveSettings::shadow_rays),
+                   Integers<int>{1, 65536, "rays"},
+                   "`adaptive`: shadow rays per emitter patch for the direct light at each display vertex"),
+        R::integer("adaptive.penumbra_rays", member(&S::adaptive, &AdaptiveSettings::penumbra_rays),
+                   Integers<int>{0, 65536, "rays"},
+                   "`adaptive`: where `adaptive.shadow_rays` find an emitter patch partly hidden (a penumbra), "
+                   "the display vertex's direct light from it is cast again with this many rays, so the "
+                   "penumbra shows no steps of 1/`shadow_rays` (none when not more than `shadow_rays`)"),
+        R::real("adaptive.near_field", member(&S::adaptive, &AdaptiveSettings::near_field),
+                Reals{0.0, kInfinity, false, false, "shooter diameters"},
+                "`adaptive`: the near field of the hybrid rows the adaptive bake shoots with, in place of "
+                "`hybrid.near_field` (same meaning)"),
+        R::real("adaptive.contact_reach", member(&S::adaptive, &AdaptiveSettings::contact_reach),
+                Reals{0.0, kInfinity, false, false, "element sizes"},
+                "`adaptive`: where a surface touches or nearly touches another facing it (a block on the floor), "
+                "each display vertex within this reach gathers the other's display cells' light with exact "
+                "factors, in place of their elements' means, and elements at the contact take the finest "
+                "display cells; 0: off"),
+        R::integer("adaptive.contact_rays", member(&S::adaptive, &AdaptiveSettings::contact_rays),
+                   Integers<int>{0, 65536, "rays"},
+                   "`adaptive`, with `adaptive.contact_reach`: at display vertices on elements within one "
+                   "element size of a contact, the light from beyond the reach is cast with this many fixed "
+                   "rays (k x k, k the square root rounded down), so an occluder near the vertex (the block "
+                   "beside its foot) hides what it hides there, not at the element's centroid; 0: off")
+  };
+}
+
 // The solver's settings: every key of "solver", once. Each range is checked in the setting's
 // own units before anything converts it (matrix_budget_mb times 2^20 must fit a size_t).
 const std::vector<Setting<SolverSettings>>& solverTable() {
@@ -380,7 +419,7 @@ const std::vector<Setting<SolverSettings>>& solverTable() {
     for (const auto& info : kFormFactorMethods) methods.emplace_back(info.name, info.method);
     std::vector<std::pair<std::string, std::string>> accumulations;
     for (std::string_view a : kAccumulations) accumulations.emplace_back(a, a);
-    return std::vector<Setting<S>>{
+    std::vector<Setting<S>> t{
         R::choice("form_factors", member(&S::form_factors), methods,
                   "how form factors are computed: hemicube item buffers on the device; Embree ray casting "
                   "(point-to-polygon factor times shadow-ray visibility); or hemicube rows with the shooter's "
@@ -437,37 +476,9 @@ const std::vector<Setting<SolverSettings>>& solverTable() {
                   "meshes show a display mesh split where the direct light changes, evaluated at its vertices "
                   "(no hemicube aliasing at any element size); `uniform`: one value per element shown as "
                   "grid-vertex averages, as before"),
-        R::integer("adaptive.max_depth", member(&S::adaptive, &AdaptiveSettings::max_depth), Integers<int>{0, 8, "levels"},
-                   "`adaptive`: display cells are split down to `element_size` / 2^max_depth; the quads of a "
-                   "curved surface always are, for its indirect light to show as a smooth (C1) curve"),
-        R::real("adaptive.tolerance", member(&S::adaptive, &AdaptiveSettings::tolerance),
-                Reals{0.0, 1.0, true, false, ""},
-                "`adaptive`: a display cell splits where the direct light at its edge midpoints or centre differs "
-                "from what interpolating its corners shows by more than this fraction"),
-        R::integer("adaptive.shadow_rays", member(&S::adaptive, &AdaptiveSettings::shadow_rays),
-                   Integers<int>{1, 65536, "rays"},
-                   "`adaptive`: shadow rays per emitter patch for the direct light at each display vertex"),
-        R::integer("adaptive.penumbra_rays", member(&S::adaptive, &AdaptiveSettings::penumbra_rays),
-                   Integers<int>{0, 65536, "rays"},
-                   "`adaptive`: where `adaptive.shadow_rays` find an emitter patch partly hidden (a penumbra), "
-                   "the display vertex's direct light from it is cast again with this many rays, so the "
-                   "penumbra shows no steps of 1/`shadow_rays` (none when not more than `shadow_rays`)"),
-        R::real("adaptive.near_field", member(&S::adaptive, &AdaptiveSettings::near_field),
-                Reals{0.0, kInfinity, false, false, "shooter diameters"},
-                "`adaptive`: the near field of the hybrid rows the adaptive bake shoots with, in place of "
-                "`hybrid.near_field` (same meaning)"),
-        R::real("adaptive.contact_reach", member(&S::adaptive, &AdaptiveSettings::contact_reach),
-                Reals{0.0, kInfinity, false, false, "element sizes"},
-                "`adaptive`: where a surface touches or nearly touches another facing it (a block on the floor), "
-                "each display vertex within this reach gathers the other's display cells' light with exact "
-                "factors, in place of their elements' means, and elements at the contact take the finest "
-                "display cells; 0: off"),
-        R::integer("adaptive.contact_rays", member(&S::adaptive, &AdaptiveSettings::contact_rays),
-                   Integers<int>{0, 65536, "rays"},
-                   "`adaptive`, with `adaptive.contact_reach`: at display vertices on elements within one "
-                   "element size of a contact, the light from beyond the reach is cast with this many fixed "
-                   "rays (k x k, k the square root rounded down), so an occluder near the vertex (the block "
-                   "beside its foot) hides what it hides there, not at the element's centroid; 0: off"),
+    };
+    for (Setting<S>& r : adaptiveRows()) t.push_back(std::move(r));
+    std::vector<Setting<S>> rest{
         R::real("patch_size", member(&S::patch_size), Reals{0.0, kInfinity, true, false, ""},
                 "edge length of a patch, the unit that shoots", "scene diagonal / 20"),
         R::real("element_size", member(&S::element_size), Reals{0.0, kInfinity, true, false, ""},
@@ -495,6 +506,8 @@ const std::vector<Setting<SolverSettings>>& solverTable() {
                   "effect plan, README; run.json `effects` says what was decided and why); `all`: they are "
                   "simulated anyway, to check that a skip changes nothing and measure what it saves"),
     };
+    for (Setting<S>& r : rest) t.push_back(std::move(r));
+    return t;
   }();
   return table;
 }
