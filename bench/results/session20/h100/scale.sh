@@ -10,9 +10,10 @@ S=$OUT/scale_summary.txt
 cat $R/machine.txt >> $S
 one() {  # scene time_limit
   local s=$1
-  /usr/bin/time -v -o $R/$s.time timeout $2 $B bake scenes/scale/$s.json --device gpu --snapshot-every 0 \
+  local T=""; [ -x /usr/bin/time ] && T="/usr/bin/time -v -o $R/$s.time"
+  $T timeout $2 $B bake scenes/scale/$s.json --device gpu --snapshot-every 0 \
     --out $R/$s > $R/$s.log 2>&1
-  echo "$s exit $? at $SECONDS s; $(grep -E 'Elapsed|Maximum resident' $R/$s.time | tr -s ' ' | tr '\n' ';')" >> $S
+  echo "$s exit $? at $SECONDS s; $(grep -E 'Elapsed|Maximum resident' $R/$s.time 2>/dev/null | tr -s ' ' | tr '\n' ';')" >> $S
   python3 - $R/$s/run.json >> $S 2>&1 <<'PY'
 import json, sys
 r = json.load(open(sys.argv[1])); t = r['timings']; st = t.get('stages', {}); x = r['result']
