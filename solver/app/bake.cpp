@@ -385,6 +385,7 @@ AdaptiveDisplayOptions adaptiveOptions(const Scene& scene, const Geometry& geo) 
   ao.elementSize = scene.solver.element_size;
   ao.contactReach = scene.solver.adaptive.contact_reach;
   ao.contactRays = scene.solver.adaptive.contact_rays;
+  ao.contactSources = scene.solver.adaptive.contact_sources;
   return ao;
 }
 

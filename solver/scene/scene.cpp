@@ -405,7 +405,13 @@ std::vector<Setting<SolverSettings>> adaptiveRows() {
                    "`adaptive`, with `adaptive.contact_reach`: at display vertices on elements within one "
                    "element size of a contact, the light from beyond the reach is cast with this many fixed "
                    "rays (k x k, k the square root rounded down), so an occluder near the vertex (the block "
-                   "beside its foot) hides what it hides there, not at the element's centroid; 0: off")
+                   "beside its foot) hides what it hides there, not at the element's centroid; 0: off"),
+        R::integer("adaptive.contact_sources", member(&S::adaptive, &AdaptiveSettings::contact_sources),
+                   Integers<int>{0, 4096, "points"},
+                   "`adaptive`, with `adaptive.contact_reach`: the light from beyond the reach at those display "
+                   "vertices sampled by source instead of by direction (in place of `adaptive.contact_rays`): every "
+                   "patch facing the vertex gets shadow rays to this many points of it, its exact factor split "
+                   "over them, nearer patches (within their diameter plus the reach) one ray per element; 0: off")
   };
 }
 

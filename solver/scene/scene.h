@@ -105,6 +105,9 @@ struct AdaptiveSettings {
   // With contact_reach: rays per display vertex near a contact for the far part's visibility
   // (solve/contact_gather.h, ContactVisibility); 0: none.
   int contact_rays = 0;
+  // With contact_reach: that far part by source instead, shadow rays to this many points per far
+  // patch (solve/contact_gather.h, ContactVisibility::sources); 0: none. In place of contact_rays.
+  int contact_sources = 0;
 };
 
 // The largest solver.hemicube_resolution a scene may ask for (an item buffer of 5 x 8192^2 ids

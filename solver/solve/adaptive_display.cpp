@@ -425,7 +425,7 @@ AdaptiveDisplay buildAdaptiveDisplay(const Scene& scene, const Geometry& g, cons
   d.mesh = refineDisplayMesh(g, ro, evaluate);
   if (ahead) ahead->stop();
   d.contact = gatherAtContacts(scene, g, elementB, indirect, vertexIndirect, hidden, toVertices,
-                               o.contactReach * o.elementSize, d.mesh, {&embree, o.contactRays, o.elementSize});
+                               o.contactReach * o.elementSize, d.mesh, {&embree, o.contactRays, o.elementSize, o.contactSources});
   d.radiosity = d.mesh.values;
   // The shadow rays of the points shown, wherever made: a function of the points alone, so
   // run.json's count does not depend on how far DisplayDirectAhead got.

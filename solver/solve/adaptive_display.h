@@ -57,6 +57,9 @@ struct AdaptiveDisplayOptions {
   // With contactReach: rays per display vertex for the far part's visibility at contacts
   // (ContactVisibility); 0: none.
   int contactRays = 0;
+  // With contactReach: the far part's visibility at contacts by source, points per far patch
+  // (ContactVisibility::sources); 0: none. In place of contactRays.
+  int contactSources = 0;
 };
 
 // The smoothing length for hemicube rows of resolution R in a scene of this diagonal:

@@ -3,7 +3,7 @@
 #include <algorithm>
 #include <array>
 #include <cmath>
-#include <optional>
+#include <memory>
 #include <span>
 
 #include <glm/geometric.hpp>
@@ -163,12 +163,162 @@ struct FarVisibility {
   }
 };
 
+// The far part as x sees it, sampled by source instead of by direction: every patch that faces
+// x gets its own shadow rays whatever its solid angle, so a bright surface at grazing angles (the
+// lit floor seen from a face's base) is not decided by the few fixed directions that happen to
+// meet it. A patch farther than its diameter plus the reach is one source: its exact unoccluded
+// factor F(x -> P) (clipped at x's tangent plane) times the kernel-weighted mean, over `points`
+// clusters of its elements (farthest-point seeds, each element to its nearest seed), of the
+// cluster's reflected radiosity (B - E) where a shadow ray to its seed gets through. Nearer,
+// each element is a source: its exact factor times 1 - the near field's window at it, one
+// shadow ray to its centroid. `inside` (optional) is set where every ray is blocked (x under a
+// block). Deterministic: fixed points, fixed order.
+struct FarBySource {
+  struct Cluster {
+    dvec3 point{0.0}, reflected{0.0};
+    double area = 0.0;
+  };
+  const Scene& scene;
+  const Geometry& g;
+  const EmbreeScene& embree;
+  const std::vector<dvec3>& elementB;
+  double reach;
+  std::vector<uint32_t> patches;         // the patches that can light anything: not emitters
+  std::vector<uint32_t> clusterFirst;    // patch k's clusters: clusters[clusterFirst[k] .. [k + 1])
+  std::vector<Cluster> clusters;
+  std::vector<double> radius;            // per patch k: the farthest corner from its centroid
+
+  FarBySource(const Scene& s, const Geometry& geo, const EmbreeScene& e, const std::vector<dvec3>& B, double r,
+              int points)
+      : scene(s), g(geo), embree(e), elementB(B), reach(r) {
+    clusterFirst.push_back(0);
+    for (uint32_t p = 0; p < g.patches.size(); ++p) {
+      const Patch& patch = g.patches[p];
+      if (patch.elementCount == 0 || !(patch.area > 0.0) || emits(patch.firstElement)) continue;
+      patches.push_back(p);
+      double rad = 0.0;
+      for (uint32_t c = 0; c < patch.cornerCount; ++c) rad = std::max(rad, glm::length(patch.corner[c] - patch.centroid));
+      radius.push_back(rad);
+      addClusters(patch, std::max(points, 1));
+      clusterFirst.push_back(uint32_t(clusters.size()));
+    }
+  }
+  bool emits(uint32_t element) const {
+    return glm::length(scene.materials[g.elements[element].material].emission) > 0.0;
+  }
+  dvec3 reflected(uint32_t j) const {
+    return glm::max(elementB[j] - scene.materials[g.elements[j].material].emission, dvec3(0.0));
+  }
+  // Farthest-point seeds among the patch's element centroids (the first: the one nearest its
+  // centroid), each element joined to its nearest seed.
+  void addClusters(const Patch& patch, int points) {
+    const uint32_t first = patch.firstElement, count = patch.elementCount, m = std::min<uint32_t>(points, count);
+    std::vector<uint32_t> seeds;
+    std::vector<double> gap(count, 1e300);
+    uint32_t next = 0;
+    for (uint32_t k = 1; k < count; ++k)
+      if (glm::length(g.elements[first + k].centroid - patch.centroid) < glm::length(g.elements[first + next].centroid - patch.centroid))
+        next = k;
+    while (seeds.size() < m) {
+      seeds.push_back(next);
+      for (uint32_t k = 0; k < count; ++k)
+        gap[k] = std::min(gap[k], glm::length(g.elements[first + k].centroid - g.elements[first + next].centroid));
+      next = uint32_t(std::max_element(gap.begin(), gap.end()) - gap.begin());
+    }
+    const size_t base = clusters.size();
+    clusters.resize(base + m);
+    for (uint32_t s = 0; s < m; ++s) clusters[base + s].point = g.elements[first + seeds[s]].centroid;
+    for (uint32_t k = 0; k < count; ++k) {
+      uint32_t best = 0;
+      for (uint32_t s = 1; s < m; ++s)
+        if (glm::length(g.elements[first + k].centroid - clusters[base + s].point) <
+            glm::length(g.elements[first + k].centroid - clusters[base + best].point))
+          best = s;
+      Cluster& c = clusters[base + best];
+      c.reflected += g.elements[first + k].area * reflected(first + k), c.area += g.elements[first + k].area;
+    }
+    for (uint32_t s = 0; s < m; ++s)
+      if (clusters[base + s].area > 0.0) clusters[base + s].reflected /= clusters[base + s].area;
+  }
+
+  struct Pending {
+    std::vector<WorldRay> rays;
+    std::vector<double> weight;
+    std::vector<dvec3> value;
+    std::vector<uint8_t> blocked;
+    void clear() { rays.clear(), weight.clear(), value.clear(); }
+  };
+  void ray(Pending& q, const dvec3& x, const dvec3& n, const dvec3& y, double weight, const dvec3& value) const {
+    const dvec3 origin = x + embree.offset() * n, d = y - origin;
+    const double len = glm::length(d);
+    if (!(len > 2.0 * embree.offset()) || !(weight > 0.0)) return;
+    q.rays.push_back({origin, d / len, len - embree.offset()});
+    q.weight.push_back(weight), q.value.push_back(value);
+  }
+  // Patch k as its elements, each its own source.
+  void elementSources(Pending& q, uint32_t k, const dvec3& x, const dvec3& n) const {
+    const Patch& patch = g.patches[patches[k]];
+    for (uint32_t j = patch.firstElement; j < patch.firstElement + patch.elementCount; ++j) {
+      const Element& e = g.elements[j];
+      if (!facing(x, n, e.centroid, e.normal)) continue;
+      const double w = 1.0 - window(glm::length(e.centroid - x), reach);
+      if (w == 0.0) continue;
+      std::array<dvec3, 4> poly;
+      for (uint32_t c = 0; c < e.vertexCount; ++c) poly[c] = g.vertices[e.vertex[c]];
+      ray(q, x, n, e.centroid, w * pointToPolygonFactor(x, n, std::span<const dvec3>(poly.data(), e.vertexCount)), reflected(j));
+    }
+  }
+  // Patch k as one source: its factor split over its clusters by the point-to-point kernel.
+  void patchSource(Pending& q, uint32_t k, const dvec3& x, const dvec3& n) const {
+    const Patch& patch = g.patches[patches[k]];
+    const double f = pointToPolygonFactor(x, n, std::span<const dvec3>(patch.corner, patch.cornerCount));
+    if (!(f > 0.0)) return;
+    double total = 0.0;
+    const size_t start = q.rays.size();
+    for (uint32_t c = clusterFirst[k]; c < clusterFirst[k + 1]; ++c) {
+      const dvec3 w = clusters[c].point - x;
+      const double r2 = glm::dot(w, w), cx = glm::dot(n, w), cy = -glm::dot(patch.normal, w);
+      if (!(cx > 0.0 && cy > 0.0 && r2 > 0.0)) continue;
+      const double kw = clusters[c].area * cx * cy / (r2 * r2);
+      total += kw;
+      ray(q, x, n, clusters[c].point, kw, clusters[c].reflected);
+    }
+    for (size_t r = start; r < q.rays.size(); ++r) q.weight[r] *= f / total;
+  }
+
+  dvec3 at(const dvec3& x, const dvec3& n, bool* inside = nullptr) const {
+    thread_local Pending q;
+    q.clear();
+    for (uint32_t k = 0; k < patches.size(); ++k) {
+      const Patch& patch = g.patches[patches[k]];
+      const double distance = glm::length(patch.centroid - x);
+      if (glm::dot(n, patch.centroid - x) < -radius[k] || glm::dot(patch.normal, x - patch.centroid) < -radius[k]) continue;
+      if (distance > 2.0 * radius[k] + reach) patchSource(q, k, x, n);
+      else elementSources(q, k, x, n);
+    }
+    q.blocked.resize(q.rays.size());
+    if (!q.rays.empty()) embree.occluded(q.rays, q.blocked, RayBatching::Packet16);
+    dvec3 sum(0.0);
+    double open = 0.0, all = 0.0;
+    for (size_t r = 0; r < q.rays.size(); ++r) {
+      all += q.weight[r];
+      if (q.blocked[r]) continue;
+      sum += q.weight[r] * q.value[r], open += q.weight[r];
+    }
+    if (inside) *inside = !(open > 0.02 * all);
+    return sum;
+  }
+};
+
 int raySide(int rays) { return int(std::floor(std::sqrt(double(std::max(rays, 0)) + 1e-9))); }
 
 // FarVisibility at the centroids of the contact elements and two rings of their neighbours
 // (what their points' interpolation reads: vertex averages, the borders' extrapolation one
 // vertex inwards), 0 elsewhere and at hidden elements, as per-grid-vertex values.
-std::vector<dvec3> farAtCentroids(const Geometry& g, const FarVisibility& fv, const std::vector<uint8_t>& contact,
+// The far part at a point with a normal; sets *inside (if not null) where x sees nothing.
+using FarAt = std::function<dvec3(const dvec3&, const dvec3&, bool*)>;
+
+std::vector<dvec3> farAtCentroids(const Geometry& g, const FarAt& fv, const std::vector<uint8_t>& contact,
                                   const std::vector<uint8_t>& hidden, const ToVertices& toVertices) {
   std::vector<uint8_t> need = contact;
   for (int ring = 0; ring < 2; ++ring) {
@@ -180,9 +330,23 @@ std::vector<dvec3> farAtCentroids(const Geometry& g, const FarVisibility& fv, co
   }
   std::vector<dvec3> atCentroid(g.elements.size(), dvec3(0.0));
   parallelFor(g.elements.size(), [&](size_t i) {
-    if (!hidden[i] && need[i]) atCentroid[i] = fv.at(g.elements[i].centroid, g.elements[i].normal);
+    if (!hidden[i] && need[i]) atCentroid[i] = fv(g.elements[i].centroid, g.elements[i].normal, nullptr);
   });
   return toVertices(atCentroid);
+}
+
+// ContactVisibility's far part: by source where `sources` > 0, else by direction where `rays`
+// > 0; empty where neither (or no Embree scene).
+FarAt farAt(const Scene& scene, const Geometry& g, const std::vector<dvec3>& elementB, double reach,
+            const ContactVisibility& v) {
+  if (!v.embree) return {};
+  if (v.sources > 0) {
+    auto fs = std::make_shared<const FarBySource>(scene, g, *v.embree, elementB, reach, v.sources);
+    return [fs](const dvec3& x, const dvec3& n, bool* inside) { return fs->at(x, n, inside); };
+  }
+  if (raySide(v.rays) == 0) return {};
+  const FarVisibility fd{scene, g, *v.embree, elementB, reach, raySide(v.rays)};
+  return [fd](const dvec3& x, const dvec3& n, bool* inside) { return fd.at(x, n, inside); };
 }
 
 }  // namespace
@@ -191,6 +355,11 @@ dvec3 farPartAt(const Scene& scene, const Geometry& g, const EmbreeScene& embree
                 double reach, int rays, const dvec3& x, const dvec3& n) {
   const FarVisibility fv{scene, g, embree, elementB, reach, raySide(rays)};
   return fv.at(x, n);
+}
+
+dvec3 farBySourceAt(const Scene& scene, const Geometry& g, const EmbreeScene& embree, const std::vector<dvec3>& elementB,
+                    double reach, int points, const dvec3& x, const dvec3& n) {
+  return FarBySource(scene, g, embree, elementB, reach, points).at(x, n);
 }
 
 std::vector<uint8_t> contactElements(const Geometry& g, const std::vector<uint8_t>& skip, double distance) {
@@ -231,12 +400,10 @@ ContactGatherStats gatherAtContacts(const Scene& scene, const Geometry& g, const
   const std::vector<dvec3> farV = toVertices(far);
   // The far part's change by the occluders near the points of contact elements: FarVisibility
   // there less as interpolated from their elements' centroids.
-  const int side = raySide(visibility.rays);
-  const bool vis = visibility.embree && side > 0;
+  const FarAt fv = farAt(scene, g, elementB, reach, visibility);
+  const bool vis = bool(fv);
   const std::vector<uint8_t> contact = contactElements(g, hidden, vis ? visibility.distance : 0.0);
-  const std::optional<FarVisibility> fv =
-      vis ? std::optional<FarVisibility>(FarVisibility{scene, g, *visibility.embree, elementB, reach, side}) : std::nullopt;
-  const std::vector<dvec3> farVisV = vis ? farAtCentroids(g, *fv, contact, hidden, toVertices) : std::vector<dvec3>();
+  const std::vector<dvec3> farVisV = vis ? farAtCentroids(g, fv, contact, hidden, toVertices) : std::vector<dvec3>();
   // At the display vertices on those elements: far part + N(x) in place of the indirect light
   // the display interpolated; x a hair inside, as the display's own points.
   std::vector<dvec3> change(d.points.size(), dvec3(0.0));
@@ -262,7 +429,7 @@ ContactGatherStats gatherAtContacts(const Scene& scene, const Geometry& g, const
     dvec3 visible(0.0);
     if (vis && contact[p.element]) {
       bool inside = false;
-      visible = fv->at(x, e.normal, &inside);
+      visible = fv(x, e.normal, &inside);
       double w[4];
       cornerWeights(e, p.u, p.v, w);
       for (uint32_t c = 0; c < e.vertexCount; ++c) visible -= w[c] * farVisV[e.vertex[c]];

@@ -63,6 +63,11 @@ struct ContactVisibility {
   const EmbreeScene* embree = nullptr;
   int rays = 0;           // per display vertex, as k x k, k = floor(sqrt(rays)); 0: off
   double distance = 0.0;  // the contact elements' distance (contactElements)
+  // > 0: the far part by source instead (in place of `rays`): every patch facing the point gets
+  // shadow rays to this many points of it, its exact factor split over them, whatever its solid
+  // angle, so no grazing bright surface is left to a few directions (FarBySource in
+  // contact_gather.cpp); patches within their diameter plus the reach as their elements.
+  int sources = 0;
 };
 
 // V(x) of ContactVisibility at a point x with normal n, cast with `rays` (k x k) directions:
@@ -71,6 +76,11 @@ struct ContactVisibility {
 glm::dvec3 farPartAt(const Scene& scene, const Geometry& g, const EmbreeScene& embree,
                      const std::vector<glm::dvec3>& elementB, double reach, int rays, const glm::dvec3& x,
                      const glm::dvec3& n);
+
+// V(x) sampled by source (ContactVisibility::sources = points per far patch). For tests.
+glm::dvec3 farBySourceAt(const Scene& scene, const Geometry& g, const EmbreeScene& embree,
+                         const std::vector<glm::dvec3>& elementB, double reach, int points, const glm::dvec3& x,
+                         const glm::dvec3& n);
 
 // Adds rho (N(x) - G(x)) to d.values at the display vertices within reach of a contact, and
 // rho (V(x) - V_interp(x)) where `visibility` asks for it.
