@@ -131,6 +131,18 @@ struct FarVisibility {
   double reach;
   int side;
 
+  // Some corner of the patch in front of x's tangent plane, and x in front of some corner's
+  // tangent plane of the patch (its normal): else it gives x nothing.
+  bool inFront(const Patch& patch, const dvec3& x, const dvec3& n) const {
+    const double eps = 1e-9 * g.diagonal;
+    bool ahead = false, facingX = false;
+    for (uint32_t c = 0; c < patch.cornerCount; ++c) {
+      ahead |= glm::dot(n, patch.corner[c] - x) > eps;
+      facingX |= glm::dot(patch.normal, x - patch.corner[c]) > eps;
+    }
+    return ahead && facingX;
+  }
+
   dvec3 at(const dvec3& x, const dvec3& n, bool* inside = nullptr) const {
     const dvec3 t = glm::normalize(glm::cross(n, std::abs(n.x) < 0.9 ? dvec3(1, 0, 0) : dvec3(0, 1, 0))), b = glm::cross(n, t);
     const size_t count = size_t(side) * side;
@@ -166,7 +178,7 @@ struct FarVisibility {
 // The far part as x sees it, sampled by source instead of by direction: every patch that faces
 // x gets its own shadow rays whatever its solid angle, so a bright surface at grazing angles (the
 // lit floor seen from a face's base) is not decided by the few fixed directions that happen to
-// meet it. A patch farther than its diameter plus the reach is one source: its exact unoccluded
+// meet it. A patch wholly beyond the reach (its centroid farther than its radius plus the reach) is one source: its exact unoccluded
 // factor F(x -> P) (clipped at x's tangent plane) times the kernel-weighted mean, over `points`
 // clusters of its elements (farthest-point seeds, each element to its nearest seed), of the
 // cluster's reflected radiosity (B - E) where a shadow ray to its seed gets through. Nearer,
@@ -286,14 +298,26 @@ struct FarBySource {
     for (size_t r = start; r < q.rays.size(); ++r) q.weight[r] *= f / total;
   }
 
+  // Some corner of the patch in front of x's tangent plane, and x in front of some corner's
+  // tangent plane of the patch (its normal): else it gives x nothing.
+  bool inFront(const Patch& patch, const dvec3& x, const dvec3& n) const {
+    const double eps = 1e-9 * g.diagonal;
+    bool ahead = false, facingX = false;
+    for (uint32_t c = 0; c < patch.cornerCount; ++c) {
+      ahead |= glm::dot(n, patch.corner[c] - x) > eps;
+      facingX |= glm::dot(patch.normal, x - patch.corner[c]) > eps;
+    }
+    return ahead && facingX;
+  }
+
   dvec3 at(const dvec3& x, const dvec3& n, bool* inside = nullptr) const {
     thread_local Pending q;
     q.clear();
     for (uint32_t k = 0; k < patches.size(); ++k) {
       const Patch& patch = g.patches[patches[k]];
       const double distance = glm::length(patch.centroid - x);
-      if (glm::dot(n, patch.centroid - x) < -radius[k] || glm::dot(patch.normal, x - patch.centroid) < -radius[k]) continue;
-      if (distance > 2.0 * radius[k] + reach) patchSource(q, k, x, n);
+      if (!inFront(patch, x, n)) continue;
+      if (distance > radius[k] + reach) patchSource(q, k, x, n);
       else elementSources(q, k, x, n);
     }
     q.blocked.resize(q.rays.size());

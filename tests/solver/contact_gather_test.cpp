@@ -197,5 +197,49 @@ TEST(ContactGather, TheFarPartIsHiddenByANearOccluder) {
   EXPECT_NEAR(got, want, 0.03 * want) << "whole wall " << all;
 }
 
+// A floor point 6 mm in front of a block's face, 3 cm from its corner, under a lit back wall
+// (B = 1) behind the block and a side wall (B = 0.5) beside it, both beyond the reach: the block
+// hides the back wall but for what shows past its corner. The far part by source
+// (farBySourceAt) against a brute-force estimate of the same integral by 512 x 512 cosine
+// directions (farPartAt: the reflected radiosity each meets, times 1 - the window); and the
+// same in the middle of the face, where the block hides more. A far patch's clusters are each
+// seen or not (one shadow ray to a point each, at most one per element), so where the block's
+// shadow edge crosses a source what it leaves visible is counted to an element: a 1.2 cm sliver
+// of the side wall seen under the face's lower edge (elements 5 cm) is missed, -3 to -5% of the
+// far part here with 16 points a patch (every element) or 4; tolerance 7%.
+// Deterministic: the same answer bit for bit, twice.
+TEST(ContactGather, TheFarPartBySourceSeesPastABlocksCorner) {
+  using nlohmann::json;
+  const json box = {{0.3, 0.0, 0.2}, {0.3, 0.3, 0.2}, {0.6, 0.3, 0.2}, {0.6, 0.0, 0.2}};  // front face, facing -z
+  json j = {{"materials", {{"white", {{"reflectance", {kRho, kRho, kRho}}}}}},
+            {"surfaces",
+             {{{"name", "floor"}, {"material", "white"}, {"polygon", {{0, 0, 0}, {0, 0, kD}, {kL, 0, kD}, {kL, 0, 0}}}},
+              {{"name", "back"}, {"material", "white"}, {"polygon", {{0, 0, kD}, {0, 0.6, kD}, {kL, 0.6, kD}, {kL, 0, kD}}}},
+              {{"name", "side"}, {"material", "white"}, {"polygon", {{0, 0, 0}, {0, 0.6, 0}, {0, 0.6, kD}, {0, 0, kD}}}},
+              {{"name", "front"}, {"material", "white"}, {"polygon", box}},
+              {{"name", "left"}, {"material", "white"}, {"polygon", {{0.3, 0, 0.4}, {0.3, 0.3, 0.4}, {0.3, 0.3, 0.2}, {0.3, 0, 0.2}}}},
+              {{"name", "top"}, {"material", "white"}, {"polygon", {{0.3, 0.3, 0.2}, {0.3, 0.3, 0.4}, {0.6, 0.3, 0.4}, {0.6, 0.3, 0.2}}}}}},
+            {"solver", {{"patch_size", 0.2}, {"element_size", 0.05}}}};
+  const Scene scene = parseScene(j.dump(), "block.json");
+  const Geometry g = buildGeometry(scene);
+  const EmbreeScene embree(g);
+  std::vector<dvec3> B(g.elements.size(), dvec3(0.0));
+  for (size_t i = 0; i < g.elements.size(); ++i)
+    B[i] = dvec3(g.elements[i].surface == 1 ? 1.0 : g.elements[i].surface == 2 ? 0.5 : 0.0);
+  const double reach = 0.2;
+  const dvec3 up(0, 1, 0);
+  for (const dvec3& x : {dvec3(0.33, 0.0, 0.194), dvec3(0.45, 0.0, 0.194)}) {
+    const double want = farPartAt(scene, g, embree, B, reach, 512 * 512, x, up).x;
+    const double all = farBySourceAt(scene, g, embree, B, reach, 16, x, up).x;
+    EXPECT_NEAR(all, want, 0.07 * want) << "x = " << x.x << ", every element a point";
+    const double four = farBySourceAt(scene, g, embree, B, reach, 4, x, up).x;
+    EXPECT_NEAR(four, want, 0.07 * want) << "x = " << x.x << ", 4 points a patch";
+    EXPECT_EQ(four, farBySourceAt(scene, g, embree, B, reach, 4, x, up).x) << "deterministic";
+  }
+  // Past the corner the back wall shows: the point near it sees more of the far part.
+  EXPECT_GT(farBySourceAt(scene, g, embree, B, reach, 16, dvec3(0.33, 0, 0.194), up).x,
+            1.5 * farBySourceAt(scene, g, embree, B, reach, 16, dvec3(0.45, 0, 0.194), up).x);
+}
+
 }  // namespace
 }  // namespace rad
