@@ -411,7 +411,7 @@ std::vector<Setting<SolverSettings>> adaptiveRows() {
                    "`adaptive`, with `adaptive.contact_reach`: the light from beyond the reach at those display "
                    "vertices sampled by source instead of by direction (in place of `adaptive.contact_rays`): every "
                    "patch facing the vertex gets shadow rays to this many points of it, its exact factor split "
-                   "over them, nearer patches (within their diameter plus the reach) one ray per element; 0: off")
+                   "over them, nearer patches (within their radius plus the reach) one ray per element; 0: off")
   };
 }
 

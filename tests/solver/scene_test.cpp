@@ -513,13 +513,14 @@ TEST(Scene, ControlCharactersInNamesAreRefused) {
 // run.json's "settings" of the Cornell box, as the bake wrote it before the settings table
 // (sorted keys, the same types), plus solver.refinement and solver.adaptive (issue 11): the
 // table must not change a key, a value or a type. Issue 13 added solver.effects ("lights"
-// appear only in scenes that have some); issue 11 added solver.adaptive.near_field.
+// appear only in scenes that have some); issue 11 added solver.adaptive.near_field and the
+// contact settings.
 TEST(Scene, SettingsJsonOfTheCornellBoxIsUnchanged) {
   Scene s = loadScene(std::string(RADIOSITY_SCENES_DIR) + "/cornell_box.json");
   EXPECT_EQ(settingsJson(s).dump(),
             R"({"camera":{"fov_y_deg":39.3077,"height":512,"look_at":[278.0,273.0,0.0],"position":[278.0,273.0,)"
             R"(-800.0],"up":[0.0,1.0,0.0],"width":512},"solver":{"accumulation":"device",)"
-            R"("adaptive":{"contact_rays":0,"contact_reach":0.0,"max_depth":2,"near_field":2.0,"penumbra_rays":256,"shadow_rays":16,"tolerance":0.02},"batch":0,)"
+            R"("adaptive":{"contact_rays":0,"contact_reach":0.0,"contact_sources":0,"max_depth":2,"near_field":2.0,"penumbra_rays":256,"shadow_rays":16,"tolerance":0.02},"batch":0,)"
             R"("crease_angle_deg":30.0,"effects":"auto","element_size":15.0,"element_size_derived":false,"form_factors":"hemicube",)"
             R"("hemicube_culling":true,"hemicube_patch_draw":true,"hemicube_resolution":128,"hemicube_samples":1,"hybrid":{"near_field":1.0},)"
             R"("light_method":"raster","light_resolution":512,)"
