@@ -4,6 +4,7 @@
 #include <array>
 #include <cmath>
 #include <memory>
+#include <optional>
 #include <span>
 
 #include <glm/geometric.hpp>
@@ -359,6 +360,52 @@ std::vector<dvec3> farAtCentroids(const Geometry& g, const FarAt& fv, const std:
   return toVertices(atCentroid);
 }
 
+// The far part's change by the occluders near x, V(x) less its interpolation from the
+// centroids (0 where x sees nothing: under a block); x nudged into e as the display's points are.
+dvec3 farChange(const Geometry& g, const FarAt& fv, const std::vector<dvec3>& farVisV, const Element& e, double u,
+                double v, const dvec3& position) {
+  const dvec3 x = position + 1e-4 * (e.centroid - position);
+  bool inside = false;
+  dvec3 change = fv(x, e.normal, &inside);
+  double w[4];
+  cornerWeights(e, u, v, w);
+  for (uint32_t c = 0; c < e.vertexCount; ++c) change -= w[c] * farVisV[e.vertex[c]];
+  return inside ? dvec3(0.0) : change;
+}
+
+// By source, the change is first found at the corners of each contact quad; where none differs
+// from 0 by more than kProbe of the indirect light there (summed over the channels) (no occluder's edge in view: the room's
+// edges, most of the Cornell box's contact line), it is interpolated over the quad from them,
+// else found at every display vertex. Per element: its corners' changes (4 a quad) and 1 where
+// every display vertex needs its own.
+constexpr double kProbe = 0.02;
+struct CornerProbe {
+  std::vector<dvec3> corner;
+  std::vector<uint8_t> full;
+  uint64_t points = 0;
+};
+CornerProbe probeCorners(const Geometry& g, const FarAt& fv, const std::vector<uint8_t>& contact,
+                         const std::vector<dvec3>& farVisV, const std::vector<dvec3>& vertexIndirect) {
+  CornerProbe p{std::vector<dvec3>(4 * g.elements.size(), dvec3(0.0)), std::vector<uint8_t>(g.elements.size(), 0)};
+  static constexpr double u[4] = {0, 1, 1, 0}, v[4] = {0, 0, 1, 1};
+  parallelFor(g.elements.size(), [&](size_t i) {
+    const Element& e = g.elements[i];
+    if (!contact[i]) return;
+    if (e.vertexCount != 4) {
+      p.full[i] = 1;
+      return;
+    }
+    for (uint32_t c = 0; c < 4; ++c) {
+      const dvec3 d = farChange(g, fv, farVisV, e, u[c], v[c], g.vertices[e.vertex[c]]);
+      p.corner[4 * i + c] = d;
+      const dvec3& h = vertexIndirect[e.vertex[c]];
+      p.full[i] |= std::abs(d.x) + std::abs(d.y) + std::abs(d.z) > kProbe * (h.x + h.y + h.z);
+    }
+  });
+  for (size_t i = 0; i < g.elements.size(); ++i) p.points += contact[i] && g.elements[i].vertexCount == 4 ? 4 : 0;
+  return p;
+}
+
 // ContactVisibility's far part: by source where `sources` > 0, else by direction where `rays`
 // > 0; empty where neither (or no Embree scene).
 FarAt farAt(const Scene& scene, const Geometry& g, const std::vector<dvec3>& elementB, double reach,
@@ -428,6 +475,8 @@ ContactGatherStats gatherAtContacts(const Scene& scene, const Geometry& g, const
   const bool vis = bool(fv);
   const std::vector<uint8_t> contact = contactElements(g, hidden, vis ? visibility.distance : 0.0);
   const std::vector<dvec3> farVisV = vis ? farAtCentroids(g, fv, contact, hidden, toVertices) : std::vector<dvec3>();
+  const std::optional<CornerProbe> probe =
+      vis && visibility.sources > 0 ? std::optional(probeCorners(g, fv, contact, farVisV, vertexIndirect)) : std::nullopt;
   // At the display vertices on those elements: far part + N(x) in place of the indirect light
   // the display interpolated; x a hair inside, as the display's own points.
   std::vector<dvec3> change(d.points.size(), dvec3(0.0));
@@ -444,6 +493,7 @@ ContactGatherStats gatherAtContacts(const Scene& scene, const Geometry& g, const
   // base is nearly all direct, evaluated at its points; a second pass, the floor corrected by the
   // face, moved the Cornell box's strip by under 2%).
   std::vector<uint64_t> vertexFactors(d.points.size(), 0);
+  std::vector<uint8_t> visiblePoints(d.points.size(), 0);
   std::vector<dvec3> out = d.values;
   parallelFor(d.points.size(), [&](size_t k) {
     const DisplayPoint& p = d.points[k];
@@ -451,14 +501,13 @@ ContactGatherStats gatherAtContacts(const Scene& scene, const Geometry& g, const
     if (!near[p.element]) return;
     const dvec3 x = p.position + 1e-4 * (e.centroid - p.position);
     dvec3 visible(0.0);
-    if (vis && contact[p.element]) {
-      bool inside = false;
-      visible = fv(x, e.normal, &inside);
+    if (vis && contact[p.element] && (!probe || probe->full[p.element])) {
+      visible = farChange(g, fv, farVisV, e, p.u, p.v, p.position);
+      ++visiblePoints[k];
+    } else if (vis && contact[p.element]) {
       double w[4];
       cornerWeights(e, p.u, p.v, w);
-      for (uint32_t c = 0; c < e.vertexCount; ++c) visible -= w[c] * farVisV[e.vertex[c]];
-      if (inside) visible = dvec3(0.0);
-      ++stats.visibilityPoints;
+      for (uint32_t c = 0; c < 4; ++c) visible += w[c] * probe->corner[4 * p.element + c];
     }
     const Material& m = scene.materials[e.material];
     out[k] = glm::max(d.values[k] + m.reflectance * (change[k] + visible + src.gather(x, e.normal, vertexFactors[k]).first), m.emission);
@@ -466,6 +515,8 @@ ContactGatherStats gatherAtContacts(const Scene& scene, const Geometry& g, const
   d.values = std::move(out);
   for (uint64_t f : factors) stats.factors += f;
   for (uint64_t f : vertexFactors) stats.factors += f;
+  for (uint8_t v : visiblePoints) stats.visibilityPoints += v;
+  if (probe) stats.visibilityPoints += probe->points;
   stats.seconds = now() - t0;
   return stats;
 }

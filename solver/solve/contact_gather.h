@@ -66,7 +66,10 @@ struct ContactVisibility {
   // > 0: the far part by source instead (in place of `rays`): every patch facing the point gets
   // shadow rays to this many points of it, its exact factor split over them, whatever its solid
   // angle, so no grazing bright surface is left to a few directions (FarBySource in
-  // contact_gather.cpp); patches within their diameter plus the reach as their elements.
+  // contact_gather.cpp); patches within their radius plus the reach as their elements. Found
+  // first at the contact quads' corners, and at each display vertex only on quads where it
+  // changes by more than 2% of the indirect light there (an occluder's edge in view: 134 of the
+  // Cornell box's 817 contact elements), interpolated from the corners on the others.
   int sources = 0;
 };
 
