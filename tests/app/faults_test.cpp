@@ -265,6 +265,25 @@ TEST(Determinism, TheSameInputGivesBitwiseIdenticalOutputs) {
   fs::remove_all(dir);
 }
 
+TEST(Determinism, TheFarPartBySourceAtContactsIsTheSameRunToRun) {
+  // scenes/hard/contact.json (a box on a floor) with solver.adaptive.contact_sources: its shadow
+  // rays and factors per display vertex are summed in a fixed order whatever the threads do, so
+  // two bakes give radiance.exr byte for byte; and it changes the image from contact_reach alone.
+  fs::path dir = tempDir("detsrc");
+  const std::string reach = " --set solver.adaptive.contact_reach=4";
+  std::string log;
+  for (const char* o : {"a", "b"})
+    ASSERT_EQ(run("bake " + scenes() + "/hard/contact.json --quiet --out " + (dir / o).string() + reach +
+                      " --set solver.adaptive.contact_sources=1", &log), 0) << log;
+  ASSERT_EQ(run("bake " + scenes() + "/hard/contact.json --quiet --out " + (dir / "r").string() + reach, &log), 0) << log;
+  const std::string a = readFile(dir / "a" / "radiance.exr"), b = readFile(dir / "b" / "radiance.exr");
+  EXPECT_FALSE(a.empty());
+  EXPECT_TRUE(a == b) << "radiance.exr differs between runs";
+  EXPECT_TRUE(readFile(dir / "a" / "surfaces.csv") == readFile(dir / "b" / "surfaces.csv"));
+  EXPECT_FALSE(a == readFile(dir / "r" / "radiance.exr")) << "contact_sources changed nothing";
+  fs::remove_all(dir);
+}
+
 TEST(Hdr, AnEmitterAHundredTimesWhiteIsStoredUnclippedAndToneMappedSensibly) {
   // scenes/hard/hdr_room.json: the thesis's emitter (100.4, 96.8, 90.0) W/m^2 with reflectance
   // 0 in a room of reflectance 0.1. The emitter's radiance is exactly E/pi (B = E): the
