@@ -179,10 +179,11 @@ struct FarVisibility {
 // The far part as x sees it, sampled by source instead of by direction: every patch that faces
 // x gets its own shadow rays whatever its solid angle, so a bright surface at grazing angles (the
 // lit floor seen from a face's base) is not decided by the few fixed directions that happen to
-// meet it. A patch wholly beyond the reach (its centroid farther than its radius plus the reach) is one source: its exact unoccluded
-// factor F(x -> P) (clipped at x's tangent plane) times the kernel-weighted mean, over `points`
-// clusters of its elements (farthest-point seeds, each element to its nearest seed), of the
-// cluster's reflected radiosity (B - E) where a shadow ray to its seed gets through. Nearer,
+// meet it. A patch wholly beyond the reach (its centroid farther than its radius plus the
+// reach) is one source: its exact unoccluded factor F(x -> P) (clipped at x's tangent plane)
+// times the kernel-weighted mean, over `points` clusters of its elements (farthest-point seeds,
+// each element to its nearest seed), of the cluster's reflected radiosity (B - E) where a
+// shadow ray to its seed gets through. Nearer,
 // each element is a source: its exact factor times 1 - the near field's window at it, one
 // shadow ray to its centroid. `inside` (optional) is set where every ray is blocked (x under a
 // block). Deterministic: fixed points, fixed order.
