@@ -74,6 +74,7 @@ StageTimes DirectFirstSource::stageTimes() const {
 Counters DirectFirstSource::counters() const {
   Counters c = inner_->counters();
   c["direct_rows"] = raycast_->rowsComputed();
+  c["receivers_occluded"] += raycast_->receiversCulled();
   return c;
 }
 

@@ -2,6 +2,8 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdlib>
+#include <string>
 
 #include <glm/geometric.hpp>
 
@@ -27,6 +29,9 @@ std::vector<glm::dvec3> patchExitance(const Scene& scene, const Geometry& geomet
   return out;
 }
 
+// The occluders an emitter patch tests the points it lights against (ShooterUmbra).
+constexpr size_t kMaxEmitterOccluders = 16;
+
 DirectLight::DirectLight(const Scene& scene, const Geometry& geometry, const EmbreeScene& embree, DirectLightOptions options)
     : geo_(geometry), embree_(embree), opt_(options) {
   opt_.shadowRays = std::max(1, opt_.shadowRays);
@@ -35,7 +40,15 @@ DirectLight::DirectLight(const Scene& scene, const Geometry& geometry, const Emb
   for (uint32_t p = 0; p < geometry.patches.size(); ++p)
     if (exitance[p].x > 0.0 || exitance[p].y > 0.0 || exitance[p].z > 0.0)
       emitters_.push_back({p, geometry.patches[p].surface, exitance[p], {}, {}});
+  if (const char* env = std::getenv("RADIOSITY_OCCLUDER_CULLING"); env && std::string(env) == "0") opt_.occluderCulling = false;
+  const std::vector<ConvexOccluder> occluders =
+      opt_.occlusion && opt_.occluderCulling ? findOccluders(geometry, 0.0) : std::vector<ConvexOccluder>{};
   for (Emitter& em : emitters_) {  // stream 0 for the first rays, 1 for a penumbra's
+    const Patch& p = geometry.patches[em.patch];
+    // samples() takes points of the bilinear patch, inside its corners' hull.
+    if (!occluders.empty())
+      em.umbra = ShooterUmbra(occluders, std::span<const dvec3>(p.corner, p.cornerCount), geometry.diagonal,
+                              kMaxEmitterOccluders);
     em.points = samples(em, opt_.shadowRays, 0);
     if (opt_.penumbraRays > opt_.shadowRays) em.penumbraPoints = samples(em, opt_.penumbraRays, 1);
   }
@@ -115,6 +128,10 @@ glm::dvec3 DirectLight::irradiance(const glm::dvec3& x, const glm::dvec3& n, uin
     const Patch& p = geo_.patches[em.patch];
     if (em.surface == surface && flat_[surface]) continue;
     if (!(glm::dot(p.normal, x - p.centroid) > 1e-9 * geo_.diagonal)) continue;  // behind the emitter
+    if (em.umbra.size() > 0) {  // the rays start at x pushed off along n by Embree's offset
+      const dvec3 origin = x + embree_.offset() * n;
+      if (em.umbra.hides(std::span<const dvec3>(&origin, 1))) continue;
+    }
     const double F0 = pointToPolygonFactor(x, n, std::span<const dvec3>(p.corner, p.cornerCount));
     if (!(F0 > 0.0)) continue;
     bool partial = false;

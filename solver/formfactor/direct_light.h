@@ -12,6 +12,7 @@
 #include <glm/vec3.hpp>
 
 #include "formfactor/embree_scene.h"
+#include "formfactor/occluders.h"
 #include "mesh/geometry.h"
 #include "scene/scene.h"
 
@@ -27,6 +28,9 @@ struct DirectLightOptions {
   int penumbraRays = 0;
   uint64_t seed = 1;
   bool occlusion = true;  // false: no shadow rays (nothing can block anything)
+  // A point that a large convex occluder hides from a whole emitter patch casts no rays to it
+  // (formfactor/occluders.h: exact, they would all be blocked; the irradiance is the same).
+  bool occluderCulling = true;
 };
 
 class DirectLight {
@@ -53,6 +57,7 @@ class DirectLight {
     // The points every receiving point's shadow rays aim at, made once: shadowRays of them,
     // and penumbraRays for a penumbra (empty unless more).
     std::vector<Sample> points, penumbraPoints;
+    ShooterUmbra umbra;  // the occluders that may hide a point from the whole patch
   };
   std::vector<Sample> samples(const Emitter& em, int N, uint64_t stream) const;
   double visibleFraction(const Emitter& em, const glm::dvec3& x, const glm::dvec3& n, const std::vector<Sample>& points,

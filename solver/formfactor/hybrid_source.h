@@ -50,7 +50,12 @@ class HybridSource final : public FormFactorSource {
   size_t preferredBatch() const override { return hemicube_.preferredBatch(); }
   void computeRows(std::span<const ShooterRequest> shooters, std::span<SparseRow> rows) override;
   StageTimes stageTimes() const override;
-  Counters counters() const override { return hemicube_.counters(); }
+  // The hemicube's, and receivers_occluded: near-field receivers an occluder hides (RaycastSource).
+  Counters counters() const override {
+    Counters c = hemicube_.counters();
+    c["receivers_occluded"] += raycast_.receiversCulled();
+    return c;
+  }
   uint64_t rowsComputed() const override { return hemicube_.rowsComputed(); }
   size_t deviceBytes() const override { return hemicube_.deviceBytes(); }
   void setLitShare(const std::vector<double>& lit) override { hemicube_.setLitShare(lit); }

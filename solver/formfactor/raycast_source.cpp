@@ -8,6 +8,8 @@
 #include <map>
 #include <chrono>
 #include <cmath>
+#include <cstdlib>
+#include <string>
 #include <thread>
 
 #include <glm/geometric.hpp>
@@ -197,6 +199,7 @@ struct RaycastSource::Shooter {
   };
   std::vector<Piece> lit;
   std::vector<std::pair<dvec3, dvec3>> contour;  // the lit pieces' outline (litPieces)
+  ShooterUmbra umbra;  // the occluders that may hide receivers from it (prepare)
 };
 
 namespace {
@@ -213,10 +216,16 @@ bool inFront(const Element& e, const dvec3* corner, uint32_t count) {
 
 }  // namespace
 
+// The occluders a shooter tests its receivers against (ShooterUmbra), the largest in its view:
+// a room's walls and floor, with their door pieces, and the furniture nearest the shooter.
+constexpr size_t kMaxShooterOccluders = 16;
+
 RaycastSource::RaycastSource(const Geometry& geometry, const RaycastOptions& options) : geo_(geometry), opt_(options) {
   double t = now();
   embree_ = std::make_unique<EmbreeScene>(geometry);
   flat_ = flatSurfaces(geometry);
+  if (const char* env = std::getenv("RADIOSITY_OCCLUDER_CULLING"); env && std::string(env) == "0") opt_.occluderCulling = false;
+  if (opt_.occlusion && opt_.occluderCulling) occluders_ = findOccluders(geometry, 0.0);
   buildSeconds_ = now() - t;
   opt_.shadowRays = std::max(1, opt_.shadowRays);
   // N cells over the unit square: rows of nearly equal counts, so any N stratifies.
@@ -251,6 +260,17 @@ RaycastSource::Shooter RaycastSource::prepare(const ShooterRequest& r) const {
     for (uint32_t b = a + 1; b < p.cornerCount; ++b) s.diameter = std::max(s.diameter, glm::length(p.corner[a] - p.corner[b]));
   if (!hidden_.empty()) litPieces(s);
   if (opt_.elementWeights) groupElements(s);
+  if (!occluders_.empty()) {
+    // Every point a shadow ray may end at on the shooter lies in the hull of its corners when the
+    // patch is flat; a curved one's elements may bulge out of it, so their vertices count too.
+    std::vector<dvec3> points(p.corner, p.corner + p.cornerCount);
+    if (!flat_[p.surface])
+      for (uint32_t k = 0; k < p.elementCount; ++k) {
+        const Element& el = geo_.elements[p.firstElement + k];
+        for (uint32_t v = 0; v < el.vertexCount; ++v) points.push_back(geo_.vertices[el.vertex[v]]);
+      }
+    s.umbra = ShooterUmbra(occluders_, points, geo_.diagonal, kMaxShooterOccluders);
+  }
   return s;
 }
 
@@ -417,6 +437,16 @@ double RaycastSource::factor(const Shooter& s, uint32_t j, std::vector<WorldRay>
   // A flat surface cannot see itself; a receiver must lie in front of the shooter.
   if ((e.surface == s.surface && flat_[s.surface]) || !(e.area > 0.0) || !(s.area > 0.0)) return 0.0;
   if (!(glm::dot(s.normal, e.centroid - s.centroid) > 1e-9 * geo_.diagonal)) return 0.0;
+  if (s.umbra.size() > 0) {
+    // The shadow rays start at the element's points pushed off it by Embree's offset.
+    dvec3 points[4];
+    const double off = embree_->offset();
+    for (uint32_t k = 0; k < e.vertexCount; ++k) points[k] = geo_.vertices[e.vertex[k]] + off * e.normal;
+    if (s.umbra.hides(std::span<const dvec3>(points, e.vertexCount))) {
+      culled_.fetch_add(1, std::memory_order_relaxed);
+      return 0.0;
+    }
+  }
   thread_local std::vector<dvec3> clipped;
   double F0 = 0.0;
   if (s.lit.empty()) {

@@ -7,6 +7,7 @@
 // near-field error (a point-to-area factor at the shooter's centre): it is the reference the
 // raster path is judged against.
 #pragma once
+#include <atomic>
 #include <cstdint>
 #include <functional>
 #include <memory>
@@ -18,6 +19,7 @@
 
 #include "formfactor/embree_scene.h"
 #include "formfactor/form_factors.h"
+#include "formfactor/occluders.h"
 #include "mesh/geometry.h"
 
 namespace rad {
@@ -51,6 +53,9 @@ struct RaycastOptions {
   bool elementWeights = false;
   // false (the effect plan: nothing can block anything): no shadow rays, visibility 1.
   bool occlusion = true;
+  // Receivers that a large convex occluder hides from the whole shooter get 0 without shadow
+  // rays (formfactor/occluders.h: exact, the rays would all be blocked).
+  bool occluderCulling = true;
 };
 inline constexpr double kNearWeightReach = 1.0;
 
@@ -64,6 +69,8 @@ class RaycastSource final : public FormFactorSource {
   void computeRows(std::span<const ShooterRequest> shooters, std::span<SparseRow> rows) override;
   StageTimes stageTimes() const override;
   uint64_t rowsComputed() const override { return rows_; }
+  // Receivers found hidden by an occluder (no shadow rays cast), over all rows so far.
+  uint64_t receiversCulled() const { return culled_.load(std::memory_order_relaxed); }
 
   // F(shooter -> receivers[k]) into out[k] (0 where j cannot see the shooter), for each
   // shooter of the batch: the near-field values of the hybrid source. With elementWeights,
@@ -116,6 +123,8 @@ class RaycastSource final : public FormFactorSource {
   RaycastOptions opt_;
   std::unique_ptr<EmbreeScene> embree_;
   std::vector<uint8_t> flat_;  // flatSurfaces
+  std::vector<ConvexOccluder> occluders_;  // findOccluders; empty: culling off
+  mutable std::atomic<uint64_t> culled_{0};
   std::vector<uint8_t> hidden_;  // per element; empty: none
   std::vector<uint64_t> hiddenCells_;  // per element; empty: none
   struct Cell {
