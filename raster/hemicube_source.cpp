@@ -77,6 +77,8 @@ HemicubeSource::HemicubeSource(const vk::Context& ctx, const Geometry& geometry,
   createPipelines();
   submission_ = vk::createSubmission(ctx);
   timestamps_ = vk::createTimestamps(ctx, kMarks);
+  flushEvery_ = opt_.flushEvery.value_or(ctx.props.deviceType == VK_PHYSICAL_DEVICE_TYPE_CPU ? 4 : 0);
+  if (flushEvery_ && batch_ > flushEvery_) flushMarks_ = vk::createTimestamps(ctx, (batch_ - 1) / flushEvery_);
   // The device sums a shooter's samples where they share a submission and the fixed-point
   // kernels compact the rows (the float kernels and the CPU path average on the host).
   const bool sumOnDevice = opt_.samples > 1 && batch_ >= opt_.samples && !opt_.cpuAccumulate && !opt_.floatAccumulate;
@@ -206,9 +208,18 @@ void HemicubeSource::recordRaster(VkCommandBuffer cmd, uint32_t n) {
   // faces R x R/2 (their upper halves).
   HemicubeMesh::ViewGroup groups[2] = {{{0, 0, float(R_), float(R_), 0, 1}, {{0, 0}, {R_, R_}}, {}},
                                        {{0, 0, float(R_), float(R_ / 2), 0, 1}, {{0, 0}, {R_, R_ / 2}}, {}}};
-  for (uint32_t i = 0; i < 5 * n; ++i) groups[i % 5 == 0 ? 0 : 1].views.push_back(i);
   vkCmdBindDescriptorSets(cmd, VK_PIPELINE_BIND_POINT_GRAPHICS, layout_, 0, 1, &set_.set, 0, nullptr);
-  mesh_->draw(cmd, pipeline_, skirtPipeline_, groups);
+  // Runs of flushEvery_ hemicubes (all n without flushes), each flushed before the next is drawn.
+  const uint32_t run = flushMarks_.enabled ? flushEvery_ : n;
+  for (uint32_t first = 0, mark = 0; first < n; first += run) {
+    for (HemicubeMesh::ViewGroup& g : groups) g.views.clear();
+    for (uint32_t i = 5 * first; i < 5 * std::min(n, first + run); ++i) groups[i % 5 == 0 ? 0 : 1].views.push_back(i);
+    mesh_->draw(cmd, pipeline_, skirtPipeline_, groups);
+    if (first + run < n) {
+      vk::write(cmd, flushMarks_, mark++, VK_PIPELINE_STAGE_COLOR_ATTACHMENT_OUTPUT_BIT);
+      ++rasterFlushes_;
+    }
+  }
   vkCmdEndRendering(cmd);
 }
 
@@ -218,6 +229,7 @@ void HemicubeSource::renderBatch(std::span<const HemicubeFrame> frames, std::spa
   VkCommandBuffer cmd = submission_.cmd;
   vk::begin(ctx_, submission_);
   vk::reset(cmd, timestamps_);
+  vk::reset(cmd, flushMarks_);
   // The previous batch's kernels and copies read these images; wait for them before clearing.
   vk::barrier(cmd, VK_PIPELINE_STAGE_COMPUTE_SHADER_BIT | VK_PIPELINE_STAGE_TRANSFER_BIT |
                        VK_PIPELINE_STAGE_LATE_FRAGMENT_TESTS_BIT | VK_PIPELINE_STAGE_COLOR_ATTACHMENT_OUTPUT_BIT,

@@ -6,6 +6,7 @@
 #include <array>
 #include <cstdint>
 #include <memory>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -60,6 +61,13 @@ struct HemicubeOptions {
   // Planar grid patches drawn as 2 triangles, the element found per fragment (patch_draw.h);
   // the same ids but where a pixel centre lies within rounding of an element edge.
   bool patchDraw = false;
+  // The draws of every this many hemicubes are handed to the rasterizer while the next ones are
+  // set up: lavapipe bins a render pass's triangles on one thread and rasterizes them on others
+  // only once the binned scene is flushed, so a batch's binning and rasterizing ran one after the
+  // other (Cornell box, 2 cores: about 0.3 of the cores idle through the solve). A timestamp
+  // written after the draws is lavapipe's flush without a wait. The same draws in the same
+  // order per layer: the same item buffers. Unset: 4 on a CPU device, never on a GPU (0).
+  std::optional<uint32_t> flushEvery;
   // Per cluster list (triangles, skirts), the draw commands of a batch may take this much
   // device memory; clusters grow past clusterTriangles to fit (meshes of millions of triangles).
   uint64_t cullCommandBytes = uint64_t(32) << 20;
@@ -96,6 +104,8 @@ class HemicubeSource final : public FormFactorSource {
   size_t deviceBytes() const override;
   // Device submissions so far, and the longest one's wall time (seconds).
   uint64_t submissions() const { return submissions_; }
+  // Flushes of the draws to the rasterizer within batches so far (HemicubeOptions::flushEvery).
+  uint64_t rasterFlushes() const { return rasterFlushes_; }
   double longestSubmissionSeconds() const { return longestSubmission_; }
 
   // The largest resolution the device's image limits allow.
@@ -132,6 +142,9 @@ class HemicubeSource final : public FormFactorSource {
   vk::Unique<VkPipeline> pipeline_, skirtPipeline_;
   vk::Submission submission_;
   vk::Timestamps timestamps_;
+  vk::Timestamps flushMarks_;  // written, never read: each one flushes the draws before it
+  uint32_t flushEvery_ = 0;    // hemicubes; 0: never
+  uint64_t rasterFlushes_ = 0;
   std::unique_ptr<vk::FormFactorKernels> kernels_;
   uint64_t trianglesDrawn_ = 0, trianglesUnculled_ = 0, drawCommands_ = 0;
   StageTimes times_;

@@ -425,3 +425,49 @@ TEST(Culling, WhereTheSolidsClustersCannotFitTheBudgetTheFrustumTestAloneStays) 
   EXPECT_LT(tight.counters["triangles_drawn"], all.counters["triangles_drawn"]);
   EXPECT_EQ(tight.items, all.items);
 }
+
+TEST(RasterFlush, DrawsHandedToTheRasterizerEveryFewHemicubesGiveBitwiseTheSameItemBuffers) {
+  // HemicubeOptions::flushEvery: a batch's draws go in runs of k hemicubes, each flushed to the
+  // rasterizer before the next is drawn. Each layer gets the same draws in the same order, so
+  // the item buffers and rows must be those of one unflushed render pass, pixel for pixel, with
+  // runs that divide the batch and runs that do not (11 hemicubes: k = 1, 4), on the Cornell
+  // box drawn as the bake draws it (whole patches, culled) and boxes in contact (skirts).
+  ASSERT_TRUE(device().timestamps) << device().deviceName << " has no timestamps: the flush is untested";
+  const std::vector<std::pair<const char*, bool>> scenes = {{"cornell_box.json", true}, {"hard/contact.json", false}};
+  for (const auto& [file, patchDraw] : scenes) {
+    Geometry geo = buildGeometry(loadScene(scenePath(file)));
+    std::vector<ShooterRequest> req;
+    const uint32_t step = std::max<uint32_t>(1, uint32_t(geo.patches.size() / 11));
+    for (uint32_t p = 0; p < geo.patches.size() && req.size() < 11; p += step) req.push_back({p, 700 + p});
+    ASSERT_EQ(req.size(), 11u) << file;
+    std::vector<uint32_t> reference;
+    std::vector<SparseRow> referenceRows;
+    for (uint32_t k : {0u, 1u, 4u}) {
+      HemicubeOptions ho;
+      ho.patchDraw = patchDraw;
+      ho.keepItems = true;
+      ho.batch = uint32_t(req.size());
+      ho.flushEvery = k;
+      HemicubeSource source(device(), geo, ho);
+      std::vector<SparseRow> rows(req.size());
+      source.computeRows(req, rows);
+      // A flush after every run of a submission but its last (the first submission probes 2).
+      if (k == 0) EXPECT_EQ(source.rasterFlushes(), 0u) << file;
+      if (k == 1) EXPECT_EQ(source.rasterFlushes(), req.size() - source.submissions()) << file;
+      if (k == 4) EXPECT_GE(source.rasterFlushes(), 1u) << file;
+      if (k == 0) {
+        reference = source.lastItems();
+        referenceRows = rows;
+        continue;
+      }
+      ASSERT_EQ(source.lastItems().size(), reference.size());
+      size_t differ = 0;
+      for (size_t i = 0; i < reference.size(); ++i) differ += source.lastItems()[i] != reference[i];
+      EXPECT_EQ(differ, 0u) << file << " k " << k;
+      for (size_t r = 0; r < rows.size(); ++r) {
+        EXPECT_EQ(rows[r].element, referenceRows[r].element) << file << " k " << k << " row " << r;
+        EXPECT_EQ(rows[r].factor, referenceRows[r].factor) << file << " k " << k << " row " << r;
+      }
+    }
+  }
+}
