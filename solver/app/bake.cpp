@@ -495,8 +495,8 @@ Solved solve(const Prepared& p, const BakeOptions& o, const SolverState* resume,
   s.snapshots = snapshots.count();
   s.snapshotSeconds = snapshots.seconds();
   if (o.ambient) s.ambient = solver.ambient();
-  if (o.writeOutputs) {  // a copy of the cached rows: not for bench's runs, which write nothing
-    s.state = solver.saveState(s.solution.reason);
+  if (o.writeOutputs) {  // the cached rows, moved: not for bench's runs, which write nothing
+    s.state = solver.takeState(s.solution.reason);
     s.state.version = RADIOSITY_VERSION;
     s.state.scenePath = o.scenePath;
     s.state.keySettings = stateKeySettings(scene);

@@ -80,6 +80,16 @@ const SparseRow* RowCache::peek(uint32_t patch) const {
   return it == map_.end() ? nullptr : &it->second.row;
 }
 
+std::vector<std::pair<uint32_t, SparseRow>> RowCache::take() {
+  std::vector<std::pair<uint32_t, SparseRow>> out;
+  out.reserve(map_.size());
+  for (auto it = lru_.rbegin(); it != lru_.rend(); ++it) out.emplace_back(*it, std::move(map_.at(*it).row));
+  map_.clear();
+  lru_.clear();
+  bytes_ = 0;
+  return out;
+}
+
 void RowCache::insert(uint32_t patch, SparseRow row) {
   size_t b = row.bytes();
   if (b > budget_) return;
@@ -450,6 +460,20 @@ void ProgressiveSolver::restore(const SolverState& st) {
 }
 
 SolverState ProgressiveSolver::saveState(StopReason reason) const {
+  SolverState st = stateWithoutRows(reason);
+  // Least recently used first: inserted in this order, a cache is in the same order again.
+  const std::vector<uint32_t> cached = cache_.patches();
+  for (auto it = cached.rbegin(); it != cached.rend(); ++it) st.rows.emplace_back(*it, *cache_.peek(*it));
+  return st;
+}
+
+SolverState ProgressiveSolver::takeState(StopReason reason) {
+  SolverState st = stateWithoutRows(reason);
+  st.rows = cache_.take();
+  return st;
+}
+
+SolverState ProgressiveSolver::stateWithoutRows(StopReason reason) const {
   // A batch in flight is neither in the cache nor free of its worker: finish() takes it in.
   if (inFlight_) throw std::logic_error("ProgressiveSolver::saveState with rows in flight: call finish() first");
   SolverState st;
@@ -464,9 +488,6 @@ SolverState ProgressiveSolver::saveState(StopReason reason) const {
   st.history = history_;
   st.emitterShot.assign(emitterShot_.begin(), emitterShot_.end());
   st.emitterReaches.assign(emitterReaches_.begin(), emitterReaches_.end());
-  // Least recently used first: inserted in this order, a cache is in the same order again.
-  const std::vector<uint32_t> cached = cache_.patches();
-  for (auto it = cached.rbegin(); it != cached.rend(); ++it) st.rows.emplace_back(*it, *cache_.peek(*it));
   return st;
 }
 

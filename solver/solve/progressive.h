@@ -11,6 +11,7 @@
 #include <optional>
 #include <string>
 #include <unordered_map>
+#include <utility>
 #include <vector>
 
 #include <glm/vec3.hpp>
@@ -38,6 +39,8 @@ class RowCache {
   uint64_t evictions() const { return evictions_; }
   std::vector<uint32_t> patches() const { return {lru_.begin(), lru_.end()}; }  // most recent first
   const SparseRow* peek(uint32_t patch) const;  // without marking it used
+  // Every row, least recently used first, moved out: the cache is empty after.
+  std::vector<std::pair<uint32_t, SparseRow>> take();
 
  private:
   struct Entry {
@@ -144,6 +147,9 @@ class ProgressiveSolver {
   // The solve part of a state (the caller fills the key); after finish() (which takes in the
   // rows in flight), as it ended.
   SolverState saveState(StopReason reason) const;
+  // The same state with the cached rows moved into it instead of copied (tens of MB at the end
+  // of a bake's solve); the solver has no rows cached after.
+  SolverState takeState(StopReason reason);
 
  private:
   void addLightShots();
@@ -154,6 +160,7 @@ class ProgressiveSolver {
   void takeInFlight();
   void shoot(uint32_t patch, const SparseRow& row);
   glm::dvec3 nearFieldShots(const SparseRow& row, const glm::dvec3& power);
+  SolverState stateWithoutRows(StopReason reason) const;
 
   const Scene& scene_;
   const Geometry& geo_;

@@ -210,16 +210,26 @@ uint64_t stateMeshHash(const Scene& scene, const Geometry& g) {
 }
 
 std::string encodeState(const SolverState& state) {
-  Writer payload;
-  encodePayload(payload, state);
+  // One string, its room reserved (a bake's state holds tens of MB of rows): the header with
+  // the payload's size and checksum filled in once the payload follows it.
+  size_t rows = 0;
+  for (const auto& [patch, row] : state.rows) rows += row.bytes() + 64;
+  for (const auto& [patch, row] : state.directRows) rows += row.bytes() + 64;
   Writer w;
+  w.out.reserve(rows + 64 * (state.B.size() + state.history.size() + state.patchUnshotPower.size()) + 4096);
   w.out.append(kMagic, sizeof kMagic);
   w.put(kStateFormatVersion);
   w.put(uint32_t(state.version.size()));
   w.out += state.version;
-  w.put(uint64_t(payload.out.size()));
-  w.put(fnv1a(payload.out.data(), payload.out.size()));
-  return w.out + payload.out;
+  const size_t sizeAt = w.out.size();
+  w.put(uint64_t(0));
+  w.put(uint64_t(0));
+  const size_t payloadAt = w.out.size();
+  encodePayload(w, state);
+  const uint64_t size = w.out.size() - payloadAt, checksum = fnv1a(w.out.data() + payloadAt, size);
+  std::memcpy(w.out.data() + sizeAt, &size, sizeof size);
+  std::memcpy(w.out.data() + sizeAt + sizeof size, &checksum, sizeof checksum);
+  return std::move(w.out);
 }
 
 SolverState readState(const std::string& path, const std::string& programVersion) {
