@@ -75,10 +75,17 @@ std::unique_ptr<FormFactorSource> makeHemicube(const vk::Context& ctx, const Sce
   return std::make_unique<HemicubeSource>(ctx, geo, ho);
 }
 
+// On a CPU device (lavapipe) the rows ray-cast beside the draws share its cores: their threads
+// yield to its (RaycastOptions::besideDeviceNice). Cornell box, 2 cores, loaded: 4-5% off the
+// whole bake at nice +5 or +10 (bench/RESULTS.md); a GPU's draws leave the cores to them.
+int raysBesideDeviceNice(const vk::Context& ctx) { return ctx.props.deviceType == VK_PHYSICAL_DEVICE_TYPE_CPU ? 5 : 0; }
+
 // The ray caster runs on the CPU (Embree); the device still draws the camera view.
 // occlusion false (the effect plan: nothing can block anything): no shadow rays.
-std::unique_ptr<RaycastSource> makeRaycastSource(const Scene& scene, const Geometry& geo, bool occlusion) {
+std::unique_ptr<RaycastSource> makeRaycastSource(const Scene& scene, const Geometry& geo, bool occlusion,
+                                                 int besideDeviceNice = 0) {
   RaycastOptions ro;
+  ro.besideDeviceNice = besideDeviceNice;
   ro.shadowRays = scene.solver.raycast.shadow_rays;
   // The adaptive bake resolves near receivers over the shooter's elements (SparseRow::nearAt).
   ro.elementWeights = scene.solver.refinement == Refinement::Adaptive;
@@ -95,7 +102,7 @@ std::unique_ptr<FormFactorSource> makeHybrid(const vk::Context& ctx, const Scene
                                              bool occlusion) {
   const bool adaptive = scene.solver.refinement == Refinement::Adaptive;
   std::unique_ptr<FormFactorSource> hemicube = makeHemicube(ctx, scene, geo, occlusion);
-  std::unique_ptr<RaycastSource> raycast = makeRaycastSource(scene, geo, occlusion);
+  std::unique_ptr<RaycastSource> raycast = makeRaycastSource(scene, geo, occlusion, raysBesideDeviceNice(ctx));
   // The adaptive bake's elements smaller than a pixel take their share of the hemicube's
   // factor by analytic factors (formfactor/receiver_split.h).
   if (adaptive && splitsReceivers(geo.diagonal, scene.solver.hemicube_resolution, scene.solver.element_size))
@@ -135,7 +142,8 @@ std::unique_ptr<FormFactorSource> makeFormFactorSource(const vk::Context& ctx, c
     if (f.method != method) continue;
     std::unique_ptr<FormFactorSource> source = f.make(ctx, scene, geo, occlusion);
     if (!adaptive) return source;
-    return std::make_unique<DirectFirstSource>(scene, geo, std::move(source), makeRaycastSource(scene, geo, occlusion));
+    return std::make_unique<DirectFirstSource>(scene, geo, std::move(source),
+                                               makeRaycastSource(scene, geo, occlusion, raysBesideDeviceNice(ctx)));
   }
   throw InputError(locate(scene.file, "/solver/form_factors", "unknown form-factor method"));
 }

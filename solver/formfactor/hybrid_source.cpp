@@ -1,6 +1,7 @@
 #include "formfactor/hybrid_source.h"
 #include "base/clock.h"
 #include "base/parallel.h"
+#include "base/thread_priority.h"
 
 #include <algorithm>
 #include <chrono>
@@ -104,6 +105,7 @@ void HybridSource::computeRows(std::span<const ShooterRequest> shooters, std::sp
   // what the other makes, so the rows are those of making them one after the other. (A device
   // on the CPU, lavapipe, keeps about 1.4 of 2 cores busy drawing: the ray caster takes the rest.)
   std::future<void> nearDone = std::async(std::launch::async, [&] {
+    if (raycast_.besideDeviceNice()) lowerThisThread(raycast_.besideDeviceNice());  // a thread of its own
     const double t0 = now();
     parallelFor(shooters.size(), [&](size_t s) { near[s] = nearField(shooters[s].patch); });
     const double t1 = now();

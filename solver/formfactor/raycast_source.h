@@ -51,6 +51,12 @@ struct RaycastOptions {
   bool elementWeights = false;
   // false (the effect plan: nothing can block anything): no shadow rays, visibility 1.
   bool occlusion = true;
+  // Where rows are ray-cast on host threads while a device on the same cores (lavapipe) draws
+  // others (hybrid_source.h, direct_first_source.h): those threads' nice value goes up by this,
+  // so the device's threads, a chain its queue thread feeds, take the cores first and the rays
+  // fill what they leave (at one priority they took the queue thread's share, and a core idled
+  // later while it binned alone). 0: the same priority.
+  int besideDeviceNice = 0;
 };
 inline constexpr double kNearWeightReach = 1.0;
 
@@ -79,6 +85,7 @@ class RaycastSource final : public FormFactorSource {
 
   const EmbreeScene& embree() const { return *embree_; }
   bool occlusion() const { return opt_.occlusion; }
+  int besideDeviceNice() const { return opt_.besideDeviceNice; }
   // Elements nothing can light and the hidden cells of lit ones (formfactor/hidden_elements.h;
   // cells may be empty): a patch with some shoots from the rest only, its power spread over
   // their area (their union is the shooter).

@@ -1,6 +1,5 @@
 #include "solve/adaptive_display.h"
 
-#include <sched.h>
 #include <sys/resource.h>
 #include <sys/syscall.h>
 #include <unistd.h>
@@ -19,6 +18,7 @@
 
 #include "base/clock.h"
 #include "base/parallel.h"
+#include "base/thread_priority.h"
 #include "formfactor/direct_light.h"
 #include "solve/centroid_grid.h"
 #include "solve/contact_gather.h"
@@ -198,28 +198,6 @@ struct DisplayDirectAhead::State {
   std::thread thread;
 };
 
-namespace {
-// This thread below the solve's: nice 19 (Linux: the calling thread's nice value); under a
-// real-time policy (`chrt`, where nice has no effect) one real-time priority below the
-// process's, or, at the lowest, the normal policy.
-void lowestPriority() {
-  const pid_t tid = pid_t(syscall(SYS_gettid));
-  const int policy = sched_getscheduler(0);
-  if (policy == SCHED_RR || policy == SCHED_FIFO) {
-    sched_param sp{};
-    sched_getparam(0, &sp);
-    if (sp.sched_priority > sched_get_priority_min(policy)) {
-      --sp.sched_priority;
-      sched_setscheduler(0, policy, &sp);
-      return;
-    }
-    sp.sched_priority = 0;
-    sched_setscheduler(0, SCHED_OTHER, &sp);
-  }
-  setpriority(PRIO_PROCESS, tid, 19);
-}
-}  // namespace
-
 // The points: those a refinement that never splits a cell by its values asks for (an infinite
 // tolerance; the forced splits of curved quads stay), in its order; then their direct light,
 // at the lowest priority (nice 19), so that it takes only what the solve leaves idle, one point
@@ -243,7 +221,7 @@ void DisplayDirectAhead::State::run() {
     index.try_emplace(PointKey(points[k]), k);
   }
   ready.store(true, std::memory_order_release);
-  lowestPriority();
+  lowerThisThread(19, 2);  // below the rows' ray casting too (formfactor/hybrid_source.cpp)
   for (size_t k = 0; k < points.size() && !stopping.load(std::memory_order_relaxed); ++k) {
     direct[k] = at(points[k], rays[k]);
     done[k].store(1, std::memory_order_release);
