@@ -76,8 +76,8 @@ std::unique_ptr<FormFactorSource> makeHemicube(const vk::Context& ctx, const Sce
 }
 
 // On a CPU device (lavapipe) the rows ray-cast beside the draws share its cores: their threads
-// yield to its (RaycastOptions::besideDeviceNice). Cornell box, 2 cores, loaded: 4-5% off the
-// whole bake at nice +5 or +10 (bench/RESULTS.md); a GPU's draws leave the cores to them.
+// yield to its (RaycastOptions::besideDeviceNice). Cornell box, 2 cores: 1-2% off the whole bake
+// on a nearly idle machine, 4-5% beside another job (bench/RESULTS.md); a GPU leaves the cores to them.
 int raysBesideDeviceNice(const vk::Context& ctx) { return ctx.props.deviceType == VK_PHYSICAL_DEVICE_TYPE_CPU ? 5 : 0; }
 
 // The ray caster runs on the CPU (Embree); the device still draws the camera view.

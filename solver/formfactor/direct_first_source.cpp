@@ -51,10 +51,12 @@ void DirectFirstSource::computeRows(std::span<const ShooterRequest> shooters, st
   // device): the two share nothing, so the rows are those of making them one after the other.
   std::vector<SparseRow> directRows(direct.size()), otherRows(other.size());
   std::future<void> directDone;
-  if (!direct.empty()) directDone = std::async(std::launch::async, [&] {
-    // Below the device's threads where they draw the others (a thread of its own).
-    if (raycast_->besideDeviceNice() && !other.empty()) lowerThisThread(raycast_->besideDeviceNice());
-    raycast_->computeRows(direct, directRows); });
+  if (!direct.empty())
+    directDone = std::async(std::launch::async, [&] {
+      // Below the device's threads where they draw the others (a thread of its own).
+      if (raycast_->besideDeviceNice() && !other.empty()) lowerThisThread(raycast_->besideDeviceNice());
+      raycast_->computeRows(direct, directRows);
+    });
   try {
     if (!other.empty()) inner_->computeRows(other, otherRows);
   } catch (...) {

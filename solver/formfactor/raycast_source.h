@@ -54,8 +54,8 @@ struct RaycastOptions {
   // Where rows are ray-cast on host threads while a device on the same cores (lavapipe) draws
   // others (hybrid_source.h, direct_first_source.h): those threads' nice value goes up by this,
   // so the device's threads, a chain its queue thread feeds, take the cores first and the rays
-  // fill what they leave (at one priority they took the queue thread's share, and a core idled
-  // later while it binned alone). 0: the same priority.
+  // fill what they leave (at one priority they share the cores with the queue thread, which the
+  // rasterizer threads wait on). 0: the same priority.
   int besideDeviceNice = 0;
 };
 inline constexpr double kNearWeightReach = 1.0;
