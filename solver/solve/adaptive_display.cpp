@@ -18,6 +18,7 @@
 
 #include "base/clock.h"
 #include "base/parallel.h"
+#include "base/thread_priority.h"
 #include "formfactor/direct_light.h"
 #include "solve/centroid_grid.h"
 #include "solve/contact_gather.h"
@@ -220,7 +221,7 @@ void DisplayDirectAhead::State::run() {
     index.try_emplace(PointKey(points[k]), k);
   }
   ready.store(true, std::memory_order_release);
-  setpriority(PRIO_PROCESS, pid_t(syscall(SYS_gettid)), 19);  // this thread's nice value (Linux)
+  lowerThisThread(19, 2);  // below the rows' ray casting too (formfactor/hybrid_source.cpp)
   for (size_t k = 0; k < points.size() && !stopping.load(std::memory_order_relaxed); ++k) {
     direct[k] = at(points[k], rays[k]);
     done[k].store(1, std::memory_order_release);
