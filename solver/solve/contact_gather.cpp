@@ -363,7 +363,7 @@ std::vector<dvec3> farAtCentroids(const Geometry& g, const FarAt& fv, const std:
 
 // The far part's change by the occluders near x, V(x) less its interpolation from the
 // centroids (0 where x sees nothing: under a block); x nudged into e as the display's points are.
-dvec3 farChange(const Geometry& g, const FarAt& fv, const std::vector<dvec3>& farVisV, const Element& e, double u,
+dvec3 farChange(const FarAt& fv, const std::vector<dvec3>& farVisV, const Element& e, double u,
                 double v, const dvec3& position) {
   const dvec3 x = position + 1e-4 * (e.centroid - position);
   bool inside = false;
@@ -397,7 +397,7 @@ CornerProbe probeCorners(const Geometry& g, const FarAt& fv, const std::vector<u
       return;
     }
     for (uint32_t c = 0; c < 4; ++c) {
-      const dvec3 d = farChange(g, fv, farVisV, e, u[c], v[c], g.vertices[e.vertex[c]]);
+      const dvec3 d = farChange(fv, farVisV, e, u[c], v[c], g.vertices[e.vertex[c]]);
       p.corner[4 * i + c] = d;
       const dvec3& h = vertexIndirect[e.vertex[c]];
       p.full[i] |= std::abs(d.x) + std::abs(d.y) + std::abs(d.z) > kProbe * (h.x + h.y + h.z);
@@ -503,7 +503,7 @@ ContactGatherStats gatherAtContacts(const Scene& scene, const Geometry& g, const
     const dvec3 x = p.position + 1e-4 * (e.centroid - p.position);
     dvec3 visible(0.0);
     if (vis && contact[p.element] && (!probe || probe->full[p.element])) {
-      visible = farChange(g, fv, farVisV, e, p.u, p.v, p.position);
+      visible = farChange(fv, farVisV, e, p.u, p.v, p.position);
       ++visiblePoints[k];
     } else if (vis && contact[p.element]) {
       double w[4];

@@ -57,7 +57,8 @@ struct Case {
 // its centroid from the floor elements' means, the floor's means of the step), and the display
 // the adaptive bake shows of it: the floor's step at display points, the wall's interpolated.
 Case makeCase(const Scene& scene) {
-  Case c{buildGeometry(scene)};
+  Case c;
+  c.g = buildGeometry(scene);
   const Geometry& g = c.g;
   c.hidden.assign(g.elements.size(), 0);
   c.elementB.assign(g.elements.size(), dvec3(0.0));
