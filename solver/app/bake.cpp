@@ -90,6 +90,7 @@ std::unique_ptr<RaycastSource> makeRaycastSource(const Scene& scene, const Geome
   // The adaptive bake resolves near receivers over the shooter's elements (SparseRow::nearAt).
   ro.elementWeights = scene.solver.refinement == Refinement::Adaptive;
   ro.occlusion = occlusion;
+  ro.occluderCulling = scene.solver.occlusion_culling;
   return std::make_unique<RaycastSource>(geo, ro);
 }
 
@@ -394,6 +395,7 @@ AdaptiveDisplayOptions adaptiveOptions(const Scene& scene, const Geometry& geo) 
   ao.contactReach = scene.solver.adaptive.contact_reach;
   ao.contactRays = scene.solver.adaptive.contact_rays;
   ao.contactSources = scene.solver.adaptive.contact_sources;
+  ao.occluderCulling = scene.solver.occlusion_culling;
   return ao;
 }
 

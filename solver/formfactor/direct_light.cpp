@@ -2,7 +2,6 @@
 
 #include <algorithm>
 #include <cmath>
-#include <cstdlib>
 #include <string>
 
 #include <glm/geometric.hpp>
@@ -40,7 +39,6 @@ DirectLight::DirectLight(const Scene& scene, const Geometry& geometry, const Emb
   for (uint32_t p = 0; p < geometry.patches.size(); ++p)
     if (exitance[p].x > 0.0 || exitance[p].y > 0.0 || exitance[p].z > 0.0)
       emitters_.push_back({p, geometry.patches[p].surface, exitance[p], {}, {}});
-  if (const char* env = std::getenv("RADIOSITY_OCCLUDER_CULLING"); env && std::string(env) == "0") opt_.occluderCulling = false;
   const std::vector<ConvexOccluder> occluders =
       opt_.occlusion && opt_.occluderCulling ? findOccluders(geometry, 0.0) : std::vector<ConvexOccluder>{};
   for (Emitter& em : emitters_) {  // stream 0 for the first rays, 1 for a penumbra's

@@ -8,7 +8,6 @@
 #include <map>
 #include <chrono>
 #include <cmath>
-#include <cstdlib>
 #include <string>
 #include <thread>
 
@@ -224,7 +223,6 @@ RaycastSource::RaycastSource(const Geometry& geometry, const RaycastOptions& opt
   double t = now();
   embree_ = std::make_unique<EmbreeScene>(geometry);
   flat_ = flatSurfaces(geometry);
-  if (const char* env = std::getenv("RADIOSITY_OCCLUDER_CULLING"); env && std::string(env) == "0") opt_.occluderCulling = false;
   if (opt_.occlusion && opt_.occluderCulling) occluders_ = findOccluders(geometry, 0.0);
   buildSeconds_ = now() - t;
   opt_.shadowRays = std::max(1, opt_.shadowRays);

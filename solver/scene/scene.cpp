@@ -450,6 +450,12 @@ const std::vector<Setting<SolverSettings>>& solverTable() {
                    "per pixel by inverting that map: the same item buffers but for pixels whose centres lie "
                    "within rounding of an element edge, with far fewer triangles (16 x fewer on the Cornell "
                    "box's 4 x 4 patches). Off: every element's triangles, as before"),
+        R::boolean("occlusion_culling", member(&S::occlusion_culling),
+                   "receivers that a large convex piece of the mesh (a wall, a door's lintel, a box's face, "
+                   "whole and convex as its elements tile it) hides from every point of a shooter or emitter "
+                   "patch get nothing from it without shadow rays, in the ray-cast rows and the display's "
+                   "direct light; exact (the rays would all be blocked): outputs are bitwise the same either "
+                   "way, only run.json's ray counts and times change. Off: for comparison"),
         R::choice("accumulation", member(&S::accumulation), accumulations,
                   "where delta form factors are summed: a compute shader with 64-bit fixed-point atomics "
                   "(deterministic), the CPU after reading the item buffers back, or a compute shader with "

@@ -132,7 +132,7 @@ class DirectAtPoint {
       : g_(g),
         normals_(vertexNormals(g)),
         facets_(curvedFacets(g, normals_)),
-        direct_(scene, g, embree, {o.shadowRays, o.penumbraRays, o.seed, o.occlusion}),
+        direct_(scene, g, embree, {o.shadowRays, o.penumbraRays, o.seed, o.occlusion, o.occluderCulling}),
         lights_(o.lights) {}
   // `rays` is added the shadow rays cast for p: a function of p alone, as the value is.
   dvec3 operator()(const DisplayPoint& p, uint64_t& rays) const {

@@ -52,6 +52,7 @@ struct AdaptiveDisplayOptions {
   // each, exact); null: none. elementDirect must then include what they gave each element.
   const LightIrradiance* lights = nullptr;
   bool occlusion = true;  // false (the effect plan): the emitters' direct light casts no shadow rays
+  bool occluderCulling = true;  // DirectLightOptions::occluderCulling
   // The near field gathered at contacts (solve/contact_gather.h), in element sizes; 0: none.
   double contactReach = 0.0;
   // With contactReach: rays per display vertex for the far part's visibility at contacts
