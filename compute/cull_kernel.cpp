@@ -143,8 +143,9 @@ std::vector<gpu::CullCluster> makeClusters(std::span<const glm::vec3> positions,
 }
 
 ClusterCuller::ClusterCuller(const Context& ctx, const std::vector<std::vector<gpu::CullCluster>>& lists,
-                             uint32_t maxViews, const Buffer& views, const std::vector<bool>& indexed, Kernel kernel)
-    : ctx_(ctx), maxViews_(maxViews) {
+                             uint32_t maxViews, const Buffer& views, const std::vector<bool>& indexed, Kernel kernel,
+                             const Buffer* occluders, uint32_t occluderViews)
+    : ctx_(ctx), maxViews_(maxViews), occluderViews_(occluders ? occluderViews : 0) {
   if (!ctx.indirectCulling)
     throw RuntimeError("cluster culling needs multiDrawIndirect, drawIndirectFirstInstance and drawIndirectCount, "
                        "which " + ctx.deviceName + " does not offer");
@@ -177,22 +178,23 @@ ClusterCuller::ClusterCuller(const Context& ctx, const std::vector<std::vector<g
                            VK_BUFFER_USAGE_STORAGE_BUFFER_BIT | VK_BUFFER_USAGE_INDIRECT_BUFFER_BIT |
                                VK_BUFFER_USAGE_TRANSFER_SRC_BIT,
                            Memory::Device);
-  // Per list and view its number of commands, then per list the triangle total and the command
-  // total, copied to `stats_` for the host.
+  // Per list and view its number of commands, then per list the triangle total, the command
+  // total and the occluded clusters, copied to `stats_` for the host.
   const uint64_t L = lists_.size();
-  counts_ = createBuffer(ctx, (L * maxViews + 2 * L) * sizeof(uint32_t),
+  counts_ = createBuffer(ctx, (L * maxViews + 3 * L) * sizeof(uint32_t),
                          VK_BUFFER_USAGE_STORAGE_BUFFER_BIT | VK_BUFFER_USAGE_INDIRECT_BUFFER_BIT |
                              VK_BUFFER_USAGE_TRANSFER_DST_BIT | VK_BUFFER_USAGE_TRANSFER_SRC_BIT,
                          Memory::Device);
-  stats_ = createBuffer(ctx, 2 * L * sizeof(uint32_t), VK_BUFFER_USAGE_TRANSFER_DST_BIT, Memory::Readback);
-  set_ = createDescriptorSet(ctx,
-                             {VK_DESCRIPTOR_TYPE_STORAGE_BUFFER, VK_DESCRIPTOR_TYPE_STORAGE_BUFFER,
-                              VK_DESCRIPTOR_TYPE_STORAGE_BUFFER, VK_DESCRIPTOR_TYPE_STORAGE_BUFFER},
+  stats_ = createBuffer(ctx, 3 * L * sizeof(uint32_t), VK_BUFFER_USAGE_TRANSFER_DST_BIT, Memory::Readback);
+  if (!occluderViews_)
+    noOccluders_ = createBuffer(ctx, sizeof(gpu::CullOccluderSet), VK_BUFFER_USAGE_STORAGE_BUFFER_BIT, Memory::Device);
+  set_ = createDescriptorSet(ctx, std::vector<VkDescriptorType>(5, VK_DESCRIPTOR_TYPE_STORAGE_BUFFER),
                              VK_SHADER_STAGE_COMPUTE_BIT);
   writeBuffer(ctx, set_, 0, VK_DESCRIPTOR_TYPE_STORAGE_BUFFER, views);
   writeBuffer(ctx, set_, 1, VK_DESCRIPTOR_TYPE_STORAGE_BUFFER, clusters_);
   writeBuffer(ctx, set_, 2, VK_DESCRIPTOR_TYPE_STORAGE_BUFFER, commands_);
   writeBuffer(ctx, set_, 3, VK_DESCRIPTOR_TYPE_STORAGE_BUFFER, counts_);
+  writeBuffer(ctx, set_, 4, VK_DESCRIPTOR_TYPE_STORAGE_BUFFER, occluderViews_ ? *occluders : noOccluders_);
   layout_ = createPipelineLayout(ctx, set_.layout, sizeof(gpu::CullPush), VK_SHADER_STAGE_COMPUTE_BIT);
   perInvocation_ = kernel == Kernel::InvocationPerView ||
                    (kernel == Kernel::Auto && ctx.props.deviceType == VK_PHYSICAL_DEVICE_TYPE_CPU);
@@ -219,16 +221,16 @@ void ClusterCuller::record(VkCommandBuffer cmd, uint32_t views) {
   for (uint32_t l = 0; l < L; ++l) {
     const List& d = lists_[l];
     if (d.count == 0) continue;  // its counts stay 0: draws nothing
-    const uint32_t stats = L * maxViews_;  // triangles at stats + l, commands at stats + L + l
-    gpu::CullPush p{d.first, d.count, uint32_t(d.commandBase), l * maxViews_, stats + l, 0, stats + L + l, d.words,
-                    views};
+    const uint32_t stats = L * maxViews_;  // triangles at stats + l, commands at + L, occluded at + 2L
+    gpu::CullPush p{d.first,  d.count,        uint32_t(d.commandBase), l * maxViews_,  stats + l, 0,
+                    stats + L + l, d.words, views,                   occluderViews_, stats + 2 * L + l};
     vkCmdPushConstants(cmd, layout_, VK_SHADER_STAGE_COMPUTE_BIT, 0, sizeof(p), &p);
     vkCmdDispatch(cmd, perInvocation_ ? (views + CULL_SERIAL_GROUP - 1) / CULL_SERIAL_GROUP : views, 1, 1);
   }
   barrier(cmd, VK_PIPELINE_STAGE_COMPUTE_SHADER_BIT, VK_ACCESS_SHADER_WRITE_BIT,
           VK_PIPELINE_STAGE_DRAW_INDIRECT_BIT | VK_PIPELINE_STAGE_TRANSFER_BIT,
           VK_ACCESS_INDIRECT_COMMAND_READ_BIT | VK_ACCESS_TRANSFER_READ_BIT);
-  VkBufferCopy copy{uint64_t(L) * maxViews_ * sizeof(uint32_t), 0, 2 * L * sizeof(uint32_t)};
+  VkBufferCopy copy{uint64_t(L) * maxViews_ * sizeof(uint32_t), 0, 3 * L * sizeof(uint32_t)};
   vkCmdCopyBuffer(cmd, counts_.buffer, stats_.buffer, 1, &copy);
   barrier(cmd, VK_PIPELINE_STAGE_TRANSFER_BIT, VK_ACCESS_TRANSFER_WRITE_BIT, VK_PIPELINE_STAGE_HOST_BIT,
           VK_ACCESS_HOST_READ_BIT);
@@ -275,6 +277,11 @@ std::vector<uint32_t> ClusterCuller::commandWords(size_t list, uint32_t view) co
 uint64_t ClusterCuller::commandsWritten(size_t list) const {
   invalidate(ctx_, stats_);
   return static_cast<const uint32_t*>(stats_.mapped)[lists_.size() + list];
+}
+
+uint64_t ClusterCuller::clustersOccluded(size_t list) const {
+  invalidate(ctx_, stats_);
+  return static_cast<const uint32_t*>(stats_.mapped)[2 * lists_.size() + list];
 }
 
 }  // namespace rad::vk

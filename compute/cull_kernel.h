@@ -49,8 +49,12 @@ class ClusterCuller {
   // An empty list is allowed (it draws nothing).
   // indexed[l]: list l is drawn indexed (its clusters count indices, its commands are
   // VkDrawIndexedIndirectCommand).
+  // occluders: with occluderViews > 0, a buffer of gpu::CullOccluderSet, one per occluderViews
+  // consecutive views (a hemicube's faces), that the host fills before each submission; view v
+  // also drops the clusters hidden by set v / occluderViews's occluders.
   ClusterCuller(const Context& ctx, const std::vector<std::vector<gpu::CullCluster>>& lists, uint32_t maxViews,
-                const Buffer& views, const std::vector<bool>& indexed = {}, Kernel kernel = Kernel::Auto);
+                const Buffer& views, const std::vector<bool>& indexed = {}, Kernel kernel = Kernel::Auto,
+                const Buffer* occluders = nullptr, uint32_t occluderViews = 0);
   ~ClusterCuller();  // waits for the device: recorded commands may still use the buffers
   ClusterCuller(const ClusterCuller&) = delete;
   ClusterCuller& operator=(const ClusterCuller&) = delete;
@@ -65,6 +69,9 @@ class ClusterCuller {
   // After the submission: the draw commands of list l over all views of the last record (a
   // run of consecutive kept clusters is one command).
   uint64_t commandsWritten(size_t list) const;
+  // After the submission: the clusters of list l that frustum and back faces kept but an
+  // occluder hid, over all views of the last record.
+  uint64_t clustersOccluded(size_t list) const;
   // After the submission, for tests: list l's commands for view v, their words one after another.
   std::vector<uint32_t> commandWords(size_t list, uint32_t view) const;
   uint32_t clusterCount(size_t list) const { return lists_[list].count; }
@@ -79,8 +86,10 @@ class ClusterCuller {
   const Context& ctx_;
   uint32_t maxViews_ = 0;
   bool perInvocation_ = false;  // Kernel::InvocationPerView
+  uint32_t occluderViews_ = 0;
   std::vector<List> lists_;
   Buffer clusters_, commands_, counts_, stats_;
+  Buffer noOccluders_;  // bound where there are none
   DescriptorSet set_;
   Unique<VkPipelineLayout> layout_;
   Unique<VkPipeline> pipeline_;

@@ -4,6 +4,7 @@ add_library(rad_raster STATIC
   hemicube_mesh.cpp
   patch_draw.cpp
   closed_solids.cpp
+  occluders.cpp
   batch_plan.cpp
   skirts.cpp
   camera_view.cpp

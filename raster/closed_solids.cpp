@@ -15,11 +15,6 @@
 
 namespace rad {
 
-namespace {
-
-// Ids by surface and exact float position (bitwise-equal vertices are rasterized identically;
-// +0 and -0 are one point), numbered in sorted order, for the positions of the triangles
-// `tris`; positions of other triangles get none.
 std::vector<uint32_t> vertexIds(std::span<const glm::vec3> p, std::span<const uint32_t> surface,
                                 const std::vector<uint32_t>& tris) {
   struct Key {
@@ -43,6 +38,8 @@ std::vector<uint32_t> vertexIds(std::span<const glm::vec3> p, std::span<const ui
   }
   return id;
 }
+
+namespace {
 
 // The triangles of surfaces that are not flat: a flat one cannot close.
 std::vector<uint32_t> curvedSurfaceTriangles(std::span<const glm::vec3> p, std::span<const uint32_t> surface) {

@@ -10,6 +10,7 @@
 #pragma once
 #include <cstdint>
 #include <span>
+#include <vector>
 
 #include <glm/vec3.hpp>
 
@@ -21,5 +22,11 @@ namespace rad {
 // surface, and a flat surface (all its triangles facing one way: a polygon) has none, so
 // the Cornell box's walls and blocks cost next to nothing here.
 vk::ClusterSolids closedSolids(std::span<const glm::vec3> positions, std::span<const uint32_t> surface);
+
+// Ids by surface and exact float position (bitwise-equal vertices are rasterized identically;
+// +0 and -0 are one point), numbered in sorted order, for the positions of the triangles
+// `tris`; positions of other triangles get ClusterSolids::kNoSolid.
+std::vector<uint32_t> vertexIds(std::span<const glm::vec3> positions, std::span<const uint32_t> surface,
+                                const std::vector<uint32_t>& tris);
 
 }  // namespace rad

@@ -181,6 +181,18 @@ HemicubeMesh::HemicubeMesh(const vk::Context& ctx, const Geometry& geo, const He
   const vk::ClusterSolids solids = opt.backfaceCull ? closedSolids(pos, group) : vk::ClusterSolids{};
   bool fits = clustersFitting(pos, group, opt.clusterTriangles, fit, lists[kTriangleList],
                               opt.backfaceCull ? &solids : nullptr);
+  if (fits && opt.occlusionCull && opt.resolution > 0) {
+    // Planar to 1e-6 of the scene, as a patch drawn whole (patch_draw.h), and at least 1e-4 of
+    // its diagonal squared (13 cm across in a floor of three rooms).
+    occluders_ = findOccluders(pos, group, geo.boundsMin, geo.boundsMax, 1e-6 * geo.diagonal,
+                               1e-4 * geo.diagonal * geo.diagonal);
+    if (!occluders_.empty())
+      occluderSets_ = vk::createBuffer(ctx, sizeof(gpu::CullOccluderSet) * maxViews, VK_BUFFER_USAGE_STORAGE_BUFFER_BIT,
+                                       vk::Memory::Upload);
+    // A quarter pixel where a face's pixels are smallest (2 / R in the plane at distance 1):
+    // Vulkan snaps vertices to at least 1/16 pixel.
+    edgeSlack_ = 0.5f / float(opt.resolution);
+  }
   pos.clear();
   group.clear();
   for (size_t i = 0; i < skirtVerts.size(); ++i) {
@@ -188,12 +200,20 @@ HemicubeMesh::HemicubeMesh(const vk::Context& ctx, const Geometry& geo, const He
     if (i % 3 == 0) group.push_back(geo.elements[skirtVerts[i].element].surface);
   }
   fits = fits && clustersFitting(pos, group, opt.clusterTriangles, fit, lists[kSkirtList]);
-  if (fits) culler_ = std::make_unique<vk::ClusterCuller>(ctx, lists, maxViews, views, std::vector<bool>{indexed(), false});
+  if (fits)
+    culler_ = std::make_unique<vk::ClusterCuller>(ctx, lists, maxViews, views, std::vector<bool>{indexed(), false},
+                                                  vk::ClusterCuller::Kernel::Auto,
+                                                  occluders_.empty() ? nullptr : &occluderSets_, 1);
   cullSetup_ = now() - t0;  // host: clusters, their upload, the pipeline
 }
 
 void HemicubeMesh::cull(VkCommandBuffer cmd, uint32_t views) const {
   if (culler_) culler_->record(cmd, views);
+}
+
+void HemicubeMesh::placeOccluders(uint32_t v, const FaceProjection& face) {
+  if (occluders_.empty() || !culler_) return;
+  static_cast<gpu::CullOccluderSet*>(occluderSets_.mapped)[v] = pickOccluders(occluders_, face, edgeSlack_);
 }
 
 void HemicubeMesh::bind(VkCommandBuffer cmd, VkPipeline pipeline, size_t list) const {
@@ -245,8 +265,13 @@ uint64_t HemicubeMesh::drawCommands(uint32_t views) const {
   return uint64_t(views) * (skirtVertexCount_ ? 2 : 1);
 }
 
+uint64_t HemicubeMesh::clustersOccluded() const {
+  return culler_ ? culler_->clustersOccluded(kTriangleList) + culler_->clustersOccluded(kSkirtList) : 0;
+}
+
 size_t HemicubeMesh::deviceBytes() const {
-  return vertices_.size + indices_.size + skirtVertices_.size + patchDraws_.size + (culler_ ? culler_->deviceBytes() : 0);
+  return vertices_.size + indices_.size + skirtVertices_.size + patchDraws_.size + occluderSets_.size +
+         (culler_ ? culler_->deviceBytes() : 0);
 }
 
 }  // namespace rad

@@ -13,6 +13,7 @@
 
 #include "context.h"
 #include "cull_kernel.h"
+#include "occluders.h"
 #include "mesh/geometry.h"
 #include "resources.h"
 
@@ -33,6 +34,11 @@ struct HemicubeMeshOptions {
   // Planar grid patches as their 2 triangles (patch_draw.h); their pipeline is
   // hemicube_patch.vert/.frag with patchDraws() at binding 1.
   bool patchDraw = false;
+  // With culling: each view also skips the clusters hidden behind one of its occluders
+  // (occluders.h, placeOccluders). resolution: the faces' R (the occluders' edge slack is a
+  // fraction of a pixel); 0: no occlusion culling.
+  bool occlusionCull = false;
+  uint32_t resolution = 0;
 };
 
 // The item-buffer pipelines over a HemicubeMesh's two lists: triangles (vertex shader `tri`)
@@ -76,6 +82,8 @@ class HemicubeMesh {
 
   // With culling: records the culling of views [0, views) (before the render pass).
   void cull(VkCommandBuffer cmd, uint32_t views) const;
+  // With occlusion culling, before the submission: picks the occluders of view v, which is `face`.
+  void placeOccluders(uint32_t v, const FaceProjection& face);
   // Draws views [0, views) as instances, skirts first (the first drawn of two coincident
   // triangles wins), each list with its pipeline; every view receives its triangles in
   // vertex-buffer order whether culled or not. The caller has set the viewport.
@@ -96,6 +104,9 @@ class HemicubeMesh {
   // After a submission: the draws its views made, drawn by groups: one per view and list, with
   // culling one per run of kept clusters.
   uint64_t drawCommands(uint32_t views) const;
+  // After a submission: the clusters that occluders hid, over its views.
+  uint64_t clustersOccluded() const;
+  size_t occluderCount() const { return occluders_.size(); }
 
   bool culling() const { return culler_ != nullptr; }
   // With patchDraw: the patches drawn as 2 triangles, and their PatchDraw buffer (empty: none).
@@ -116,6 +127,9 @@ class HemicubeMesh {
   vk::Buffer vertices_, indices_, skirtVertices_;  // indices_: empty where not indexed
   vk::Buffer patchDraws_;
   uint32_t vertexCount_ = 0, skirtVertexCount_ = 0, patchDrawCount_ = 0;
+  std::vector<Occluder> occluders_;  // empty: no occlusion culling
+  vk::Buffer occluderSets_;           // one gpu::CullOccluderSet per view, written by the host
+  float edgeSlack_ = 0.0f;
   std::unique_ptr<vk::ClusterCuller> culler_;  // null: no culling
   double cullSetup_ = 0.0;
 };

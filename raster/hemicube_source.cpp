@@ -61,6 +61,8 @@ HemicubeSource::HemicubeSource(const vk::Context& ctx, const Geometry& geometry,
   mo.indexed = opt_.indexed;
   mo.patchDraw = opt_.patchDraw;
   mo.cullCommandBytes = opt_.cullCommandBytes;
+  mo.occlusionCull = opt_.occlusionCull;
+  mo.resolution = R_;
   mesh_ = std::make_unique<HemicubeMesh>(ctx, geo_, mo, layers, faces_);
   if (opt_.cull && ctx.indirectCulling) times_["cull_setup"] = mesh_->cullSetupSeconds();
 
@@ -122,7 +124,8 @@ size_t HemicubeSource::deviceBytes() const {
 
 Counters HemicubeSource::counters() const {
   return {{"triangles_drawn", trianglesDrawn_}, {"triangles_unculled", trianglesUnculled_},
-          {"draw_commands", drawCommands_}, {"patches_drawn_whole", mesh_->patchDrawCount()}};
+          {"draw_commands", drawCommands_}, {"patches_drawn_whole", mesh_->patchDrawCount()},
+          {"clusters_occluded", clustersOccluded_}};
 }
 
 HemicubeFrame HemicubeSource::frameFor(const ShooterRequest& r, uint32_t sample) const {
@@ -197,6 +200,7 @@ void HemicubeSource::writeFaces(std::span<const HemicubeFrame> frames) {
   for (size_t s = 0; s < frames.size(); ++s) {
     auto proj = faceProjections(frames[s], opt_.nearPlane * geo_.diagonal);
     std::copy(proj.begin(), proj.end(), faces + 5 * s);
+    for (uint32_t k = 0; k < 5; ++k) mesh_->placeOccluders(uint32_t(5 * s + k), proj[k]);
   }
 }
 
@@ -274,6 +278,7 @@ void HemicubeSource::submit(uint32_t n) {
   trianglesUnculled_ += uint64_t(5) * n * mesh_->trianglesPerView();
   trianglesDrawn_ += mesh_->trianglesDrawn(5 * n);
   drawCommands_ += mesh_->drawCommands(5 * n);
+  clustersOccluded_ += mesh_->clustersOccluded();
 }
 
 void HemicubeSource::readItems(uint32_t n, std::span<SparseRow> rows, double since) {

@@ -54,6 +54,10 @@ struct HemicubeOptions {
   // And skips the clusters of closed solids whose triangles all face away from a face's eye,
   // where the solid's front faces hide them (HemicubeMeshOptions::backfaceCull).
   bool backfaceCull = true;
+  // And skips the clusters that lie wholly in the shadow of one of the eye's largest convex
+  // planar polygons (occluders.h), as seen from the eye: their triangles cover every pixel such
+  // a cluster could win, nearer (HemicubeMeshOptions::viewsPerEye).
+  bool occlusionCull = true;
   uint32_t clusterTriangles = 64;
   // Triangles drawn indexed, sharing vertices (HemicubeMeshOptions::indexed); the same bits.
   bool indexed = true;
@@ -78,7 +82,8 @@ class HemicubeSource final : public FormFactorSource {
   // "triangles_drawn": triangles the faces drew; "triangles_unculled": what drawing every
   // triangle in every face would have been (skirts included in both); "draw_commands": the
   // draws that rasterized them (on lavapipe each has a fixed cost); "patches_drawn_whole": the
-  // patches each face draws as 2 triangles (patchDraw).
+  // patches each face draws as 2 triangles (patchDraw); "clusters_occluded": the clusters that
+  // frustum and back faces kept but an occluder hid, over all faces.
   Counters counters() const override;
   bool culling() const { return mesh_->culling(); }
   // Clusters in the triangle list (0 without culling).
@@ -133,7 +138,7 @@ class HemicubeSource final : public FormFactorSource {
   vk::Submission submission_;
   vk::Timestamps timestamps_;
   std::unique_ptr<vk::FormFactorKernels> kernels_;
-  uint64_t trianglesDrawn_ = 0, trianglesUnculled_ = 0, drawCommands_ = 0;
+  uint64_t trianglesDrawn_ = 0, trianglesUnculled_ = 0, drawCommands_ = 0, clustersOccluded_ = 0;
   StageTimes times_;
   uint64_t hemicubes_ = 0;
   uint64_t submissions_ = 0;

@@ -8,7 +8,8 @@
 // one draw thread. The order is the vertex buffer's whatever the device schedules, so the
 // item buffers are those of drawing every triangle: a cluster is dropped only when all eight
 // corners of its box lie outside one plane of the frustum, where none of its triangles can
-// cover a pixel centre.
+// cover a pixel centre, or inside an occluder's shadow (cull_tests.glsl's occluded), where none
+// can win one.
 #include "cull_tests.glsl"
 
 layout(local_size_x = CULL_GROUP) in;
@@ -38,13 +39,21 @@ void main() {
   bool open = false, openJoins = false;
   uint openFirst = 0u;
   uint triangles = 0u;  // this invocation's kept triangles
+  uint occludedClusters = 0u;
+  const uint set = pc.occluderViews > 0u ? (pc.firstView + view) / pc.occluderViews : 0u;
+  const uint occluders = pc.occluderViews > 0u ? occluderSets[set].count : 0u;
+  const float edgeSlack = occluders > 0u ? occluderSets[set].edgeSlack : 0.0;
   for (uint first = 0u; first < pc.clusterCount; first += CULL_GROUP) {
     uint i = first + lane;
     uint state = kDropped;
     bool mayClip = false;
     if (i < pc.clusterCount && mayBeSeen(v, clusters[pc.clusterFirst + i], mayClip) &&
-        !backFacing(v, clusters[pc.clusterFirst + i]))
-      state = mayClip ? kAlone : kJoins;
+        !backFacing(v, clusters[pc.clusterFirst + i])) {
+      if (occluders > 0u && occluded(set, clusters[pc.clusterFirst + i], v.eyeNear.xyz, occluders, edgeSlack))
+        ++occludedClusters;
+      else
+        state = mayClip ? kAlone : kJoins;
+    }
     keeps[lane] = state;
     barrier();
     bool keep = state != kDropped;
@@ -91,4 +100,5 @@ void main() {
     atomicAdd(counts[pc.commandStatsIndex], kept);
   }
   if (triangles > 0u) atomicAdd(counts[pc.statsIndex], triangles);
+  if (occludedClusters > 0u) atomicAdd(counts[pc.occludedStatsIndex], occludedClusters);
 }

@@ -20,10 +20,18 @@ void main() {
   bool joins = false;   // and a run may go on from it
   uint runFirst = 0u;   // the open run's first vertex
   uint triangles = 0u;  // kept triangles
+  uint occludedClusters = 0u;
+  const uint set = pc.occluderViews > 0u ? (pc.firstView + view) / pc.occluderViews : 0u;
+  const uint occluders = pc.occluderViews > 0u ? occluderSets[set].count : 0u;
+  const float edgeSlack = occluders > 0u ? occluderSets[set].edgeSlack : 0.0;
   for (uint i = 0u; i < pc.clusterCount; ++i) {
     CullCluster c = clusters[pc.clusterFirst + i];
     bool mayClip = false;
-    const bool keep = mayBeSeen(v, c, mayClip) && !backFacing(v, c);
+    bool keep = mayBeSeen(v, c, mayClip) && !backFacing(v, c);
+    if (keep && occluders > 0u && occluded(set, c, v.eyeNear.xyz, occluders, edgeSlack)) {
+      keep = false;
+      ++occludedClusters;
+    }
     const bool continues = keep && !mayClip && joins;
     if (open && !continues) {  // the run through cluster i - 1 ends there
       CullCluster last = clusters[pc.clusterFirst + i - 1u];
@@ -49,4 +57,5 @@ void main() {
   counts[pc.countBase + view] = kept;
   if (kept > 0u) atomicAdd(counts[pc.commandStatsIndex], kept);
   if (triangles > 0u) atomicAdd(counts[pc.statsIndex], triangles);
+  if (occludedClusters > 0u) atomicAdd(counts[pc.occludedStatsIndex], occludedClusters);
 }

@@ -44,6 +44,28 @@ struct DrawCommand {
   uint firstInstance;
 };
 
+// Occlusion culling (cull_tests.glsl's occluded): per set of views that share an eye (a
+// hemicube's five faces), up to CULL_MAX_OCCLUDERS convex planar polygons drawn opaque and
+// front-facing, each as its plane and the planes through the eye and its edges, all relative to
+// the views' eye (FaceProjection.eyeNear), with unit normals.
+#define CULL_MAX_OCCLUDERS 8
+#define CULL_OCCLUDER_EDGES 8
+struct CullOccluder {
+  vec4 plane;  // xyz: the front normal n; w: the eye's height over the plane (n.(p - eye) + w: p's height)
+  vec4 edge[CULL_OCCLUDER_EDGES];  // xyz: the outward normal m of the plane through the eye and edge k
+  uint edges;
+  uint pad0;
+  uint pad1;
+  uint pad2;
+};
+struct CullOccluderSet {
+  uint count;       // occluders in use
+  float edgeSlack;  // a box must lie inside each edge plane by this x its distance (rasterizer snapping)
+  uint pad0;
+  uint pad1;
+  CullOccluder occluders[CULL_MAX_OCCLUDERS];
+};
+
 struct CullPush {
   uint clusterFirst;  // this list's clusters: clusters[clusterFirst, clusterFirst + clusterCount)
   uint clusterCount;
@@ -54,6 +76,8 @@ struct CullPush {
   uint commandStatsIndex;  // counts[commandStatsIndex] += commands written, over all views
   uint commandWords;  // 4: DrawCommand; 5: VkDrawIndexedIndirectCommand (an indexed list's)
   uint views;         // views culled (cull_clusters_serial.comp: invocations [0, views))
+  uint occluderViews;  // views per occluder set: view v tests set v / occluderViews; 0: no occlusion culling
+  uint occludedStatsIndex;  // counts[occludedStatsIndex] += clusters dropped by an occluder, over all views
 };
 
 #ifdef __cplusplus

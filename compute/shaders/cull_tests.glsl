@@ -13,6 +13,7 @@ layout(set = 0, binding = 1, std430) readonly buffer Clusters { CullCluster clus
 // offset (indexed: 0) and the first instance last.
 layout(set = 0, binding = 2, std430) writeonly buffer Commands { uint commands[]; };
 layout(set = 0, binding = 3, std430) buffer Counts { uint counts[]; };
+layout(set = 0, binding = 4, std430) readonly buffer Occluders { CullOccluderSet occluderSets[]; };
 layout(push_constant) uniform Push { CullPush pc; };
 
 // Outside by more than a relative 2^-16: float rounding of the box corners and of the dot
@@ -72,6 +73,40 @@ bool backFacing(FaceProjection v, CullCluster c) {
   float lhs = c.cone.w * dot(c.cone.xyz, u) + c.apex.w * length(cross(c.cone.xyz, u));
   float slack = kGrazing * (length(u) + c.boxMax.w) + kSlack * (dot(abs(e), vec3(1.0)) + dot(abs(c.apex.xyz), vec3(1.0)));
   return lhs + slack < c.boxMin.w;
+}
+
+// Occlusion culling, tested last, on clusters the tests above keep: a cluster is dropped where
+// its whole box lies inside one occluder's shadow pyramid, behind the occluder's plane and inside
+// every plane through the eye and one of its edges, each with slack. The host (raster/'s
+// occluders.h) picks occluders that are convex planar polygons whose triangles tile them
+// watertight in the vertex buffer's floats, front-facing to the eye, whose plane has the eye in
+// front of it by at least twice the near distance (no point of it is clipped by a face's near
+// plane). Then every pixel centre the cluster could cover has a ray that crosses the occluder
+// inside its edges by edgeSlack (a quarter pixel at the face's finest, far more than the
+// rasterizer's snapping of either's vertices), so an occluder triangle covers it, nearer by at
+// least kBehind of the depth (more than hemicube.frag's back-face push): the cluster never wins
+// that pixel, and since the winner of a pixel is never behind another fragment, dropping it
+// changes no pixel. The box is tested by its support along each normal: centre and half size,
+// its distance from the eye bounded by |centre - eye| + |half size|.
+const float kBehind = 1.0 / 1024.0;
+
+bool occluded(uint set, CullCluster c, vec3 eye, uint count, float edgeSlack) {
+  const vec3 h = 0.5 * (c.boxMax.xyz - c.boxMin.xyz);
+  const vec3 q = 0.5 * (c.boxMax.xyz + c.boxMin.xyz) - eye;
+  const float reach = length(q) + length(h);  // at least any corner's distance from the eye
+  const float rounding = kSlack * (dot(abs(eye), vec3(1.0)) + dot(abs(c.boxMax.xyz) + abs(c.boxMin.xyz), vec3(1.0)));
+  for (uint k = 0u; k < count; ++k) {
+    const vec4 plane = occluderSets[set].occluders[k].plane;
+    if (dot(plane.xyz, q) + dot(abs(plane.xyz), h) + plane.w + kBehind * reach + rounding >= 0.0) continue;
+    const uint edges = occluderSets[set].occluders[k].edges;
+    bool inside = true;
+    for (uint j = 0u; j < edges && inside; ++j) {
+      const vec3 m = occluderSets[set].occluders[k].edge[j].xyz;
+      inside = dot(m, q) + dot(abs(m), h) + edgeSlack * reach + rounding < 0.0;
+    }
+    if (inside) return true;
+  }
+  return false;
 }
 
 #endif

@@ -65,6 +65,7 @@ std::unique_ptr<FormFactorSource> makeHemicube(const vk::Context& ctx, const Sce
   ho.batch = uint32_t(s.batch);
   ho.samples = uint32_t(s.hemicube_samples);
   ho.cull = s.hemicube_culling;
+  ho.occlusionCull = s.hemicube_occlusion_culling;
   ho.patchDraw = s.hemicube_patch_draw;
   ho.cpuAccumulate = s.accumulation == "cpu";
   ho.floatAccumulate = s.accumulation == "device_float";

@@ -32,7 +32,9 @@ enum class SourceStage {
   Raycast, EmbreeBuild, NearFieldSelect, NearFieldRaycast, DirectRaycast, DirectEmbreeBuild, Count
 };
 // What the sources count (FormFactorSource::counters); run.json "result": NAME.
-enum class SourceCounter { TrianglesDrawn, TrianglesUnculled, DrawCommands, PatchesDrawnWhole, DirectRows, Count };
+enum class SourceCounter {
+  TrianglesDrawn, TrianglesUnculled, DrawCommands, PatchesDrawnWhole, DirectRows, ClustersOccluded, Count
+};
 
 // The names, one table per enum, in enumerator order.
 template <class Key>
@@ -52,7 +54,7 @@ struct KeyNames<SourceStage> {
 template <>
 struct KeyNames<SourceCounter> {
   static constexpr std::string_view names[] = {"triangles_drawn", "triangles_unculled", "draw_commands",
-                                               "patches_drawn_whole", "direct_rows"};
+                                               "patches_drawn_whole", "direct_rows", "clusters_occluded"};
 };
 static_assert(std::size(KeyNames<BakeStage>::names) == size_t(BakeStage::Count));
 static_assert(std::size(KeyNames<SourceStage>::names) == size_t(SourceStage::Count));

@@ -119,6 +119,7 @@ struct SolverSettings {
   int hemicube_resolution = 128;          // R: the top face is R x R, sides R x R/2; even
   int hemicube_samples = 1;   // hemicubes per shooter, at stratified points on it, averaged
   bool hemicube_culling = true;  // faces draw only the triangle clusters in their frustum
+  bool hemicube_occlusion_culling = true;  // and not those wholly behind a large convex polygon
   bool hemicube_patch_draw = true;  // planar grid patches drawn as 2 triangles, element per fragment
   std::string accumulation = "device";  // "device" (compute shader) or "cpu" (read item buffers back)
   // The lights' first shots: "raster" (item buffers on the device, raster/light_source.h) or

@@ -187,7 +187,8 @@ void decodePayload(Reader& r, SolverState& s) {
 
 std::string stateKeySettings(const Scene& scene) {
   nlohmann::json solver = settingsJson(scene)["solver"];
-  for (const char* free : {"tolerance", "max_shots", "matrix_budget_mb", "batch", "adaptive", "hemicube_culling"})
+  for (const char* free : {"tolerance", "max_shots", "matrix_budget_mb", "batch", "adaptive", "hemicube_culling",
+                           "hemicube_occlusion_culling"})
     solver.erase(free);
   return nlohmann::json{{"solver", solver}}.dump();
 }

@@ -5,6 +5,9 @@
 // at shared walls and contacts (skirts are culled too), and at small and large R.
 #include <gtest/gtest.h>
 
+#include <glm/geometric.hpp>
+
+#include <cmath>
 #include <cstdio>
 #include <random>
 #include <string>
@@ -15,6 +18,7 @@
 #include "base/error.h"
 #include "mesh/geometry.h"
 #include "hemicube_source.h"
+#include "occluders.h"
 #include "scene/scene.h"
 
 #include "test_support.h"
@@ -424,4 +428,157 @@ TEST(Culling, WhereTheSolidsClustersCannotFitTheBudgetTheFrustumTestAloneStays) 
   EXPECT_EQ(tight.counters["triangles_drawn"], frustum.counters["triangles_drawn"]);
   EXPECT_LT(tight.counters["triangles_drawn"], all.counters["triangles_drawn"]);
   EXPECT_EQ(tight.items, all.items);
+}
+
+namespace {
+
+// A unit square at z = 0 facing +z as two triangles, plus what a test adds.
+std::vector<glm::vec3> square(float x0, float x1) {
+  return {{x0, 0, 0}, {x1, 0, 0}, {x1, 1, 0}, {x0, 0, 0}, {x1, 1, 0}, {x0, 1, 0}};
+}
+
+}  // namespace
+
+TEST(Occluders, AreConvexPlanarPiecesTiledWatertightThatCanHideSomething) {
+  const glm::dvec3 lo(-1, -1, -1), hi(2, 2, 1);  // the scene's box reaches behind z = 0
+  // Two squares side by side, one surface: one convex piece of 4 corners (the middle edge's
+  // ends run straight through).
+  std::vector<glm::vec3> p = square(0, 1), q = square(1, 2);
+  p.insert(p.end(), q.begin(), q.end());
+  std::vector<Occluder> o = findOccluders(p, std::vector<uint32_t>(4, 0), lo, hi, 1e-6);
+  ASSERT_EQ(o.size(), 1u);
+  EXPECT_EQ(o[0].corners.size(), 4u);
+  EXPECT_NEAR(o[0].normal.z, 1.0, 1e-12);
+  // Two surfaces: two pieces.
+  EXPECT_EQ(findOccluders(p, std::vector<uint32_t>{0, 0, 1, 1}, lo, hi, 1e-6).size(), 2u);
+  // The scene's box wholly in front: it hides nothing.
+  EXPECT_TRUE(findOccluders(p, std::vector<uint32_t>(4, 0), glm::dvec3(-1, -1, 0), hi, 1e-6).empty());
+  // A T-vertex where a piece meets itself around it: a 3 x 3 grid of squares whose middle one
+  // has a vertex at (1.5, 1) on the edge it shares with the one below, which does not. Its
+  // three unpaired edges make a second loop: the piece could crack there, so it is none. Without
+  // the T-vertex the grid is one square of 4 corners.
+  for (bool split : {false, true}) {
+    std::vector<glm::vec3> g;
+    for (int j = 0; j < 3; ++j)
+      for (int i = 0; i < 3; ++i) {
+        const float x = float(i), y = float(j);
+        if (split && i == 1 && j == 1) {
+          for (glm::vec3 v : std::vector<glm::vec3>{{1, 1, 0}, {1.5f, 1, 0}, {1, 2, 0}, {1.5f, 1, 0}, {2, 1, 0},
+                                                    {2, 2, 0}, {1.5f, 1, 0}, {2, 2, 0}, {1, 2, 0}})
+            g.push_back(v);
+          continue;
+        }
+        for (glm::vec3 v : std::vector<glm::vec3>{{x, y, 0}, {x + 1, y, 0}, {x + 1, y + 1, 0}, {x, y, 0},
+                                                  {x + 1, y + 1, 0}, {x, y + 1, 0}})
+          g.push_back(v);
+      }
+    const std::vector<Occluder> grid =
+        findOccluders(g, std::vector<uint32_t>(g.size() / 3, 0), lo, glm::dvec3(4, 4, 1), 1e-6);
+    EXPECT_EQ(grid.size(), split ? 0u : 1u) << split;
+    if (!split && !grid.empty()) EXPECT_EQ(grid[0].corners.size(), 4u);
+  }
+  // An L of three squares: not convex.
+  std::vector<glm::vec3> l = square(0, 1), l2 = square(1, 2), l3 = square(0, 1);
+  for (glm::vec3& v : l3) v.y += 1;
+  l.insert(l.end(), l2.begin(), l2.end());
+  l.insert(l.end(), l3.begin(), l3.end());
+  EXPECT_TRUE(findOccluders(l, std::vector<uint32_t>(6, 0), lo, hi, 1e-6).empty());
+  // Bent out of its plane by more than the planarity (its triangles still within the
+  // coplanarity that joins them): the right square's corner (2, 1) raised by 1e-5.
+  std::vector<glm::vec3> b = p;
+  b[8].z = b[10].z = 1e-5f;
+  EXPECT_TRUE(findOccluders(b, std::vector<uint32_t>(4, 0), lo, hi, 1e-6).empty());
+  // Picked where the eye is in front by more than twice the near distance and the polygon
+  // reaches into the view's frustum; the edge planes hold the polygon's inside.
+  auto view = [](glm::vec3 eye, float forward) {  // looking along z = forward, near 0.01
+    return FaceProjection{{eye, 0.01f}, {1, 0, 0, 0}, {0, -forward, 0, 0}, {0, 0, forward, 0}};
+  };
+  const gpu::CullOccluderSet in = pickOccluders(o, view({1, 0.5f, 2}, -1), 0.0f);
+  ASSERT_EQ(in.count, 1u);
+  EXPECT_GT(in.occluders[0].plane.w, 1.99f);
+  for (uint32_t j = 0; j < in.occluders[0].edges; ++j)
+    EXPECT_LT(glm::dot(glm::vec3(in.occluders[0].edge[j]), glm::vec3(0, 0, -1)), 0.0f) << j;
+  EXPECT_EQ(pickOccluders(o, view({1, 0.5f, 0.015f}, -1), 0.0f).count, 0u);  // too near
+  EXPECT_EQ(pickOccluders(o, view({1, 0.5f, -2}, 1), 0.0f).count, 0u);      // behind it
+  EXPECT_EQ(pickOccluders(o, view({1, 0.5f, 2}, 1), 0.0f).count, 0u);       // out of the frustum
+  EXPECT_EQ(pickOccluders(o, view({9, 0.5f, 2}, -1), 0.0f).count, 0u);      // beside it: out of the frustum
+}
+
+namespace {
+
+// Items rendered with culling and occlusion culling on, against drawing everything.
+struct OcclusionRun {
+  Items all, frustum, occluded;
+};
+
+OcclusionRun renderOcclusion(const Geometry& geo, uint32_t R, const std::vector<ShooterRequest>& req) {
+  HemicubeOptions ho;
+  ho.resolution = R;
+  OcclusionRun r;
+  ho.cull = false;
+  r.all = renderItems(geo, ho, req);
+  ho.cull = true;
+  ho.occlusionCull = false;
+  r.frustum = renderItems(geo, ho, req);
+  ho.occlusionCull = true;
+  r.occluded = renderItems(geo, ho, req);
+  return r;
+}
+
+}  // namespace
+
+TEST(Culling, ClustersInOccludersShadowsAreSkippedWithItemBuffersBitwiseThoseOfDrawingEverything) {
+  ASSERT_TRUE(device().indirectCulling) << device().deviceName << " lacks indirect draw counts: culling untested";
+  // One room of the scale family (its furniture's box faces occlude: the bed, the shelf), three
+  // rooms joined by doorways (walls between them, door reveals; eyes in the doorways and on the
+  // walls beside them see the wall pieces at grazing angles), and the Cornell box (its outer
+  // walls hide nothing; its blocks' faces do). Coarser elements than shipped, for time.
+  struct Case {
+    const char* file;
+    std::vector<Override> overrides;
+    uint32_t R;
+    double minCut;  // 1 - drawn with occlusion / drawn without, at least
+  };
+  const std::vector<Case> cases = {
+      {"scale/scale_100k.json", {{"solver.element_size", 0.1}}, 64, 0.05},
+      {"scale/scale_300k.json", {{"solver.element_size", 0.2}}, 64, 0.3},
+      {"scale/scale_300k.json", {{"solver.element_size", 0.2}}, 256, 0.3},
+      {"cornell_box.json", {{"solver.patch_size", 120}, {"solver.element_size", 30}}, 64, 0.0},
+  };
+  for (const Case& c : cases) {
+    Scene scene = loadScene(scenePath(c.file), c.overrides);
+    Geometry geo = buildGeometry(scene);
+    // Every k-th patch, and every patch of a door reveal or within 0.6 of a doorway's middle
+    // (x = 4.05 or 8.15, z = 2.5 in the scale scenes).
+    std::vector<ShooterRequest> req;
+    const uint32_t step = std::max<uint32_t>(1, uint32_t(geo.patches.size() / 24));
+    for (uint32_t p = 0; p < geo.patches.size(); ++p) {
+      const glm::dvec3 at = geo.patches[p].centroid;
+      const bool door = (std::abs(at.x - 4.05) < 0.6 || std::abs(at.x - 8.15) < 0.6) && std::abs(at.z - 2.5) < 0.6;
+      const bool reveal = scene.surfaces[geo.patches[p].surface].name.find("reveal") != std::string::npos;
+      if (p % step == 0 || (c.minCut > 0.1 && (door || reveal) && p % 3 == 0)) req.push_back({p, 900 + p});
+    }
+    const OcclusionRun r = renderOcclusion(geo, c.R, req);
+    ASSERT_TRUE(r.occluded.culled) << c.file;
+    size_t differ = 0;
+    for (size_t i = 0; i < r.all.items.size(); ++i) differ += r.all.items[i] != r.occluded.items[i];
+    const double f = double(r.frustum.counters.at("triangles_drawn")),
+                 o = double(r.occluded.counters.at("triangles_drawn"));
+    const double faces = 5.0 * double(req.size());
+    std::printf("%-24s R %3u: %zu hemicubes, %zu triangles: a face draws %.0f, with occlusion %.0f (cut %.1f%%, "
+                "%llu clusters occluded), %zu pixels differ\n",
+                c.file, c.R, req.size(), geo.triangleCount(), f / faces, o / faces, 100 * (1 - o / f),
+                (unsigned long long)r.occluded.counters.at("clusters_occluded"), differ);
+    EXPECT_EQ(differ, 0u) << c.file << " R " << c.R;
+    EXPECT_EQ(r.frustum.items, r.all.items) << c.file;
+    EXPECT_EQ(r.frustum.counters.at("clusters_occluded"), 0u);
+    if (c.minCut > 0) {
+      EXPECT_GT(r.occluded.counters.at("clusters_occluded"), 0u) << c.file;
+      EXPECT_LE(o, (1 - c.minCut) * f) << c.file;
+    }
+    for (size_t k = 0; k < req.size(); ++k) {
+      EXPECT_EQ(r.all.rows[k].element, r.occluded.rows[k].element) << c.file << " row " << k;
+      EXPECT_EQ(r.all.rows[k].factor, r.occluded.rows[k].factor) << c.file << " row " << k;
+    }
+  }
 }
