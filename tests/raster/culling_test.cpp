@@ -136,6 +136,50 @@ TEST(Culling, RunsOfKeptClustersAreOneDrawCommandAndClustersThatMayBeClippedStay
   }
 }
 
+TEST(Culling, BothKernelsDropClustersWhollyInAnOccludersShadowAndKeepThoseThatReachOut) {
+  ASSERT_TRUE(device().indirectCulling) << device().deviceName << " lacks indirect draw counts: culling untested";
+  // An eye at the origin looking along -z at a 1 x 1 square at z = -1 facing it; clusters
+  // behind it well inside its shadow ('h', dropped), behind it but reaching past its shadow by
+  // 8% ('e'), in front of it ('f') and reaching up to its plane ('p'): all but 'h' kept.
+  const std::string states = "hefphhphfe";
+  std::vector<gpu::CullCluster> clusters;
+  uint32_t vertex = 0;
+  for (char s : states) {
+    gpu::CullCluster c{};
+    c.boxMin = s == 'h' ? glm::vec4(-0.5f, -0.5f, -3, 0) : s == 'e' ? glm::vec4(0.5f, -0.5f, -3, 0)
+             : s == 'f' ? glm::vec4(-0.1f, -0.1f, -0.9f, 0) : glm::vec4(-0.3f, -0.3f, -2, 0);
+    c.boxMax = s == 'h' ? glm::vec4(0.5f, 0.5f, -2.5f, 0) : s == 'e' ? glm::vec4(1.35f, 0.5f, -2.5f, 0)
+             : s == 'f' ? glm::vec4(0.1f, 0.1f, -0.8f, 0) : glm::vec4(0.3f, 0.3f, -1, 0);
+    c.cone.w = float(CULL_NO_CONE);
+    c.firstVertex = vertex;
+    c.vertexCount = 3;
+    vertex += 3;
+    clusters.push_back(c);
+  }
+  vk::Buffer views = vk::createBuffer(device(), sizeof(FaceProjection), VK_BUFFER_USAGE_STORAGE_BUFFER_BIT,
+                                      vk::Memory::Upload);
+  auto* v = static_cast<FaceProjection*>(views.mapped);
+  v[0] = {{0, 0, 0, 0.01f}, {-1, 0, 0, 0}, {0, 1, 0, 0}, {0, 0, -1, 0}};
+  Occluder square;
+  square.corners = {{-0.5f, -0.5f, -1}, {0.5f, -0.5f, -1}, {0.5f, 0.5f, -1}, {-0.5f, 0.5f, -1}};
+  square.normal = {0, 0, 1};
+  square.offset = -1;
+  vk::Buffer sets = vk::createBuffer(device(), sizeof(gpu::CullOccluderSet), VK_BUFFER_USAGE_STORAGE_BUFFER_BIT,
+                                     vk::Memory::Upload);
+  *static_cast<gpu::CullOccluderSet*>(sets.mapped) = pickOccluders({&square, 1}, v[0], 0.5f / 64);
+  ASSERT_EQ(static_cast<gpu::CullOccluderSet*>(sets.mapped)->count, 1u);
+  using Kernel = vk::ClusterCuller::Kernel;
+  for (Kernel kernel : {Kernel::WorkgroupPerView, Kernel::InvocationPerView}) {
+    vk::ClusterCuller culler(device(), {clusters}, 1, views, {false}, kernel, &sets, 1);
+    vk::Submission s = vk::createSubmission(device());
+    vk::begin(device(), s);
+    culler.record(s.cmd, 1);
+    vk::submitAndWait(device(), s);
+    EXPECT_EQ(culler.commandWords(0, 0), mergedRuns(states, clusters, "efp", 0, false)) << int(kernel);
+    EXPECT_EQ(culler.clustersOccluded(0), 4u) << int(kernel);
+  }
+}
+
 namespace {
 
 using Items = RenderedItems;
@@ -511,9 +555,10 @@ struct OcclusionRun {
   Items all, frustum, occluded;
 };
 
-OcclusionRun renderOcclusion(const Geometry& geo, uint32_t R, const std::vector<ShooterRequest>& req) {
+OcclusionRun renderOcclusion(const Geometry& geo, uint32_t R, bool patchDraw, const std::vector<ShooterRequest>& req) {
   HemicubeOptions ho;
   ho.resolution = R;
+  ho.patchDraw = patchDraw;
   OcclusionRun r;
   ho.cull = false;
   r.all = renderItems(geo, ho, req);
@@ -530,52 +575,59 @@ OcclusionRun renderOcclusion(const Geometry& geo, uint32_t R, const std::vector<
 TEST(Culling, ClustersInOccludersShadowsAreSkippedWithItemBuffersBitwiseThoseOfDrawingEverything) {
   ASSERT_TRUE(device().indirectCulling) << device().deviceName << " lacks indirect draw counts: culling untested";
   // One room of the scale family (its furniture's box faces occlude: the bed, the shelf), three
-  // rooms joined by doorways (walls between them, door reveals; eyes in the doorways and on the
-  // walls beside them see the wall pieces at grazing angles), and the Cornell box (its outer
-  // walls hide nothing; its blocks' faces do). Coarser elements than shipped, for time.
+  // rooms joined by doorways (walls between them, door reveals; eyes in the doorways, on the
+  // walls beside them and on the walls, floor and ceiling near them, which see the wall pieces
+  // at grazing angles), with the patches drawn as elements and whole (patch_draw.h: the
+  // occluders are then pieces of 2-triangle patches), and the Cornell box (its outer walls hide
+  // nothing; its blocks' faces do). Coarser elements than shipped, for time. Measured on
+  // lavapipe: 6.2%, 19.6%, 22.1%, 14.9% and 4.4% fewer triangles drawn; the limits leave
+  // about a third of margin.
   struct Case {
     const char* file;
     std::vector<Override> overrides;
     uint32_t R;
+    bool patchDraw;
     double minCut;  // 1 - drawn with occlusion / drawn without, at least
   };
   const std::vector<Case> cases = {
-      {"scale/scale_100k.json", {{"solver.element_size", 0.1}}, 64, 0.05},
-      {"scale/scale_300k.json", {{"solver.element_size", 0.2}}, 64, 0.3},
-      {"scale/scale_300k.json", {{"solver.element_size", 0.2}}, 256, 0.3},
-      {"cornell_box.json", {{"solver.patch_size", 120}, {"solver.element_size", 30}}, 64, 0.0},
+      {"scale/scale_100k.json", {{"solver.element_size", 0.1}}, 64, false, 0.04},
+      {"scale/scale_300k.json", {{"solver.element_size", 0.2}}, 64, false, 0.13},
+      {"scale/scale_300k.json", {{"solver.element_size", 0.2}}, 256, false, 0.13},
+      {"scale/scale_300k.json", {{"solver.element_size", 0.2}}, 64, true, 0.1},
+      {"cornell_box.json", {{"solver.patch_size", 120}, {"solver.element_size", 30}}, 64, false, 0.03},
   };
   for (const Case& c : cases) {
     Scene scene = loadScene(scenePath(c.file), c.overrides);
     Geometry geo = buildGeometry(scene);
-    // Every k-th patch, and every patch of a door reveal or within 0.6 of a doorway's middle
-    // (x = 4.05 or 8.15, z = 2.5 in the scale scenes).
+    // Every k-th patch and, in the scale scenes, every fifth patch of a door reveal, within
+    // 0.6 of a doorway's middle (x = 4.05 or 8.15, z = 2.5) or within 0.3 of a wall with a door.
     std::vector<ShooterRequest> req;
+    const bool scale = std::string(c.file).find("scale") != std::string::npos;
     const uint32_t step = std::max<uint32_t>(1, uint32_t(geo.patches.size() / 24));
     for (uint32_t p = 0; p < geo.patches.size(); ++p) {
       const glm::dvec3 at = geo.patches[p].centroid;
-      const bool door = (std::abs(at.x - 4.05) < 0.6 || std::abs(at.x - 8.15) < 0.6) && std::abs(at.z - 2.5) < 0.6;
+      const double dx = std::min(std::abs(at.x - 4.05), std::abs(at.x - 8.15));
+      const bool door = dx < 0.6 && std::abs(at.z - 2.5) < 0.6;
+      const bool nearWall = dx < 0.3 && dx > 0.06;
       const bool reveal = scene.surfaces[geo.patches[p].surface].name.find("reveal") != std::string::npos;
-      if (p % step == 0 || (c.minCut > 0.1 && (door || reveal) && p % 3 == 0)) req.push_back({p, 900 + p});
+      if (p % step == 0 || (scale && (door || reveal || nearWall) && p % 5 == 0)) req.push_back({p, 900 + p});
     }
-    const OcclusionRun r = renderOcclusion(geo, c.R, req);
+    const OcclusionRun r = renderOcclusion(geo, c.R, c.patchDraw, req);
     ASSERT_TRUE(r.occluded.culled) << c.file;
     size_t differ = 0;
     for (size_t i = 0; i < r.all.items.size(); ++i) differ += r.all.items[i] != r.occluded.items[i];
     const double f = double(r.frustum.counters.at("triangles_drawn")),
                  o = double(r.occluded.counters.at("triangles_drawn"));
     const double faces = 5.0 * double(req.size());
-    std::printf("%-24s R %3u: %zu hemicubes, %zu triangles: a face draws %.0f, with occlusion %.0f (cut %.1f%%, "
+    std::printf("%-24s R %3u patch draw %d: %zu hemicubes, %zu triangles: a face draws %.0f, with occlusion %.0f (cut %.1f%%, "
                 "%llu clusters occluded), %zu pixels differ\n",
-                c.file, c.R, req.size(), geo.triangleCount(), f / faces, o / faces, 100 * (1 - o / f),
+                c.file, c.R, int(c.patchDraw), req.size(), geo.triangleCount(), f / faces, o / faces, 100 * (1 - o / f),
                 (unsigned long long)r.occluded.counters.at("clusters_occluded"), differ);
     EXPECT_EQ(differ, 0u) << c.file << " R " << c.R;
     EXPECT_EQ(r.frustum.items, r.all.items) << c.file;
     EXPECT_EQ(r.frustum.counters.at("clusters_occluded"), 0u);
-    if (c.minCut > 0) {
-      EXPECT_GT(r.occluded.counters.at("clusters_occluded"), 0u) << c.file;
-      EXPECT_LE(o, (1 - c.minCut) * f) << c.file;
-    }
+    EXPECT_GT(r.occluded.counters.at("clusters_occluded"), 0u) << c.file;
+    EXPECT_LE(o, (1 - c.minCut) * f) << c.file;
     for (size_t k = 0; k < req.size(); ++k) {
       EXPECT_EQ(r.all.rows[k].element, r.occluded.rows[k].element) << c.file << " row " << k;
       EXPECT_EQ(r.all.rows[k].factor, r.occluded.rows[k].factor) << c.file << " row " << k;
