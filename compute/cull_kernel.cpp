@@ -98,6 +98,37 @@ void setCone(std::span<const glm::vec3> p, size_t t, size_t end, const ClusterSo
   c.solidMax = glm::vec4(solids.boxMax[s], 0.0f);
 }
 
+// The normal cone of triangles [t, end) alone and their planes' offsets from the box's centre
+// (CullCluster::planes): none where one is a sliver or the cone is wider than about 75 degrees.
+void setPlanes(std::span<const glm::vec3> p, size_t t, size_t end, gpu::CullCluster& c) {
+  c.planes.w = float(CULL_NO_CONE);
+  dvec3 sum(0.0);
+  for (size_t i = t; i < end; ++i) {
+    if (sliver(p, i)) return;
+    sum += glm::normalize(triangleNormal(p, i));
+  }
+  if (!(glm::length(sum) > 0.0)) return;
+  const glm::vec3 axisF(glm::normalize(sum));
+  const dvec3 axis = glm::normalize(dvec3(axisF));
+  const dvec3 centre(0.5f * (glm::vec3(c.boxMin) + glm::vec3(c.boxMax)));  // as the kernel computes it
+  double cosA = 1.0, lo = std::numeric_limits<double>::max(), hi = -lo, radius = 0.0;
+  for (size_t i = t; i < end; ++i) {
+    const dvec3 n = glm::normalize(triangleNormal(p, i));
+    cosA = std::min(cosA, glm::dot(axis, n));
+    for (size_t v = 3 * i; v < 3 * i + 3; ++v) {
+      lo = std::min(lo, glm::dot(n, dvec3(p[v]) - centre));
+      hi = std::max(hi, glm::dot(n, dvec3(p[v]) - centre));
+      radius = std::max(radius, glm::length(dvec3(p[v]) - centre));
+    }
+  }
+  cosA -= 1e-6;  // the axis and normals went through float
+  if (cosA < 0.25) return;
+  const float down = -std::numeric_limits<float>::infinity(), up = std::numeric_limits<float>::infinity();
+  c.planes = glm::vec4(axisF, std::nextafter(float(cosA), down));
+  c.planeSpan = glm::vec4(std::nextafter(float(lo), down), std::nextafter(float(hi), up),
+                          std::nextafter(float(std::sqrt(1.0 - cosA * cosA) + 1e-6), up), std::nextafter(float(radius), up));
+}
+
 // Where a run that started at triangle `first` must end before triangle `t`.
 bool cutBefore(std::span<const glm::vec3> p, std::span<const uint32_t> group, const ClusterSolids* solids,
                size_t first, size_t t) {
@@ -136,6 +167,7 @@ std::vector<gpu::CullCluster> makeClusters(std::span<const glm::vec3> positions,
     c.firstVertex = uint32_t(3 * t);
     c.vertexCount = uint32_t(3 * (end - t));
     if (solids && solids->solid[t] != ClusterSolids::kNoSolid) setCone(positions, t, end, *solids, *around, c);
+    setPlanes(positions, t, end, c);
     out.push_back(c);
     t = end;
   }

@@ -24,6 +24,10 @@ using glm::dvec3;
 constexpr double kCoplanarCos = 1.0 - 1e-9;
 // A corner whose edges turn by less than this (sine) is a grid vertex on a straight edge.
 constexpr double kCollinearSin = 1e-6;
+// The eye's height over an occluder at least this fraction of its distance to the occluder's
+// part in the view (cull_tests.glsl's kEdgeOn): seen nearly edge-on, a triangle's rasterized
+// depth can be anything.
+constexpr double kEdgeOn = 1.0 / 64.0;
 
 uint64_t edgeKey(uint32_t a, uint32_t b) { return (uint64_t(a) << 32) | b; }
 
@@ -183,11 +187,15 @@ gpu::CullOccluderSet pickOccluders(std::span<const Occluder> occluders, const Fa
   std::vector<dvec3> q;
   for (uint32_t i = 0; i < occluders.size(); ++i) {
     const Occluder& o = occluders[i];
-    if (glm::dot(o.normal, eye) - o.offset < 2.0 * near + o.thickness) continue;
+    const double height = glm::dot(o.normal, eye) - o.offset - o.thickness;
+    if (height < 2.0 * near) continue;
     q.clear();
     for (const glm::vec3& c : o.corners) q.push_back(dvec3(c) - eye);
     for (const dvec3& f : frustum) clip(q, f);
-    if (q.size() >= 3) ranked.emplace_back(solidAngle(q), i);
+    if (q.size() < 3) continue;
+    double far = 0.0;
+    for (const dvec3& c : q) far = std::max(far, glm::length(c));
+    if (height >= kEdgeOn * far) ranked.emplace_back(solidAngle(q), i);
   }
   const size_t K = std::min<size_t>(ranked.size(), CULL_MAX_OCCLUDERS);
   std::partial_sort(ranked.begin(), ranked.begin() + K, ranked.end(), std::greater<>());

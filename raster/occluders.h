@@ -36,7 +36,8 @@ std::vector<Occluder> findOccluders(std::span<const glm::vec3> positions, std::s
 // For one view (a hemicube face: its eye in float, as the vertex shader sees it, and its
 // frustum), up to CULL_MAX_OCCLUDERS occluders by the solid angle of their part inside the
 // frustum: those whose plane has the eye in front of it by at least twice the near distance plus
-// their thickness, so that no point of them is clipped by the near plane. edgeSlack:
+// their thickness, so that no point of them is clipped by the near plane, and by 1/64 of the
+// distance to their part in the frustum (not seen nearly edge-on). edgeSlack:
 // CullOccluderSet::edgeSlack.
 gpu::CullOccluderSet pickOccluders(std::span<const Occluder> occluders, const FaceProjection& view, float edgeSlack);
 

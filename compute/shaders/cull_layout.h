@@ -29,6 +29,11 @@ struct CullCluster {
   vec4 apex;      // xyz: where the plane offsets are measured from; w: sin of the half-angle
   vec4 solidMin;  // the solid's box (xyz), where there is a cone
   vec4 solidMax;
+  // The normals of the cluster's own triangles, for occlusion culling (cull_tests.glsl's
+  // grazed), measured from the box's centre: xyz the axis (unit), w cos of the half-angle,
+  // CULL_NO_CONE where a triangle is a sliver or the cone opens wider than about 75 degrees.
+  vec4 planes;
+  vec4 planeSpan;  // x: the least, y: the greatest n.(v - centre) of its triangles; z: sin of the half-angle; w: the farthest vertex
   uint firstVertex;
   uint vertexCount;
   uint pad0;

@@ -90,11 +90,35 @@ bool backFacing(FaceProjection v, CullCluster c) {
 // its distance from the eye bounded by |centre - eye| + |half size|.
 const float kBehind = 1.0 / 1024.0;
 
+// Where a cluster may hold a triangle that the eye sees nearly edge-on (its plane passing within
+// kEdgeOn of the distance of the eye, about 0.9 degrees): rasterized, such a sliver's depth is a plane fitted to
+// vertices a fraction of a pixel apart, and rounding can put its fragments anywhere in depth
+// (measured on lavapipe: the top of a shelf at the eye's height, three rooms away, won a pixel
+// through two walls). Its cluster is drawn, as the rasterizer would have it. Tested on the
+// cluster's normal cone (CullCluster::planes): the eye in front of every triangle's plane or
+// behind every one by the margin, the cone's bounds on n.u taken only on the side of the axis
+// where they hold. Measured on scale_300k's shipped mesh: of the triangles the occluders could
+// hide, this keeps about half (the floors and walls of the other rooms lie in the planes of this
+// room's, so an eye on them sees those edge-on); 1/1024 instead keeps about as many.
+const float kEdgeOn = 1.0 / 64.0;
+
+bool grazed(vec3 eye, CullCluster c) {
+  if (c.planes.w > 1.0) return true;
+  const vec3 centre = 0.5 * (c.boxMin.xyz + c.boxMax.xyz);
+  const vec3 u = eye - centre;
+  const float along = c.planes.w * dot(c.planes.xyz, u), across = c.planeSpan.z * length(cross(c.planes.xyz, u));
+  const float slack = kEdgeOn * (length(u) + c.planeSpan.w) +
+                      kSlack * (dot(abs(eye), vec3(1.0)) + dot(abs(centre), vec3(1.0)) + c.planeSpan.w);
+  if (along > 0.0 && along - across - c.planeSpan.y > slack) return false;  // in front of every plane
+  return !(along < 0.0 && along + across - c.planeSpan.x < -slack);         // behind every one
+}
+
 bool occluded(uint set, CullCluster c, vec3 eye, uint count, float edgeSlack) {
   const vec3 h = 0.5 * (c.boxMax.xyz - c.boxMin.xyz);
   const vec3 q = 0.5 * (c.boxMax.xyz + c.boxMin.xyz) - eye;
   const float reach = length(q) + length(h);  // at least any corner's distance from the eye
   const float rounding = kSlack * (dot(abs(eye), vec3(1.0)) + dot(abs(c.boxMax.xyz) + abs(c.boxMin.xyz), vec3(1.0)));
+  if (grazed(eye, c)) return false;
   for (uint k = 0u; k < count; ++k) {
     const vec4 plane = occluderSets[set].occluders[k].plane;
     if (dot(plane.xyz, q) + dot(abs(plane.xyz), h) + plane.w + kBehind * reach + rounding >= 0.0) continue;

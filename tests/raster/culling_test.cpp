@@ -151,6 +151,9 @@ TEST(Culling, BothKernelsDropClustersWhollyInAnOccludersShadowAndKeepThoseThatRe
     c.boxMax = s == 'h' ? glm::vec4(0.5f, 0.5f, -2.5f, 0) : s == 'e' ? glm::vec4(1.35f, 0.5f, -2.5f, 0)
              : s == 'f' ? glm::vec4(0.1f, 0.1f, -0.8f, 0) : glm::vec4(0.3f, 0.3f, -1, 0);
     c.cone.w = float(CULL_NO_CONE);
+    // Its triangles face the eye, in the plane through the box's centre (none seen edge-on).
+    c.planes = {0, 0, 1, 1};
+    c.planeSpan = {0, 0, 0, glm::length(glm::vec3(c.boxMax - c.boxMin))};
     c.firstVertex = vertex;
     c.vertexCount = 3;
     vertex += 3;
@@ -580,7 +583,7 @@ TEST(Culling, ClustersInOccludersShadowsAreSkippedWithItemBuffersBitwiseThoseOfD
   // at grazing angles), with the patches drawn as elements and whole (patch_draw.h: the
   // occluders are then pieces of 2-triangle patches), and the Cornell box (its outer walls hide
   // nothing; its blocks' faces do). Coarser elements than shipped, for time. Measured on
-  // lavapipe: 6.2%, 19.6%, 22.1%, 14.9% and 4.4% fewer triangles drawn; the limits leave
+  // lavapipe: 4.9%, 22.7%, 24.7%, 14.0% and 3.7% fewer triangles drawn; the limits leave
   // about a third of margin.
   struct Case {
     const char* file;
@@ -590,11 +593,11 @@ TEST(Culling, ClustersInOccludersShadowsAreSkippedWithItemBuffersBitwiseThoseOfD
     double minCut;  // 1 - drawn with occlusion / drawn without, at least
   };
   const std::vector<Case> cases = {
-      {"scale/scale_100k.json", {{"solver.element_size", 0.1}}, 64, false, 0.04},
-      {"scale/scale_300k.json", {{"solver.element_size", 0.2}}, 64, false, 0.13},
-      {"scale/scale_300k.json", {{"solver.element_size", 0.2}}, 256, false, 0.13},
-      {"scale/scale_300k.json", {{"solver.element_size", 0.2}}, 64, true, 0.1},
-      {"cornell_box.json", {{"solver.patch_size", 120}, {"solver.element_size", 30}}, 64, false, 0.03},
+      {"scale/scale_100k.json", {{"solver.element_size", 0.1}}, 64, false, 0.03},
+      {"scale/scale_300k.json", {{"solver.element_size", 0.2}}, 64, false, 0.15},
+      {"scale/scale_300k.json", {{"solver.element_size", 0.2}}, 256, false, 0.15},
+      {"scale/scale_300k.json", {{"solver.element_size", 0.2}}, 64, true, 0.09},
+      {"cornell_box.json", {{"solver.patch_size", 120}, {"solver.element_size", 30}}, 64, false, 0.02},
   };
   for (const Case& c : cases) {
     Scene scene = loadScene(scenePath(c.file), c.overrides);
@@ -633,4 +636,20 @@ TEST(Culling, ClustersInOccludersShadowsAreSkippedWithItemBuffersBitwiseThoseOfD
       EXPECT_EQ(r.all.rows[k].factor, r.occluded.rows[k].factor) << c.file << " row " << k;
     }
   }
+}
+
+TEST(Culling, AClusterSeenEdgeOnIsDrawnWhereItsSliversDepthMayWinAPixelThroughAWall) {
+  ASSERT_TRUE(device().indirectCulling) << device().deviceName << " lacks indirect draw counts: culling untested";
+  // Found on the shipped scale_300k (patch draw, R 128): from an eye on room 1's left wall at the
+  // height of room 2's shelf top, the shelf top, three walls away and seen exactly edge-on, won
+  // one pixel of the top face by its sliver's depth rounding; the shelf's cluster lies in the
+  // shadow of room 1's right wall. Without the edge-on test (cull_tests.glsl's grazed) occlusion
+  // culling dropped it and that pixel changed; the test's other eyes are its batch neighbours.
+  Scene scene = loadScene(scenePath("scale/scale_300k.json"));
+  Geometry geo = buildGeometry(scene);
+  std::vector<ShooterRequest> req;
+  for (uint32_t p = 1996; p < 2006; ++p) req.push_back({p, 12345 + p});
+  const OcclusionRun r = renderOcclusion(geo, 128, true, req);
+  EXPECT_EQ(r.occluded.items, r.all.items);
+  EXPECT_GT(r.occluded.counters.at("clusters_occluded"), 0u);
 }
