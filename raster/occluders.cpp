@@ -107,6 +107,8 @@ std::optional<Occluder> pieceOccluder(std::span<const glm::vec3> p, const std::v
   std::optional<std::vector<glm::vec3>> corners = convexCorners(ring, o.normal);
   if (!corners) return std::nullopt;
   o.corners = std::move(*corners);
+  for (const glm::vec3& c : o.corners) o.centre += dvec3(c) / double(o.corners.size());
+  for (const glm::vec3& c : o.corners) o.radius = std::max(o.radius, glm::length(dvec3(c) - o.centre));
   o.offset = lo;
   o.thickness = hi - lo;
   return o;
@@ -124,16 +126,16 @@ double solidAngle(const std::vector<dvec3>& q) {
   return omega;
 }
 
-// Clips a convex polygon to the half-space q.f >= 0 (Sutherland and Hodgman).
-void clip(std::vector<dvec3>& poly, const dvec3& f) {
-  std::vector<dvec3> out;
+// Clips a convex polygon to the half-space q.f >= 0 (Sutherland and Hodgman); out: scratch.
+void clip(std::vector<dvec3>& poly, const dvec3& f, std::vector<dvec3>& out) {
+  out.clear();
   for (size_t i = 0; i < poly.size(); ++i) {
     const dvec3 &a = poly[i], &b = poly[(i + 1) % poly.size()];
     const double da = glm::dot(a, f), db = glm::dot(b, f);
     if (da >= 0.0) out.push_back(a);
     if ((da >= 0.0) != (db >= 0.0)) out.push_back(a + (b - a) * (da / (da - db)));
   }
-  poly = std::move(out);
+  poly.swap(out);
 }
 
 }  // namespace
@@ -168,12 +170,14 @@ std::vector<Occluder> findOccluders(std::span<const glm::vec3> p, std::span<cons
   }
   std::vector<Occluder> out;
   const dvec3 centre = 0.5 * (sceneMin + sceneMax), half = 0.5 * (sceneMax - sceneMin);
+  const double depth = std::max(planarity, 0.01 * glm::length(sceneMax - sceneMin));
   for (uint32_t r : roots) {
     std::optional<Occluder> o = pieceOccluder(p, id, byPiece[r], planarity, minArea);
     if (!o) continue;
-    // Some of the scene's box lies behind the plane by more than the planarity: it may hide something.
+    // Some of the scene's box lies behind the plane by more than 1% of its size: it may hide
+    // something (a room's outer walls, slightly twisted as the measured Cornell box's, do not).
     const double deepest = glm::dot(o->normal, centre) - glm::dot(glm::abs(o->normal), half);
-    if (deepest < o->offset - planarity) out.push_back(std::move(*o));
+    if (deepest < o->offset - depth) out.push_back(std::move(*o));
   }
   return out;
 }
@@ -183,18 +187,24 @@ gpu::CullOccluderSet pickOccluders(std::span<const Occluder> occluders, const Fa
   const double near = view.eyeNear.w;
   const dvec3 x(glm::vec3(view.x)), y(glm::vec3(view.y)), w(glm::vec3(view.w));
   const dvec3 frustum[4] = {w - x, w + x, w - y, w + y};  // q.f >= 0 inside
+  dvec3 unit[4];
+  for (int k = 0; k < 4; ++k) unit[k] = glm::normalize(frustum[k]);
   std::vector<std::pair<double, uint32_t>> ranked;  // solid angle inside the frustum, occluder
-  std::vector<dvec3> q;
+  std::vector<dvec3> q, scratch;
   for (uint32_t i = 0; i < occluders.size(); ++i) {
     const Occluder& o = occluders[i];
     const double height = glm::dot(o.normal, eye) - o.offset - o.thickness;
     if (height < 2.0 * near) continue;
+    const dvec3 c = o.centre - eye;
+    bool outside = false;  // its bounding sphere wholly outside one frustum plane
+    for (const dvec3& f : unit) outside = outside || glm::dot(c, f) < -o.radius;
+    if (outside) continue;
     q.clear();
-    for (const glm::vec3& c : o.corners) q.push_back(dvec3(c) - eye);
-    for (const dvec3& f : frustum) clip(q, f);
+    for (const glm::vec3& p : o.corners) q.push_back(dvec3(p) - eye);
+    for (const dvec3& f : frustum) clip(q, f, scratch);
     if (q.size() < 3) continue;
     double far = 0.0;
-    for (const dvec3& c : q) far = std::max(far, glm::length(c));
+    for (const dvec3& p : q) far = std::max(far, glm::length(p));
     if (height >= kEdgeOn * far) ranked.emplace_back(solidAngle(q), i);
   }
   const size_t K = std::min<size_t>(ranked.size(), CULL_MAX_OCCLUDERS);

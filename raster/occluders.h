@@ -20,13 +20,16 @@ struct Occluder {
   glm::dvec3 normal{0.0};          // unit, towards the front
   double offset = 0.0;     // the least normal.v over its vertices: the plane through its farthest part
   double thickness = 0.0;  // the greatest normal.v less `offset`
+  glm::dvec3 centre{0.0};  // of its corners, and the farthest corner from it
+  double radius = 0.0;
 };
 
 // The pieces of one surface each (positions: 3 per triangle, as drawn; surface: one per
 // triangle) that are edge-connected, coplanar triangles facing one way whose directed edges
 // pair up inside and whose outline is one convex loop of at most CULL_OCCLUDER_EDGES corners, a
 // disk (V - E + F = 1), its vertices within `planarity` of one plane; only those behind which
-// some of the scene's box [sceneMin, sceneMax] lies (a room's outer walls hide nothing), of at
+// some of the scene's box [sceneMin, sceneMax] lies by 1% of its diagonal (a room's outer walls
+// hide nothing), of at
 // least minArea (a sphere's facets would seldom hide a cluster). A piece with a T-vertex or a
 // crack (its edges do not pair up) is none.
 std::vector<Occluder> findOccluders(std::span<const glm::vec3> positions, std::span<const uint32_t> surface,
