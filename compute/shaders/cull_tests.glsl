@@ -81,7 +81,8 @@ bool backFacing(FaceProjection v, CullCluster c) {
 // occluders.h) picks occluders that are convex planar polygons whose triangles tile them
 // watertight in the vertex buffer's floats, front-facing to the eye, whose plane has the eye in
 // front of it by at least twice the near distance (no point of it is clipped by a face's near
-// plane). Then every pixel centre the cluster could cover has a ray that crosses the occluder
+// plane) and by 1/64 of the distance (not seen edge-on), and a cluster counts only where none of
+// its triangles is seen edge-on (grazed). Then every pixel centre the cluster could cover has a ray that crosses the occluder
 // inside its edges by edgeSlack (a quarter pixel at the face's finest, far more than the
 // rasterizer's snapping of either's vertices), so an occluder triangle covers it, nearer by at
 // least kBehind of the depth (more than hemicube.frag's back-face push): the cluster never wins
@@ -91,8 +92,9 @@ bool backFacing(FaceProjection v, CullCluster c) {
 const float kBehind = 1.0 / 1024.0;
 
 // Where a cluster may hold a triangle that the eye sees nearly edge-on (its plane passing within
-// kEdgeOn of the distance of the eye, about 0.9 degrees): rasterized, such a sliver's depth is a plane fitted to
-// vertices a fraction of a pixel apart, and rounding can put its fragments anywhere in depth
+// kEdgeOn of the distance of the eye, about 0.9 degrees): rasterized, such a sliver's depth is a
+// plane fitted to vertices a fraction of a pixel apart, and rounding can put its fragments
+// anywhere in depth
 // (measured on lavapipe: the top of a shelf at the eye's height, three rooms away, won a pixel
 // through two walls). Its cluster is drawn, as the rasterizer would have it. Tested on the
 // cluster's normal cone (CullCluster::planes): the eye in front of every triangle's plane or

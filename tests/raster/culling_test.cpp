@@ -641,7 +641,7 @@ TEST(Culling, ClustersInOccludersShadowsAreSkippedWithItemBuffersBitwiseThoseOfD
 TEST(Culling, AClusterSeenEdgeOnIsDrawnWhereItsSliversDepthMayWinAPixelThroughAWall) {
   ASSERT_TRUE(device().indirectCulling) << device().deviceName << " lacks indirect draw counts: culling untested";
   // Found on the shipped scale_300k (patch draw, R 128): from an eye on room 1's left wall at the
-  // height of room 2's shelf top, the shelf top, three walls away and seen exactly edge-on, won
+  // height of room 2's shelf top, the shelf top, seen exactly edge-on through two walls, won
   // one pixel of the top face by its sliver's depth rounding; the shelf's cluster lies in the
   // shadow of room 1's right wall. Without the edge-on test (cull_tests.glsl's grazed) occlusion
   // culling dropped it and that pixel changed; the test's other eyes are its batch neighbours.

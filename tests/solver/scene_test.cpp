@@ -465,7 +465,7 @@ TEST(Scene, SolverKeysAreCheckedInTheFilesOrder) {
   EXPECT_INPUT_ERROR(text, "/solver/max_shots", "expected an integer in [1, ");
   EXPECT_INPUT_ERROR(withSolver("hemicube_res", "64"), "/solver/hemicube_res",
                      "unknown key 'hemicube_res' (expected one of: form_factors, hemicube_resolution, "
-                     "hemicube_samples, hemicube_culling, hemicube_patch_draw, accumulation, light_method, light_resolution, raycast, hybrid, refinement, adaptive, patch_size, element_size, "
+                     "hemicube_samples, hemicube_culling, hemicube_occlusion_culling, hemicube_patch_draw, accumulation, light_method, light_resolution, raycast, hybrid, refinement, adaptive, patch_size, element_size, "
                      "tolerance, max_shots, matrix_budget_mb, seed, batch, crease_angle_deg, effects)");
   EXPECT_INPUT_ERROR(withSolver("hybrid", R"({"far_field": 1})"), "/solver/hybrid/far_field",
                      "unknown key 'far_field' (expected one of: near_field)");
@@ -522,7 +522,7 @@ TEST(Scene, SettingsJsonOfTheCornellBoxIsUnchanged) {
             R"(-800.0],"up":[0.0,1.0,0.0],"width":512},"solver":{"accumulation":"device",)"
             R"("adaptive":{"contact_rays":0,"contact_reach":0.0,"contact_sources":0,"max_depth":2,"near_field":2.0,"penumbra_rays":256,"shadow_rays":16,"tolerance":0.02},"batch":0,)"
             R"("crease_angle_deg":30.0,"effects":"auto","element_size":15.0,"element_size_derived":false,"form_factors":"hemicube",)"
-            R"("hemicube_culling":true,"hemicube_patch_draw":true,"hemicube_resolution":128,"hemicube_samples":1,"hybrid":{"near_field":1.0},)"
+            R"("hemicube_culling":true,"hemicube_occlusion_culling":true,"hemicube_patch_draw":true,"hemicube_resolution":128,"hemicube_samples":1,"hybrid":{"near_field":1.0},)"
             R"("light_method":"raster","light_resolution":512,)"
             R"("matrix_budget_mb":512.0,"max_shots":200000,"patch_size":60.0,"patch_size_derived":false,)"
             R"("raycast":{"shadow_rays":16},"refinement":"adaptive","seed":1,"tolerance":0.001}})");
