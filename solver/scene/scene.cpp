@@ -448,8 +448,8 @@ const std::vector<Setting<SolverSettings>>& solverTable() {
                    "with `hemicube_culling`, each face also skips the clusters that lie wholly in the shadow of "
                    "one of its 8 largest occluders: convex planar polygons of the scene (walls and their door "
                    "pieces, polygon blocks' and boxes' faces) whose triangles tile them watertight, seen from "
-                   "their front by more than twice the near plane; the item buffers are bitwise those of "
-                   "drawing everything"),
+                   "their front by more than twice the near plane, unless the cluster may hold a triangle "
+                   "seen within 1/64 of edge-on; the item buffers are bitwise those of drawing everything"),
         R::boolean("hemicube_patch_draw", member(&S::hemicube_patch_draw),
                    "the hemicube faces draw each patch that is a planar convex quad whose elements are exactly "
                    "a grid of its bilinear map (to 1e-6 of its size) as its 2 triangles, and find the element "
