@@ -65,6 +65,7 @@ std::unique_ptr<FormFactorSource> makeHemicube(const vk::Context& ctx, const Sce
   ho.batch = uint32_t(s.batch);
   ho.samples = uint32_t(s.hemicube_samples);
   ho.cull = s.hemicube_culling;
+  ho.occlusionCull = s.hemicube_occlusion_culling;
   ho.patchDraw = s.hemicube_patch_draw;
   ho.cpuAccumulate = s.accumulation == "cpu";
   ho.floatAccumulate = s.accumulation == "device_float";
@@ -90,7 +91,7 @@ std::unique_ptr<RaycastSource> makeRaycastSource(const Scene& scene, const Geome
   // The adaptive bake resolves near receivers over the shooter's elements (SparseRow::nearAt).
   ro.elementWeights = scene.solver.refinement == Refinement::Adaptive;
   ro.occlusion = occlusion;
-  ro.occluderCulling = scene.solver.occlusion_culling;
+  ro.occluderCulling = scene.solver.shadow_ray_culling;
   return std::make_unique<RaycastSource>(geo, ro);
 }
 
@@ -395,7 +396,7 @@ AdaptiveDisplayOptions adaptiveOptions(const Scene& scene, const Geometry& geo) 
   ao.contactReach = scene.solver.adaptive.contact_reach;
   ao.contactRays = scene.solver.adaptive.contact_rays;
   ao.contactSources = scene.solver.adaptive.contact_sources;
-  ao.occluderCulling = scene.solver.occlusion_culling;
+  ao.occluderCulling = scene.solver.shadow_ray_culling;
   return ao;
 }
 

@@ -32,7 +32,9 @@ enum class SourceStage {
   Raycast, EmbreeBuild, NearFieldSelect, NearFieldRaycast, DirectRaycast, DirectEmbreeBuild, Count
 };
 // What the sources count (FormFactorSource::counters); run.json "result": NAME.
-enum class SourceCounter { TrianglesDrawn, TrianglesUnculled, DrawCommands, PatchesDrawnWhole, DirectRows, ReceiversOccluded, Count };
+enum class SourceCounter {
+  TrianglesDrawn, TrianglesUnculled, DrawCommands, PatchesDrawnWhole, DirectRows, ClustersOccluded, ReceiversOccluded, Count
+};
 
 // The names, one table per enum, in enumerator order.
 template <class Key>
@@ -52,7 +54,8 @@ struct KeyNames<SourceStage> {
 template <>
 struct KeyNames<SourceCounter> {
   static constexpr std::string_view names[] = {"triangles_drawn", "triangles_unculled", "draw_commands",
-                                               "patches_drawn_whole", "direct_rows", "receivers_occluded"};
+                                               "patches_drawn_whole", "direct_rows", "clusters_occluded",
+                                               "receivers_occluded"};
 };
 static_assert(std::size(KeyNames<BakeStage>::names) == size_t(BakeStage::Count));
 static_assert(std::size(KeyNames<SourceStage>::names) == size_t(SourceStage::Count));

@@ -444,13 +444,21 @@ const std::vector<Setting<SolverSettings>>& solverTable() {
                    "everything. Off, or on a device without "
                    "`multiDrawIndirect`, `drawIndirectFirstInstance` and `drawIndirectCount`, every face "
                    "draws every triangle"),
+        R::boolean("hemicube_occlusion_culling", member(&S::hemicube_occlusion_culling),
+                   "with `hemicube_culling`, each face also skips the clusters that lie wholly in the shadow of "
+                   "one of its 8 largest occluders: convex planar polygons of the scene (walls and their door "
+                   "pieces, polygon blocks' and boxes' faces) whose triangles tile them watertight, seen from "
+                   "their front by more than twice the near plane, unless the cluster may hold a triangle "
+                   "seen within 1/64 of edge-on; the item buffers are bitwise those of drawing everything. Off "
+                   "by default: on lavapipe its kernel costs more than the 5-15% fewer triangles save (scale "
+                   "scenes, bench/RESULTS.md); a GPU's gain is not measured yet"),
         R::boolean("hemicube_patch_draw", member(&S::hemicube_patch_draw),
                    "the hemicube faces draw each patch that is a planar convex quad whose elements are exactly "
                    "a grid of its bilinear map (to 1e-6 of its size) as its 2 triangles, and find the element "
                    "per pixel by inverting that map: the same item buffers but for pixels whose centres lie "
                    "within rounding of an element edge, with far fewer triangles (16 x fewer on the Cornell "
                    "box's 4 x 4 patches). Off: every element's triangles, as before"),
-        R::boolean("occlusion_culling", member(&S::occlusion_culling),
+        R::boolean("shadow_ray_culling", member(&S::shadow_ray_culling),
                    "receivers that a large convex piece of the mesh (a wall, a door's lintel, a box's face, "
                    "whole and convex as its elements tile it) hides from every point of a shooter or emitter "
                    "patch get nothing from it without shadow rays, in the ray-cast rows and the display's "
