@@ -124,6 +124,18 @@ struct NearSources {
 // element it meets, w the weight the near field gives that element at x (the gather above; 0
 // where the element does not face x), averaged. `inside` (optional) is set where a quarter of
 // the rays meet the back of a surface: x under a block, where nothing is seen.
+// Some corner of the patch in front of x's tangent plane, and x in front of some corner's
+// tangent plane of the patch (its normal): else it gives x nothing.
+bool inFront(const Geometry& g, const Patch& patch, const dvec3& x, const dvec3& n) {
+  const double eps = 1e-9 * g.diagonal;
+  bool ahead = false, facingX = false;
+  for (uint32_t c = 0; c < patch.cornerCount; ++c) {
+    ahead |= glm::dot(n, patch.corner[c] - x) > eps;
+    facingX |= glm::dot(patch.normal, x - patch.corner[c]) > eps;
+  }
+  return ahead && facingX;
+}
+
 struct FarVisibility {
   const Scene& scene;
   const Geometry& g;
@@ -131,18 +143,6 @@ struct FarVisibility {
   const std::vector<dvec3>& elementB;
   double reach;
   int side;
-
-  // Some corner of the patch in front of x's tangent plane, and x in front of some corner's
-  // tangent plane of the patch (its normal): else it gives x nothing.
-  bool inFront(const Patch& patch, const dvec3& x, const dvec3& n) const {
-    const double eps = 1e-9 * g.diagonal;
-    bool ahead = false, facingX = false;
-    for (uint32_t c = 0; c < patch.cornerCount; ++c) {
-      ahead |= glm::dot(n, patch.corner[c] - x) > eps;
-      facingX |= glm::dot(patch.normal, x - patch.corner[c]) > eps;
-    }
-    return ahead && facingX;
-  }
 
   dvec3 at(const dvec3& x, const dvec3& n, bool* inside = nullptr) const {
     const dvec3 t = glm::normalize(glm::cross(n, std::abs(n.x) < 0.9 ? dvec3(1, 0, 0) : dvec3(0, 1, 0))), b = glm::cross(n, t);
@@ -300,25 +300,13 @@ struct FarBySource {
     for (size_t r = start; r < q.rays.size(); ++r) q.weight[r] *= f / total;
   }
 
-  // Some corner of the patch in front of x's tangent plane, and x in front of some corner's
-  // tangent plane of the patch (its normal): else it gives x nothing.
-  bool inFront(const Patch& patch, const dvec3& x, const dvec3& n) const {
-    const double eps = 1e-9 * g.diagonal;
-    bool ahead = false, facingX = false;
-    for (uint32_t c = 0; c < patch.cornerCount; ++c) {
-      ahead |= glm::dot(n, patch.corner[c] - x) > eps;
-      facingX |= glm::dot(patch.normal, x - patch.corner[c]) > eps;
-    }
-    return ahead && facingX;
-  }
-
   dvec3 at(const dvec3& x, const dvec3& n, bool* inside = nullptr) const {
     thread_local Pending q;
     q.clear();
     for (uint32_t k = 0; k < patches.size(); ++k) {
       const Patch& patch = g.patches[patches[k]];
       const double distance = glm::length(patch.centroid - x);
-      if (!inFront(patch, x, n)) continue;
+      if (!inFront(g, patch, x, n)) continue;
       if (distance > radius[k] + reach) patchSource(q, k, x, n);
       else elementSources(q, k, x, n);
     }
