@@ -40,7 +40,7 @@ DirectLight::DirectLight(const Scene& scene, const Geometry& geometry, const Emb
     if (exitance[p].x > 0.0 || exitance[p].y > 0.0 || exitance[p].z > 0.0)
       emitters_.push_back({p, geometry.patches[p].surface, exitance[p], {}, {}});
   const std::vector<ConvexOccluder> occluders =
-      opt_.occlusion && opt_.occluderCulling ? findOccluders(geometry, 0.0) : std::vector<ConvexOccluder>{};
+      opt_.occlusion && opt_.occluderCulling ? findMeshOccluders(geometry, 0.0) : std::vector<ConvexOccluder>{};
   for (Emitter& em : emitters_) {  // stream 0 for the first rays, 1 for a penumbra's
     const Patch& p = geometry.patches[em.patch];
     // samples() takes points of the bilinear patch, inside its corners' hull.

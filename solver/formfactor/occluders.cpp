@@ -27,7 +27,7 @@ double cross2(const glm::dvec2& o, const glm::dvec2& a, const glm::dvec2& b) {
   return (a.x - o.x) * (b.y - o.y) - (a.y - o.y) * (b.x - o.x);
 }
 
-// The convex hull (Andrew's monotone chain) of points[ids], counter-clockwise, as indices into ids.
+// The convex hull (Andrew's monotone chain) of p, counter-clockwise, as indices into p.
 std::vector<size_t> hull2(const std::vector<glm::dvec2>& p) {
   std::vector<size_t> order(p.size());
   for (size_t k = 0; k < p.size(); ++k) order[k] = k;
@@ -67,7 +67,12 @@ bool toOccluder(const Geometry& g, Group& grp, ConvexOccluder& out) {
   for (size_t k = 0; k < h.size(); ++k) area += 0.5 * cross2(glm::dvec2(0.0), p[h[k]], p[h[(k + 1) % h.size()]]);
   if (!(std::abs(area - grp.area) <= 1e-7 * area)) return false;  // a hole or a notch: not convex
   out.polygon.clear();
-  for (size_t k : h) out.polygon.push_back(g.vertices[grp.vertices[k]]);
+  out.centroid = dvec3(0.0);
+  for (size_t k : h) {
+    out.polygon.push_back(g.vertices[grp.vertices[k]]);
+    out.centroid += out.polygon.back();
+  }
+  out.centroid /= double(out.polygon.size());
   out.normal = n;
   out.offset = grp.offset;
   out.area = area;
@@ -76,7 +81,7 @@ bool toOccluder(const Geometry& g, Group& grp, ConvexOccluder& out) {
 
 }  // namespace
 
-std::vector<ConvexOccluder> findOccluders(const Geometry& g, double minArea) {
+std::vector<ConvexOccluder> findMeshOccluders(const Geometry& g, double minArea) {
   uint32_t surfaces = 0;
   for (const Element& e : g.elements) surfaces = std::max(surfaces, e.surface + 1);
   std::vector<std::vector<Group>> groups(surfaces);
@@ -130,9 +135,7 @@ ShooterUmbra::ShooterUmbra(std::span<const ConvexOccluder> occluders, std::span<
       lo = std::min(lo, s), hi = std::max(hi, s);
     }
     if (!(lo >= minDepth || hi <= -minDepth)) continue;
-    dvec3 q(0.0);
-    for (const dvec3& x : occ.polygon) q += x;
-    q /= double(occ.polygon.size());
+    const dvec3 q = occ.centroid;
     const double r = std::max(glm::length(q - c), 1e-12 * diagonal);
     ranked.push_back({occ.area * std::abs(glm::dot(occ.normal, q - c)) / (r * r * r), o});
   }
@@ -143,9 +146,7 @@ ShooterUmbra::ShooterUmbra(std::span<const ConvexOccluder> occluders, std::span<
     Umbra u;
     const double side = glm::dot(occ.normal, shooter[0]) - occ.offset > 0.0 ? -1.0 : 1.0;  // shooter negative
     u.face = {side * occ.normal, side * occ.offset};
-    dvec3 inside(0.0);
-    for (const dvec3& x : occ.polygon) inside += x;
-    inside /= double(occ.polygon.size());
+    const dvec3 inside = occ.centroid;
     u.edgeCount = occ.polygon.size();
     for (const dvec3& y : shooter) {
       u.depth.push_back(-(glm::dot(u.face.n, y) - u.face.d));

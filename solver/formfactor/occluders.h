@@ -31,12 +31,15 @@ struct ConvexOccluder {
   glm::dvec3 normal{0.0};           // unit, the plane's
   double offset = 0.0;              // plane: dot(normal, x) = offset
   double area = 0.0;
+  glm::dvec3 centroid{0.0};  // of its corners: inside it
 };
 
 // The flat convex pieces of g's surfaces: per surface, its elements grouped by plane; a group is
 // an occluder when its elements' area equals that of the convex hull of their vertices (they
-// tile a convex polygon, with no hole or notch) and it is at least minArea.
-std::vector<ConvexOccluder> findOccluders(const Geometry& g, double minArea);
+// tile a convex polygon, with no hole or notch) and it is at least minArea. In the double mesh
+// that Embree's scene is made of; raster/occluders.h's findOccluders finds the hemicube's in the
+// float vertex buffer as drawn, where its exactness is decided.
+std::vector<ConvexOccluder> findMeshOccluders(const Geometry& g, double minArea);
 
 // The occluders that can hide receivers from one shooter: those with every point of the
 // shooter's hull on one side of their plane, by a margin, the largest in the shooter's view first.

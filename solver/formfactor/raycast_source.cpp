@@ -223,7 +223,7 @@ RaycastSource::RaycastSource(const Geometry& geometry, const RaycastOptions& opt
   double t = now();
   embree_ = std::make_unique<EmbreeScene>(geometry);
   flat_ = flatSurfaces(geometry);
-  if (opt_.occlusion && opt_.occluderCulling) occluders_ = findOccluders(geometry, 0.0);
+  if (opt_.occlusion && opt_.occluderCulling) occluders_ = findMeshOccluders(geometry, 0.0);
   buildSeconds_ = now() - t;
   opt_.shadowRays = std::max(1, opt_.shadowRays);
   // N cells over the unit square: rows of nearly equal counts, so any N stratifies.

@@ -82,7 +82,7 @@ TEST(Occluders, PiecesTheMeshTilesWholeAndConvex) {
   // Every polygon surface is one occluder of its own area; the box gives its six faces.
   Scene scene = parseScene(twoRooms(), "two_rooms.json");
   Geometry g = buildGeometry(scene);
-  std::vector<ConvexOccluder> occ = findOccluders(g, 0.0);
+  std::vector<ConvexOccluder> occ = findMeshOccluders(g, 0.0);
   EXPECT_EQ(occ.size(), 6u + 6u + 1u + 6u);
   double floorArea = 0.0;
   for (const ConvexOccluder& o : occ) {
@@ -96,7 +96,7 @@ TEST(Occluders, PiecesTheMeshTilesWholeAndConvex) {
   withSphere.insert(withSphere.rfind("]"), R"(, {"name": "ball", "material": "white", "sphere": {"radius": 0.3},
     "transform": {"translate": [1.0, 0.3, 1.0]}})");
   Geometry gs = buildGeometry(parseScene(withSphere, "sphere.json"));
-  EXPECT_EQ(findOccluders(gs, 0.0).size(), occ.size());
+  EXPECT_EQ(findMeshOccluders(gs, 0.0).size(), occ.size());
 }
 
 TEST(Occluders, AReceiverFoundHiddenHasEveryShadowRayBlocked) {
@@ -106,7 +106,7 @@ TEST(Occluders, AReceiverFoundHiddenHasEveryShadowRayBlocked) {
   Scene scene = parseScene(twoRooms(), "two_rooms.json");
   Geometry g = buildGeometry(scene);
   EmbreeScene embree(g);
-  std::vector<ConvexOccluder> occ = findOccluders(g, 0.0);
+  std::vector<ConvexOccluder> occ = findMeshOccluders(g, 0.0);
   std::mt19937_64 rng(7);
   size_t hidden = 0, pairs = 0, open = 0;
   for (uint32_t p = 0; p < g.patches.size(); p += 3) {
