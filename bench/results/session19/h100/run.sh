@@ -39,8 +39,10 @@ echo "lights exit $? at $SECONDS s" >> $S; cp $R/lights.md $OUT/ 2>/dev/null
 timeout 90 bash bench/results/session18/h100/async.sh > /dev/null 2>&1; echo "async done at $SECONDS s" >> $S
 tar czf $OUT/res.tgz -C /tmp res
 if [ $SECONDS -lt 260 ]; then
-  for v in 0294412 4d5456a; do mkdir -p /tmp/b$v && tar xJf .device/gpu_$v.tar.xz -C /tmp/b$v; done
-  for i in 1 2 3; do for v in new off 0294412 4d5456a; do for s in cornell_box thesis_sphere_torus; do
+  old=""; for v in 0294412 4d5456a; do  # the older bundles where this checkout has them
+    [ -f .device/gpu_$v.tar.xz ] && mkdir -p /tmp/b$v && tar xJf .device/gpu_$v.tar.xz -C /tmp/b$v && old="$old $v"
+  done
+  for i in 1 2 3; do for v in new off $old; do for s in cornell_box thesis_sphere_torus; do
     [ $v = 4d5456a ] && [ $s = cornell_box ] && continue
     x=""; if [ $v = new ] || [ $v = off ]; then d=$PWD/.gpu; else d=/tmp/b$v/.gpu; fi
     [ $v = off ] && x="--set solver.hemicube_patch_draw=false"
