@@ -124,9 +124,7 @@ void ProgressiveSolver::begin() {
   const size_t N = geo_.elements.size();
   B_.assign(N, glm::dvec3(0.0));
   unshot_.assign(N, glm::dvec3(0.0));
-  rho_.resize(N);
-  area_.resize(N);
-  patchOf_.resize(N);
+  receiver_.resize(N);
   patchUnshotPower_.assign(geo_.patches.size(), 0.0);
   patchShots_.assign(geo_.patches.size(), 0);
   emitted_ = 0.0;
@@ -134,9 +132,7 @@ void ProgressiveSolver::begin() {
   for (size_t i = 0; i < N; ++i) {
     const Element& e = geo_.elements[i];
     const Material& m = scene_.materials[e.material];
-    rho_[i] = m.reflectance;
-    area_[i] = e.area;
-    patchOf_[i] = e.patch;
+    receiver_[i] = {m.reflectance, e.area, e.patch};
     B_[i] = unshot_[i] = m.emission;
     emitted_ += sum3(m.emission) * e.area;
     patchUnshotPower_[e.patch] += sum3(m.emission) * e.area;
@@ -161,18 +157,19 @@ void ProgressiveSolver::addLightShots() {
   lightReceived_ = 0.0;
   emitterPatch_.assign(geo_.patches.size(), 0);
   for (size_t i = 0; i < geo_.elements.size(); ++i)
-    if (sum3(scene_.materials[geo_.elements[i].material].emission) > 0.0) emitterPatch_[patchOf_[i]] = 1;
+    if (sum3(scene_.materials[geo_.elements[i].material].emission) > 0.0) emitterPatch_[receiver_[i].patch] = 1;
   if (opt_.lightIrradiance.empty()) return;
   if (opt_.lightIrradiance.size() != geo_.elements.size())
     throw RuntimeError("light irradiance has " + std::to_string(opt_.lightIrradiance.size()) + " values for " +
                        std::to_string(geo_.elements.size()) + " elements");
   for (size_t i = 0; i < geo_.elements.size(); ++i) {
     const glm::dvec3& E = opt_.lightIrradiance[i];
-    const glm::dvec3 dB = rho_[i] * E;
+    const Receiver& r = receiver_[i];
+    const glm::dvec3 dB = r.rho * E;
     B_[i] += dB;
     unshot_[i] += dB;
-    patchUnshotPower_[patchOf_[i]] += sum3(dB) * area_[i];
-    lightReceived_ += sum3(E) * area_[i];
+    patchUnshotPower_[r.patch] += sum3(dB) * r.area;
+    lightReceived_ += sum3(E) * r.area;
   }
   emitted_ += lightReceived_;
 }
@@ -349,14 +346,15 @@ void ProgressiveSolver::shoot(uint32_t patchId, const SparseRow& row) {
   for (size_t k = 0; k < row.element.size(); ++k) {
     uint32_t j = row.element[k];
     rowSum += double(row.factor[k]);
-    const double area = area_[j];
+    const Receiver& r = receiver_[j];
+    const double area = r.area;
     glm::dvec3 shot = farPower;
     if (resolved && near < row.nearAt.size() && row.nearAt[near] == k) shot = nearShot_[near++];
     if (!(area > 0.0)) continue;
-    glm::dvec3 dB = rho_[j] * shot * (double(row.factor[k]) / area);
+    glm::dvec3 dB = r.rho * shot * (double(row.factor[k]) / area);
     B_[j] += dB;
     unshot_[j] += dB;
-    patchUnshotPower_[patchOf_[j]] += sum3(dB) * area;
+    patchUnshotPower_[r.patch] += sum3(dB) * area;
     if (!representable(B_[j]) && bad == SIZE_MAX) bad = k;
   }
   ++shots_;

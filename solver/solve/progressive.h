@@ -167,11 +167,15 @@ class ProgressiveSolver {
   FormFactorSource& source_;
   SolveOptions opt_;
   RowCache cache_;
-  std::vector<glm::dvec3> B_, unshot_, rho_;
-  // Per element, packed for the shooting loop (which touches every entry of a row at random):
-  // its area and its patch, so a shot does not pull whole Element records through the cache.
-  std::vector<double> area_;
-  std::vector<uint32_t> patchOf_;
+  std::vector<glm::dvec3> B_, unshot_;
+  // Per element, what the shooting loop reads of a receiver, in one record (a row's entries
+  // are sparse in element order: one cache line per entry instead of three arrays' lines).
+  struct Receiver {
+    glm::dvec3 rho;
+    double area = 0.0;
+    uint32_t patch = 0;
+  };
+  std::vector<Receiver> receiver_;
   std::vector<double> patchUnshotPower_;  // sum over channels of unshot B * A, per patch
   std::vector<glm::dvec3> elementPower_;  // the shooter's elements' unshot power, during a shot
   std::vector<glm::dvec3> nearShot_;      // per near entry of the row (SparseRow::nearAt), during a shot
