@@ -11,16 +11,16 @@ set logscale y 10
 set xtics (5, 10, 15, 30)
 set xrange [3.75:31.25]
 $s0 << EOD
-5 0.157676201 ""
-10 0.0920552497 ""
-15 0.0710348206 ""
-30 0.102951934 ""
+5 0.157465882 ""
+10 0.0916407847 ""
+15 0.0713622933 ""
+30 0.102842354 ""
 EOD
 $s1 << EOD
-5 0.0107766101 ""
-10 0.0138421546 ""
-15 0.0142431573 ""
-30 0.0415276066 ""
+5 0.0100996235 ""
+10 0.0134172451 ""
+15 0.0138585994 ""
+30 0.0414168678 ""
 EOD
 plot $s0 using 1:2 with linespoints lw 2 pt 7 ps 1.2 lc 1 title "refinement=uniform", \
      $s1 using 1:2 with linespoints lw 2 pt 7 ps 1.2 lc 2 title "refinement=adaptive"
