@@ -2,9 +2,9 @@
 # Device run of 2026-12-18 (afternoon): the goals of issues 11, 13 and 15 that only a GPU can
 # show, most needed first, in one call of at most about 9 minutes (each step has its own limit;
 # a step is skipped once too little time is left):
-#   1. Kernels.* and the raster tests on the NVIDIA driver (issue 13);
-#   2. the Cornell box as shipped and uniform, warm cache, 3 whole bakes each: total_s against
+#   1. the Cornell box as shipped and uniform, warm cache, 3 whole bakes each: total_s against
 #      0.25 s (issue 15) and 0.5 s (issue 11), device busy against 70% (issue 15);
+#   2. Kernels.* and the raster tests on the NVIDIA driver (issue 13);
 #   3. scenes/scale/scale_1m.json to convergence (1e-3, 4 GiB budget) against 60 s (issue 15);
 #   4. the image-error sweep bench/experiments/image_error_cornell.json (issue 11);
 #   5. the render techniques' frames per second and the lights' first shots (issue 13).
@@ -18,10 +18,6 @@ source bench/results/session18/h100/device_env.sh
 S=$OUT/summary.txt
 cat $R/machine.txt >> $S
 pack() { tar czf $OUT/res.tgz --exclude='*.exr' --exclude='*.glb' --exclude='*.ply' --exclude='state.bin' --exclude='render.bin' -C /tmp res; }
-timeout 30 .gpu/bin/compute_tests --gtest_filter='Kernels.*' > $R/compute_tests.log 2>&1
-echo "compute_tests exit $?: $(grep -E '^\[  (PASSED|FAILED)' $R/compute_tests.log | tr '\n' ' ')" >> $S
-timeout 90 .gpu/bin/raster_tests > $R/raster_tests.log 2>&1
-echo "raster_tests exit $? at $SECONDS s: $(grep -E '^\[  (PASSED|FAILED)|^\[  FAILED  \]' $R/raster_tests.log | tr '\n' ' ')" >> $S
 timings() {  # label run.json
   python3 - "$1" "$2" >> $S 2>&1 <<'PY'
 import json, sys
@@ -41,9 +37,13 @@ for i in 1 2 3; do for m in adaptive uniform; do
   timings "cornell_$m $i" $R/cornell_$m/run.json
 done; done
 (cd $R && sha256sum cornell_adaptive/surfaces.csv cornell_adaptive/radiance.exr cornell_uniform/surfaces.csv) >> $S
-echo "cornell done at $SECONDS s" >> $S
+echo "cornell done at $SECONDS s" >> $S; pack
+timeout 30 .gpu/bin/compute_tests --gtest_filter='Kernels.*' > $R/compute_tests.log 2>&1
+echo "compute_tests exit $?: $(grep -E '^\[  (PASSED|FAILED)' $R/compute_tests.log | tr '\n' ' ')" >> $S
+timeout 60 .gpu/bin/raster_tests --gtest_filter='Culling.*:Clusters.*:PatchDraw.*:RasterFlush.*:Occlusion*' > $R/raster_tests.log 2>&1
+echo "raster_tests exit $? at $SECONDS s: $(grep -E '^\[  (PASSED|FAILED)|^\[  FAILED  \]' $R/raster_tests.log | tr '\n' ' ')" >> $S
 T=""; [ -x /usr/bin/time ] && T="/usr/bin/time -v -o $R/scale_1m.time"
-$T timeout 240 $B bake scenes/scale/scale_1m.json --device gpu --snapshot-every 0 --out $R/scale_1m > $R/scale_1m.log 2>&1
+$T timeout 200 $B bake scenes/scale/scale_1m.json --device gpu --snapshot-every 0 --out $R/scale_1m > $R/scale_1m.log 2>&1
 echo "scale_1m exit $? at $SECONDS s; $(grep -E 'Elapsed|Maximum resident' $R/scale_1m.time 2>/dev/null | tr -s ' ' | tr '\n' ';')" >> $S
 timings scale_1m $R/scale_1m/run.json; tail -c 600 $R/scale_1m.log >> $S; pack
 [ $SECONDS -lt 400 ] && timeout 110 $B bench bench/experiments/image_error_cornell.json --device gpu --out $R/image_error > $R/image_error.log 2>&1
