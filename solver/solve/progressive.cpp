@@ -327,10 +327,11 @@ void ProgressiveSolver::shoot(uint32_t patchId, const SparseRow& row) {
                                                         : row.shooterElements == p.elementCount);
   elementPower_.assign(resolved ? row.shooterElements : 0, glm::dvec3(0.0));
   for (uint32_t e = p.firstElement; e < p.firstElement + p.elementCount; ++e) {
-    power += unshot_[e] * geo_.elements[e].area;
+    const glm::dvec3 elementPower = unshot_[e] * receiver_[e].area;
+    power += elementPower;
     if (resolved) {
       const uint32_t g = grouped ? row.shooterGroup[e - p.firstElement] : e - p.firstElement;
-      if (g < elementPower_.size()) elementPower_[g] += unshot_[e] * geo_.elements[e].area;
+      if (g < elementPower_.size()) elementPower_[g] += elementPower;
     }
     unshot_[e] = glm::dvec3(0.0);
     emits = emits || sum3(scene_.materials[geo_.elements[e].material].emission) > 0.0;

@@ -168,8 +168,8 @@ class ProgressiveSolver {
   SolveOptions opt_;
   RowCache cache_;
   std::vector<glm::dvec3> B_, unshot_;
-  // Per element, what the shooting loop reads of a receiver, in one record (a row's entries
-  // are sparse in element order: one cache line per entry instead of three arrays' lines).
+  // Per element, what the shooting loop reads of a receiver, in one 40-byte record (a row's
+  // entries are sparse in element order: one record's line or two instead of three arrays').
   struct Receiver {
     glm::dvec3 rho;
     double area = 0.0;
