@@ -44,6 +44,8 @@ class Refiner {
   Refiner(const Geometry& g, const DisplayRefineOptions& o, const DisplayEvaluator& evaluate)
       : g_(g), o_(o), evaluate_(evaluate), G_(1u << std::clamp(o.maxDepth, 0, 16)) {
     classOf_ = positionClasses();
+    index_.reserve(2 * g.vertices.size() + 4 * g.elements.size());
+    points_.reserve(2 * g.vertices.size() + 4 * g.elements.size());
   }
 
   DisplayMesh run();
@@ -87,34 +89,24 @@ class Refiner {
     return elementPoint(g_, g_.elements[el], double(x) / G_, double(y) / G_);
   }
 
-  // Queues the point for evaluation unless it has a value or is queued.
+  // Queues the point for evaluation unless it has a value or is queued: the points are numbered
+  // as first asked for, and those since the last flush() are evaluated there, in that order.
   void need(uint32_t el, uint32_t x, uint32_t y) {
     const Key k = keyOf(el, x, y, false);
-    if (values_.count(k) || queued_.count(k)) return;
-    queued_.insert(k);
-    pendingKeys_.push_back(k);
-    pending_.push_back({el, double(x) / G_, double(y) / G_, position(el, x, y)});
+    if (index_.try_emplace(k, uint32_t(points_.size())).second)
+      points_.push_back({el, double(x) / G_, double(y) / G_, position(el, x, y)});
   }
   void needPoint(const Key& k, const DisplayPoint& p) {
-    if (values_.count(k) || queued_.count(k)) return;
-    queued_.insert(k);
-    pendingKeys_.push_back(k);
-    pending_.push_back(p);
+    if (index_.try_emplace(k, uint32_t(points_.size())).second) points_.push_back(p);
   }
   void flush() {
-    if (pending_.empty()) return;
-    std::vector<dvec3> out(pending_.size(), dvec3(0.0));
-    evaluate_(pending_, out);
-    evaluations_ += pending_.size();
-    for (size_t i = 0; i < pending_.size(); ++i) {
-      values_[pendingKeys_[i]] = out[i];
-      points_[pendingKeys_[i]] = pending_[i];
-    }
-    pending_.clear();
-    pendingKeys_.clear();
-    queued_.clear();
+    const size_t first = values_.size(), n = points_.size() - first;
+    if (n == 0) return;
+    values_.resize(points_.size(), dvec3(0.0));
+    evaluate_(std::span<const DisplayPoint>(points_.data() + first, n), std::span<dvec3>(values_.data() + first, n));
+    evaluations_ += n;
   }
-  dvec3 value(uint32_t el, uint32_t x, uint32_t y) const { return values_.at(keyOf(el, x, y, false)); }
+  dvec3 value(uint32_t el, uint32_t x, uint32_t y) const { return values_[index_.at(keyOf(el, x, y, false))]; }
 
   bool shouldSplit(const Cell& c) const;
   std::vector<uint32_t> classesByPosition() const;
@@ -133,13 +125,13 @@ class Refiner {
   const DisplayEvaluator& evaluate_;
   const uint32_t G_;
   std::vector<uint32_t> classOf_;
-  std::unordered_map<Key, dvec3, KeyHash> values_;
-  std::unordered_map<Key, DisplayPoint, KeyHash> points_;
-  std::unordered_set<Key, KeyHash> queued_;
-  std::vector<Key> pendingKeys_;
-  std::vector<DisplayPoint> pending_;
+  // Every point asked for: its number by its key, and by number the point, its value (for
+  // those evaluated: the first values_.size()) and its display vertex (~0u: none yet).
+  std::unordered_map<Key, uint32_t, KeyHash> index_;
+  std::vector<DisplayPoint> points_;
+  std::vector<dvec3> values_;
+  std::vector<uint32_t> vertexOf_;
   std::unordered_set<Key, KeyHash> exists_;  // leaf corners, by position class
-  std::unordered_map<Key, uint32_t, KeyHash> vertex_;
   std::vector<Cell> leaves_;
   uint64_t evaluations_ = 0;
   DisplayMesh* out_ = nullptr;
@@ -200,15 +192,17 @@ void Refiner::hangingOnTriangleEdge(uint32_t from, uint32_t to, uint32_t s0, uin
 }
 
 uint32_t Refiner::vertexFor(const Key& k, uint32_t surface) {
-  auto [it, added] = vertex_.emplace(k, uint32_t(out_->values.size()));
-  if (added) {
-    const DisplayPoint& p = points_.at(k);
+  const uint32_t i = index_.at(k);
+  if (vertexOf_.size() < points_.size()) vertexOf_.resize(points_.size(), ~0u);
+  if (vertexOf_[i] == ~0u) {
+    const DisplayPoint& p = points_[i];
+    vertexOf_[i] = uint32_t(out_->values.size());
     out_->points.push_back(p);
-    out_->values.push_back(values_.at(k));
+    out_->values.push_back(values_.at(i));
     out_->geometry.vertices.push_back(p.position);
     out_->geometry.vertexSurface.push_back(surface);
   }
-  return it->second;
+  return vertexOf_[i];
 }
 
 void Refiner::emitTriangle(DisplayMesh& d, uint32_t a, uint32_t b, uint32_t c, uint32_t sourceElement) {

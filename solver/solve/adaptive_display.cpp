@@ -11,6 +11,7 @@
 #include <cstring>
 #include <limits>
 #include <map>
+#include <mutex>
 #include <thread>
 #include <unordered_map>
 
@@ -183,18 +184,26 @@ struct PointKeyHash {
 
 struct DisplayDirectAhead::State {
   State(const Scene& scene, const Geometry& geometry, const EmbreeScene& embree, const AdaptiveDisplayOptions& o)
-      : g(geometry), at(scene, geometry, embree, o), maxDepth(o.maxDepth), lights(o.lights) {}
+      : scene(scene), g(geometry), at(scene, geometry, embree, o), maxDepth(o.maxDepth), tolerance(o.tolerance),
+        lights(o.lights) {}
   void run();
+  void guessSplits();
+  const Scene& scene;
   const Geometry& g;
   DirectAtPoint at;
   int maxDepth;
+  double tolerance;
   const LightIrradiance* lights;
+  // The points of the cells a refinement by the direct light alone splits (guessSplits), made
+  // after the others: found in `guessed` under the mutex.
+  mutable std::mutex mutex;
+  std::unordered_map<PointKey, std::pair<dvec3, uint64_t>, PointKeyHash> guessed;
   std::vector<DisplayPoint> points;
   std::vector<dvec3> direct;
   std::vector<uint64_t> rays;  // the shadow rays cast for each point
   std::unique_ptr<std::atomic<uint8_t>[]> done;
   std::unordered_map<PointKey, size_t, PointKeyHash> index;
-  std::atomic<bool> ready{false}, stopping{false}, complete{false};
+  std::atomic<bool> ready{false}, stopping{false}, complete{false}, guessDone{false};
   std::thread thread;
 };
 
@@ -227,6 +236,48 @@ void DisplayDirectAhead::State::run() {
     done[k].store(1, std::memory_order_release);
     if (k + 1 == points.size()) complete.store(true, std::memory_order_release);
   }
+  if (!complete.load(std::memory_order_relaxed)) return;
+  guessSplits();
+  if (!stopping.load(std::memory_order_relaxed)) guessDone.store(true, std::memory_order_release);
+}
+
+// What is left of the solve's idle time goes to the points of the cells the real refinement
+// will most likely split: those the direct light alone splits (E + rho H_direct, against a floor
+// of 1% of its mean). The indirect part, smooth and added to both sides of the test, splits
+// fewer, so the guess holds nearly all the real one's points (penumbrae, shadow edges: the
+// costly ones, cast again with penumbraRays); a point guessed wrong costs only idle time.
+void DisplayDirectAhead::State::guessSplits() {
+  auto radiosity = [&](const DisplayPoint& p, const dvec3& hd) {
+    const Material& m = scene.materials[g.elements[p.element].material];
+    return m.emission + m.reflectance * hd;
+  };
+  double mean = 0.0;
+  for (size_t k = 0; k < points.size(); ++k) mean += luminance(radiosity(points[k], direct[k])) / double(points.size());
+  DisplayRefineOptions ro;
+  ro.maxDepth = maxDepth;
+  ro.tolerance = tolerance;
+  ro.floor = 0.01 * mean;
+  ro.minDepth = forcedDepth(curvedQuads(g, at.normals()), maxDepth);
+  refineDisplayMesh(g, ro, [&](std::span<const DisplayPoint> pts, std::span<dvec3> out) {
+    for (size_t k = 0; k < pts.size(); ++k) {
+      if (stopping.load(std::memory_order_relaxed)) {
+        out[k] = dvec3(0.0);  // no more splits: the refinement ends at once
+        continue;
+      }
+      const auto it = index.find(PointKey(pts[k]));
+      if (it != index.end()) {
+        out[k] = radiosity(pts[k], direct[it->second]);
+        continue;
+      }
+      uint64_t r = 0;
+      const dvec3 hd = at(pts[k], r);
+      {
+        std::lock_guard<std::mutex> lock(mutex);
+        guessed.try_emplace(PointKey(pts[k]), hd, r);
+      }
+      out[k] = radiosity(pts[k], hd);
+    }
+  });
 }
 
 DisplayDirectAhead::DisplayDirectAhead(const Scene& scene, const Geometry& geometry, const EmbreeScene& embree,
@@ -244,14 +295,24 @@ void DisplayDirectAhead::stop() { state_->stopping.store(true, std::memory_order
 
 bool DisplayDirectAhead::find(const DisplayPoint& p, dvec3& direct, uint64_t& rays) const {
   if (!state_->ready.load(std::memory_order_acquire)) return false;
-  const auto it = state_->index.find(PointKey(p));
-  if (it == state_->index.end() || !state_->done[it->second].load(std::memory_order_acquire)) return false;
-  direct = state_->direct[it->second];
-  rays += state_->rays[it->second];
+  const PointKey key(p);
+  const auto it = state_->index.find(key);
+  if (it != state_->index.end()) {
+    if (!state_->done[it->second].load(std::memory_order_acquire)) return false;
+    direct = state_->direct[it->second];
+    rays += state_->rays[it->second];
+    return true;
+  }
+  std::lock_guard<std::mutex> lock(state_->mutex);
+  const auto g = state_->guessed.find(key);
+  if (g == state_->guessed.end()) return false;
+  direct = g->second.first;
+  rays += g->second.second;
   return true;
 }
 
 bool DisplayDirectAhead::complete() const { return state_->complete.load(std::memory_order_acquire); }
+bool DisplayDirectAhead::guessed() const { return state_->guessDone.load(std::memory_order_acquire); }
 
 
 dvec3 smoothSurfacePoint(const Geometry& g, const Element& e, const std::vector<dvec3>& normals, double u, double v,

@@ -93,10 +93,13 @@ AdaptiveDisplay buildAdaptiveDisplay(const Scene& scene, const Geometry& geometr
 // The direct light (emitters and lights) at the display points that do not depend on the
 // solution, made on a thread of the lowest priority while the solve runs: the grid's corners, every
 // element's first midpoints and centre, and the cells curved quads split whatever the values
-// (refineDisplayMesh asks for these before any value can split a cell). The direct light at a
-// point depends on the point alone, so buildAdaptiveDisplay takes those made in time and makes
-// the rest itself: the display is bitwise the same however far the thread got. On lavapipe the
-// device leaves a core partly idle during the solve (its queue thread is serial); this fills it.
+// (refineDisplayMesh asks for these before any value can split a cell); then, with what time is
+// left, the points of the cells that a refinement by the direct light alone splits (the
+// solution's indirect part, smooth, splits fewer: nearly all the real refinement's points, the
+// penumbrae's costly ones among them). The direct light at a point depends on the point alone,
+// so buildAdaptiveDisplay takes those made in time and makes the rest itself: the display is
+// bitwise the same however far the thread got. On lavapipe the device leaves a core partly idle
+// during the solve (its queue thread is serial); this fills it.
 class DisplayDirectAhead {
  public:
   // options' lights, if any, and embree must outlive this.
@@ -108,7 +111,8 @@ class DisplayDirectAhead {
   // The direct irradiance at p when made already; `rays` is then added the shadow rays it took.
   bool find(const DisplayPoint& p, glm::dvec3& direct, uint64_t& rays) const;
   void stop();  // nothing more is made
-  bool complete() const;  // every point made
+  bool complete() const;  // every point made that needs no value
+  bool guessed() const;   // and those of the splits the direct light alone makes
 
   struct State;
 

@@ -129,9 +129,13 @@ TEST(DirectLight, TheAdaptiveDisplayShadesCurvedSurfacesFromTheSmoothSurface) {
 TEST(DirectLight, TheDisplayIsTheSameWithTheDirectLightMadeAhead) {
   // The lone sphere (curved quads split whatever the values, flat walls split by the light):
   // the display made with DisplayDirectAhead's points, all of them or however many it made
-  // before being stopped, is bit for bit the one made without; and the points made ahead are
-  // most of those the display evaluates (else they would only cost time).
-  const Scene scene = loneSphere();
+  // before being stopped, is bit for bit the one made without; and the points made ahead,
+  // those of the splits it guesses included, are nearly all those the display shows.
+  // And the Cornell box (30 mm elements), whose flat surfaces split only by the light (the
+  // blocks' shadows), so that most split cells are the guessed ones.
+  Scene cornell = loadScene(std::string(RADIOSITY_SCENES_DIR) + "/cornell_box.json");
+  cornell.solver.element_size = 30.0;
+  for (const Scene& scene : {loneSphere(), cornell}) {
   const Geometry g = buildGeometry(scene);
   const EmbreeScene embree(g);
   std::vector<dvec3> elementB(g.elements.size()), none(g.elements.size(), dvec3(0.0));
@@ -142,8 +146,9 @@ TEST(DirectLight, TheDisplayIsTheSameWithTheDirectLightMadeAhead) {
   const std::vector<uint8_t> hidden(g.elements.size(), 0);
   const AdaptiveDisplay plain = buildAdaptiveDisplay(scene, g, embree, elementB, none, hidden, o);
   DisplayDirectAhead ahead(scene, g, embree, o);
-  for (int k = 0; k < 60000 && !ahead.complete(); ++k) std::this_thread::sleep_for(std::chrono::milliseconds(1));
+  for (int k = 0; k < 60000 && !ahead.guessed(); ++k) std::this_thread::sleep_for(std::chrono::milliseconds(1));
   ASSERT_TRUE(ahead.complete());
+  ASSERT_TRUE(ahead.guessed());
   size_t found = 0;
   dvec3 h;
   uint64_t aheadRays = 0;
@@ -154,7 +159,9 @@ TEST(DirectLight, TheDisplayIsTheSameWithTheDirectLightMadeAhead) {
   const AdaptiveDisplay partly = buildAdaptiveDisplay(scene, g, embree, elementB, none, hidden, o, &cut);
   std::printf("display points %zu (%llu evaluations), made ahead %zu\n", plain.mesh.points.size(),
               (unsigned long long)plain.mesh.evaluations, found);
-  EXPECT_GT(found, plain.mesh.points.size() / 2);
+  // The guessed splits' points too: all but a few (here the indirect part is 0, so what differs
+  // is only the floor against which the split test measures).
+  EXPECT_GT(found, plain.mesh.points.size() * 95 / 100);
   EXPECT_GT(aheadRays, 0u);
   EXPECT_LE(aheadRays, plain.directRays);
   for (const AdaptiveDisplay* d : {&full, &partly}) {
@@ -162,6 +169,7 @@ TEST(DirectLight, TheDisplayIsTheSameWithTheDirectLightMadeAhead) {
     EXPECT_EQ(std::memcmp(d->radiosity.data(), plain.radiosity.data(), plain.radiosity.size() * sizeof(dvec3)), 0);
     // run.json's refinement.direct_rays: the rays of the points shown, wherever they were made.
     EXPECT_EQ(d->directRays, plain.directRays);
+  }
   }
 }
 
