@@ -106,7 +106,7 @@ class Refiner {
     evaluate_(std::span<const DisplayPoint>(points_.data() + first, n), std::span<dvec3>(values_.data() + first, n));
     evaluations_ += n;
   }
-  dvec3 value(uint32_t el, uint32_t x, uint32_t y) const { return values_[index_.at(keyOf(el, x, y, false))]; }
+  dvec3 value(uint32_t el, uint32_t x, uint32_t y) const { return values_.at(index_.at(keyOf(el, x, y, false))); }
 
   bool shouldSplit(const Cell& c) const;
   std::vector<uint32_t> classesByPosition() const;
