@@ -193,7 +193,6 @@ void Refiner::hangingOnTriangleEdge(uint32_t from, uint32_t to, uint32_t s0, uin
 
 uint32_t Refiner::vertexFor(const Key& k, uint32_t surface) {
   const uint32_t i = index_.at(k);
-  if (vertexOf_.size() < points_.size()) vertexOf_.resize(points_.size(), ~0u);
   if (vertexOf_[i] == ~0u) {
     const DisplayPoint& p = points_[i];
     vertexOf_[i] = uint32_t(out_->values.size());
@@ -358,6 +357,7 @@ DisplayMesh Refiner::run() {
   registerLeafCorners();
   queueFanPoints();
   flush();
+  vertexOf_.assign(points_.size(), ~0u);  // every point is asked for by now
   d.cellsPerElement.assign(g_.elements.size(), 0);
   for (const Cell& c : leaves_) {
     ++d.cellsPerElement[c.element];

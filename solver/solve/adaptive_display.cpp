@@ -187,7 +187,8 @@ struct DisplayDirectAhead::State {
       : scene(scene), g(geometry), at(scene, geometry, embree, o), maxDepth(o.maxDepth), tolerance(o.tolerance),
         lights(o.lights) {}
   void run();
-  void guessSplits();
+  // ro: the first pass's options (its forced splits of curved quads), given a tolerance.
+  void guessSplits(DisplayRefineOptions ro);
   const Scene& scene;
   const Geometry& g;
   DirectAtPoint at;
@@ -237,7 +238,7 @@ void DisplayDirectAhead::State::run() {
     if (k + 1 == points.size()) complete.store(true, std::memory_order_release);
   }
   if (!complete.load(std::memory_order_relaxed)) return;
-  guessSplits();
+  guessSplits(std::move(ro));
   if (!stopping.load(std::memory_order_relaxed)) guessDone.store(true, std::memory_order_release);
 }
 
@@ -246,18 +247,15 @@ void DisplayDirectAhead::State::run() {
 // of 1% of its mean). The indirect part, smooth and added to both sides of the test, splits
 // fewer, so the guess holds nearly all the real one's points (penumbrae, shadow edges: the
 // costly ones, cast again with penumbraRays); a point guessed wrong costs only idle time.
-void DisplayDirectAhead::State::guessSplits() {
+void DisplayDirectAhead::State::guessSplits(DisplayRefineOptions ro) {
   auto radiosity = [&](const DisplayPoint& p, const dvec3& hd) {
     const Material& m = scene.materials[g.elements[p.element].material];
     return m.emission + m.reflectance * hd;
   };
   double mean = 0.0;
   for (size_t k = 0; k < points.size(); ++k) mean += luminance(radiosity(points[k], direct[k])) / double(points.size());
-  DisplayRefineOptions ro;
-  ro.maxDepth = maxDepth;
   ro.tolerance = tolerance;
   ro.floor = 0.01 * mean;
-  ro.minDepth = forcedDepth(curvedQuads(g, at.normals()), maxDepth);
   refineDisplayMesh(g, ro, [&](std::span<const DisplayPoint> pts, std::span<dvec3> out) {
     for (size_t k = 0; k < pts.size(); ++k) {
       if (stopping.load(std::memory_order_relaxed)) {
