@@ -132,7 +132,7 @@ Counters HemicubeSource::counters() const {
 
 HemicubeFrame HemicubeSource::frameFor(const ShooterRequest& r, uint32_t sample) const {
   const Patch& p = geo_.patches[r.patch];
-  glm::dvec3 at = p.centroid;
+  glm::dvec3 at = shootingPoint_.empty() ? p.centroid : shootingPoint_[r.patch];
   if (opt_.samples > 1) {
     // Cell centres of an mu x mv grid over the patch's parameter square, the first `samples`.
     uint32_t mu = uint32_t(std::ceil(std::sqrt(double(opt_.samples))));

@@ -99,12 +99,16 @@ class HemicubeSource final : public FormFactorSource {
   // Patches drawn as their 2 triangles (0 without patchDraw).
   uint32_t patchDraws() const { return mesh_->patchDrawCount(); }
 
-  // The frame of hemicube `sample` of a request: a point of the patch (its centroid for one
-  // sample), pushed off along the normal, rotated by an angle drawn from the request's seed.
+  // The frame of hemicube `sample` of a request: a point of the patch (for one sample its
+  // shooting point, setLit: the centroid, or a partly hidden patch's lit part's), pushed off
+  // along the normal, rotated by an angle drawn from the request's seed.
   HemicubeFrame frameFor(const ShooterRequest& r, uint32_t sample = 0) const;
   // With keepItems: the last computeRows call's item buffers, 5 layers of R x R per hemicube.
   const std::vector<uint32_t>& lastItems() const { return items_; }
   uint32_t resolution() const { return R_; }
+  // A partly hidden patch's one hemicube sits at its lit part (LitParts::shootingPoint), not
+  // under the block that hides the rest, where it would see the block's inside.
+  void setLit(const LitParts& lit) override { shootingPoint_ = lit.shootingPoint; }
   const std::vector<uint64_t>& weights() const { return weights_; }
   size_t deviceBytes() const override;
   // Device submissions so far, and the longest one's wall time (seconds).
@@ -138,6 +142,7 @@ class HemicubeSource final : public FormFactorSource {
   HemicubeOptions opt_;
   uint32_t R_ = 0, batch_ = 1;
   std::vector<uint64_t> weights_;
+  std::vector<glm::dvec3> shootingPoint_;  // per patch (setLit); empty: the centroids
   // Owners in creation order, so they go in reverse: nothing outlives what it refers to.
   vk::Buffer faces_, itemReadback_;  // faces_: 5 FaceProjection per hemicube, written by the host
   std::unique_ptr<HemicubeMesh> mesh_;

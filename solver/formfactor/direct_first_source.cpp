@@ -13,38 +13,27 @@ DirectFirstSource::DirectFirstSource(const Scene& scene, const Geometry& geometr
                                      std::unique_ptr<RaycastSource> raycast)
     : geo_(geometry), inner_(std::move(inner)), raycast_(std::move(raycast)) {
   emitter_.assign(geometry.patches.size(), 0);
-  rayCast_.assign(geometry.patches.size(), 0);
   patchExitance_ = patchExitance(scene, geometry);
   // Without occlusion nothing is hidden (and no rays are cast to find out).
-  hidden_ = raycast_->occlusion() ? hiddenElements(geometry, raycast_->embree())
-                                  : std::vector<uint8_t>(geometry.elements.size(), 0);
-  std::vector<uint64_t> cells = raycast_->occlusion() ? hiddenCells(geometry, raycast_->embree(), hidden_)
+  std::vector<uint8_t> hidden = raycast_->occlusion() ? hiddenElements(geometry, raycast_->embree())
+                                                      : std::vector<uint8_t>(geometry.elements.size(), 0);
+  std::vector<uint64_t> cells = raycast_->occlusion() ? hiddenCells(geometry, raycast_->embree(), hidden)
                                                       : std::vector<uint64_t>(geometry.elements.size(), 0);
+  lit_ = litParts(geometry, std::move(hidden), std::move(cells));
   for (uint32_t p = 0; p < geometry.patches.size(); ++p) {
-    const Patch& patch = geometry.patches[p];
-    double lit = 0.0;
-    for (uint32_t k = 0; k < patch.elementCount; ++k) {
-      const uint32_t e = patch.firstElement + k;
-      lit += geometry.elements[e].area * litFraction(cells[e]);
-    }
-    if (lit > 0.0 && lit < patch.area * (1.0 - 1e-9)) {
-      rayCast_[p] = 1;
-      ++partlyHidden_;
-    }
+    if (lit_.partlyHidden[p]) ++partlyHidden_;
     const glm::dvec3& m = patchExitance_[p];
-    if (m.x > 0.0 || m.y > 0.0 || m.z > 0.0) emitter_[p] = 1, rayCast_[p] = 1;
+    if (m.x > 0.0 || m.y > 0.0 || m.z > 0.0) emitter_[p] = 1;
   }
-  std::vector<double> litShare(cells.size());
-  for (size_t e = 0; e < cells.size(); ++e) litShare[e] = litFraction(cells[e]);
-  inner_->setLitShare(litShare);
-  raycast_->setHidden(hidden_, std::move(cells));
+  inner_->setLit(lit_);
+  raycast_->setLit(lit_);
 }
 
 void DirectFirstSource::computeRows(std::span<const ShooterRequest> shooters, std::span<SparseRow> rows) {
   std::vector<ShooterRequest> direct, other;
   std::vector<size_t> directAt, otherAt;
   for (size_t k = 0; k < shooters.size(); ++k) {
-    if (rayCast_[shooters[k].patch]) direct.push_back(shooters[k]), directAt.push_back(k);
+    if (emitter_[shooters[k].patch]) direct.push_back(shooters[k]), directAt.push_back(k);
     else other.push_back(shooters[k]), otherAt.push_back(k);
   }
   // The ray-cast rows are made on the host while the inner source makes the others (on the

@@ -1,5 +1,5 @@
 // Rows for the adaptive bake: an emitter's rows come from the ray caster, every other
-// shooter's from the inner source (the hemicube or the hybrid).
+// shooter's from the inner source (the hybrid, or the ray caster).
 //
 // Most of a scene's light arrives on the emitters' first shots, and a hemicube gives each
 // receiver of a far emitter a count of pixels: 0, 1 or 2 for a 5 mm element at R = 128, which
@@ -12,10 +12,14 @@
 // block) holds its unshot power in the lit part only, but a row made for the whole patch
 // spreads it over the whole: a hemicube at a centroid under the block sees the block's inside
 // and the power is lost; ray-cast points under the block are blocked and the rest shoots at the
-// diluted average. Such a patch's rows come from the ray caster too, integrating over its lit
-// elements and the lit cells of those a wall crosses only (RaycastSource::setHidden,
-// hiddenCells), so its power leaves from where it is (Hanrahan, Salzman & Aupperle's oracle, in
-// the one case where a patch's elements differ by all they can).
+// diluted average. Such a patch shoots from where its power is (Hanrahan, Salzman & Aupperle's
+// oracle, in the one case where a patch's elements differ by all they can): the inner source
+// gets LitParts (setLit), so its hemicube sits at the lit part's centroid
+// (LitParts::shootingPoint) and its near field is ray-cast over the lit elements and the lit
+// cells of those a wall crosses (RaycastSource::setHidden). Until 2026-12-18 these patches'
+// whole rows were ray-cast here: the same image error (Cornell box: RMS 1.39%), but 36 patches
+// x 10,809 receivers were 95% of the ray caster's time and the adaptive bake 0.1-0.15 s slower
+// on lavapipe (bench/RESULTS.md).
 #pragma once
 #include <map>
 #include <memory>
@@ -46,7 +50,7 @@ class DirectFirstSource final : public FormFactorSource {
 
   size_t emitterPatches() const { return emitterRows_.size(); }
   size_t partlyHiddenPatches() const { return partlyHidden_; }
-  const std::vector<uint8_t>& hidden() const { return hidden_; }
+  const std::vector<uint8_t>& hidden() const { return lit_.hidden; }
   const RaycastSource& raycast() const { return *raycast_; }
   // Per element, the irradiance its emitters' first shots delivered: sum over emitter patches
   // e of E_e F(e -> i) A_e / A_i, from the rows those shots used.
@@ -60,9 +64,8 @@ class DirectFirstSource final : public FormFactorSource {
   const Geometry& geo_;
   std::unique_ptr<FormFactorSource> inner_;
   std::unique_ptr<RaycastSource> raycast_;
-  std::vector<uint8_t> emitter_;               // per patch
-  std::vector<uint8_t> rayCast_;               // per patch: emitters and partly hidden patches
-  std::vector<uint8_t> hidden_;                // per element
+  std::vector<uint8_t> emitter_;               // per patch: its rows are ray-cast here
+  LitParts lit_;
   size_t partlyHidden_ = 0;
   std::vector<glm::dvec3> patchExitance_;      // per patch, area-weighted emission
   std::map<uint32_t, SparseRow> emitterRows_;  // the first row each emitter patch shot with

@@ -7,6 +7,8 @@
 #include <string>
 #include <vector>
 
+#include <glm/vec3.hpp>
+
 namespace rad {
 
 // F(patch -> element) for the elements that receive anything, sorted by element id.
@@ -53,6 +55,21 @@ using StageTimes = std::map<std::string, double>;
 // Counts a source keeps, summed over all calls (e.g. the hemicube's triangles drawn).
 using Counters = std::map<std::string, uint64_t>;
 
+// What anything can light (formfactor/hidden_elements.h, litParts): the floor under a block is
+// hidden, and a patch part of which is shoots its power from the rest.
+struct LitParts {
+  std::vector<uint8_t> hidden;   // per element: 1 where nothing can light it
+  std::vector<uint64_t> cells;   // per element: its hidden cells (hiddenCells)
+  std::vector<double> share;     // per element: the lit share of its area (litFraction of its cells)
+  // Per patch: where a shot estimated at one point (a hemicube, a receiver's point-to-point
+  // factor) leaves from: the centroid of its lit part, or, where that lies on a hidden part (an
+  // L-shaped lit part), the nearest wholly lit element's centroid (else lit cell's centre); the
+  // patch's centroid where all is lit or nothing is.
+  std::vector<glm::dvec3> shootingPoint;
+  // Per patch: 1 where some but not all of its area is lit.
+  std::vector<uint8_t> partlyHidden;
+};
+
 class FormFactorSource {
  public:
   virtual ~FormFactorSource() = default;
@@ -67,10 +84,9 @@ class FormFactorSource {
   virtual uint64_t rowsComputed() const = 0;
   // Device memory held (buffers and images), 0 for CPU sources.
   virtual size_t deviceBytes() const { return 0; }
-  // Per element, the share of its area anything can light (formfactor/hidden_elements.h: 0 for a
-  // hidden element, litFraction of its cells for one a wall crosses), for sources that weight
-  // receivers by it (ReceiverSplitSource); the adaptive bake's DirectFirstSource hands it on.
-  virtual void setLitShare(const std::vector<double>&) {}
+  // What of the scene anything can light (LitParts), for the sources that shoot a partly hidden
+  // patch from its lit part; the adaptive bake's DirectFirstSource hands it on.
+  virtual void setLit(const LitParts&) {}
 };
 
 }  // namespace rad

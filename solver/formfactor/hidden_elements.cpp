@@ -120,4 +120,71 @@ std::vector<uint64_t> hiddenCells(const Geometry& g, const EmbreeScene& embree, 
 
 double litFraction(uint64_t hiddenCells) { return 1.0 - double(std::popcount(hiddenCells)) / kElementCells; }
 
+namespace {
+
+// Where patch p's shot leaves from (LitParts::shootingPoint).
+dvec3 shootingPoint(const Geometry& g, const Patch& p, const std::vector<uint64_t>& cells) {
+  // The lit part's centroid: lit elements whole, the lit cells of those a wall crosses.
+  dvec3 sum(0.0);
+  double lit = 0.0;
+  for (uint32_t k = 0; k < p.elementCount; ++k) {
+    const uint32_t i = p.firstElement + k;
+    const Element& e = g.elements[i];
+    if (cells[i] == 0) {
+      sum += e.area * e.centroid, lit += e.area;
+    } else if (cells[i] != kAllCells) {
+      const double a = e.area / kElementCells;
+      for (int c = 0; c < kElementCells; ++c)
+        if (!(cells[i] >> c & 1u)) sum += a * cellCentre(g, e, kCellSide, c % kCellSide, c / kCellSide), lit += a;
+    }
+  }
+  if (!(lit > 0.0)) return p.centroid;
+  const dvec3 c = sum / lit;
+  // Kept where the element nearest to it is wholly lit; else (an L-shaped lit part's centroid
+  // may lie on the hidden part) the nearest wholly lit element's centroid, half an element from
+  // anything hidden, or where there is none the nearest lit cell's centre.
+  double best = INFINITY, bestWhole = INFINITY, bestCell = INFINITY;
+  uint32_t nearest = p.firstElement;
+  dvec3 whole = c, cell = c;
+  for (uint32_t k = 0; k < p.elementCount; ++k) {
+    const uint32_t i = p.firstElement + k;
+    const Element& e = g.elements[i];
+    const double d = glm::dot(e.centroid - c, e.centroid - c);
+    if (d < best) best = d, nearest = i;
+    if (cells[i] == 0 && d < bestWhole) bestWhole = d, whole = e.centroid;
+    if (cells[i] == 0 || cells[i] == kAllCells) continue;
+    for (int q = 0; q < kElementCells; ++q) {
+      if (cells[i] >> q & 1u) continue;
+      const dvec3 x = cellCentre(g, e, kCellSide, q % kCellSide, q / kCellSide);
+      const double dq = glm::dot(x - c, x - c);
+      if (dq < bestCell) bestCell = dq, cell = x;
+    }
+  }
+  if (cells[nearest] == 0) return c;
+  return std::isfinite(bestWhole) ? whole : cell;
+}
+
+}  // namespace
+
+LitParts litParts(const Geometry& g, std::vector<uint8_t> hidden, std::vector<uint64_t> cells) {
+  LitParts parts;
+  if (hidden.empty()) hidden.assign(g.elements.size(), 0);
+  if (cells.empty())
+    for (uint8_t h : hidden) cells.push_back(h ? kAllCells : 0);
+  parts.share.resize(g.elements.size());
+  for (size_t i = 0; i < g.elements.size(); ++i) parts.share[i] = litFraction(cells[i]);
+  parts.shootingPoint.resize(g.patches.size());
+  parts.partlyHidden.assign(g.patches.size(), 0);
+  for (uint32_t p = 0; p < g.patches.size(); ++p) {
+    const Patch& patch = g.patches[p];
+    double lit = 0.0;
+    for (uint32_t k = 0; k < patch.elementCount; ++k) lit += g.elements[patch.firstElement + k].area * parts.share[patch.firstElement + k];
+    parts.partlyHidden[p] = lit > 0.0 && lit < patch.area * (1.0 - 1e-9);
+    parts.shootingPoint[p] = parts.partlyHidden[p] ? shootingPoint(g, patch, cells) : patch.centroid;
+  }
+  parts.hidden = std::move(hidden);
+  parts.cells = std::move(cells);
+  return parts;
+}
+
 }  // namespace rad

@@ -9,6 +9,7 @@
 #include <vector>
 
 #include "formfactor/embree_scene.h"
+#include "formfactor/form_factors.h"
 #include "mesh/geometry.h"
 
 namespace rad {
@@ -29,5 +30,9 @@ inline constexpr uint64_t kAllCells = ~uint64_t(0);
 std::vector<uint64_t> hiddenCells(const Geometry& geometry, const EmbreeScene& embree, const std::vector<uint8_t>& hidden);
 // The lit share of an element's area by its cell mask.
 double litFraction(uint64_t hiddenCells);
+
+// LitParts from the hidden elements and their cells (hiddenCells; empty: all lit): the lit
+// shares, the partly hidden patches, and each patch's shooting point.
+LitParts litParts(const Geometry& geometry, std::vector<uint8_t> hidden, std::vector<uint64_t> cells);
 
 }  // namespace rad

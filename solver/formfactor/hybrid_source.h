@@ -58,7 +58,11 @@ class HybridSource final : public FormFactorSource {
   }
   uint64_t rowsComputed() const override { return hemicube_.rowsComputed(); }
   size_t deviceBytes() const override { return hemicube_.deviceBytes(); }
-  void setLitShare(const std::vector<double>& lit) override { hemicube_.setLitShare(lit); }
+  // A partly hidden patch's hemicube from its shooting point, its near field over its lit part.
+  void setLit(const LitParts& lit) override {
+    hemicube_.setLit(lit);
+    raycast_.setLit(lit);
+  }
 
   // The near field of a patch, sorted by element id.
   std::vector<uint32_t> nearField(uint32_t patch) const;

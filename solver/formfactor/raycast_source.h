@@ -100,6 +100,7 @@ class RaycastSource final : public FormFactorSource {
     hidden_ = std::move(hidden);
     hiddenCells_ = std::move(cells);
   }
+  void setLit(const LitParts& lit) override { setHidden(lit.hidden, lit.cells); }
 
  private:
   struct Shooter;

@@ -59,13 +59,14 @@ StageTimes ReceiverSplitSource::stageTimes() const {
 SparseRow ReceiverSplitSource::split(uint32_t patchId, const SparseRow& row, std::vector<int32_t>& nearest) const {
   if (!row.nearAt.empty()) return row;  // not a hemicube row
   const Patch& p = geo_.patches[patchId];
+  const dvec3& origin = from_.empty() ? p.centroid : from_[patchId];
   // The elements reached (nearest[j]: the index of element j here, -1 if not reached): their
   // analytic factor (0 where they face away or are hidden) and squared footprint.
   std::vector<uint32_t> element;
   std::vector<double> factor, reach2;
   auto reach = [&](uint32_t j) {
     const Element& e = geo_.elements[j];
-    const dvec3 d = e.centroid - p.centroid;
+    const dvec3 d = e.centroid - origin;
     const double r2 = glm::dot(d, d), r = std::sqrt(r2);
     const double cs = glm::dot(d, p.normal) / r, cr = -glm::dot(d, e.normal) / r;
     const double lit = lit_.empty() ? 1.0 : lit_[j];

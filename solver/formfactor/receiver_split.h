@@ -7,7 +7,7 @@
 // how the pixel grid happened to fall. This source keeps the hemicube's sum over each receiving
 // surface (the covered part of the hemisphere, which the pixel count measures well) and splits
 // it over the surface's elements by their analytic point-to-element factors from the shooter's
-// centre, cos_s cos_r A / (pi r^2) times the element's lit share (setLitShare: 0 for hidden
+// centre, cos_s cos_r A / (pi r^2) times the element's lit share (setLit: 0 for hidden
 // elements, the lit cells' share for those a wall crosses), among the elements the hemicube
 // saw: those that caught a pixel, and those within one pixel footprint of one (footprint at
 // distance r: r x 2/R / sqrt(cos_r)) but not within 3/4 of a footprint of a facing element
@@ -45,8 +45,13 @@ class ReceiverSplitSource final : public FormFactorSource {
   uint64_t rowsComputed() const override { return inner_->rowsComputed(); }
   size_t deviceBytes() const override { return inner_->deviceBytes(); }
 
-  // Weights each element's analytic factor (hidden elements get no share); 1 until set.
-  void setLitShare(const std::vector<double>& lit) override { lit_ = lit; }
+  // Weights each element's analytic factor by its lit share (hidden elements get none; 1 until
+  // set), taken from the shooter's shooting point; and hands it on to the hemicube.
+  void setLit(const LitParts& lit) override {
+    lit_ = lit.share;
+    from_ = lit.shootingPoint;
+    inner_->setLit(lit);
+  }
 
   // One row split (public for tests): `row` holds the hemicube's entries of shooter `patch`.
   SparseRow split(uint32_t patch, const SparseRow& row, std::vector<int32_t>& nearest) const;
@@ -56,6 +61,7 @@ class ReceiverSplitSource final : public FormFactorSource {
   const Geometry& geo_;
   double pixel_;                                  // a top-face pixel's side at unit distance: 2 / R
   std::vector<double> lit_;
+  std::vector<glm::dvec3> from_;                  // per patch: LitParts::shootingPoint; empty: centroids
   uint32_t surfaces_ = 0;
   std::vector<uint32_t> neighbourStart_, neighbour_;  // elements sharing a vertex, same surface
   double seconds_ = 0.0;

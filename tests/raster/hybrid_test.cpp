@@ -4,7 +4,9 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <map>
 #include <memory>
+#include <string>
 
 #include <glm/vec3.hpp>
 #include <nlohmann/json.hpp>
@@ -12,11 +14,13 @@
 #include "context.h"
 #include "mesh/geometry.h"
 #include "hemicube_source.h"
+#include "formfactor/hidden_elements.h"
 #include "formfactor/hybrid_source.h"
 #include "solve/progressive.h"
 #include "formfactor/raycast_source.h"
 #include "scene/scene.h"
 
+#include "block_box.h"
 #include "test_support.h"
 #include "raster/raster_device.h"
 
@@ -155,4 +159,50 @@ TEST(Hybrid, CornellBoxHemicubeRaycastAndHybridAgreePerSurface) {
     }
   std::printf("cornell box, worst surface against raycast: hemicube %.2f%%, hybrid %.2f%%\n", 100 * worstHemicube,
               100 * worstHybrid);
+}
+
+TEST(Hybrid, APartlyHiddenPatchShootsFromItsLitPart) {
+  // The block box's floor patches that the block's walls cross (their L-shaped lit parts'
+  // centroids under the block): given LitParts, the hybrid's hemicube sits at the patch's
+  // shooting point and its near field is ray-cast over the lit part, so each row splits between
+  // the receiving surfaces as the ray caster's over the lit part does (the judge) within 0.05 of
+  // the row (its sum is 1 in the closed box). Without them the hemicube sits under the block,
+  // and the row goes to the block's inside.
+  const Scene scene = testing_support::blockBox();
+  const Geometry geo = buildGeometry(scene);
+  HemicubeOptions ho;
+  ho.resolution = 128;
+  HemicubeSource hemicube(device(), geo, ho);
+  RaycastSource raycast(geo, {16}), judge(geo, {64});
+  HybridSource hybrid(hemicube, raycast, geo, scene.solver.adaptive.near_field);
+  const std::vector<uint8_t> hidden = hiddenElements(geo, judge.embree());
+  const LitParts parts = litParts(geo, hidden, hiddenCells(geo, judge.embree(), hidden));
+  judge.setLit(parts);
+  std::vector<ShooterRequest> req;
+  for (uint32_t p = 0; p < geo.patches.size(); ++p)
+    if (parts.partlyHidden[p]) req.push_back({p, 11 + p});
+  ASSERT_EQ(req.size(), 4u);
+  auto bySurface = [&](const SparseRow& row) {
+    std::map<std::string, double> sum;
+    for (size_t k = 0; k < row.element.size(); ++k) sum[scene.surfaces[geo.elements[row.element[k]].surface].name] += row.factor[k];
+    return sum;
+  };
+  std::vector<SparseRow> reference(req.size()), before(req.size()), after(req.size());
+  judge.computeRows(req, reference);
+  hybrid.computeRows(req, before);
+  hybrid.setLit(parts);
+  hybrid.computeRows(req, after);
+  double worstBefore = 0.0, worstAfter = 0.0;
+  for (size_t s = 0; s < req.size(); ++s) {
+    std::map<std::string, double> ref = bySurface(reference[s]), b = bySurface(before[s]), a = bySurface(after[s]);
+    for (const auto& [name, f] : ref) {
+      std::printf("patch %u %-7s judge %.4f  hybrid %.4f (from the centroid %.4f)\n", req[s].patch, name.c_str(), f, a[name], b[name]);
+      worstAfter = std::max(worstAfter, std::abs(a[name] - f));
+      worstBefore = std::max(worstBefore, std::abs(b[name] - f));
+    }
+    EXPECT_NEAR(reference[s].sum(), 1.0, 0.05);
+  }
+  std::printf("worst per-surface difference against the judge: %.4f (from the centroid: %.4f)\n", worstAfter, worstBefore);
+  EXPECT_LT(worstAfter, 0.05);
+  EXPECT_GT(worstBefore, 0.2);
 }

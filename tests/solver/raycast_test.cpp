@@ -23,6 +23,7 @@
 #include "formfactor/raycast_source.h"
 #include "scene/scene.h"
 
+#include "block_box.h"
 #include "test_support.h"
 
 using namespace rad;
@@ -591,25 +592,8 @@ TEST(Raycast, FloorElementsAWallCrossesShootFromTheirLitPart) {
   // its lit 0.0369; measured 4.0% in all). Shot from the whole of each lit element and from lit
   // elements only (hidden elements' own test), rays from under the block are blocked and the
   // worst row falls short by more than 15% (measured 19%).
-  using nlohmann::json;
-  auto quad = [](json a, json b, json c, json d) { return json::array({a, b, c, d}); };
-  const double a = 0.3, b = 0.66, h = 0.4;
-  json walls = {
-      {{"name", "bottom"}, {"material", "white"}, {"polygon", quad({0, 0, 0}, {0, 0, 1}, {1, 0, 1}, {1, 0, 0})}},
-      {{"name", "top"}, {"material", "white"}, {"polygon", quad({0, 1, 0}, {1, 1, 0}, {1, 1, 1}, {0, 1, 1})}},
-      {{"name", "front"}, {"material", "white"}, {"polygon", quad({0, 0, 0}, {1, 0, 0}, {1, 1, 0}, {0, 1, 0})}},
-      {{"name", "back"}, {"material", "white"}, {"polygon", quad({0, 0, 1}, {0, 1, 1}, {1, 1, 1}, {1, 0, 1})}},
-      {{"name", "left"}, {"material", "white"}, {"polygon", quad({0, 0, 0}, {0, 1, 0}, {0, 1, 1}, {0, 0, 1})}},
-      {{"name", "right"}, {"material", "white"}, {"polygon", quad({1, 0, 0}, {1, 0, 1}, {1, 1, 1}, {1, 1, 0})}},
-      {{"name", "block"}, {"material", "white"}, {"polygon", quad({a, h, a}, {a, h, b}, {b, h, b}, {b, h, a})}},
-      {{"name", "block"}, {"material", "white"}, {"polygon", quad({a, 0, a}, {a, 0, b}, {a, h, b}, {a, h, a})}},
-      {{"name", "block"}, {"material", "white"}, {"polygon", quad({b, 0, a}, {b, h, a}, {b, h, b}, {b, 0, b})}},
-      {{"name", "block"}, {"material", "white"}, {"polygon", quad({a, 0, a}, {a, h, a}, {b, h, a}, {b, 0, a})}},
-      {{"name", "block"}, {"material", "white"}, {"polygon", quad({a, 0, b}, {b, 0, b}, {b, h, b}, {a, h, b})}}};
-  json j = {{"materials", {{"white", {{"reflectance", {0.5, 0.5, 0.5}}}}}},
-            {"surfaces", walls},
-            {"solver", {{"patch_size", 0.25}, {"element_size", 1.0 / 16}, {"tolerance", 1e-4}}}};
-  const Scene scene = parseScene(j.dump(), "block_box.json");
+  const double a = testing_support::kBlockLow, b = testing_support::kBlockHigh;
+  const Scene scene = testing_support::blockBox();
   const Geometry geo = buildGeometry(scene);
   RaycastSource source(geo, {16});
   const std::vector<uint8_t> hidden = hiddenElements(geo, source.embree());
@@ -645,4 +629,52 @@ TEST(Raycast, FloorElementsAWallCrossesShootFromTheirLitPart) {
               crossed.size(), lit, shortfall, before);
   EXPECT_LT(shortfall, 0.05);
   EXPECT_GT(before, 0.15);
+}
+
+TEST(LitParts, APartlyHiddenPatchShootsFromALitPointOfItself) {
+  // The block box's four floor patches the block's walls cross are the partly hidden ones, and
+  // each shoots (a hemicube, a point estimate) from a point of its lit part: their L-shaped lit
+  // parts' centroids lie under the block, so the point is the nearest wholly lit element's
+  // centroid, at least half an element (1/32) outside the block's foot, or in a patch without
+  // one (arms 0.05 wide, on elements the walls cross) a lit cell's centre. Every other patch
+  // shoots from its centroid. With patches of 1/2 the lit centroid of the patch at [0, 1/2]^2
+  // (that square less [0.3, 1/2]^2: (0.2214, 0.2214)) lies on a lit element and is kept, to
+  // within the lit cells' quadrature along the block (cells of 1/128).
+  const double a = testing_support::kBlockLow, b = testing_support::kBlockHigh;
+  for (double patchSize : {0.25, 0.5}) {
+    Scene scene = testing_support::blockBox();
+    scene.solver.patch_size = patchSize;
+    const Geometry geo = buildGeometry(scene);
+    const EmbreeScene embree(geo);
+    const std::vector<uint8_t> hidden = hiddenElements(geo, embree);
+    const LitParts parts = litParts(geo, hidden, hiddenCells(geo, embree, hidden));
+    ASSERT_EQ(parts.shootingPoint.size(), geo.patches.size());
+    int partly = 0;
+    for (uint32_t p = 0; p < geo.patches.size(); ++p) {
+      const Patch& patch = geo.patches[p];
+      const glm::dvec3 x = parts.shootingPoint[p];
+      if (!parts.partlyHidden[p]) {
+        EXPECT_EQ(x, patch.centroid) << "patch " << p;
+        continue;
+      }
+      ++partly;
+      EXPECT_NEAR(patch.centroid.y, 0.0, 1e-12) << "only floor patches are partly hidden";
+      EXPECT_NEAR(x.y, 0.0, 1e-12);
+      bool wholeElement = false;
+      for (uint32_t k = 0; k < patch.elementCount; ++k) wholeElement = wholeElement || parts.cells[patch.firstElement + k] == 0;
+      const double outside = std::max({a - x.x, x.x - b, a - x.z, x.z - b});
+      EXPECT_GT(outside, wholeElement ? 1.0 / 32 - 1e-9 : 0.0) << "patch " << p << " shoots from (" << x.x << ", " << x.z << ")";
+      double lo[2] = {INFINITY, INFINITY}, hi[2] = {-INFINITY, -INFINITY};
+      for (uint32_t k = 0; k < patch.cornerCount; ++k)
+        for (int c = 0; c < 2; ++c)
+          lo[c] = std::min(lo[c], patch.corner[k][2 * c]), hi[c] = std::max(hi[c], patch.corner[k][2 * c]);
+      EXPECT_TRUE(x.x > lo[0] && x.x < hi[0] && x.z > lo[1] && x.z < hi[1]) << "a point of the patch itself";
+      if (patchSize == 0.5 && patch.centroid.x < 0.5 && patch.centroid.z < 0.5) {
+        const double expected = (0.25 * 0.25 - 0.04 * 0.4) / 0.21;
+        EXPECT_NEAR(x.x, expected, 1.0 / 128) << "the lit centroid kept";
+        EXPECT_NEAR(x.z, expected, 1.0 / 128);
+      }
+    }
+    EXPECT_EQ(partly, 4) << "patch size " << patchSize;
+  }
 }

@@ -8,6 +8,7 @@
 #include <glm/geometric.hpp>
 #include <nlohmann/json.hpp>
 
+#include "formfactor/hidden_elements.h"
 #include "formfactor/receiver_split.h"
 #include "mesh/geometry.h"
 #include "scene/scene.h"
@@ -63,10 +64,10 @@ TEST(ReceiverSplit, KeepsTheSurfaceSumAndSplitsByAnalyticFactorsWhereTheHemicube
     if (hiddenOne == UINT32_MAX && i == 1 && k == 5) hiddenOne = j;
   }
   ASSERT_NE(hiddenOne, UINT32_MAX);
-  std::vector<double> share(geo.elements.size(), 1.0);
-  share[hiddenOne] = 0.0;
+  std::vector<uint8_t> hidden(geo.elements.size(), 0);
+  hidden[hiddenOne] = 1;
   ReceiverSplitSource source(std::make_unique<FixedRow>(row), geo, 8);
-  source.setLitShare(share);
+  source.setLit(litParts(geo, hidden, {}));
   const ShooterRequest request{shooter, 0};
   SparseRow out;
   source.computeRows({&request, 1}, {&out, 1});

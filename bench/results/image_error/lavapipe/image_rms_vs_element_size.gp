@@ -17,10 +17,10 @@ $s0 << EOD
 30 0.102842354 ""
 EOD
 $s1 << EOD
-5 0.0100996235 ""
-10 0.0134172451 ""
-15 0.0138585994 ""
-30 0.0414168678 ""
+5 0.0100916974 ""
+10 0.0135518636 ""
+15 0.0138309435 ""
+30 0.0411993127 ""
 EOD
 plot $s0 using 1:2 with linespoints lw 2 pt 7 ps 1.2 lc 1 title "refinement=uniform", \
      $s1 using 1:2 with linespoints lw 2 pt 7 ps 1.2 lc 2 title "refinement=adaptive"
