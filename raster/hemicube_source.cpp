@@ -133,7 +133,8 @@ Counters HemicubeSource::counters() const {
 HemicubeFrame HemicubeSource::frameFor(const ShooterRequest& r, uint32_t sample) const {
   const Patch& p = geo_.patches[r.patch];
   glm::dvec3 at = shootingPoint_.empty() ? p.centroid : shootingPoint_[r.patch];
-  if (opt_.samples > 1) {
+  const bool grid = opt_.samples > 1 && (partlyHidden_.empty() || !partlyHidden_[r.patch]);
+  if (grid) {
     // Cell centres of an mu x mv grid over the patch's parameter square, the first `samples`.
     uint32_t mu = uint32_t(std::ceil(std::sqrt(double(opt_.samples))));
     uint32_t mv = (opt_.samples + mu - 1) / mu;

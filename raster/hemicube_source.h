@@ -99,16 +99,20 @@ class HemicubeSource final : public FormFactorSource {
   // Patches drawn as their 2 triangles (0 without patchDraw).
   uint32_t patchDraws() const { return mesh_->patchDrawCount(); }
 
-  // The frame of hemicube `sample` of a request: a point of the patch (for one sample its
-  // shooting point, setLit: the centroid, or a partly hidden patch's lit part's), pushed off
-  // along the normal, rotated by an angle drawn from the request's seed.
+  // The frame of hemicube `sample` of a request: a point of the patch (for one sample, or a
+  // partly hidden patch, its shooting point, setLit: the centroid, or the lit part's), pushed
+  // off along the normal, rotated by an angle drawn from the request's seed.
   HemicubeFrame frameFor(const ShooterRequest& r, uint32_t sample = 0) const;
   // With keepItems: the last computeRows call's item buffers, 5 layers of R x R per hemicube.
   const std::vector<uint32_t>& lastItems() const { return items_; }
   uint32_t resolution() const { return R_; }
-  // A partly hidden patch's one hemicube sits at its lit part (LitParts::shootingPoint), not
-  // under the block that hides the rest, where it would see the block's inside.
-  void setLit(const LitParts& lit) override { shootingPoint_ = lit.shootingPoint; }
+  // A partly hidden patch's hemicube sits at its lit part (LitParts::shootingPoint), not under
+  // the block that hides the rest, where it would see the block's inside; with several samples
+  // each sits there (their rotations differ), as the patch's grid points may be under the block.
+  void setLit(const LitParts& lit) override {
+    shootingPoint_ = lit.shootingPoint;
+    partlyHidden_ = lit.partlyHidden;
+  }
   const std::vector<uint64_t>& weights() const { return weights_; }
   size_t deviceBytes() const override;
   // Device submissions so far, and the longest one's wall time (seconds).
@@ -143,6 +147,7 @@ class HemicubeSource final : public FormFactorSource {
   uint32_t R_ = 0, batch_ = 1;
   std::vector<uint64_t> weights_;
   std::vector<glm::dvec3> shootingPoint_;  // per patch (setLit); empty: the centroids
+  std::vector<uint8_t> partlyHidden_;      // per patch (setLit); empty: none
   // Owners in creation order, so they go in reverse: nothing outlives what it refers to.
   vk::Buffer faces_, itemReadback_;  // faces_: 5 FaceProjection per hemicube, written by the host
   std::unique_ptr<HemicubeMesh> mesh_;

@@ -162,47 +162,62 @@ TEST(Hybrid, CornellBoxHemicubeRaycastAndHybridAgreePerSurface) {
 }
 
 TEST(Hybrid, APartlyHiddenPatchShootsFromItsLitPart) {
-  // The block box's floor patches that the block's walls cross (their L-shaped lit parts'
-  // centroids under the block): given LitParts, the hybrid's hemicube sits at the patch's
-  // shooting point and its near field is ray-cast over the lit part, so each row splits between
-  // the receiving surfaces as the ray caster's over the lit part does (the judge) within 0.05 of
-  // the row (its sum is 1 in the closed box). Without them the hemicube sits under the block,
-  // and the row goes to the block's inside.
-  const Scene scene = testing_support::blockBox();
+  // The block box's floor patches that the block's walls cross: given LitParts, the hybrid's
+  // hemicube sits at the patch's shooting point (its lit part) and its near field is ray-cast
+  // over the lit part only, so in the closed box each row sums to 1 within 0.005 (measured
+  // 0.0003), and splits between the receiving surfaces as the ray caster's over the lit part
+  // (64 shadow rays, the judge) within 0.05 of the row (measured 0.021: a point's view against
+  // the lit part's); with 4 hemicubes a shooter too, each at the shooting point (the patch's grid
+  // points may lie under the block). Without LitParts, hemicubes under the block see its inside
+  // and the near field's rays from there are blocked: rows 0.5-0.8 short.
+  // Patches of 1/8 and the adaptive bake's near field (2 diameters, 0.35 here): most of each
+  // row is the hemicube's.
+  Scene scene = testing_support::blockBox();
+  scene.solver.patch_size = 1.0 / 8;
   const Geometry geo = buildGeometry(scene);
-  HemicubeOptions ho;
-  ho.resolution = 128;
-  HemicubeSource hemicube(device(), geo, ho);
-  RaycastSource raycast(geo, {16}), judge(geo, {64});
-  HybridSource hybrid(hemicube, raycast, geo, scene.solver.adaptive.near_field);
+  const double kNearField = scene.solver.adaptive.near_field;
+  RaycastSource judge(geo, {64});
   const std::vector<uint8_t> hidden = hiddenElements(geo, judge.embree());
   const LitParts parts = litParts(geo, hidden, hiddenCells(geo, judge.embree(), hidden));
   judge.setLit(parts);
   std::vector<ShooterRequest> req;
   for (uint32_t p = 0; p < geo.patches.size(); ++p)
     if (parts.partlyHidden[p]) req.push_back({p, 11 + p});
-  ASSERT_EQ(req.size(), 4u);
+  ASSERT_GE(req.size(), 4u);
+  std::vector<SparseRow> reference(req.size());
+  judge.computeRows(req, reference);
   auto bySurface = [&](const SparseRow& row) {
     std::map<std::string, double> sum;
     for (size_t k = 0; k < row.element.size(); ++k) sum[scene.surfaces[geo.elements[row.element[k]].surface].name] += row.factor[k];
     return sum;
   };
-  std::vector<SparseRow> reference(req.size()), before(req.size()), after(req.size());
-  judge.computeRows(req, reference);
-  hybrid.computeRows(req, before);
-  hybrid.setLit(parts);
-  hybrid.computeRows(req, after);
-  double worstBefore = 0.0, worstAfter = 0.0;
-  for (size_t s = 0; s < req.size(); ++s) {
-    std::map<std::string, double> ref = bySurface(reference[s]), b = bySurface(before[s]), a = bySurface(after[s]);
-    for (const auto& [name, f] : ref) {
-      std::printf("patch %u %-7s judge %.4f  hybrid %.4f (from the centroid %.4f)\n", req[s].patch, name.c_str(), f, a[name], b[name]);
-      worstAfter = std::max(worstAfter, std::abs(a[name] - f));
-      worstBefore = std::max(worstBefore, std::abs(b[name] - f));
+  for (uint32_t samples : {1u, 4u}) {
+    HemicubeOptions ho;
+    ho.resolution = 128;
+    ho.samples = samples;
+    HemicubeSource hemicube(device(), geo, ho);
+    RaycastSource raycast(geo, {16});
+    HybridSource hybrid(hemicube, raycast, geo, kNearField);
+    std::vector<SparseRow> before(req.size()), after(req.size());
+    hybrid.computeRows(req, before);
+    hybrid.setLit(parts);
+    hybrid.computeRows(req, after);
+    double worstBefore = 0.0, worstAfter = 0.0, sumAfter = 0.0, sumBefore = 0.0;
+    for (size_t s = 0; s < req.size(); ++s) {
+      sumAfter = std::max(sumAfter, std::abs(after[s].sum() - 1.0));
+      sumBefore = std::max(sumBefore, std::abs(before[s].sum() - 1.0));
+      std::map<std::string, double> ref = bySurface(reference[s]), b = bySurface(before[s]), a = bySurface(after[s]);
+      for (const auto& [name, f] : ref) {
+        worstAfter = std::max(worstAfter, std::abs(a[name] - f));
+        worstBefore = std::max(worstBefore, std::abs(b[name] - f));
+      }
+      EXPECT_NEAR(reference[s].sum(), 1.0, 0.05) << "the judge's own quadrature at the block's foot";
     }
-    EXPECT_NEAR(reference[s].sum(), 1.0, 0.05);
+    std::printf("%u hemicubes a shooter: worst per-surface difference against the judge %.4f, row sum %.4f "
+                "(without LitParts %.4f, %.4f)\n", samples, worstAfter, sumAfter, worstBefore, sumBefore);
+    EXPECT_LT(sumAfter, 0.005) << samples << " samples";
+    EXPECT_LT(worstAfter, 0.05) << samples << " samples";
+    EXPECT_GT(worstBefore, 0.2) << samples << " samples";
+    EXPECT_GT(sumBefore, 0.3) << samples << " samples";
   }
-  std::printf("worst per-surface difference against the judge: %.4f (from the centroid: %.4f)\n", worstAfter, worstBefore);
-  EXPECT_LT(worstAfter, 0.05);
-  EXPECT_GT(worstBefore, 0.2);
 }
