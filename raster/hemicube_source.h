@@ -24,13 +24,14 @@ namespace rad {
 
 struct HemicubeOptions {
   uint32_t resolution = 128;
-  // The hemicube sits at the shooter's centroid pushed off along its normal by offset x the
-  // scene's diagonal; the near plane is nearPlane x the diagonal. Both relative, so a scene
+  // The hemicube sits at the shooter's centroid (a partly hidden patch's at its shooting point:
+  // setLit) pushed off along its normal by offset x the scene's diagonal; the near plane is nearPlane x the diagonal. Both relative, so a scene
   // scaled by 1e-3 or 1e4 gives the same answer.
   double offset = 1e-5;
   double nearPlane = 1e-6;
   uint32_t batch = 0;  // hemicubes per submission; 0 = chosen from memory and device limits
-  // Hemicubes per shooter, at the centres of stratified cells of the patch; rows are averaged
+  // Hemicubes per shooter, at the centres of stratified cells of the patch (a partly hidden
+  // patch's all at its shooting point, rotated apart: setLit); rows are averaged
   // (summed on the device before compaction, where the batch holds a whole shooter).
   uint32_t samples = 1;
   // Read the item buffers back and accumulate on the CPU instead of in the compute kernel

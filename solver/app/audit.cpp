@@ -20,6 +20,7 @@
 
 #include "context.h"
 #include "formfactor/embree_scene.h"
+#include "formfactor/hidden_elements.h"
 #include "base/error.h"
 #include "mesh/geometry.h"
 #include "formfactor/hemicube.h"
@@ -260,6 +261,13 @@ AuditResult auditPrepared(const Prepared& p, const AuditOptions& o, const StageC
   HemicubeSource source(*p.ctx, geo, ho);
   const double tSetup = clock.sinceStart();
   EmbreeScene embree(geo);
+  // The adaptive bake's partly hidden patches shoot from their lit part (LitParts): their
+  // hemicubes are audited where the bake renders them.
+  if (p.scene.solver.refinement == Refinement::Adaptive) {
+    std::vector<uint8_t> hidden = hiddenElements(geo, embree);
+    std::vector<uint64_t> cells = hiddenCells(geo, embree, hidden);
+    source.setLit(litParts(geo, std::move(hidden), std::move(cells)));
+  }
   const double tEmbree = clock.sinceStart();
 
   // Shooters spread evenly over the patch list (which runs surface by surface).

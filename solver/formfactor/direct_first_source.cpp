@@ -19,14 +19,15 @@ DirectFirstSource::DirectFirstSource(const Scene& scene, const Geometry& geometr
                                                       : std::vector<uint8_t>(geometry.elements.size(), 0);
   std::vector<uint64_t> cells = raycast_->occlusion() ? hiddenCells(geometry, raycast_->embree(), hidden)
                                                       : std::vector<uint64_t>(geometry.elements.size(), 0);
-  lit_ = litParts(geometry, std::move(hidden), std::move(cells));
+  LitParts lit = litParts(geometry, std::move(hidden), std::move(cells));
   for (uint32_t p = 0; p < geometry.patches.size(); ++p) {
-    if (lit_.partlyHidden[p]) ++partlyHidden_;
+    if (lit.partlyHidden[p]) ++partlyHidden_;
     const glm::dvec3& m = patchExitance_[p];
     if (m.x > 0.0 || m.y > 0.0 || m.z > 0.0) emitter_[p] = 1;
   }
-  inner_->setLit(lit_);
-  raycast_->setLit(lit_);
+  inner_->setLit(lit);
+  raycast_->setLit(lit);
+  hidden_ = std::move(lit.hidden);  // the rest the sources keep as they need
 }
 
 void DirectFirstSource::computeRows(std::span<const ShooterRequest> shooters, std::span<SparseRow> rows) {

@@ -18,7 +18,7 @@
 // (LitParts::shootingPoint) and its near field is ray-cast over the lit elements and the lit
 // cells of those a wall crosses (RaycastSource::setHidden). Until 2026-12-18 these patches'
 // whole rows were ray-cast here: the same image error (Cornell box: RMS 1.39%), but 36 patches
-// x 10,809 receivers were 95% of the ray caster's time and the adaptive bake 0.1-0.15 s slower
+// x 10,809 receivers were 95% of the ray caster's time and the adaptive bake 0.05-0.17 s slower
 // on lavapipe (bench/RESULTS.md).
 #pragma once
 #include <map>
@@ -50,7 +50,7 @@ class DirectFirstSource final : public FormFactorSource {
 
   size_t emitterPatches() const { return emitterRows_.size(); }
   size_t partlyHiddenPatches() const { return partlyHidden_; }
-  const std::vector<uint8_t>& hidden() const { return lit_.hidden; }
+  const std::vector<uint8_t>& hidden() const { return hidden_; }
   const RaycastSource& raycast() const { return *raycast_; }
   // Per element, the irradiance its emitters' first shots delivered: sum over emitter patches
   // e of E_e F(e -> i) A_e / A_i, from the rows those shots used.
@@ -65,7 +65,7 @@ class DirectFirstSource final : public FormFactorSource {
   std::unique_ptr<FormFactorSource> inner_;
   std::unique_ptr<RaycastSource> raycast_;
   std::vector<uint8_t> emitter_;               // per patch: its rows are ray-cast here
-  LitParts lit_;
+  std::vector<uint8_t> hidden_;                // per element (LitParts::hidden)
   size_t partlyHidden_ = 0;
   std::vector<glm::dvec3> patchExitance_;      // per patch, area-weighted emission
   std::map<uint32_t, SparseRow> emitterRows_;  // the first row each emitter patch shot with

@@ -122,6 +122,16 @@ double litFraction(uint64_t hiddenCells) { return 1.0 - double(std::popcount(hid
 
 namespace {
 
+// Whether x, projected along e's normal, lies in element e (convex, its corners in order).
+bool contains(const Geometry& g, const Element& e, const dvec3& x) {
+  for (uint32_t k = 0; k < e.vertexCount; ++k) {
+    const dvec3& a = g.vertices[e.vertex[k]];
+    const dvec3& b = g.vertices[e.vertex[(k + 1) % e.vertexCount]];
+    if (glm::dot(glm::cross(b - a, x - a), e.normal) < 0.0) return false;
+  }
+  return true;
+}
+
 // Where patch p's shot leaves from (LitParts::shootingPoint).
 dvec3 shootingPoint(const Geometry& g, const Patch& p, const std::vector<uint64_t>& cells) {
   // The lit part's centroid: lit elements whole, the lit cells of those a wall crosses.
@@ -140,17 +150,21 @@ dvec3 shootingPoint(const Geometry& g, const Patch& p, const std::vector<uint64_
   }
   if (!(lit > 0.0)) return p.centroid;
   const dvec3 c = sum / lit;
-  // Kept where the element nearest to it is wholly lit; else (an L-shaped lit part's centroid
-  // may lie on the hidden part) the nearest wholly lit element's centroid, half an element from
-  // anything hidden, or where there is none the nearest lit cell's centre.
+  // Kept where it lies on a wholly lit element; else (an L-shaped lit part's centroid may lie
+  // on the hidden part, or on a hidden cell of an element a wall crosses) the nearest wholly lit
+  // element's centroid, half an element from anything hidden, or where there is none the nearest
+  // lit cell's centre.
   double best = INFINITY, bestWhole = INFINITY, bestCell = INFINITY;
-  uint32_t nearest = p.firstElement;
+  uint32_t nearest = UINT32_MAX;  // the element holding c, else the one of the nearest centroid
+  bool holds = false;
   dvec3 whole = c, cell = c;
   for (uint32_t k = 0; k < p.elementCount; ++k) {
     const uint32_t i = p.firstElement + k;
     const Element& e = g.elements[i];
+    if (!(e.area > 0.0)) continue;
     const double d = glm::dot(e.centroid - c, e.centroid - c);
-    if (d < best) best = d, nearest = i;
+    if (!holds && contains(g, e, c)) holds = true, nearest = i;
+    if (!holds && d < best) best = d, nearest = i;
     if (cells[i] == 0 && d < bestWhole) bestWhole = d, whole = e.centroid;
     if (cells[i] == 0 || cells[i] == kAllCells) continue;
     for (int q = 0; q < kElementCells; ++q) {
@@ -160,6 +174,7 @@ dvec3 shootingPoint(const Geometry& g, const Patch& p, const std::vector<uint64_
       if (dq < bestCell) bestCell = dq, cell = x;
     }
   }
+  if (nearest == UINT32_MAX) return p.centroid;
   if (cells[nearest] == 0) return c;
   return std::isfinite(bestWhole) ? whole : cell;
 }

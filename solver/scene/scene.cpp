@@ -434,7 +434,9 @@ const std::vector<Setting<SolverSettings>>& solverTable() {
                    Integers<int>{2, kMaxHemicubeResolution, "pixels", "the side faces are R x R/2"},
                    "R: the top face is R × R pixels, the four sides R × R/2 (the device may limit it further)"),
         R::integer("hemicube_samples", member(&S::hemicube_samples), Integers<int>{1, 1024, ""},
-                   "hemicubes per shooter, at stratified points on the patch, rows averaged"),
+                   "hemicubes per shooter, at stratified points on the patch, rows averaged (`adaptive`: a patch "
+                   "part of which nothing can light, the floor under a block, has all of them at its lit part's "
+                   "shooting point, rotated apart)"),
         R::boolean("hemicube_culling", member(&S::hemicube_culling),
                    "each hemicube face draws only the clusters of up to 64 triangles (cut at surface "
                    "boundaries; larger where a batch's draw commands would pass 32 MiB, at millions of "

@@ -185,12 +185,18 @@ void decodePayload(Reader& r, SolverState& s) {
 
 }  // namespace
 
+// How rows are made for given settings, where a build changes it: a state saved by a build
+// that made them otherwise resumes none (its cached rows would mix with rows made another way).
+// 2 (2026-12-18): the adaptive bake's partly hidden patches shot through the hybrid from their
+// lit part instead of by whole ray-cast rows. Unset: before.
+constexpr int kRowsRevision = 2;
+
 std::string stateKeySettings(const Scene& scene) {
   nlohmann::json solver = settingsJson(scene)["solver"];
   for (const char* free : {"tolerance", "max_shots", "matrix_budget_mb", "batch", "adaptive", "hemicube_culling",
                            "hemicube_occlusion_culling"})
     solver.erase(free);
-  return nlohmann::json{{"solver", solver}}.dump();
+  return nlohmann::json{{"solver", solver}, {"rows_revision", kRowsRevision}}.dump();
 }
 
 uint64_t stateMeshHash(const Scene& scene, const Geometry& g) {

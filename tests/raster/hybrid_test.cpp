@@ -14,7 +14,9 @@
 #include "context.h"
 #include "mesh/geometry.h"
 #include "hemicube_source.h"
+#include "formfactor/direct_first_source.h"
 #include "formfactor/hidden_elements.h"
+#include "formfactor/receiver_split.h"
 #include "formfactor/hybrid_source.h"
 #include "solve/progressive.h"
 #include "formfactor/raycast_source.h"
@@ -220,4 +222,38 @@ TEST(Hybrid, APartlyHiddenPatchShootsFromItsLitPart) {
     EXPECT_GT(worstBefore, 0.2) << samples << " samples";
     EXPECT_GT(sumBefore, 0.3) << samples << " samples";
   }
+}
+
+TEST(Hybrid, TheAdaptiveChainHandsTheLitPartsToTheHemicube) {
+  // The adaptive bake's sources as bake.cpp chains them where elements are smaller than a pixel:
+  // DirectFirstSource over Hybrid(ReceiverSplit(Hemicube)). DirectFirstSource finds the hidden
+  // parts itself and hands them down, so a partly hidden floor patch of the block box (patches
+  // of 1/8) gets a row that sums to 1 within 0.005 in the closed box, as the hybrid's alone does
+  // (APartlyHiddenPatchShootsFromItsLitPart); a link that dropped them would leave its hemicube
+  // under the block and the row 0.5-0.8 short.
+  Scene scene = testing_support::blockBox();
+  scene.solver.patch_size = 1.0 / 8;
+  const Geometry geo = buildGeometry(scene);
+  HemicubeOptions ho;
+  ho.resolution = 128;
+  auto hemicube = std::make_unique<ReceiverSplitSource>(std::make_unique<HemicubeSource>(device(), geo, ho), geo, 128);
+  auto hybrid = std::make_unique<HybridSource>(std::move(hemicube), std::make_unique<RaycastSource>(geo, RaycastOptions{16}),
+                                               geo, scene.solver.adaptive.near_field);
+  DirectFirstSource source(scene, geo, std::move(hybrid), std::make_unique<RaycastSource>(geo, RaycastOptions{16}));
+  std::vector<ShooterRequest> req;
+  for (uint32_t p = 0; p < geo.patches.size(); ++p) {
+    const Patch& patch = geo.patches[p];
+    double lit = 0.0;
+    for (uint32_t e = patch.firstElement; e < patch.firstElement + patch.elementCount; ++e)
+      lit += source.hidden()[e] ? 0.0 : geo.elements[e].area;
+    if (patch.centroid.y < 1e-9 && lit > 0.0 && lit < patch.area) req.push_back({p, 5 + p});
+  }
+  ASSERT_GE(req.size(), 4u);
+  EXPECT_EQ(source.partlyHiddenPatches(), 12u) << "the floor patches the block's walls cross";
+  std::vector<SparseRow> rows(req.size());
+  source.computeRows(req, rows);
+  double worst = 0.0;
+  for (const SparseRow& row : rows) worst = std::max(worst, std::abs(row.sum() - 1.0));
+  std::printf("partly hidden floor patches with hidden elements: %zu, worst |row sum - 1| %.4f\n", req.size(), worst);
+  EXPECT_LT(worst, 0.005);
 }

@@ -97,3 +97,62 @@ TEST(ReceiverSplit, KeepsTheSurfaceSumAndSplitsByAnalyticFactorsWhereTheHemicube
 }
 
 }  // namespace
+
+namespace {
+
+// FixedRow that remembers the LitParts it was handed.
+class FixedRowSeeingLit final : public FormFactorSource {
+ public:
+  explicit FixedRowSeeingLit(SparseRow row) : row_(std::move(row)) {}
+  std::string name() const override { return "fixed"; }
+  size_t preferredBatch() const override { return 1; }
+  void computeRows(std::span<const ShooterRequest> shooters, std::span<SparseRow> rows) override {
+    for (size_t s = 0; s < shooters.size(); ++s) rows[s] = row_;
+  }
+  uint64_t rowsComputed() const override { return 0; }
+  void setLit(const LitParts& lit) override { shootingPoints = lit.shootingPoint.size(); }
+  size_t shootingPoints = 0;
+
+ private:
+  SparseRow row_;
+};
+
+}  // namespace
+
+TEST(ReceiverSplit, SplitsFromThePatchsShootingPointAndHandsTheLitPartsOn) {
+  // A partly hidden shooter's row is split by the analytic factors from its shooting point
+  // (LitParts), not from its centroid, and the hemicube below gets the same LitParts (it sits
+  // there too). Every ceiling element caught a pixel; the shooting point (0.2, 0, 0.7).
+  const Scene scene = twoSquares();
+  const Geometry geo = buildGeometry(scene);
+  const uint32_t shooter = geo.elements[geo.patches[0].firstElement].surface == 0 ? 0 : 1;
+  const Patch& p = geo.patches[shooter];
+  SparseRow row;
+  for (uint32_t j = 0; j < geo.elements.size(); ++j)
+    if (geo.elements[j].surface != p.surface) row.element.push_back(j), row.factor.push_back(0.001f);
+  LitParts parts = litParts(geo, {}, {});
+  const glm::dvec3 from(0.2, 0.0, 0.7);
+  parts.shootingPoint[shooter] = from;
+  auto inner = std::make_unique<FixedRowSeeingLit>(row);
+  const FixedRowSeeingLit& seen = *inner;
+  ReceiverSplitSource source(std::move(inner), geo, 8);
+  source.setLit(parts);
+  EXPECT_EQ(seen.shootingPoints, geo.patches.size()) << "handed on";
+  const ShooterRequest request{shooter, 0};
+  SparseRow out;
+  source.computeRows({&request, 1}, {&out, 1});
+  ASSERT_EQ(out.element.size(), row.element.size());
+  double lo = INFINITY, hi = 0.0, loCentroid = INFINITY, hiCentroid = 0.0;
+  for (size_t a = 0; a < out.element.size(); ++a) {
+    const Element& e = geo.elements[out.element[a]];
+    auto analytic = [&](const glm::dvec3& x) {
+      const glm::dvec3 d = e.centroid - x;
+      const double r2 = glm::dot(d, d), cosine = d.y / std::sqrt(r2);
+      return cosine * cosine * e.area / (M_PI * r2);
+    };
+    const double r = out.factor[a] / analytic(from), rc = out.factor[a] / analytic(p.centroid);
+    lo = std::min(lo, r), hi = std::max(hi, r), loCentroid = std::min(loCentroid, rc), hiCentroid = std::max(hiCentroid, rc);
+  }
+  EXPECT_LT(hi / lo - 1.0, 1e-5) << "proportional to the factors from the shooting point";
+  EXPECT_GT(hiCentroid / loCentroid - 1.0, 0.5) << "and not to those from the centroid";
+}
