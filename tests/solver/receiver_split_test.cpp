@@ -17,7 +17,8 @@ using namespace rad;
 
 namespace {
 
-// Hands out one fixed row, as a hemicube would have made it.
+// Hands out one fixed row, as a hemicube would have made it; counts the shooting points of the
+// LitParts it is handed.
 class FixedRow final : public FormFactorSource {
  public:
   explicit FixedRow(SparseRow row) : row_(std::move(row)) {}
@@ -27,6 +28,8 @@ class FixedRow final : public FormFactorSource {
     for (size_t s = 0; s < shooters.size(); ++s) rows[s] = row_;
   }
   uint64_t rowsComputed() const override { return 0; }
+  void setLit(const LitParts& lit) override { shootingPoints = lit.shootingPoint.size(); }
+  size_t shootingPoints = 0;
 
  private:
   SparseRow row_;
@@ -98,27 +101,6 @@ TEST(ReceiverSplit, KeepsTheSurfaceSumAndSplitsByAnalyticFactorsWhereTheHemicube
 
 }  // namespace
 
-namespace {
-
-// FixedRow that remembers the LitParts it was handed.
-class FixedRowSeeingLit final : public FormFactorSource {
- public:
-  explicit FixedRowSeeingLit(SparseRow row) : row_(std::move(row)) {}
-  std::string name() const override { return "fixed"; }
-  size_t preferredBatch() const override { return 1; }
-  void computeRows(std::span<const ShooterRequest> shooters, std::span<SparseRow> rows) override {
-    for (size_t s = 0; s < shooters.size(); ++s) rows[s] = row_;
-  }
-  uint64_t rowsComputed() const override { return 0; }
-  void setLit(const LitParts& lit) override { shootingPoints = lit.shootingPoint.size(); }
-  size_t shootingPoints = 0;
-
- private:
-  SparseRow row_;
-};
-
-}  // namespace
-
 TEST(ReceiverSplit, SplitsFromThePatchsShootingPointAndHandsTheLitPartsOn) {
   // A partly hidden shooter's row is split by the analytic factors from its shooting point
   // (LitParts), not from its centroid, and the hemicube below gets the same LitParts (it sits
@@ -133,8 +115,8 @@ TEST(ReceiverSplit, SplitsFromThePatchsShootingPointAndHandsTheLitPartsOn) {
   LitParts parts = litParts(geo, {}, {});
   const glm::dvec3 from(0.2, 0.0, 0.7);
   parts.shootingPoint[shooter] = from;
-  auto inner = std::make_unique<FixedRowSeeingLit>(row);
-  const FixedRowSeeingLit& seen = *inner;
+  auto inner = std::make_unique<FixedRow>(row);
+  const FixedRow& seen = *inner;
   ReceiverSplitSource source(std::move(inner), geo, 8);
   source.setLit(parts);
   EXPECT_EQ(seen.shootingPoints, geo.patches.size()) << "handed on";
