@@ -155,6 +155,12 @@ TEST(Resume, AStateThatIsNotThisBakesIsRefusedNamingTheFileAndWhatDiffers) {
   refused("a setting that changes the mesh", s + " --element-size 0.125 --resume " + good,
           "solver.element_size 0.0625 in the state, 0.125 here");
   refused("another form-factor method", s + " --form-factors raycast --resume " + good, "solver.form_factors");
+  rad::SolverState older = state(good);  // rows made before rows_revision 2 (a build of before)
+  json key = json::parse(older.keySettings);
+  key.erase("rows_revision");
+  older.keySettings = key.dump();
+  refused("rows made by an older build", s + " --resume " + withState("x", rad::encodeState(older)),
+          "rows_revision unset in the state, 2 here");
   std::string version = bytes;
   version[16] ^= 0x01;  // the version string's first byte, after magic, format and its length
   refused("another version", s + " --resume " + withState("x", version), statePath + ": written by radiosity ");
