@@ -56,7 +56,54 @@ HybridSource::HybridSource(FormFactorSource& hemicube, RaycastSource& raycast, c
     double r = 0.0;
     for (uint32_t k = 0; k < e.vertexCount; ++k) r = std::max(r, glm::length(geo_.vertices[e.vertex[k]] - e.centroid));
     elementRadius_.push_back(r);
+    maxElementRadius_ = std::max(maxElementRadius_, r);
   }
+  buildGrid();
+}
+
+// The grid's cell is half the median patch's query radius (queryRadius), so a query visits
+// about 5 x 5 x 5 cells; at most kMaxDims cells a side.
+void HybridSource::buildGrid() {
+  constexpr int kMaxDims = 64;
+  gridMin_ = geo_.boundsMin;
+  const glm::dvec3 extent = geo_.boundsMax - geo_.boundsMin;
+  const double longest = std::max({extent.x, extent.y, extent.z, 1e-300});
+  std::vector<double> radii;
+  radii.reserve(geo_.patches.size());
+  for (uint32_t p = 0; p < geo_.patches.size(); ++p) radii.push_back(queryRadius(p));
+  double median = longest;
+  if (!radii.empty()) {
+    std::nth_element(radii.begin(), radii.begin() + radii.size() / 2, radii.end());
+    median = radii[radii.size() / 2];
+  }
+  cell_ = std::max(0.5 * median, longest / kMaxDims);
+  for (int a = 0; a < 3; ++a) dims_[a] = std::clamp(int(std::ceil(extent[a] / cell_)), 1, kMaxDims);
+  const size_t cells = size_t(dims_[0]) * dims_[1] * dims_[2];
+  std::vector<uint32_t> cellOf(geo_.elements.size());
+  gridStart_.assign(cells + 1, 0);
+  for (uint32_t j = 0; j < geo_.elements.size(); ++j) {
+    int c[3];
+    for (int a = 0; a < 3; ++a)
+      c[a] = std::clamp(int(std::floor((geo_.elements[j].centroid[a] - gridMin_[a]) / cell_)), 0, dims_[a] - 1);
+    cellOf[j] = uint32_t((size_t(c[2]) * dims_[1] + c[1]) * dims_[0] + c[0]);
+    ++gridStart_[cellOf[j] + 1];
+  }
+  for (size_t c = 0; c < cells; ++c) gridStart_[c + 1] += gridStart_[c];
+  gridElement_.resize(geo_.elements.size());
+  std::vector<uint32_t> at(gridStart_.begin(), gridStart_.end() - 1);
+  for (uint32_t j = 0; j < geo_.elements.size(); ++j) gridElement_[at[cellOf[j]]++] = j;
+}
+
+// How far from patch p's centroid an element's centroid may lie and still be in its near field
+// (nearField's bounding-sphere test, with the largest element radius).
+double HybridSource::queryRadius(uint32_t patchId) const {
+  const Patch& p = geo_.patches[patchId];
+  double diam = 0.0, radius = 0.0;
+  for (uint32_t a = 0; a < p.cornerCount; ++a) {
+    radius = std::max(radius, glm::length(p.corner[a] - p.centroid));
+    for (uint32_t b = a + 1; b < p.cornerCount; ++b) diam = std::max(diam, glm::length(p.corner[a] - p.corner[b]));
+  }
+  return radius + std::max(nearField_ * diam, maxElementRadius_ + kTouch * geo_.diagonal);
 }
 
 HybridSource::HybridSource(std::unique_ptr<FormFactorSource> hemicube, std::unique_ptr<RaycastSource> raycast,
@@ -83,17 +130,32 @@ std::vector<uint32_t> HybridSource::nearField(uint32_t patchId) const {
   }
   const double reach = nearField_ * diam, touch = kTouch * geo_.diagonal;
   std::vector<uint32_t> out;
-  for (uint32_t j = 0; j < geo_.elements.size(); ++j) {
+  auto test = [&](uint32_t j) {
     const Element& e = geo_.elements[j];
-    if (e.surface == p.surface && flat_[p.surface]) continue;  // a flat surface does not see itself
-    // Bounding spheres first: most elements are far from both thresholds.
-    double gap = glm::length(e.centroid - p.centroid) - radius;
-    if (gap >= reach && gap - elementRadius_[j] > touch) continue;
+    if (e.surface == p.surface && flat_[p.surface]) return;  // a flat surface does not see itself
+    // Bounding spheres first: most candidates are far from both thresholds.
+    const double gap = glm::length(e.centroid - p.centroid) - radius;
+    if (gap >= reach && gap - elementRadius_[j] > touch) return;
     bool near = distanceToPolygon(e.centroid, poly, p.normal) < reach;
     for (uint32_t k = 0; k < e.vertexCount && !near; ++k)
       near = distanceToPolygon(geo_.vertices[e.vertex[k]], poly, p.normal) <= touch;
     if (near) out.push_back(j);
+  };
+  // The candidates: the elements of the grid cells that the box of the query ball overlaps
+  // (every element the bounding-sphere test can pass has its centroid in that ball).
+  const double query = queryRadius(patchId) + 1e-9 * geo_.diagonal;
+  int lo[3], hi[3];
+  for (int a = 0; a < 3; ++a) {
+    lo[a] = std::clamp(int(std::floor((p.centroid[a] - query - gridMin_[a]) / cell_)), 0, dims_[a] - 1);
+    hi[a] = std::clamp(int(std::floor((p.centroid[a] + query - gridMin_[a]) / cell_)), 0, dims_[a] - 1);
   }
+  for (int z = lo[2]; z <= hi[2]; ++z)
+    for (int y = lo[1]; y <= hi[1]; ++y)
+      for (int x = lo[0]; x <= hi[0]; ++x) {
+        const size_t c = (size_t(z) * dims_[1] + y) * dims_[0] + x;
+        for (uint32_t k = gridStart_[c]; k < gridStart_[c + 1]; ++k) test(gridElement_[k]);
+      }
+  std::sort(out.begin(), out.end());
   return out;
 }
 

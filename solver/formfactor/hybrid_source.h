@@ -79,7 +79,17 @@ class HybridSource final : public FormFactorSource {
   bool keepRowSum_;
   std::vector<uint8_t> flat_;           // flatSurfaces
   std::vector<double> elementRadius_;  // largest centroid-to-vertex distance per element
+  double maxElementRadius_ = 0.0;
+  // Element centroids binned in a uniform grid (cell side cell_, dims_ cells a side, from
+  // gridMin_), elements of cell c at gridElement_[gridStart_[c] .. gridStart_[c + 1]): nearField
+  // tests the elements of the cells its reach overlaps instead of every element.
+  glm::dvec3 gridMin_{0.0};
+  double cell_ = 1.0;
+  int dims_[3] = {1, 1, 1};
+  std::vector<uint32_t> gridStart_, gridElement_;
   uint64_t nearEntries_ = 0;
+  void buildGrid();
+  double queryRadius(uint32_t patch) const;
   double selectSeconds_ = 0.0, raycastSeconds_ = 0.0;
 };
 

@@ -348,6 +348,41 @@ struct ConstantSource final : FormFactorSource {
 };
 }  // namespace
 
+TEST(Hybrid, TheNearFieldFromTheGridIsTheOneOfTestingEveryElement) {
+  // nearField tests the elements of the grid cells its reach overlaps; the answer is the one of
+  // testing every element (within near_field x the shooter's diameter of its polygon, or
+  // touching it; not on its own flat surface), for every patch of the Cornell box at three near
+  // fields, the adaptive bake's 2 among them.
+  Scene scene = loadScene(scenePath("cornell_box.json"), {{"solver.patch_size", 120}, {"solver.element_size", 40}});
+  const Geometry geo = buildGeometry(scene);
+  const std::vector<uint8_t> flat = flatSurfaces(geo);
+  ConstantSource constant(geo);
+  RaycastSource raycast(geo, {1});
+  size_t compared = 0;
+  for (double nearField : {0.5, 1.0, 2.0}) {
+    HybridSource hybrid(constant, raycast, geo, nearField);
+    for (uint32_t s = 0; s < geo.patches.size(); ++s) {
+      const Patch& p = geo.patches[s];
+      std::span<const glm::dvec3> poly(p.corner, p.cornerCount);
+      double diam = 0.0;
+      for (uint32_t a = 0; a < p.cornerCount; ++a)
+        for (uint32_t b = a + 1; b < p.cornerCount; ++b) diam = std::max(diam, glm::length(p.corner[a] - p.corner[b]));
+      std::vector<uint32_t> every;
+      for (uint32_t j = 0; j < geo.elements.size(); ++j) {
+        const Element& e = geo.elements[j];
+        if (e.surface == p.surface && flat[p.surface]) continue;
+        bool near = distanceToPolygon(e.centroid, poly, p.normal) < nearField * diam;
+        for (uint32_t k = 0; k < e.vertexCount && !near; ++k)
+          near = distanceToPolygon(geo.vertices[e.vertex[k]], poly, p.normal) <= 1e-6 * geo.diagonal;
+        if (near) every.push_back(j);
+      }
+      ASSERT_EQ(hybrid.nearField(s), every) << "patch " << s << ", near field " << nearField;
+      compared += every.size();
+    }
+  }
+  EXPECT_GT(compared, 1000u);
+}
+
 TEST(Hybrid, NearFieldEntriesTakeTheRayCastValue) {
   // Perpendicular unit squares sharing an edge, patches 0.25, elements 0.125. Near field of a
   // shooter patch at the shared edge with near_field 1 (diameter 0.354): receivers whose
