@@ -25,8 +25,8 @@ namespace rad {
 struct HemicubeOptions {
   uint32_t resolution = 128;
   // The hemicube sits at the shooter's centroid (a partly hidden patch's at its shooting point:
-  // setLit) pushed off along its normal by offset x the scene's diagonal; the near plane is nearPlane x the diagonal. Both relative, so a scene
-  // scaled by 1e-3 or 1e4 gives the same answer.
+  // setLit) pushed off along its normal by offset x the scene's diagonal; the near plane is
+  // nearPlane x the diagonal. Both relative, so a scene scaled by 1e-3 or 1e4 gives the same answer.
   double offset = 1e-5;
   double nearPlane = 1e-6;
   uint32_t batch = 0;  // hemicubes per submission; 0 = chosen from memory and device limits

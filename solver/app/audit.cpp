@@ -263,11 +263,7 @@ AuditResult auditPrepared(const Prepared& p, const AuditOptions& o, const StageC
   EmbreeScene embree(geo);
   // The adaptive bake's partly hidden patches shoot from their lit part (LitParts): their
   // hemicubes are audited where the bake renders them.
-  if (p.scene.solver.refinement == Refinement::Adaptive) {
-    std::vector<uint8_t> hidden = hiddenElements(geo, embree);
-    std::vector<uint64_t> cells = hiddenCells(geo, embree, hidden);
-    source.setLit(litParts(geo, std::move(hidden), std::move(cells)));
-  }
+  if (p.scene.solver.refinement == Refinement::Adaptive) source.setLit(litParts(geo, embree));
   const double tEmbree = clock.sinceStart();
 
   // Shooters spread evenly over the patch list (which runs surface by surface).

@@ -15,11 +15,7 @@ DirectFirstSource::DirectFirstSource(const Scene& scene, const Geometry& geometr
   emitter_.assign(geometry.patches.size(), 0);
   patchExitance_ = patchExitance(scene, geometry);
   // Without occlusion nothing is hidden (and no rays are cast to find out).
-  std::vector<uint8_t> hidden = raycast_->occlusion() ? hiddenElements(geometry, raycast_->embree())
-                                                      : std::vector<uint8_t>(geometry.elements.size(), 0);
-  std::vector<uint64_t> cells = raycast_->occlusion() ? hiddenCells(geometry, raycast_->embree(), hidden)
-                                                      : std::vector<uint64_t>(geometry.elements.size(), 0);
-  LitParts lit = litParts(geometry, std::move(hidden), std::move(cells));
+  LitParts lit = raycast_->occlusion() ? litParts(geometry, raycast_->embree()) : litParts(geometry, {}, {});
   for (uint32_t p = 0; p < geometry.patches.size(); ++p) {
     if (lit.partlyHidden[p]) ++partlyHidden_;
     const glm::dvec3& m = patchExitance_[p];

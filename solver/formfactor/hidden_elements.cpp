@@ -202,4 +202,10 @@ LitParts litParts(const Geometry& g, std::vector<uint8_t> hidden, std::vector<ui
   return parts;
 }
 
+LitParts litParts(const Geometry& g, const EmbreeScene& embree) {
+  std::vector<uint8_t> hidden = hiddenElements(g, embree);
+  std::vector<uint64_t> cells = hiddenCells(g, embree, hidden);
+  return litParts(g, std::move(hidden), std::move(cells));
+}
+
 }  // namespace rad

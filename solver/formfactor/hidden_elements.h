@@ -34,5 +34,7 @@ double litFraction(uint64_t hiddenCells);
 // LitParts from the hidden elements and their cells (hiddenCells; empty: all lit): the lit
 // shares, the partly hidden patches, and each patch's shooting point.
 LitParts litParts(const Geometry& geometry, std::vector<uint8_t> hidden, std::vector<uint64_t> cells);
+// The same, the hidden elements and cells found by casting rays (hiddenElements, hiddenCells).
+LitParts litParts(const Geometry& geometry, const EmbreeScene& embree);
 
 }  // namespace rad

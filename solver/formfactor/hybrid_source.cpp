@@ -58,7 +58,22 @@ HybridSource::HybridSource(FormFactorSource& hemicube, RaycastSource& raycast, c
     elementRadius_.push_back(r);
     maxElementRadius_ = std::max(maxElementRadius_, r);
   }
+  patchRadius_.reserve(geo_.patches.size());
+  patchDiameter_.reserve(geo_.patches.size());
+  for (const Patch& p : geo_.patches) {
+    double diam = 0.0, radius = 0.0;
+    for (uint32_t a = 0; a < p.cornerCount; ++a) {
+      radius = std::max(radius, glm::length(p.corner[a] - p.centroid));
+      for (uint32_t b = a + 1; b < p.cornerCount; ++b) diam = std::max(diam, glm::length(p.corner[a] - p.corner[b]));
+    }
+    patchRadius_.push_back(radius);
+    patchDiameter_.push_back(diam);
+  }
   buildGrid();
+}
+
+int HybridSource::gridCoord(int axis, double x) const {
+  return std::clamp(int(std::floor((x - gridMin_[axis]) / cell_)), 0, dims_[axis] - 1);
 }
 
 // The grid's cell is half the median patch's query radius (queryRadius), so a query visits
@@ -83,8 +98,7 @@ void HybridSource::buildGrid() {
   gridStart_.assign(cells + 1, 0);
   for (uint32_t j = 0; j < geo_.elements.size(); ++j) {
     int c[3];
-    for (int a = 0; a < 3; ++a)
-      c[a] = std::clamp(int(std::floor((geo_.elements[j].centroid[a] - gridMin_[a]) / cell_)), 0, dims_[a] - 1);
+    for (int a = 0; a < 3; ++a) c[a] = gridCoord(a, geo_.elements[j].centroid[a]);
     cellOf[j] = uint32_t((size_t(c[2]) * dims_[1] + c[1]) * dims_[0] + c[0]);
     ++gridStart_[cellOf[j] + 1];
   }
@@ -96,14 +110,8 @@ void HybridSource::buildGrid() {
 
 // How far from patch p's centroid an element's centroid may lie and still be in its near field
 // (nearField's bounding-sphere test, with the largest element radius).
-double HybridSource::queryRadius(uint32_t patchId) const {
-  const Patch& p = geo_.patches[patchId];
-  double diam = 0.0, radius = 0.0;
-  for (uint32_t a = 0; a < p.cornerCount; ++a) {
-    radius = std::max(radius, glm::length(p.corner[a] - p.centroid));
-    for (uint32_t b = a + 1; b < p.cornerCount; ++b) diam = std::max(diam, glm::length(p.corner[a] - p.corner[b]));
-  }
-  return radius + std::max(nearField_ * diam, maxElementRadius_ + kTouch * geo_.diagonal);
+double HybridSource::queryRadius(uint32_t p) const {
+  return patchRadius_[p] + std::max(nearField_ * patchDiameter_[p], maxElementRadius_ + kTouch * geo_.diagonal);
 }
 
 HybridSource::HybridSource(std::unique_ptr<FormFactorSource> hemicube, std::unique_ptr<RaycastSource> raycast,
@@ -123,12 +131,7 @@ StageTimes HybridSource::stageTimes() const {
 std::vector<uint32_t> HybridSource::nearField(uint32_t patchId) const {
   const Patch& p = geo_.patches[patchId];
   std::span<const dvec3> poly(p.corner, p.cornerCount);
-  double diam = 0.0, radius = 0.0;
-  for (uint32_t a = 0; a < p.cornerCount; ++a) {
-    radius = std::max(radius, glm::length(p.corner[a] - p.centroid));
-    for (uint32_t b = a + 1; b < p.cornerCount; ++b) diam = std::max(diam, glm::length(p.corner[a] - p.corner[b]));
-  }
-  const double reach = nearField_ * diam, touch = kTouch * geo_.diagonal;
+  const double radius = patchRadius_[patchId], reach = nearField_ * patchDiameter_[patchId], touch = kTouch * geo_.diagonal;
   std::vector<uint32_t> out;
   auto test = [&](uint32_t j) {
     const Element& e = geo_.elements[j];
@@ -145,10 +148,7 @@ std::vector<uint32_t> HybridSource::nearField(uint32_t patchId) const {
   // (every element the bounding-sphere test can pass has its centroid in that ball).
   const double query = queryRadius(patchId) + 1e-9 * geo_.diagonal;
   int lo[3], hi[3];
-  for (int a = 0; a < 3; ++a) {
-    lo[a] = std::clamp(int(std::floor((p.centroid[a] - query - gridMin_[a]) / cell_)), 0, dims_[a] - 1);
-    hi[a] = std::clamp(int(std::floor((p.centroid[a] + query - gridMin_[a]) / cell_)), 0, dims_[a] - 1);
-  }
+  for (int a = 0; a < 3; ++a) lo[a] = gridCoord(a, p.centroid[a] - query), hi[a] = gridCoord(a, p.centroid[a] + query);
   for (int z = lo[2]; z <= hi[2]; ++z)
     for (int y = lo[1]; y <= hi[1]; ++y)
       for (int x = lo[0]; x <= hi[0]; ++x) {

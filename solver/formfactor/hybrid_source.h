@@ -80,6 +80,7 @@ class HybridSource final : public FormFactorSource {
   std::vector<uint8_t> flat_;           // flatSurfaces
   std::vector<double> elementRadius_;  // largest centroid-to-vertex distance per element
   double maxElementRadius_ = 0.0;
+  std::vector<double> patchRadius_, patchDiameter_;  // per patch: largest centroid-to-corner, corner-to-corner
   // Element centroids binned in a uniform grid (cell side cell_, dims_ cells a side, from
   // gridMin_), elements of cell c at gridElement_[gridStart_[c] .. gridStart_[c + 1]): nearField
   // tests the elements of the cells its reach overlaps instead of every element.
@@ -89,6 +90,7 @@ class HybridSource final : public FormFactorSource {
   std::vector<uint32_t> gridStart_, gridElement_;
   uint64_t nearEntries_ = 0;
   void buildGrid();
+  int gridCoord(int axis, double x) const;  // the grid cell along an axis holding coordinate x
   double queryRadius(uint32_t patch) const;
   double selectSeconds_ = 0.0, raycastSeconds_ = 0.0;
 };

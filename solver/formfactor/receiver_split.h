@@ -7,8 +7,9 @@
 // how the pixel grid happened to fall. This source keeps the hemicube's sum over each receiving
 // surface (the covered part of the hemisphere, which the pixel count measures well) and splits
 // it over the surface's elements by their analytic point-to-element factors from the shooter's
-// centre (a partly hidden patch's shooting point, LitParts), cos_s cos_r A / (pi r^2) times the element's lit share (setLit: 0 for hidden
-// elements, the lit cells' share for those a wall crosses), among the elements the hemicube
+// centre (a partly hidden patch's shooting point, LitParts), cos_s cos_r A / (pi r^2) times the
+// element's lit share (setLit: 0 for hidden elements, the lit cells' share for those a wall
+// crosses), among the elements the hemicube
 // saw: those that caught a pixel, and those within one pixel footprint of one (footprint at
 // distance r: r x 2/R / sqrt(cos_r)) but not within 3/4 of a footprint of a facing element
 // that no pixel came near (a shadow), found by spreading over the surface's element adjacency.

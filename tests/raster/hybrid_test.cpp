@@ -179,8 +179,7 @@ TEST(Hybrid, APartlyHiddenPatchShootsFromItsLitPart) {
   const Geometry geo = buildGeometry(scene);
   const double kNearField = scene.solver.adaptive.near_field;
   RaycastSource judge(geo, {64});
-  const std::vector<uint8_t> hidden = hiddenElements(geo, judge.embree());
-  const LitParts parts = litParts(geo, hidden, hiddenCells(geo, judge.embree(), hidden));
+  const LitParts parts = litParts(geo, judge.embree());
   judge.setLit(parts);
   std::vector<ShooterRequest> req;
   for (uint32_t p = 0; p < geo.patches.size(); ++p)

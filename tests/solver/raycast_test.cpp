@@ -681,8 +681,7 @@ TEST(LitParts, APartlyHiddenPatchShootsFromALitPointOfItself) {
     scene.solver.patch_size = patchSize;
     const Geometry geo = buildGeometry(scene);
     const EmbreeScene embree(geo);
-    const std::vector<uint8_t> hidden = hiddenElements(geo, embree);
-    const LitParts parts = litParts(geo, hidden, hiddenCells(geo, embree, hidden));
+    const LitParts parts = litParts(geo, embree);
     ASSERT_EQ(parts.shootingPoint.size(), geo.patches.size());
     int partly = 0;
     for (uint32_t p = 0; p < geo.patches.size(); ++p) {
