@@ -117,7 +117,7 @@ struct Prepared {
 Prepared prepare(const PrepareOptions& options, StageClock& clock);
 
 // The form-factor source that scene.solver.form_factors names, on `ctx` (one factory row per
-// method, solver/app/bake.cpp).
+// method, solver/app/form_factor_sources.cpp).
 // occlusion false (the effect plan found nothing can block anything): the ray casters cast no
 // shadow rays.
 std::unique_ptr<FormFactorSource> makeFormFactorSource(const vk::Context& ctx, const Scene& scene,
