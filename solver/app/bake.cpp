@@ -377,7 +377,8 @@ Solved solve(const Prepared& p, const BakeOptions& o, const SolverState* resume,
     std::fprintf(stderr, "%s\n", effectSummary(p.effects).c_str());
   }
   shootLights(p, s);
-  if (direct) s.displayAhead = std::make_unique<DisplayDirectAhead>(scene, p.geo, direct->raycast().embree(), displayOptions(p, s));
+  if (direct) s.displayAhead = std::make_unique<DisplayDirectAhead>(scene, p.geo, direct->raycast().embree(), direct->hidden(),
+                                                              displayOptions(p, s));
 
   if (scene.solver.form_factors != FormFactorMethod::Raycast)
     if (std::string w = slowHemicubeWarning(scene.solver.hemicube_resolution,
@@ -461,6 +462,9 @@ RefinementReport refinementReport(const Scene& scene, const Geometry& geo, const
   r.directRays = d.directRays;
   r.evaluations = d.mesh.evaluations;
   r.indirectSmoothing = ao.indirectSmoothing;
+  r.contact = ao.contactReach > 0.0;
+  r.contactVertices = d.contact.vertices, r.contactFactors = d.contact.factors;
+  r.contactVisibilityPoints = d.contact.visibilityPoints, r.contactSeconds = d.contact.seconds;
   r.elements = geo.elements.size();
   const std::vector<RefineCounts> counts = refineCountsPerSurface(geo, d.mesh);
   for (size_t i = 0; i < counts.size() && i < scene.surfaces.size(); ++i) {

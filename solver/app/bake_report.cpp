@@ -40,6 +40,9 @@ nlohmann::json toJson(const BakeReport& r) {
                               {"display_vertices", rf.displayVertices}, {"display_triangles", rf.displayTriangles},
                               {"direct_rays", rf.directRays}, {"evaluations", rf.evaluations},
                               {"indirect_smoothing", rf.indirectSmoothing}, {"surfaces", surfaces}});
+    if (rf.contact)
+      run["refinement"]["contact"] = {{"vertices", rf.contactVertices}, {"factors", rf.contactFactors},
+                                      {"visibility_points", rf.contactVisibilityPoints}, {"seconds", rf.contactSeconds}};
   }
   const DisplayReport& d = r.display;
   run["display"] = {{"exposure_ev", d.ev},          {"fixed_exposure", d.fixedExposure},

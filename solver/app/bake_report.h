@@ -155,6 +155,10 @@ struct RefinementReport {
   uint64_t emitterPatches = 0, partlyHiddenPatches = 0, elements = 0, splitElements = 0, cells = 0;
   uint64_t displayVertices = 0, displayTriangles = 0, directRays = 0, evaluations = 0;
   double indirectSmoothing = 0.0;
+  // The gather at contacts (solve/contact_gather.h), reported where contact_reach > 0.
+  bool contact = false;
+  uint64_t contactVertices = 0, contactFactors = 0, contactVisibilityPoints = 0;
+  double contactSeconds = 0.0;
   struct Surface {
     std::string name;
     uint64_t elements = 0, splitElements = 0, cells = 0;

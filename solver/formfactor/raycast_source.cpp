@@ -120,6 +120,19 @@ std::vector<uint32_t>& scratchPerm() {
 }  // namespace
 
 double pointToPolygonFactor(const dvec3& p, const dvec3& n, std::span<const dvec3> polygon) {
+  // A triangle or quad wholly in front of the plane is its own clipped polygon (clipToHemisphere
+  // keeps every corner, and adds none): summed as it is, the same to the bit.
+  if (polygon.size() <= 4) {
+    std::array<dvec3, 4> r;
+    bool front = true;
+    for (size_t k = 0; k < polygon.size() && front; ++k) r[k] = polygon[k] - p, front = glm::dot(n, r[k]) >= 0.0;
+    if (front) {
+      if (polygon.size() < 3) return 0.0;
+      double sum = 0.0;
+      for (size_t k = 0; k < polygon.size(); ++k) sum += edgeTerm(n, r[k], r[(k + 1) % polygon.size()]);
+      return std::abs(sum) / (2.0 * M_PI);
+    }
+  }
   thread_local std::vector<dvec3> clipped;  // no allocation per call
   clipToHemisphere(p, n, polygon, clipped);
   return lambertSum(n, clipped);

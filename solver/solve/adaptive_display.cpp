@@ -115,6 +115,17 @@ std::vector<uint8_t> curvedFacets(const Geometry& g, const std::vector<dvec3>& n
   return out;
 }
 
+// The elements split to the full depth whatever the values: curved quads (curvedQuads), and
+// with contactReach the elements at a contact (solve/contact_gather.h), for the gathered light
+// to show.
+std::vector<uint8_t> forcedElements(const Geometry& g, const std::vector<uint8_t>& hidden,
+                                    const std::vector<dvec3>& normals, const AdaptiveDisplayOptions& o) {
+  std::vector<uint8_t> out = contactElements(g, hidden, o.contactReach > 0.0 ? o.elementSize : 0.0);
+  const std::vector<uint8_t> curved = curvedQuads(g, normals);
+  for (size_t i = 0; i < out.size(); ++i) out[i] |= curved[i];
+  return out;
+}
+
 // Per element, the levels refineDisplayMesh splits a quad to whatever the values say: the full
 // depth on curved quads, for the C1 indirect (SmoothField) to show (at one level, bands
 // remained in the lower half of thesis_sphere_torus's sphere).
@@ -183,9 +194,10 @@ struct PointKeyHash {
 }  // namespace
 
 struct DisplayDirectAhead::State {
-  State(const Scene& scene, const Geometry& geometry, const EmbreeScene& embree, const AdaptiveDisplayOptions& o)
+  State(const Scene& scene, const Geometry& geometry, const EmbreeScene& embree, const std::vector<uint8_t>& hidden,
+        const AdaptiveDisplayOptions& o)
       : scene(scene), g(geometry), at(scene, geometry, embree, o), maxDepth(o.maxDepth), tolerance(o.tolerance),
-        lights(o.lights) {}
+        lights(o.lights), forced(forcedElements(geometry, hidden, at.normals(), o)) {}
   void run();
   // ro: the first pass's options (its forced splits of curved quads), given a tolerance.
   void guessSplits(DisplayRefineOptions ro);
@@ -195,6 +207,7 @@ struct DisplayDirectAhead::State {
   int maxDepth;
   double tolerance;
   const LightIrradiance* lights;
+  std::vector<uint8_t> forced;  // forcedElements
   // The points of the cells a refinement by the direct light alone splits (guessSplits), made
   // after the others: found in `guessed` under the mutex.
   mutable std::mutex mutex;
@@ -216,7 +229,7 @@ void DisplayDirectAhead::State::run() {
   DisplayRefineOptions ro;
   ro.maxDepth = maxDepth;
   ro.tolerance = std::numeric_limits<double>::infinity();
-  ro.minDepth = forcedDepth(curvedQuads(g, at.normals()), maxDepth);
+  ro.minDepth = forcedDepth(forced, maxDepth);
   refineDisplayMesh(g, ro, [&](std::span<const DisplayPoint> pts, std::span<dvec3> out) {
     if (stopping.load(std::memory_order_relaxed)) return;
     points.insert(points.end(), pts.begin(), pts.end());
@@ -279,8 +292,8 @@ void DisplayDirectAhead::State::guessSplits(DisplayRefineOptions ro) {
 }
 
 DisplayDirectAhead::DisplayDirectAhead(const Scene& scene, const Geometry& geometry, const EmbreeScene& embree,
-                                       const AdaptiveDisplayOptions& options)
-    : state_(std::make_unique<State>(scene, geometry, embree, options)) {
+                                       const std::vector<uint8_t>& hidden, const AdaptiveDisplayOptions& options)
+    : state_(std::make_unique<State>(scene, geometry, embree, hidden, options)) {
   state_->thread = std::thread([s = state_.get()] { s->run(); });
 }
 
@@ -470,11 +483,7 @@ AdaptiveDisplay buildAdaptiveDisplay(const Scene& scene, const Geometry& g, cons
   ro.maxDepth = o.maxDepth;
   ro.tolerance = o.tolerance;
   ro.floor = area > 0.0 ? 0.01 * meanB / area : 0.0;
-  // Curved quads are split to the full depth (forcedDepth), and so is an element at a contact
-  // (solve/contact_gather.h), for the gathered light to show.
-  std::vector<uint8_t> forced = contactElements(g, hidden, o.contactReach > 0.0 ? o.elementSize : 0.0);
-  for (size_t i = 0; i < forced.size(); ++i) forced[i] |= curved[i];
-  ro.minDepth = forcedDepth(forced, o.maxDepth);
+  ro.minDepth = forcedDepth(forcedElements(g, hidden, normals, o), o.maxDepth);
   auto evaluate = [&](std::span<const DisplayPoint> pts, std::span<dvec3> out) {
     constexpr size_t kChunk = 64;
     parallelFor((pts.size() + kChunk - 1) / kChunk, [&](size_t c) {

@@ -92,8 +92,9 @@ AdaptiveDisplay buildAdaptiveDisplay(const Scene& scene, const Geometry& geometr
 
 // The direct light (emitters and lights) at the display points that do not depend on the
 // solution, made on a thread of the lowest priority while the solve runs: the grid's corners, every
-// element's first midpoints and centre, and the cells curved quads split whatever the values
-// (refineDisplayMesh asks for these before any value can split a cell); then, with what time is
+// element's first midpoints and centre, and the cells curved quads and the elements at contacts
+// split whatever the values (refineDisplayMesh asks for these before any value can split a
+// cell); then, with what time is
 // left, the points of the cells that a refinement by the direct light alone splits (the
 // solution's indirect part, smooth, splits fewer: nearly all the real refinement's points, the
 // penumbrae's costly ones among them). The direct light at a point depends on the point alone,
@@ -102,9 +103,10 @@ AdaptiveDisplay buildAdaptiveDisplay(const Scene& scene, const Geometry& geometr
 // during the solve (its queue thread is serial); this fills it.
 class DisplayDirectAhead {
  public:
-  // options' lights, if any, and embree must outlive this.
+  // options' lights, if any, and embree must outlive this. hidden: as buildAdaptiveDisplay's,
+  // for the elements at contacts it splits to the full depth (options.contactReach > 0).
   DisplayDirectAhead(const Scene& scene, const Geometry& geometry, const EmbreeScene& embree,
-                     const AdaptiveDisplayOptions& options);
+                     const std::vector<uint8_t>& hidden, const AdaptiveDisplayOptions& options);
   ~DisplayDirectAhead();  // stops the thread and waits for it
   DisplayDirectAhead(const DisplayDirectAhead&) = delete;
   DisplayDirectAhead& operator=(const DisplayDirectAhead&) = delete;

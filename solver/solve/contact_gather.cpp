@@ -38,7 +38,7 @@ double window(double distance, double reach) {
 
 // Beyond this many element sizes an element shoots as one polygon at its display cells' mean,
 // nearer each of its display triangles at its own display radiosity.
-constexpr double kCellsWithin = 2.0;
+constexpr double kCellsWithin = 1.0;
 
 // The elements that shoot in the near field: all but emitters (the emitters' light is evaluated
 // at each display point already), hidden ones too: an element the face of a block crosses with
@@ -50,17 +50,17 @@ constexpr double kCellsWithin = 2.0;
 struct NearSources {
   const Geometry& g;
   const Geometry& tri;
-  const std::vector<dvec3>& elementB;
   const std::vector<uint32_t>& source;  // per display triangle, its element
   std::vector<dvec3> display, elementDisplay;
   std::vector<uint32_t> first, order;  // element j's triangles: order[first[j] .. first[j + 1])
+  std::vector<double> radius;  // per element, the farthest corner from its centroid
   CentroidGrid grid;
   double reach;
 
-  NearSources(const Scene& scene, const Geometry& geo, const std::vector<dvec3>& B,
-              const DisplayMesh& d, double r)
-      : g(geo), tri(d.geometry), elementB(B), source(d.sourceElement), display(tri.elements.size()),
-        first(geo.elements.size() + 1, 0), grid(geo, skipped(scene, geo), r), reach(r) {
+  NearSources(const Scene& scene, const Geometry& geo, const DisplayMesh& d, double r)
+      : g(geo), tri(d.geometry), source(d.sourceElement), display(tri.elements.size()),
+        first(geo.elements.size() + 1, 0), radius(radii(geo)),
+        grid(geo, skipped(scene, geo), r + 2.0 * *std::max_element(radius.begin(), radius.end())), reach(r) {
     for (size_t t = 0; t < tri.elements.size(); ++t) ++first[source[t] + 1];
     for (size_t j = 0; j < g.elements.size(); ++j) first[j + 1] += first[j];
     order.resize(tri.elements.size());
@@ -80,6 +80,13 @@ struct NearSources {
     for (size_t j = 0; j < g.elements.size(); ++j)
       if (area[j] > 0.0) elementDisplay[j] /= area[j];
   }
+  static std::vector<double> radii(const Geometry& g) {
+    std::vector<double> out(g.elements.size(), 0.0);
+    for (size_t j = 0; j < g.elements.size(); ++j)
+      for (uint32_t k = 0; k < g.elements[j].vertexCount; ++k)
+        out[j] = std::max(out[j], glm::length(g.vertices[g.elements[j].vertex[k]] - g.elements[j].centroid));
+    return out;
+  }
   static std::vector<uint8_t> skipped(const Scene& scene, const Geometry& g) {
     std::vector<uint8_t> out(g.elements.size(), 0);
     for (size_t j = 0; j < out.size(); ++j)
@@ -87,33 +94,58 @@ struct NearSources {
     return out;
   }
 
-  // The windowed gather at x (normal n): the display's (first) and the elements' (second).
-  // factors counts the point-to-polygon factors evaluated.
-  std::pair<dvec3, dvec3> gather(const dvec3& x, const dvec3& n, uint64_t& factors) const {
+  // The elements that can shoot to a point of element i in the near field (centroids within
+  // reach plus both elements' radii of its centroid; not in its plane, nor any of their display
+  // triangles: facing() refuses those at every point), in the grid's order.
+  std::vector<uint32_t> candidates(uint32_t i) const {
+    std::vector<uint32_t> out;
+    const Element& a = g.elements[i];
+    grid.forNear(a.centroid, [&](uint32_t j) {
+      const double r = reach + radius[i] + radius[j];
+      const dvec3 d = g.elements[j].centroid - a.centroid;
+      if (!(glm::dot(d, d) < r * r)) return;
+      bool inPlane = glm::dot(a.normal, g.elements[j].normal) >= kCoplanarCosine;
+      for (uint32_t o = first[j]; o < first[j + 1] && inPlane; ++o)
+        inPlane = glm::dot(a.normal, tri.elements[order[o]].normal) >= kCoplanarCosine;
+      if (!inPlane) out.push_back(j);
+    });
+    return out;
+  }
+
+  // The windowed gather at x (normal n) of the elements `from` (candidates of x's element):
+  // each display triangle at its own radiosity (first) and at its element's display mean
+  // (second); an element beyond kCellsWithin sizes as one polygon at that mean in both. The
+  // second is what the elements' means deliver, the first the same light as the display
+  // distributes it within each element. factors counts the point-to-polygon factors evaluated.
+  std::pair<dvec3, dvec3> gather(const dvec3& x, const dvec3& n, std::span<const uint32_t> from,
+                                 uint64_t& factors) const {
     dvec3 nd(0.0), ne(0.0);
-    grid.forNear(x, [&](uint32_t j) {
+    for (uint32_t j : from) {
       const Element& e = g.elements[j];
       const double distance = glm::length(e.centroid - x);
+      if (distance >= reach + radius[j]) continue;  // no triangle of it within reach either
       if (distance > kCellsWithin * std::sqrt(e.area)) {
+        if (!facing(x, n, e.centroid, e.normal)) continue;
         const double w = window(distance, reach);
-        if (w == 0.0 || !facing(x, n, e.centroid, e.normal)) return;
+        if (w == 0.0) continue;
         std::array<dvec3, 4> poly;
         for (uint32_t k = 0; k < e.vertexCount; ++k) poly[k] = g.vertices[e.vertex[k]];
         const double f = w * pointToPolygonFactor(x, n, std::span<const dvec3>(poly.data(), e.vertexCount));
         ++factors;
-        nd += f * elementDisplay[j], ne += f * elementB[j];
-        return;
+        nd += f * elementDisplay[j], ne += f * elementDisplay[j];
+        continue;
       }
       for (uint32_t o = first[j]; o < first[j + 1]; ++o) {
         const Element& c = tri.elements[order[o]];
+        if (!facing(x, n, c.centroid, c.normal)) continue;
         const double w = window(glm::length(c.centroid - x), reach);
-        if (w == 0.0 || !facing(x, n, c.centroid, c.normal)) continue;
+        if (w == 0.0) continue;
         const std::array<dvec3, 3> poly = {tri.vertices[c.vertex[0]], tri.vertices[c.vertex[1]], tri.vertices[c.vertex[2]]};
         const double f = w * pointToPolygonFactor(x, n, poly);
         ++factors;
-        nd += f * display[order[o]], ne += f * elementB[j];
+        nd += f * display[order[o]], ne += f * elementDisplay[j];
       }
-    });
+    }
     return {nd, ne};
   }
 };
@@ -445,17 +477,20 @@ ContactGatherStats gatherAtContacts(const Scene& scene, const Geometry& g, const
   ContactGatherStats stats;
   if (!(reach > 0.0)) return stats;
   const double t0 = now();
-  const NearSources src(scene, g, elementB, d, reach);
+  const NearSources src(scene, g, d, reach);
   // Each element's far part: its indirect light less what its near field gave it, G at its
   // centroid, where the ray-cast near field of the solve evaluates the factors to its shooters
   // (formfactor/raycast_source.h); interpolated as the indirect light is.
   std::vector<dvec3> far = indirect;
   std::vector<uint8_t> near(g.elements.size(), 0);
   std::vector<uint64_t> factors(g.elements.size(), 0);
+  std::vector<std::vector<uint32_t>> candidates(g.elements.size());
   parallelFor(g.elements.size(), [&](size_t i) {
     if (hidden[i]) return;
-    far[i] -= src.gather(g.elements[i].centroid, g.elements[i].normal, factors[i]).second;
+    candidates[i] = src.candidates(uint32_t(i));
+    far[i] -= src.gather(g.elements[i].centroid, g.elements[i].normal, candidates[i], factors[i]).second;
     near[i] = factors[i] > 0;
+    if (!near[i]) candidates[i] = {};
   });
   const std::vector<dvec3> farV = toVertices(far);
   // The far part's change by the occluders near the points of contact elements: FarVisibility
@@ -499,7 +534,7 @@ ContactGatherStats gatherAtContacts(const Scene& scene, const Geometry& g, const
       for (uint32_t c = 0; c < 4; ++c) visible += w[c] * probe->corner[4 * p.element + c];
     }
     const Material& m = scene.materials[e.material];
-    out[k] = glm::max(d.values[k] + m.reflectance * (change[k] + visible + src.gather(x, e.normal, vertexFactors[k]).first), m.emission);
+    out[k] = glm::max(d.values[k] + m.reflectance * (change[k] + visible + src.gather(x, e.normal, candidates[p.element], vertexFactors[k]).first), m.emission);
   });
   d.values = std::move(out);
   for (uint64_t f : factors) stats.factors += f;

@@ -11,12 +11,18 @@
 // solution delivered from the same cells at their elements' means:
 //   H(x) = F(x) + N(x),  N(x) = sum_c w(|c - x|) F(x -> c) B_display(c),
 // F(x) the far part, interpolated as the indirect light is (toVertices) from each element's
-// indirect light less G_i, the same sum at its centroid with B_element(c) (where the solve's
-// ray-cast near field evaluates a receiver's factors). w is 1 up to reach / 2 and fades to 0 at
-// reach; the far part, what lies beyond, changes over the window's length, so a reach of a few
-// elements keeps its interpolation error small (at 2 elements the Cornell box's room corners
-// came out 2-3% dark one element up). Nearer than 2 element sizes each display triangle
-// shoots, farther its element as one polygon at its triangles' mean. No shadow rays: within
+// indirect light less G_i, the same sum at its centroid with each cell at its element's display
+// mean (where the solve's ray-cast near field evaluates a receiver's factors). So the gather
+// moves the near light within the elements as the display has it, and keeps the solve's
+// amount: with the solve's element values in G_i instead, the floor's display means beside the
+// Cornell box's short block, a few percent above them, came into the face's base as well
+// (its lowest rows +12% on average against +8%; RMS 1.25% against 1.16%).
+// w is 1 up to reach / 2 and fades to 0 at reach; the far part, what lies beyond, changes over
+// the window's length, so a reach of a few elements keeps its interpolation error small (at 2
+// elements the Cornell box's room corners came out 2-3% dark one element up). Within one
+// element size each display triangle shoots, farther its element as one polygon at its
+// triangles' mean (within two sizes: 2.5 times the factors for an RMS 0.03% lower in the
+// Cornell box). No shadow rays: within
 // reach of a contact the neighbours see each other (an occluder inside a few centimetres is
 // not looked for). Deterministic: fixed points, fixed summation order.
 #pragma once

@@ -153,6 +153,29 @@ TEST(ContactGather, AHiddenElementsLitPartStillLightsTheBase) {
   EXPECT_LT(worstAtTheBase(c), 0.12);
 }
 
+// What the gather takes away at the centroids (G) is the near light at the display's element
+// means, not at the solve's element values: it moves the near light within each element as the
+// display has it and leaves the amount to the solve. So a display whose means differ from the
+// solve's values (the Cornell box's floor beside the short block: display means a few percent
+// above them, which had come into the face's base) gives the same change: here the solve's floor
+// values 30% higher change no display value (without the far part's visibility, the only other
+// user of the element values); taken in G, they changed it.
+TEST(ContactGather, TheNearLightIsMovedWithinElementsNotAddedToThem) {
+  const Scene scene = wallOnFloor();
+  const Case c = makeCase(scene);
+  const ToVertices toVertices = [&](const std::vector<dvec3>& v) {
+    return extrapolateBorders(c.g, vertexAverage(c.g, v), c.hidden);
+  };
+  DisplayMesh asSolved = c.display, brighter = c.display;
+  gatherAtContacts(scene, c.g, c.elementB, c.indirect, c.vertexIndirect, c.hidden, toVertices, 4.0 * kS, asSolved);
+  std::vector<dvec3> elementB = c.elementB;
+  for (size_t j = 0; j < elementB.size(); ++j)
+    if (c.g.elements[j].surface != c.wall) elementB[j] *= 1.3;
+  gatherAtContacts(scene, c.g, elementB, c.indirect, c.vertexIndirect, c.hidden, toVertices, 4.0 * kS, brighter);
+  EXPECT_EQ(asSolved.values, brighter.values);
+  EXPECT_NE(asSolved.values, c.display.values);
+}
+
 TEST(ContactGather, NoContactNoChange) {
   const Scene scene = wallOnFloor();
   Case c = makeCase(scene);

@@ -132,20 +132,23 @@ TEST(DirectLight, TheDisplayIsTheSameWithTheDirectLightMadeAhead) {
   // before being stopped, is bit for bit the one made without; and the points made ahead,
   // those of the splits it guesses included, are nearly all those the display shows.
   // And the Cornell box (30 mm elements), whose flat surfaces split only by the light (the
-  // blocks' shadows), so that most split cells are the guessed ones.
+  // blocks' shadows), so that most split cells are the guessed ones; and the Cornell box with
+  // the gather at contacts, whose elements there split to the full depth whatever the values.
   Scene cornell = loadScene(std::string(RADIOSITY_SCENES_DIR) + "/cornell_box.json");
   cornell.solver.element_size = 30.0;
-  for (const Scene& scene : {loneSphere(), cornell}) {
-  const Geometry g = buildGeometry(scene);
+  const Scene sphere = loneSphere();
+  for (const auto& [scene, reach] : {std::pair{&sphere, 0.0}, {&cornell, 0.0}, {&cornell, 4.0}}) {
+  const Geometry g = buildGeometry(*scene);
   const EmbreeScene embree(g);
   std::vector<dvec3> elementB(g.elements.size()), none(g.elements.size(), dvec3(0.0));
-  for (size_t i = 0; i < g.elements.size(); ++i) elementB[i] = scene.materials[g.elements[i].material].emission;
+  for (size_t i = 0; i < g.elements.size(); ++i) elementB[i] = scene->materials[g.elements[i].material].emission;
   AdaptiveDisplayOptions o;
-  o.elementSize = scene.solver.element_size;
+  o.elementSize = scene->solver.element_size;
   o.penumbraRays = 64;
+  o.contactReach = reach;
   const std::vector<uint8_t> hidden(g.elements.size(), 0);
-  const AdaptiveDisplay plain = buildAdaptiveDisplay(scene, g, embree, elementB, none, hidden, o);
-  DisplayDirectAhead ahead(scene, g, embree, o);
+  const AdaptiveDisplay plain = buildAdaptiveDisplay(*scene, g, embree, elementB, none, hidden, o);
+  DisplayDirectAhead ahead(*scene, g, embree, hidden, o);
   for (int k = 0; k < 60000 && !ahead.guessed(); ++k) std::this_thread::sleep_for(std::chrono::milliseconds(1));
   ASSERT_TRUE(ahead.complete());
   ASSERT_TRUE(ahead.guessed());
@@ -153,11 +156,11 @@ TEST(DirectLight, TheDisplayIsTheSameWithTheDirectLightMadeAhead) {
   dvec3 h;
   uint64_t aheadRays = 0;
   for (const DisplayPoint& p : plain.mesh.points) found += ahead.find(p, h, aheadRays);
-  const AdaptiveDisplay full = buildAdaptiveDisplay(scene, g, embree, elementB, none, hidden, o, &ahead);
-  DisplayDirectAhead cut(scene, g, embree, o);
+  const AdaptiveDisplay full = buildAdaptiveDisplay(*scene, g, embree, elementB, none, hidden, o, &ahead);
+  DisplayDirectAhead cut(*scene, g, embree, hidden, o);
   cut.stop();
-  const AdaptiveDisplay partly = buildAdaptiveDisplay(scene, g, embree, elementB, none, hidden, o, &cut);
-  std::printf("display points %zu (%llu evaluations), made ahead %zu\n", plain.mesh.points.size(),
+  const AdaptiveDisplay partly = buildAdaptiveDisplay(*scene, g, embree, elementB, none, hidden, o, &cut);
+  std::printf("reach %g: display points %zu (%llu evaluations), made ahead %zu\n", reach, plain.mesh.points.size(),
               (unsigned long long)plain.mesh.evaluations, found);
   // The guessed splits' points too: all but a few (here the indirect part is 0, so what differs
   // is only the floor against which the split test measures).
