@@ -54,6 +54,7 @@ struct NearSources {
   std::vector<dvec3> display, elementDisplay;
   std::vector<uint32_t> first, order;  // element j's triangles: order[first[j] .. first[j + 1])
   std::vector<double> radius;  // per element, the farthest corner from its centroid
+  const std::vector<dvec3>* vertexValues = nullptr;  // the display's, per display vertex
   CentroidGrid grid;
   double reach;
 
@@ -69,7 +70,19 @@ struct NearSources {
     setDisplay(d.values);
   }
   // The display radiosity per display vertex the triangles shoot with.
+  // Triangle t's display radiosity in front of the plane through x with normal n: where some of
+  // its corners lie behind (inside a block standing on it), the mean of those in front; else
+  // the mean of its corners.
+  dvec3 inFront(uint32_t t, const dvec3& x, const dvec3& n) const {
+    const Element& c = tri.elements[t];
+    dvec3 sum(0.0);
+    int count = 0;
+    for (uint32_t k = 0; k < 3; ++k)
+      if (glm::dot(n, tri.vertices[c.vertex[k]] - x) > 0.0) sum += (*vertexValues)[c.vertex[k]], ++count;
+    return count > 0 && count < 3 ? sum / double(count) : display[t];
+  }
   void setDisplay(const std::vector<dvec3>& values) {
+    vertexValues = &values;
     elementDisplay.assign(g.elements.size(), dvec3(0.0));
     std::vector<double> area(g.elements.size(), 0.0);
     for (size_t t = 0; t < tri.elements.size(); ++t) {
@@ -94,11 +107,21 @@ struct NearSources {
     return out;
   }
 
+  // A candidate shooter of element i's points: element j, and its display mean over the part in
+  // front of i's plane (its triangles' centroids there; all of it where none or all are).
+  struct Candidate {
+    uint32_t j;
+    dvec3 mean;
+  };
+
   // The elements that can shoot to a point of element i in the near field (centroids within
   // reach plus both elements' radii of its centroid; not in its plane, nor any of their display
-  // triangles: facing() refuses those at every point), in the grid's order.
-  std::vector<uint32_t> candidates(uint32_t i) const {
-    std::vector<uint32_t> out;
+  // triangles: facing() refuses those at every point), in the grid's order. The mean in front:
+  // a floor element that a block's face crosses shows the block's inside as well, dark, which
+  // its mean over the whole element brought to the face's base (its rows 4-11 mm up 3-5% too
+  // bright, the short block's and the tall one's alike).
+  std::vector<Candidate> candidates(uint32_t i) const {
+    std::vector<Candidate> out;
     const Element& a = g.elements[i];
     grid.forNear(a.centroid, [&](uint32_t j) {
       const double r = reach + radius[i] + radius[j];
@@ -107,20 +130,30 @@ struct NearSources {
       bool inPlane = glm::dot(a.normal, g.elements[j].normal) >= kCoplanarCosine;
       for (uint32_t o = first[j]; o < first[j + 1] && inPlane; ++o)
         inPlane = glm::dot(a.normal, tri.elements[order[o]].normal) >= kCoplanarCosine;
-      if (!inPlane) out.push_back(j);
+      if (inPlane) return;
+      dvec3 sum(0.0);
+      double area = 0.0;
+      bool behind = false;
+      for (uint32_t o = first[j]; o < first[j + 1]; ++o) {
+        const Element& t = tri.elements[order[o]];
+        if (glm::dot(a.normal, t.centroid - a.centroid) > 0.0)
+          sum += t.area * inFront(order[o], a.centroid, a.normal), area += t.area;
+        else behind = true;
+      }
+      out.push_back({j, behind && area > 0.0 ? sum / area : elementDisplay[j]});
     });
     return out;
   }
 
   // The windowed gather at x (normal n) of the elements `from` (candidates of x's element):
-  // each display triangle at its own radiosity (first) and at its element's display mean
-  // (second); an element beyond kCellsWithin sizes as one polygon at that mean in both. The
-  // second is what the elements' means deliver, the first the same light as the display
+  // each display triangle at its own radiosity (first) and at its element's display mean in
+  // front (second); an element beyond kCellsWithin sizes as one polygon at that mean in both.
+  // The second is what the elements' means deliver, the first the same light as the display
   // distributes it within each element. factors counts the point-to-polygon factors evaluated.
-  std::pair<dvec3, dvec3> gather(const dvec3& x, const dvec3& n, std::span<const uint32_t> from,
+  std::pair<dvec3, dvec3> gather(const dvec3& x, const dvec3& n, std::span<const Candidate> from,
                                  uint64_t& factors) const {
     dvec3 nd(0.0), ne(0.0);
-    for (uint32_t j : from) {
+    for (const auto& [j, mean] : from) {
       const Element& e = g.elements[j];
       const double distance = glm::length(e.centroid - x);
       if (distance >= reach + radius[j]) continue;  // no triangle of it within reach either
@@ -132,7 +165,7 @@ struct NearSources {
         for (uint32_t k = 0; k < e.vertexCount; ++k) poly[k] = g.vertices[e.vertex[k]];
         const double f = w * pointToPolygonFactor(x, n, std::span<const dvec3>(poly.data(), e.vertexCount));
         ++factors;
-        nd += f * elementDisplay[j], ne += f * elementDisplay[j];
+        nd += f * mean, ne += f * mean;
         continue;
       }
       for (uint32_t o = first[j]; o < first[j + 1]; ++o) {
@@ -143,7 +176,7 @@ struct NearSources {
         const std::array<dvec3, 3> poly = {tri.vertices[c.vertex[0]], tri.vertices[c.vertex[1]], tri.vertices[c.vertex[2]]};
         const double f = w * pointToPolygonFactor(x, n, poly);
         ++factors;
-        nd += f * display[order[o]], ne += f * elementDisplay[j];
+        nd += f * inFront(order[o], x, n), ne += f * mean;
       }
     }
     return {nd, ne};
@@ -484,7 +517,7 @@ ContactGatherStats gatherAtContacts(const Scene& scene, const Geometry& g, const
   std::vector<dvec3> far = indirect;
   std::vector<uint8_t> near(g.elements.size(), 0);
   std::vector<uint64_t> factors(g.elements.size(), 0);
-  std::vector<std::vector<uint32_t>> candidates(g.elements.size());
+  std::vector<std::vector<NearSources::Candidate>> candidates(g.elements.size());
   parallelFor(g.elements.size(), [&](size_t i) {
     if (hidden[i]) return;
     candidates[i] = src.candidates(uint32_t(i));

@@ -26,22 +26,26 @@ constexpr double kL = 1.2, kD = 0.8, kH = 0.4, kS = 0.1;  // floor kL x kD, wall
 constexpr double kShadow = 0.06;  // the floor is dark within this of the wall (below an element), B = 1 beyond
 constexpr double kRho = 0.75;
 
-// A floor (y = 0, facing up) and a wall standing on its edge z = 0, facing the floor (+z).
-Scene wallOnFloor() {
+// A floor (y = 0, facing up) and a wall standing on its edge z = 0, facing the floor (+z); with
+// `behind` > 0 the floor reaches that far behind the wall, so that its first row of elements
+// lies across the wall's foot, as the Cornell box's floor under its blocks.
+Scene wallOnFloor(double behind = 0.0) {
   using nlohmann::json;
+  const double z0 = -behind;
   json j = {{"materials", {{"white", {{"reflectance", {kRho, kRho, kRho}}}}}},
             {"surfaces",
-             {{{"name", "floor"}, {"material", "white"}, {"polygon", {{0, 0, 0}, {0, 0, kD}, {kL, 0, kD}, {kL, 0, 0}}}},
+             {{{"name", "floor"}, {"material", "white"}, {"polygon", {{0, 0, z0}, {0, 0, kD}, {kL, 0, kD}, {kL, 0, z0}}}},
               {{"name", "wall"}, {"material", "white"}, {"polygon", {{0, 0, 0}, {kL, 0, 0}, {kL, kH, 0}, {0, kH, 0}}}}}},
             {"solver", {{"patch_size", 0.4}, {"element_size", kS}}}};
   return parseScene(j.dump(), "wall_on_floor.json");
 }
 
-double floorB(const dvec3& p) { return p.z < kShadow ? 0.0 : 1.0; }
+// The floor's light: dark within `shadow` of the wall and behind it, 1 beyond.
+double floorB(const dvec3& p, double shadow) { return p.z < shadow ? 0.0 : 1.0; }
 
 // The exact irradiance at x on the wall from the floor's lit part.
-double exactH(const dvec3& x) {
-  const std::array<dvec3, 4> lit = {dvec3(0, 0, kShadow), dvec3(0, 0, kD), dvec3(kL, 0, kD), dvec3(kL, 0, kShadow)};
+double exactH(const dvec3& x, double shadow = kShadow) {
+  const std::array<dvec3, 4> lit = {dvec3(0, 0, shadow), dvec3(0, 0, kD), dvec3(kL, 0, kD), dvec3(kL, 0, shadow)};
   return pointToPolygonFactor(x, dvec3(0, 0, 1), lit);
 }
 
@@ -51,13 +55,17 @@ struct Case {
   std::vector<uint8_t> hidden;
   DisplayMesh display;
   uint32_t wall = 1;
+  double shadow = kShadow;
 };
 
 // The element solution an exact element solver would give (each wall element's irradiance at
 // its centroid from the floor elements' means, the floor's means of the step), and the display
 // the adaptive bake shows of it: the floor's step at display points, the wall's interpolated.
-Case makeCase(const Scene& scene) {
+// The floor's means are over its part in front of the wall, as the solve gives a partly hidden
+// element its lit part's.
+Case makeCase(const Scene& scene, double shadow = kShadow) {
   Case c;
+  c.shadow = shadow;
   c.g = buildGeometry(scene);
   const Geometry& g = c.g;
   c.hidden.assign(g.elements.size(), 0);
@@ -66,9 +74,9 @@ Case makeCase(const Scene& scene) {
   for (size_t j = 0; j < g.elements.size(); ++j) {  // the floor's means: the lit fraction
     const Element& e = g.elements[j];
     if (e.surface == c.wall) continue;
-    const double z0 = std::min({g.vertices[e.vertex[0]].z, g.vertices[e.vertex[1]].z, g.vertices[e.vertex[2]].z}),
+    const double z0 = std::max({0.0, std::min({g.vertices[e.vertex[0]].z, g.vertices[e.vertex[1]].z, g.vertices[e.vertex[2]].z})}),
                  z1 = std::max({g.vertices[e.vertex[0]].z, g.vertices[e.vertex[1]].z, g.vertices[e.vertex[2]].z});
-    c.elementB[j] = dvec3(std::clamp((z1 - kShadow) / (z1 - z0), 0.0, 1.0));
+    c.elementB[j] = dvec3(std::clamp((z1 - shadow) / (z1 - z0), 0.0, 1.0));
   }
   for (size_t i = 0; i < g.elements.size(); ++i) {
     const Element& e = g.elements[i];
@@ -90,7 +98,7 @@ Case makeCase(const Scene& scene) {
     for (size_t k = 0; k < pts.size(); ++k) {
       const Element& e = g.elements[pts[k].element];
       if (e.surface != c.wall) {
-        out[k] = dvec3(floorB(pts[k].position + 1e-4 * (e.centroid - pts[k].position)));
+        out[k] = dvec3(floorB(pts[k].position + 1e-4 * (e.centroid - pts[k].position), shadow));
         continue;
       }
       double w[4];
@@ -105,12 +113,12 @@ Case makeCase(const Scene& scene) {
 // The largest error of the wall's display values in its lowest element, away from its ends,
 // against the exact rho H(x), as a fraction of the exact value one element up.
 double worstAtTheBase(const Case& c) {
-  const double scale = kRho * exactH(dvec3(0.5 * kL, kS, 0.0));
+  const double scale = kRho * exactH(dvec3(0.5 * kL, kS, 0.0), c.shadow);
   double worst = 0.0;
   for (size_t k = 0; k < c.display.points.size(); ++k) {
     const DisplayPoint& p = c.display.points[k];
     if (c.g.elements[p.element].surface != c.wall || p.position.y > kS || std::abs(p.position.x - 0.5 * kL) > 0.2) continue;
-    worst = std::max(worst, std::abs(c.display.values[k].y - kRho * exactH(p.position + dvec3(0, 1e-9, 0))) / scale);
+    worst = std::max(worst, std::abs(c.display.values[k].y - kRho * exactH(p.position + dvec3(0, 1e-9, 0), c.shadow)) / scale);
   }
   return worst;
 }
@@ -174,6 +182,29 @@ TEST(ContactGather, TheNearLightIsMovedWithinElementsNotAddedToThem) {
   gatherAtContacts(scene, c.g, elementB, c.indirect, c.vertexIndirect, c.hidden, toVertices, 4.0 * kS, brighter);
   EXPECT_EQ(asSolved.values, brighter.values);
   EXPECT_NE(asSolved.values, c.display.values);
+}
+
+// The wall standing across the floor's first row of elements, the floor lit right up to it: the
+// row's parts behind the wall (dark, as a block's inside shows) must not darken its base. A
+// floor element's mean is taken over its part in front of the receiving element's plane, and a
+// display triangle across the plane shows its corners in front: with whole elements and
+// triangles the base was 0.38 of the scale too dark, with whole triangles 0.51. What is left
+// (0.12 too bright at the base) is the far part's interpolation, as in the edge case above, here
+// where the element solution alone is right (the floor uniform up to the wall): the gather pays
+// where the light changes below element size, and costs this where it does not.
+TEST(ContactGather, AFloorElementTheWallStandsAcrossLightsItsBaseByItsPartInFront) {
+  const Scene scene = wallOnFloor(0.5 * kS);
+  Case c = makeCase(scene, 0.0);
+  size_t across = 0;
+  for (const Element& e : c.g.elements) across += e.surface != c.wall && e.centroid.z < 0.5 * kS;
+  ASSERT_EQ(across, 12u);  // the row from -kS/2 to kS/2
+  const ToVertices toVertices = [&](const std::vector<dvec3>& v) {
+    return extrapolateBorders(c.g, vertexAverage(c.g, v), c.hidden);
+  };
+  const double before = worstAtTheBase(c);
+  gatherAtContacts(scene, c.g, c.elementB, c.indirect, c.vertexIndirect, c.hidden, toVertices, 4.0 * kS, c.display);
+  EXPECT_LT(before, 0.01) << "the case no longer has the element solution right at the base";
+  EXPECT_LT(worstAtTheBase(c), 0.13);
 }
 
 TEST(ContactGather, NoContactNoChange) {
