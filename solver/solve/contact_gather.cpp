@@ -29,6 +29,19 @@ bool facing(const dvec3& xa, const dvec3& na, const dvec3& xb, const dvec3& nb) 
   return glm::dot(na, xb - xa) > 0.0 && glm::dot(nb, xa - xb) > 0.0 && glm::dot(na, nb) < kCoplanarCosine;
 }
 
+// Some corner of the polygon (normal nb) in front of x's plane, x in front of the polygon's, the
+// planes not one: some of it gives x light (what lies behind x's plane pointToPolygonFactor
+// clips). By corners, not the centroid: a floor triangle a block's face crosses with its
+// centroid under the block still lights the face's foot with its part in front, the part a
+// point at the foot sees up close (by centroid, the Cornell box's blocks showed dark dashes along
+// their bases, 25-30% down where the triangles at a vertex lay mostly under the block).
+bool facingPart(const dvec3& x, const dvec3& n, std::span<const dvec3> poly, const dvec3& nb) {
+  if (!(glm::dot(n, nb) < kCoplanarCosine) || !(glm::dot(nb, x - poly[0]) > 0.0)) return false;
+  for (const dvec3& v : poly)
+    if (glm::dot(n, v - x) > 0.0) return true;
+  return false;
+}
+
 // The window of the near field: 1 up to reach / 2, a cosine down to 0 at reach.
 double window(double distance, double reach) {
   if (distance <= 0.5 * reach) return 1.0;
@@ -158,22 +171,23 @@ struct NearSources {
       const double distance = glm::length(e.centroid - x);
       if (distance >= reach + radius[j]) continue;  // no triangle of it within reach either
       if (distance > kCellsWithin * std::sqrt(e.area)) {
-        if (!facing(x, n, e.centroid, e.normal)) continue;
-        const double w = window(distance, reach);
-        if (w == 0.0) continue;
         std::array<dvec3, 4> poly;
         for (uint32_t k = 0; k < e.vertexCount; ++k) poly[k] = g.vertices[e.vertex[k]];
-        const double f = w * pointToPolygonFactor(x, n, std::span<const dvec3>(poly.data(), e.vertexCount));
+        const std::span<const dvec3> corners(poly.data(), e.vertexCount);
+        if (!facingPart(x, n, corners, e.normal)) continue;
+        const double w = window(distance, reach);
+        if (w == 0.0) continue;
+        const double f = w * pointToPolygonFactor(x, n, corners);
         ++factors;
         nd += f * mean, ne += f * mean;
         continue;
       }
       for (uint32_t o = first[j]; o < first[j + 1]; ++o) {
         const Element& c = tri.elements[order[o]];
-        if (!facing(x, n, c.centroid, c.normal)) continue;
+        const std::array<dvec3, 3> poly = {tri.vertices[c.vertex[0]], tri.vertices[c.vertex[1]], tri.vertices[c.vertex[2]]};
+        if (!facingPart(x, n, poly, c.normal)) continue;
         const double w = window(glm::length(c.centroid - x), reach);
         if (w == 0.0) continue;
-        const std::array<dvec3, 3> poly = {tri.vertices[c.vertex[0]], tri.vertices[c.vertex[1]], tri.vertices[c.vertex[2]]};
         const double f = w * pointToPolygonFactor(x, n, poly);
         ++factors;
         nd += f * inFront(order[o], x, n), ne += f * mean;

@@ -15,12 +15,12 @@
 // mean (where the solve's ray-cast near field evaluates a receiver's factors). So the gather
 // moves the near light within the elements as the display has it, and keeps the solve's
 // amount: with the solve's element values in G_i instead, the floor's display means beside the
-// Cornell box's short block, a few percent above them, came into the face's base as well
-// (its lowest rows +12% on average against +8%; RMS 1.25% against 1.16%). What lies behind the
-// receiving element's plane is left out of both: a floor element a block's face stands across
-// counts with its mean in front of the face, and a display triangle across the face with its
-// corners in front (the block's inside, dark, had darkened the tall block's base by 5-8% and
-// brightened the rows above it by 3%).
+// Cornell box's short block, a few percent above them, came into the face's base as well.
+// What lies behind the receiving element's plane is left out of both, and what lies in front counts: a floor element a block's face stands across counts
+// with its mean in front of the face, a display triangle across the face with its corners in
+// front, and a triangle wherever a corner of it lies in front (by its centroid, the triangles at
+// a block's foot with most of their area under it were left out, and the foot, which sees them
+// up close, showed dark dashes 25-30% down along both Cornell blocks' bases).
 // w is 1 up to reach / 2 and fades to 0 at reach; the far part, what lies beyond, changes over
 // the window's length, so a reach of a few elements keeps its interpolation error small (at 2
 // elements the Cornell box's room corners came out 2-3% dark one element up). Within one

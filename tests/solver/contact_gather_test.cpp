@@ -185,19 +185,22 @@ TEST(ContactGather, TheNearLightIsMovedWithinElementsNotAddedToThem) {
 }
 
 // The wall standing across the floor's first row of elements, the floor lit right up to it: the
-// row's parts behind the wall (dark, as a block's inside shows) must not darken its base. A
-// floor element's mean is taken over its part in front of the receiving element's plane, and a
-// display triangle across the plane shows its corners in front: with whole elements and
-// triangles the base was 0.38 of the scale too dark, with whole triangles 0.51. What is left
-// (0.12 too bright at the base) is the far part's interpolation, as in the edge case above, here
-// where the element solution alone is right (the floor uniform up to the wall): the gather pays
-// where the light changes below element size, and costs this where it does not.
+// row's parts behind the wall (dark, as a block's inside shows) must not darken its base, and
+// the parts in front must light it. A floor element's mean is taken over its part in front of
+// the receiving element's plane, a display triangle across the plane shows its corners in front,
+// and a triangle counts where any corner lies in front: here the display triangles at the wall's
+// foot have their centroids behind it, and taken by centroid they were left out, the base 1.1 of
+// the scale too dark (dashes along the Cornell box's blocks' bases, where the floor's grid put
+// such triangles at a vertex). What is left (0.08 at the base) is the far part's interpolation,
+// as in the edge case above, here where the element solution alone is right (the floor uniform
+// up to the wall): the gather pays where the light changes below element size, and costs this
+// where it does not.
 TEST(ContactGather, AFloorElementTheWallStandsAcrossLightsItsBaseByItsPartInFront) {
-  const Scene scene = wallOnFloor(0.5 * kS);
+  const Scene scene = wallOnFloor(0.42 * kS);
   Case c = makeCase(scene, 0.0);
   size_t across = 0;
   for (const Element& e : c.g.elements) across += e.surface != c.wall && e.centroid.z < 0.5 * kS;
-  ASSERT_EQ(across, 12u);  // the row from -kS/2 to kS/2
+  ASSERT_EQ(across, 12u);  // the row from -0.42 kS to 0.58 kS
   const ToVertices toVertices = [&](const std::vector<dvec3>& v) {
     return extrapolateBorders(c.g, vertexAverage(c.g, v), c.hidden);
   };
