@@ -3,7 +3,8 @@
 # show, most needed first, in one call of at most about 9 minutes (each step has its own limit;
 # a step is skipped once too little time is left):
 #   1. the Cornell box as shipped and uniform, warm cache, 3 whole bakes each: total_s against
-#      0.25 s (issue 15) and 0.5 s (issue 11), device busy against 70% (issue 15);
+#      0.25 s (issue 15) and 0.5 s (issue 11), device busy against 70% (issue 15); then the
+#      opt-in contact gather (reach 4, and with contact_sources 1), 2 bakes each;
 #   2. Kernels.* and the raster tests on the NVIDIA driver (issue 13);
 #   3. scenes/scale/scale_1m.json to convergence (1e-3, 4 GiB budget) against 60 s (issue 15);
 #   4. the image-error sweep bench/experiments/image_error_cornell.json (issue 11);
@@ -38,6 +39,13 @@ for i in 1 2 3; do for m in adaptive uniform; do
 done; done
 (cd $R && sha256sum cornell_adaptive/surfaces.csv cornell_adaptive/radiance.exr cornell_uniform/surfaces.csv) >> $S
 echo "cornell done at $SECONDS s" >> $S; pack
+# The strip's opt-in gather at contacts (session of 2026-12-18 evening): what it costs with the
+# device machine's cores (16 against lavapipe's 2), 2 bakes each.
+for i in 1 2; do for c in "solver.adaptive.contact_reach=4" "solver.adaptive.contact_reach=4 --set solver.adaptive.contact_sources=1"; do
+  timeout 30 $B bake scenes/cornell_box.json --device gpu --quiet --snapshot-every 0 --set $c --out $R/cornell_contact > /dev/null 2>&1
+  timings "contact $c $i" $R/cornell_contact/run.json
+done; done
+echo "contact done at $SECONDS s" >> $S
 timeout 30 .gpu/bin/compute_tests --gtest_filter='Kernels.*' > $R/compute_tests.log 2>&1
 echo "compute_tests exit $?: $(grep -E '^\[  (PASSED|FAILED)' $R/compute_tests.log | tr '\n' ' ')" >> $S
 timeout 60 .gpu/bin/raster_tests --gtest_filter='Culling.*:Clusters.*:PatchDraw.*:RasterFlush.*:Occlusion*' > $R/raster_tests.log 2>&1
