@@ -398,8 +398,8 @@ std::vector<Setting<SolverSettings>> adaptiveRows() {
                 Reals{0.0, kInfinity, false, false, "element sizes"},
                 "`adaptive`: where a surface touches or nearly touches another facing it (a block on the floor), "
                 "each display vertex within this reach gathers the other's display cells' light with exact "
-                "factors, in place of their elements' means, and elements at the contact take the finest "
-                "display cells; 0: off"),
+                "factors (the cells in front of its plane), in place of their elements' means, the amount kept "
+                "as the solve has it, and elements at the contact take the finest display cells; 0: off"),
         R::integer("adaptive.contact_rays", member(&S::adaptive, &AdaptiveSettings::contact_rays),
                    Integers<int>{0, 65536, "rays"},
                    "`adaptive`, with `adaptive.contact_reach`: at display vertices on elements within one "
