@@ -131,8 +131,7 @@ struct NearSources {
   // reach plus both elements' radii of its centroid; not in its plane, nor any of their display
   // triangles: facing() refuses those at every point), in the grid's order. The mean in front:
   // a floor element that a block's face crosses shows the block's inside as well, dark, which
-  // its mean over the whole element brought to the face's base (its rows 4-11 mm up 3-5% too
-  // bright, the short block's and the tall one's alike).
+  // its mean over the whole element would bring to the face's base.
   std::vector<Candidate> candidates(uint32_t i) const {
     std::vector<Candidate> out;
     const Element& a = g.elements[i];
