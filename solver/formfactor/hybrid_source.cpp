@@ -50,14 +50,9 @@ HybridSource::HybridSource(FormFactorSource& hemicube, RaycastSource& raycast, c
       geo_(geometry),
       nearField_(nearField),
       keepRowSum_(keepRowSum),
-      flat_(flatSurfaces(geometry)) {
-  elementRadius_.reserve(geo_.elements.size());
-  for (const Element& e : geo_.elements) {
-    double r = 0.0;
-    for (uint32_t k = 0; k < e.vertexCount; ++k) r = std::max(r, glm::length(geo_.vertices[e.vertex[k]] - e.centroid));
-    elementRadius_.push_back(r);
-    maxElementRadius_ = std::max(maxElementRadius_, r);
-  }
+      flat_(flatSurfaces(geometry)),
+      elementRadius_(elementRadii(geometry)) {
+  for (double r : elementRadius_) maxElementRadius_ = std::max(maxElementRadius_, r);
   patchRadius_.reserve(geo_.patches.size());
   patchDiameter_.reserve(geo_.patches.size());
   for (const Patch& p : geo_.patches) {

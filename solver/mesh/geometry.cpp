@@ -532,6 +532,14 @@ std::vector<glm::dvec3> vertexAverage(const Geometry& g, const std::vector<glm::
   return sum;
 }
 
+std::vector<double> elementRadii(const Geometry& g) {
+  std::vector<double> out(g.elements.size(), 0.0);
+  for (size_t j = 0; j < g.elements.size(); ++j)
+    for (uint32_t k = 0; k < g.elements[j].vertexCount; ++k)
+      out[j] = std::max(out[j], glm::length(g.vertices[g.elements[j].vertex[k]] - g.elements[j].centroid));
+  return out;
+}
+
 std::vector<glm::dvec3> vertexNormals(const Geometry& g) {
   std::vector<glm::dvec3> n(g.vertices.size(), dvec3(0.0));
   for (const Element& e : g.elements)

@@ -83,5 +83,7 @@ double estimateElements(const Surface& surface, double patchSize, double element
 std::vector<glm::dvec3> vertexAverage(const Geometry& g, const std::vector<glm::dvec3>& perElement);
 // Area-weighted average of the normals of the elements around each vertex, unit length.
 std::vector<glm::dvec3> vertexNormals(const Geometry& g);
+// Per element, the largest distance from its centroid to a corner (its bounding sphere).
+std::vector<double> elementRadii(const Geometry& g);
 
 }  // namespace rad

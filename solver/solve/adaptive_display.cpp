@@ -119,9 +119,8 @@ std::vector<uint8_t> curvedFacets(const Geometry& g, const std::vector<dvec3>& n
 // with contactReach the elements at a contact (solve/contact_gather.h), for the gathered light
 // to show.
 std::vector<uint8_t> forcedElements(const Geometry& g, const std::vector<uint8_t>& hidden,
-                                    const std::vector<dvec3>& normals, const AdaptiveDisplayOptions& o) {
+                                    const std::vector<uint8_t>& curved, const AdaptiveDisplayOptions& o) {
   std::vector<uint8_t> out = contactElements(g, hidden, o.contactReach > 0.0 ? o.elementSize : 0.0);
-  const std::vector<uint8_t> curved = curvedQuads(g, normals);
   for (size_t i = 0; i < out.size(); ++i) out[i] |= curved[i];
   return out;
 }
@@ -197,7 +196,7 @@ struct DisplayDirectAhead::State {
   State(const Scene& scene, const Geometry& geometry, const EmbreeScene& embree, const std::vector<uint8_t>& hidden,
         const AdaptiveDisplayOptions& o)
       : scene(scene), g(geometry), at(scene, geometry, embree, o), maxDepth(o.maxDepth), tolerance(o.tolerance),
-        lights(o.lights), forced(forcedElements(geometry, hidden, at.normals(), o)) {}
+        lights(o.lights), forced(forcedElements(geometry, hidden, curvedQuads(geometry, at.normals()), o)) {}
   void run();
   // ro: the first pass's options (its forced splits of curved quads), given a tolerance.
   void guessSplits(DisplayRefineOptions ro);
@@ -483,7 +482,7 @@ AdaptiveDisplay buildAdaptiveDisplay(const Scene& scene, const Geometry& g, cons
   ro.maxDepth = o.maxDepth;
   ro.tolerance = o.tolerance;
   ro.floor = area > 0.0 ? 0.01 * meanB / area : 0.0;
-  ro.minDepth = forcedDepth(forcedElements(g, hidden, normals, o), o.maxDepth);
+  ro.minDepth = forcedDepth(forcedElements(g, hidden, curved, o), o.maxDepth);
   auto evaluate = [&](std::span<const DisplayPoint> pts, std::span<dvec3> out) {
     constexpr size_t kChunk = 64;
     parallelFor((pts.size() + kChunk - 1) / kChunk, [&](size_t c) {

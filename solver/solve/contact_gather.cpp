@@ -73,7 +73,7 @@ struct NearSources {
 
   NearSources(const Scene& scene, const Geometry& geo, const DisplayMesh& d, double r)
       : g(geo), tri(d.geometry), source(d.sourceElement), display(tri.elements.size()),
-        first(geo.elements.size() + 1, 0), radius(radii(geo)),
+        first(geo.elements.size() + 1, 0), radius(elementRadii(geo)),
         grid(geo, skipped(scene, geo), r + 2.0 * *std::max_element(radius.begin(), radius.end())), reach(r) {
     for (size_t t = 0; t < tri.elements.size(); ++t) ++first[source[t] + 1];
     for (size_t j = 0; j < g.elements.size(); ++j) first[j + 1] += first[j];
@@ -105,13 +105,6 @@ struct NearSources {
     }
     for (size_t j = 0; j < g.elements.size(); ++j)
       if (area[j] > 0.0) elementDisplay[j] /= area[j];
-  }
-  static std::vector<double> radii(const Geometry& g) {
-    std::vector<double> out(g.elements.size(), 0.0);
-    for (size_t j = 0; j < g.elements.size(); ++j)
-      for (uint32_t k = 0; k < g.elements[j].vertexCount; ++k)
-        out[j] = std::max(out[j], glm::length(g.vertices[g.elements[j].vertex[k]] - g.elements[j].centroid));
-    return out;
   }
   static std::vector<uint8_t> skipped(const Scene& scene, const Geometry& g) {
     std::vector<uint8_t> out(g.elements.size(), 0);
